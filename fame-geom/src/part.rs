@@ -1,0 +1,99 @@
+//! Parts: a mesh, an optional functionality label, and the part's own surface samples.
+
+use std::fmt;
+
+use crate::aabb::Aabb;
+use crate::label::Label;
+use crate::math::Vector;
+use crate::mesh::Mesh;
+use crate::transform::PartTransform;
+
+/// The id of a part within its shape (in the manner of petgraph's `NodeIndex`).
+///
+/// Ids are unique within a shape but need not be dense: parts keep their ids when other
+/// parts are removed or replaced.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(transparent))]
+pub struct PartId(pub u32);
+
+impl PartId {
+    /// The id as an index.
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+impl fmt::Debug for PartId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "PartId({})", self.0)
+    }
+}
+
+impl fmt::Display for PartId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "#{}", self.0)
+    }
+}
+
+/// One surface sample: a point on the part's mesh with the normal of its triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Sample {
+    /// The point.
+    pub position: Vector,
+    /// The unit normal of the triangle it lies on.
+    pub normal: Vector,
+    /// The index of that triangle in the part's mesh.
+    pub triangle: u32,
+}
+
+/// A part of a shape.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Part {
+    /// The id, unique within the shape.
+    pub id: PartId,
+    /// A human-readable name, unique within the shape (`seat`, `leg_front_left`).
+    pub name: String,
+    /// The geometry.
+    pub mesh: Mesh,
+    /// The functionality label, if the part has one.
+    pub label: Option<Label>,
+    /// The part's surface samples (see [`crate::sample_surface`]). Samples are transformed
+    /// with the part: offspring are never re-sampled.
+    pub samples: Vec<Sample>,
+    /// The name of the shape this part first came from (kept through crossovers).
+    pub origin: Option<String>,
+}
+
+impl Part {
+    /// A part with no label, samples or origin.
+    pub fn new(id: PartId, name: impl Into<String>, mesh: Mesh) -> Self {
+        Part { id, name: name.into(), mesh, label: None, samples: Vec::new(), origin: None }
+    }
+
+    /// This part with `label`.
+    pub fn with_label(mut self, label: Label) -> Self {
+        self.label = Some(label);
+        self
+    }
+
+    /// The bounding box of the mesh.
+    pub fn aabb(&self) -> Aabb {
+        self.mesh.aabb()
+    }
+
+    /// Whether the part has `label`.
+    pub fn has_label(&self, label: &Label) -> bool {
+        self.label.as_ref() == Some(label)
+    }
+
+    /// Applies `transform` to the mesh and the samples (positions and normals).
+    pub fn transform(&mut self, transform: &PartTransform) {
+        self.mesh.transform(transform);
+        for sample in &mut self.samples {
+            sample.position = transform.apply(sample.position);
+            sample.normal = transform.apply_normal(sample.normal);
+        }
+    }
+}
