@@ -1,1 +1,500 @@
-//! (in progress)
+//! The JSON sidecar of an OBJ import (`<stem>.fame.json`, format `fame-sidecar/1`), and the
+//! small JSON-reading helpers that the GLB reader shares.
+//!
+//! The schema is parsed by hand from a `serde_json::Value` rather than with serde derives, so
+//! that it works without the `serde` feature and every error names the JSON path of the bad
+//! field (`parts[1].label`). Unknown fields are refused, as `deny_unknown_fields` would.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::{Map, Value};
+
+use crate::error::{GeomError, Result};
+use crate::io::atomic::{Limits, read_file_limited};
+use crate::label::{Category, Label};
+
+/// The format tag a sidecar must carry.
+pub const SIDECAR_FORMAT: &str = "fame-sidecar/1";
+
+/// The up axis of an imported file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum UpAxis {
+    /// +Y is up (most OBJ exporters, Sweet Home 3D): `(x, y, z) -> (x, -z, y)`.
+    Y,
+    /// +Z is up (the canonical frame): no rotation.
+    #[default]
+    Z,
+}
+
+/// How a group is split into several parts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SplitBy {
+    /// One part per connected component (triangles sharing a vertex), ordered by the
+    /// bounding-box minimum (x, then y, then z) in the canonical frame.
+    Components,
+    /// One part per material, in order of first use in the group.
+    Material,
+}
+
+/// A rule splitting one OBJ group into parts named `<group>.<k>`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SplitRule {
+    /// The group to split.
+    pub group: String,
+    /// How to split it.
+    pub by: SplitBy,
+}
+
+/// A part made of one or more groups.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SidecarPart {
+    /// The part's name.
+    pub name: String,
+    /// The groups merged into it (after splits, so `Circle.003.1` is a valid group).
+    pub groups: Vec<String>,
+    /// Its functionality label, if any.
+    pub label: Option<Label>,
+}
+
+/// A contact given in the sidecar, in the final canonical frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SidecarContact {
+    /// The two parts, by name.
+    pub parts: [String; 2],
+    /// Where they touch, in the final frame (after up conversion, scaling, centring and
+    /// dropping to z = 0).
+    pub position: [f32; 3],
+}
+
+/// A parsed `fame-sidecar/1` file (see `docs/formats.md`).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Sidecar {
+    /// The shape's name (default: the OBJ file stem).
+    pub name: Option<String>,
+    /// The shape's categories.
+    pub categories: Vec<Category>,
+    /// The up axis of the OBJ file.
+    pub up: UpAxis,
+    /// The extent of the bounding box in the canonical frame, per axis, after scaling.
+    pub size: Option<[f32; 3]>,
+    /// A uniform scale factor, used when `size` is absent.
+    pub scale: Option<f32>,
+    /// Groups to split.
+    pub split: Vec<SplitRule>,
+    /// Parts made of groups.
+    pub parts: Vec<SidecarPart>,
+    /// Groups to leave out.
+    pub drop: Vec<String>,
+    /// Symmetry groups, by part name.
+    pub symmetry: Vec<Vec<String>>,
+    /// Contacts, by part name.
+    pub contacts: Vec<SidecarContact>,
+}
+
+impl Sidecar {
+    /// Reads and parses a sidecar file.
+    pub fn read(path: &Path) -> Result<Sidecar> {
+        let limits = Limits {
+            max_file_bytes: 16 << 20,
+            ..Limits::default()
+        };
+        let bytes = read_file_limited(path, &limits)?;
+        let text = std::str::from_utf8(&bytes)
+            .map_err(|e| GeomError::parse(path, "file", format!("not UTF-8: {e}")))?;
+        Sidecar::from_json_str(text, path)
+    }
+
+    /// Parses sidecar JSON text; `path` is only used in error messages.
+    pub fn from_json_str(text: &str, path: &Path) -> Result<Sidecar> {
+        let value: Value = serde_json::from_str(text).map_err(|e| {
+            GeomError::parse(
+                path,
+                format!("line {}, column {}", e.line(), e.column()),
+                e.to_string(),
+            )
+        })?;
+        let json = Json { path };
+        let root = json.object(&value, "")?;
+        json.check_keys(
+            root,
+            "",
+            &[
+                "format",
+                "name",
+                "categories",
+                "up",
+                "size",
+                "scale",
+                "split",
+                "parts",
+                "drop",
+                "symmetry",
+                "contacts",
+            ],
+        )?;
+        match root.get("format") {
+            Some(Value::String(format)) if format == SIDECAR_FORMAT => {}
+            Some(other) => {
+                return Err(json.err("format", format!("is {other}, expected {SIDECAR_FORMAT:?}")));
+            }
+            None => return Err(json.err("format", format!("missing; expected {SIDECAR_FORMAT:?}"))),
+        }
+        let mut sidecar = Sidecar {
+            name: json.opt_string(root, "", "name")?,
+            ..Sidecar::default()
+        };
+        for (i, item) in json.opt_array(root, "", "categories")?.iter().enumerate() {
+            let field = format!("categories[{i}]");
+            let text = json.string(item, &field)?;
+            sidecar
+                .categories
+                .push(Category::try_new(text).map_err(|m| json.err(&field, m))?);
+        }
+        sidecar.up = match json.opt_string(root, "", "up")?.as_deref() {
+            None | Some("z") | Some("Z") => UpAxis::Z,
+            Some("y") | Some("Y") => UpAxis::Y,
+            Some(other) => {
+                return Err(json.err("up", format!("is {other:?}, expected \"y\" or \"z\"")));
+            }
+        };
+        if let Some(size) = root.get("size") {
+            let size = json.vec3(size, "size")?;
+            if size.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+                return Err(json.err("size", "every extent must be positive and finite"));
+            }
+            sidecar.size = Some(size);
+        }
+        if let Some(scale) = root.get("scale") {
+            let scale = json.f32(scale, "scale")?;
+            if !(scale.is_finite() && scale > 0.0) {
+                return Err(json.err("scale", "must be positive and finite"));
+            }
+            sidecar.scale = Some(scale);
+        }
+        for (i, item) in json.opt_array(root, "", "split")?.iter().enumerate() {
+            let field = format!("split[{i}]");
+            let object = json.object(item, &field)?;
+            json.check_keys(object, &field, &["group", "by"])?;
+            let group = json.req_string(object, &field, "group")?;
+            let by = match json.req_string(object, &field, "by")?.as_str() {
+                "components" => SplitBy::Components,
+                "material" => SplitBy::Material,
+                other => {
+                    return Err(json.err(
+                        &format!("{field}.by"),
+                        format!("is {other:?}, expected \"components\" or \"material\""),
+                    ));
+                }
+            };
+            sidecar.split.push(SplitRule { group, by });
+        }
+        for (i, item) in json.opt_array(root, "", "parts")?.iter().enumerate() {
+            let field = format!("parts[{i}]");
+            let object = json.object(item, &field)?;
+            json.check_keys(object, &field, &["name", "groups", "label"])?;
+            let name = json.req_string(object, &field, "name")?;
+            let groups = json.string_list(object.get("groups"), &format!("{field}.groups"))?;
+            if groups.is_empty() {
+                return Err(json.err(&format!("{field}.groups"), "must list at least one group"));
+            }
+            let label = match json.opt_string(object, &field, "label")? {
+                Some(text) => Some(
+                    Label::try_new(&text).map_err(|m| json.err(&format!("{field}.label"), m))?,
+                ),
+                None => None,
+            };
+            sidecar.parts.push(SidecarPart {
+                name,
+                groups,
+                label,
+            });
+        }
+        sidecar.drop = json.string_list_opt(root.get("drop"), "drop")?;
+        for (i, item) in json.opt_array(root, "", "symmetry")?.iter().enumerate() {
+            let field = format!("symmetry[{i}]");
+            let names = json.string_list(Some(item), &field)?;
+            if names.len() < 2 {
+                return Err(json.err(&field, "a symmetry group needs at least two parts"));
+            }
+            sidecar.symmetry.push(names);
+        }
+        for (i, item) in json.opt_array(root, "", "contacts")?.iter().enumerate() {
+            let field = format!("contacts[{i}]");
+            let object = json.object(item, &field)?;
+            json.check_keys(object, &field, &["parts", "position"])?;
+            let names = json.string_list(object.get("parts"), &format!("{field}.parts"))?;
+            let [a, b]: [String; 2] = names
+                .try_into()
+                .map_err(|_| json.err(&format!("{field}.parts"), "must name exactly two parts"))?;
+            let position = match object.get("position") {
+                Some(value) => json.vec3(value, &format!("{field}.position"))?,
+                None => return Err(json.err(&format!("{field}.position"), "missing")),
+            };
+            sidecar.contacts.push(SidecarContact {
+                parts: [a, b],
+                position,
+            });
+        }
+        Ok(sidecar)
+    }
+}
+
+/// The sidecar path looked for beside an OBJ file: `<stem>.fame.json`.
+pub fn default_sidecar_path(obj_path: &Path) -> PathBuf {
+    let stem = obj_path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    obj_path.with_file_name(format!("{stem}.fame.json"))
+}
+
+/// JSON-reading helpers whose errors name the file and the JSON path of the field.
+pub(crate) struct Json<'a> {
+    pub(crate) path: &'a Path,
+}
+
+/// `parent.key`, or `key` at the root.
+pub(crate) fn join_field(parent: &str, key: &str) -> String {
+    if parent.is_empty() {
+        key.to_owned()
+    } else {
+        format!("{parent}.{key}")
+    }
+}
+
+fn type_name(value: &Value) -> &'static str {
+    match value {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "an array",
+        Value::Object(_) => "an object",
+    }
+}
+
+impl Json<'_> {
+    pub(crate) fn err(&self, field: &str, message: impl Into<String>) -> GeomError {
+        let field = if field.is_empty() { "(root)" } else { field };
+        GeomError::parse(self.path, field, message)
+    }
+
+    fn expected(&self, field: &str, what: &str, value: &Value) -> GeomError {
+        self.err(
+            field,
+            format!("expected {what}, found {}", type_name(value)),
+        )
+    }
+
+    pub(crate) fn object<'v>(
+        &self,
+        value: &'v Value,
+        field: &str,
+    ) -> Result<&'v Map<String, Value>> {
+        value
+            .as_object()
+            .ok_or_else(|| self.expected(field, "an object", value))
+    }
+
+    pub(crate) fn array<'v>(&self, value: &'v Value, field: &str) -> Result<&'v [Value]> {
+        value
+            .as_array()
+            .map(Vec::as_slice)
+            .ok_or_else(|| self.expected(field, "an array", value))
+    }
+
+    pub(crate) fn string<'v>(&self, value: &'v Value, field: &str) -> Result<&'v str> {
+        value
+            .as_str()
+            .ok_or_else(|| self.expected(field, "a string", value))
+    }
+
+    /// Refuses keys not in `allowed`.
+    pub(crate) fn check_keys(
+        &self,
+        object: &Map<String, Value>,
+        field: &str,
+        allowed: &[&str],
+    ) -> Result<()> {
+        if let Some(key) = object.keys().find(|k| !allowed.contains(&k.as_str())) {
+            return Err(self.err(
+                &join_field(field, key),
+                format!("unknown field; expected one of {}", allowed.join(", ")),
+            ));
+        }
+        Ok(())
+    }
+
+    /// An optional string member (`null` counts as absent).
+    pub(crate) fn opt_string(
+        &self,
+        object: &Map<String, Value>,
+        field: &str,
+        key: &str,
+    ) -> Result<Option<String>> {
+        match object.get(key) {
+            None | Some(Value::Null) => Ok(None),
+            Some(value) => Ok(Some(
+                self.string(value, &join_field(field, key))?.to_owned(),
+            )),
+        }
+    }
+
+    pub(crate) fn req_string(
+        &self,
+        object: &Map<String, Value>,
+        field: &str,
+        key: &str,
+    ) -> Result<String> {
+        self.opt_string(object, field, key)?
+            .ok_or_else(|| self.err(&join_field(field, key), "missing"))
+    }
+
+    /// An optional array member (absent or `null` is empty).
+    pub(crate) fn opt_array<'v>(
+        &self,
+        object: &'v Map<String, Value>,
+        field: &str,
+        key: &str,
+    ) -> Result<&'v [Value]> {
+        match object.get(key) {
+            None | Some(Value::Null) => Ok(&[]),
+            Some(value) => self.array(value, &join_field(field, key)),
+        }
+    }
+
+    fn string_list(&self, value: Option<&Value>, field: &str) -> Result<Vec<String>> {
+        let value = value.ok_or_else(|| self.err(field, "missing"))?;
+        self.array(value, field)?
+            .iter()
+            .enumerate()
+            .map(|(i, item)| {
+                self.string(item, &format!("{field}[{i}]"))
+                    .map(str::to_owned)
+            })
+            .collect()
+    }
+
+    fn string_list_opt(&self, value: Option<&Value>, field: &str) -> Result<Vec<String>> {
+        match value {
+            None | Some(Value::Null) => Ok(Vec::new()),
+            some => self.string_list(some, field),
+        }
+    }
+
+    pub(crate) fn f64(&self, value: &Value, field: &str) -> Result<f64> {
+        value
+            .as_f64()
+            .ok_or_else(|| self.expected(field, "a number", value))
+    }
+
+    /// A number as f32, refusing values out of the f32 range.
+    pub(crate) fn f32(&self, value: &Value, field: &str) -> Result<f32> {
+        let number = self.f64(value, field)?;
+        let single = number as f32;
+        if !single.is_finite() {
+            return Err(self.err(field, format!("{number} is out of the f32 range")));
+        }
+        Ok(single)
+    }
+
+    pub(crate) fn u32(&self, value: &Value, field: &str) -> Result<u32> {
+        value
+            .as_u64()
+            .and_then(|n| u32::try_from(n).ok())
+            .ok_or_else(|| {
+                self.err(
+                    field,
+                    format!("expected an integer in 0..2^32, found {value}"),
+                )
+            })
+    }
+
+    pub(crate) fn vec3(&self, value: &Value, field: &str) -> Result<[f32; 3]> {
+        let items = self.array(value, field)?;
+        if items.len() != 3 {
+            return Err(self.err(field, format!("expected 3 numbers, found {}", items.len())));
+        }
+        let mut out = [0.0; 3];
+        for (i, item) in items.iter().enumerate() {
+            out[i] = self.f32(item, &format!("{field}[{i}]"))?;
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Sidecar> {
+        Sidecar::from_json_str(text, Path::new("car.fame.json"))
+    }
+
+    #[test]
+    fn full_example_parses() {
+        let sidecar = parse(
+            r#"{"format": "fame-sidecar/1", "name": "wheelbarrow", "categories": ["handcart"],
+                "up": "y", "size": [1.66, 0.6, 0.57], "scale": 0.01,
+                "split": [{"group": "Circle.003", "by": "components"}],
+                "parts": [{"name": "wheel", "groups": ["Wheel", "WheelHub"], "label": "rolling"},
+                          {"name": "barrow", "groups": ["Barrow"]}],
+                "drop": ["BottomScrew"], "symmetry": [["a", "b"]],
+                "contacts": [{"parts": ["wheel", "barrow"], "position": [0.1, 0.0, 0.3]}]}"#,
+        )
+        .unwrap();
+        assert_eq!(sidecar.up, UpAxis::Y);
+        assert_eq!(sidecar.categories, vec![Category::HANDCART]);
+        assert_eq!(sidecar.split[0].by, SplitBy::Components);
+        assert_eq!(sidecar.parts[0].label, Some(Label::ROLLING));
+        assert_eq!(sidecar.parts[1].label, None);
+        assert_eq!(sidecar.contacts[0].position, [0.1, 0.0, 0.3]);
+        assert_eq!(sidecar.size, Some([1.66, 0.6, 0.57]));
+    }
+
+    #[test]
+    fn errors_name_file_and_field() {
+        let cases = [
+            (r#"{"format": "fame-sidecar/1", "colour": 1}"#, "colour"),
+            (r#"{"format": "fame-sidecar/2"}"#, "format"),
+            (r#"{"categories": []}"#, "format"),
+            (
+                r#"{"format": "fame-sidecar/1", "parts": [{"name": "w", "groups": ["g"], "label": "rollin"}]}"#,
+                "parts[0].label",
+            ),
+            (
+                r#"{"format": "fame-sidecar/1", "parts": [{"name": "w", "groups": ["g"], "lable": "x"}]}"#,
+                "parts[0].lable",
+            ),
+            (r#"{"format": "fame-sidecar/1", "size": [1, 2]}"#, "size"),
+            (r#"{"format": "fame-sidecar/1", "up": "x"}"#, "up"),
+            (
+                r#"{"format": "fame-sidecar/1", "contacts": [{"parts": ["a"], "position": [0,0,0]}]}"#,
+                "contacts[0].parts",
+            ),
+            (
+                r#"{"format": "fame-sidecar/1", "split": [{"group": "g", "by": "colour"}]}"#,
+                "split[0].by",
+            ),
+            (r#"{"format": "fame-sidecar/1", "drop": [3]}"#, "drop[0]"),
+            ("{not json", "line 1"),
+        ];
+        for (text, field) in cases {
+            let err = parse(text).unwrap_err().to_string();
+            assert!(err.starts_with("car.fame.json: "), "{err}");
+            assert!(err.contains(&format!(": {field}")), "{field}: {err}");
+        }
+        let err = parse(r#"{"format": "fame-sidecar/1", "parts": [{"name": "w", "groups": ["g"], "label": "rollin"}]}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("did you mean \"rolling\""), "{err}");
+    }
+
+    #[test]
+    fn default_path_is_beside_the_obj() {
+        assert_eq!(
+            default_sidecar_path(Path::new("a/b/chair.obj")),
+            Path::new("a/b/chair.fame.json")
+        );
+    }
+}
