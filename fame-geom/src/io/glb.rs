@@ -70,7 +70,7 @@ impl Builder {
     fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
         let offset = self.bin.len();
         self.bin.extend_from_slice(bytes);
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let mut view = json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len()});
@@ -209,7 +209,7 @@ pub fn glb_to_vec(shape: &Shape) -> Result<Vec<u8>> {
         operation: "glb_to_vec",
         message: e.to_string(),
     })?;
-    while json_bytes.len() % 4 != 0 {
+    while !json_bytes.len().is_multiple_of(4) {
         json_bytes.push(b' ');
     }
     let total = 12

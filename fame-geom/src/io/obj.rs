@@ -177,8 +177,9 @@ fn parse_groups(bytes: &[u8], path: &Path, limits: &Limits) -> Result<Vec<Group>
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
-        ..tobj::LoadOptions::default()
     };
+    // The loader is called at each `mtllib` line, so start with one.
+    let text = format!("mtllib fame-synthetic.mtl\n{text}");
     let (models, _) = tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &options, |_| {
         tobj::load_mtl_buf(&mut Cursor::new(library.as_bytes()))
     })

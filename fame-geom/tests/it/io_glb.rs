@@ -39,11 +39,11 @@ fn split_glb(bytes: &[u8]) -> (Value, Vec<u8>) {
 /// Builds a GLB from a JSON value and a BIN chunk.
 fn join_glb(json: &Value, bin: &[u8]) -> Vec<u8> {
     let mut json_bytes = serde_json::to_vec(json).unwrap();
-    while json_bytes.len() % 4 != 0 {
+    while !json_bytes.len().is_multiple_of(4) {
         json_bytes.push(b' ');
     }
     let mut bin = bin.to_vec();
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + json_bytes.len() + if bin.is_empty() { 0 } else { 8 + bin.len() };
@@ -243,7 +243,7 @@ fn base64_encode(bytes: &[u8]) -> String {
             out.push(TABLE[(n >> (18 - 6 * i) & 63) as usize] as char);
         }
     }
-    while out.len() % 4 != 0 {
+    while !out.len().is_multiple_of(4) {
         out.push('=');
     }
     out
@@ -299,7 +299,8 @@ fn huge_buffer_claims_are_refused_before_allocating() {
 #[test]
 fn bad_extras_name_file_and_field() {
     let bytes = glb_to_vec(&testutil::box_chair()).unwrap();
-    let cases: [(&str, fn(&mut Value)); 5] = [
+    type Edit = fn(&mut Value);
+    let cases: [(&str, Edit); 5] = [
         ("nodes[3].extras.fame.label", |j| {
             j["nodes"][3]["extras"]["fame"]["label"] = json!("suport")
         }),
