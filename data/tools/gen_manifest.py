@@ -1,0 +1,21 @@
+#!/usr/bin/env python3
+"""Build data/annotations/manifest.json from annotations/ikea_stats.json and
+annotations/sh3d_meta.json (written by gen_ikea.py and gen_sh3d.py). Run from data/."""
+import json
+ik = json.load(open('annotations/ikea_stats.json'))
+sh = json.load(open('annotations/sh3d_meta.json'))
+entries = []
+for model, st in sorted(ik['models'].items()):
+    entries.append({'source': 'ikea', 'library': 'ikea-furniture', 'path': model + '.xml',
+                    'annotation': 'annotations/ikea/%s.json' % model, 'category': st['category'],
+                    'name': model.lower() if model.startswith(st['category'] + '_') else '%s_%s' % (st['category'], model.lower()),
+                    'licence': 'MIT', 'creator': 'CLVR lab @ USC (clvrai/furniture)', 'catalog_name': model,
+                    'triangles': st['triangles'], 'parts': st['parts']})
+for m in sh['models']:
+    entries.append({k: m[k] for k in ('source', 'library', 'path', 'annotation', 'category', 'name', 'licence',
+                                      'creator', 'catalog_name', 'triangles', 'parts')})
+names = [e['name'] for e in entries]
+assert len(names) == len(set(names)), 'duplicate library names'
+json.dump(entries, open('annotations/manifest.json', 'w'), indent=1)
+open('annotations/manifest.json', 'a').write('\n')
+print(len(entries), 'entries')
