@@ -172,7 +172,7 @@ def check_sh3d(data, libs, entry):
         if g not in avail: err('%s: dropped group %r not in OBJ' % (where, g))
         used.append(g)
     if len(used) != len(set(used)): err('%s: a group is used twice: %s' % (where, [g for g in used if used.count(g) > 1]))
-    left = avail - set(used)
+    left = {g for g in avail - set(used) if not (g in groups and groups[g]['tris'] == 0)}
     for g in left:
         if not SNAKE.match(g): err('%s: group %r is left unassigned and its name is not snake_case' % (where, g))
     if len(names) + len(left) > 40: err('%s: more than 40 parts' % where)

@@ -55,7 +55,8 @@ TABLE = {
     dict(symmetry=[['leg_left_back', 'leg_left_front', 'leg_right_back', 'leg_right_front'], ['top_back', 'top_front'],
     ['foot_rail_left', 'foot_rail_right'], ['top_rail_left', 'top_rail_right'], ['brace_left', 'brace_right']])),
  (B0, 75): ('desk', 'desk', [('desk_body', ['Desk_desk_main'], P), ('upper_frame', ['Contour'], N), ('rails', ['bus_Szyny'], N),
-    ('handles', ['Handles'], H)], {}),
+    ('handles', ['Handles'], H)],
+    dict(drop=['=Ramka_Ksztalt'], note='Group Ramka_Ksztalt holds only 2-vertex faces (no triangles) and is dropped.')),
  (B0, 152): ('desk', 'lb_desk', [('top', ['DeskTop'], P), ('top_frame', ['LegsTop'], N), ('legs_back', ['Legs2'], S),
     ('legs_front', ['Legs1'], S), ('feet', ['LegsCup', 'LegsBottom', 'Feet'], S), ('modesty_panel', ['BackDesk'], N),
     ('back_frame', ['Frame1', 'Frame2', 'Circle.001', 'Circle.002', 'Circle.003', 'Circle.004'], N),
@@ -230,7 +231,7 @@ def build(root, lib, cid):
         if lab is not None:
             d['label'] = lab
         out_parts.append(d)
-    drop = [resolve(r, gnames, []) for r in extra.get('drop', [])]
+    drop = [r[1:] if r.startswith('=') else resolve(r, gnames, []) for r in extra.get('drop', [])]
     assert 'modelRotation' not in e, (lib, cid)
     size = [round(float(e['width']) / 100, 5), round(float(e['depth']) / 100, 5), round(float(e['height']) / 100, 5)]
     sc = {'format': 'fame-sidecar/1', 'name': name, 'categories': [cat], 'up': 'y', 'size': size}
