@@ -2,11 +2,12 @@
 """Check every FAME-rs library annotation against its source.
 
 usage: python3 tools/check_annotations.py [--ikea DIR] [--sh3d DIR] [--data DIR]
-  --ikea  ikea-furniture folder (default ../shared/data/ikea-furniture, i.e. from /work)
+  --ikea  ikea-furniture folder (default ../shared/data/ikea-furniture, relative to the
+          current directory or else to the repository root, the parent of data/)
   --sh3d  folder holding the extracted .sh3f libraries, one sub-folder per library
           (BlendSwap-CC-0/, Scopia/, BlendSwap-CC-BY/ each with PluginFurnitureCatalog.properties),
           or the extracted .deb root (usr/share/sweethome3d/furniture/*.sh3f are then read as ZIPs)
-          (default /tmp/sh3f)
+          (default /tmp/sh3d_deb, where `dpkg-deb -x sweethome3d-furniture_1.8-1_all.deb /tmp/sh3d_deb` puts it)
   --data  the data/ folder (default: the parent of this script's folder)
 Exit status 0 when everything passes; prints counts per category and source.
 """
@@ -186,10 +187,13 @@ def check_sh3d(data, libs, entry):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('--ikea', default='../shared/data/ikea-furniture')
-    ap.add_argument('--sh3d', default='/tmp/sh3f')
+    ap.add_argument('--sh3d', default='/tmp/sh3d_deb')
     ap.add_argument('--data', default=os.path.dirname(here))
     a = ap.parse_args()
     data = a.data
+    if not os.path.isabs(a.ikea) and not os.path.isdir(a.ikea):
+        # relative to the repository root (the parent of data/)
+        a.ikea = os.path.join(os.path.dirname(os.path.abspath(data)), a.ikea)
     man = json.load(open(os.path.join(data, 'annotations/manifest.json')))
     libs = {}
     names = set()
