@@ -1,1 +1,165 @@
-//! (in progress)
+//! Part-group placement: the two crossover operators of the paper's "Part group exchange" and
+//! "Part group insertion".
+//!
+//! - [`exchange`] replaces a group of parts of one shape by a group of another shape, placed by
+//!   an initial (box) alignment refined on the contact points, with the paper's revert rule
+//!   (5 % of the diagonal) and proportion restore (factor 3) for labelled parts;
+//!   [`place_exchange`] computes the placement alone.
+//! - [`insert`] adds a group where the target has no counterpart, at the location whose
+//!   translation vectors to labelled parts best match the group's context in its source;
+//!   [`insertion_site`] computes the location alone (and which target parts it occupies).
+//!
+//! A part group is a set of [`PartId`]s of a shape; no rotation is ever applied, since input
+//! shapes are pre-aligned.
+
+mod exchange;
+mod insertion;
+
+pub use self::exchange::{
+    ContactMatch, Exchange, ExchangeParams, Placement, PlacementMode, exchange, place_exchange,
+};
+pub use self::insertion::{InsertParams, Insertion, InsertionSite, insert, insertion_site};
+
+use std::collections::HashSet;
+
+use crate::aabb::Aabb;
+use crate::contact::SymmetryGroup;
+use crate::error::{GeomError, Result};
+use crate::math::{Real, Vector};
+use crate::part::PartId;
+use crate::shape::Shape;
+use crate::transform::PartTransform;
+
+/// Checks that every id of `group` is a part of `shape`, and returns the ids sorted, without
+/// duplicates.
+fn checked_group(shape: &Shape, group: &[PartId], what: &str) -> Result<Vec<PartId>> {
+    let mut ids = group.to_vec();
+    ids.sort_unstable();
+    ids.dedup();
+    for &id in &ids {
+        if shape.part(id).is_none() {
+            return Err(GeomError::MissingPart {
+                shape: shape.name.clone(),
+                what: what.to_string(),
+                part: id,
+            });
+        }
+    }
+    Ok(ids)
+}
+
+/// Whether `id` is in the sorted slice `ids`.
+fn in_group(ids: &[PartId], id: PartId) -> bool {
+    ids.binary_search(&id).is_ok()
+}
+
+/// The point midway between the closest points of two boxes; for overlapping boxes, the
+/// centre of their intersection.
+fn box_closest_midpoint(a: &Aabb, b: &Aabb) -> Vector {
+    let lo = a.min.max(b.min);
+    let hi = a.max.min(b.max);
+    (lo + hi) * 0.5
+}
+
+/// The distance from a point to a box (zero inside; infinite for an empty box).
+fn point_box_distance(point: Vector, aabb: &Aabb) -> Real {
+    if aabb.is_empty() {
+        return Real::INFINITY;
+    }
+    let gap = (aabb.min - point).max(point - aabb.max).max(Vector::ZERO);
+    gap.length()
+}
+
+/// A name not in `taken`: `name` itself, else `name_2`, `name_3`, ...
+fn unique_name(name: &str, taken: &HashSet<String>) -> String {
+    if !taken.contains(name) {
+        return name.to_string();
+    }
+    (2u32..)
+        .map(|k| format!("{name}_{k}"))
+        .find(|candidate| !taken.contains(candidate))
+        .unwrap_or_else(|| name.to_string())
+}
+
+/// Copies the parts `incoming` (sorted) of `donor` into `shape`, each transformed by its
+/// entry in `transforms` (parallel to `incoming`), with fresh ids from
+/// [`Shape::next_part_id`] up, unique names, `origin` kept (the donor's name when unset), the
+/// group's internal contacts moved by `contact_transform`, and the group's symmetry groups.
+/// Returns the `(donor id, new id)` pairs, in the order of `incoming`.
+fn add_transformed_group(
+    shape: &mut Shape,
+    donor: &Shape,
+    incoming: &[PartId],
+    transforms: &[PartTransform],
+    contact_transform: &PartTransform,
+) -> Vec<(PartId, PartId)> {
+    let mut taken: HashSet<String> = shape.parts.iter().map(|p| p.name.clone()).collect();
+    let first = shape.next_part_id().0;
+    let mut new_ids = Vec::with_capacity(incoming.len());
+    shape.parts.reserve(incoming.len());
+    for (k, (&donor_id, transform)) in incoming.iter().zip(transforms).enumerate() {
+        let Some(source) = donor.part(donor_id) else {
+            continue;
+        };
+        let mut part = source.clone();
+        let new_id = PartId(first + k as u32);
+        part.id = new_id;
+        part.name = unique_name(&source.name, &taken);
+        taken.insert(part.name.clone());
+        if part.origin.is_none() {
+            part.origin = Some(donor.name.clone());
+        }
+        part.transform(transform);
+        shape.parts.push(part);
+        new_ids.push((donor_id, new_id));
+    }
+    let map = |id: PartId| {
+        new_ids
+            .iter()
+            .find(|(old, _)| *old == id)
+            .map(|(_, new)| *new)
+    };
+    for contact in &donor.contacts {
+        if let (Some(a), Some(b)) = (map(contact.parts[0]), map(contact.parts[1])) {
+            shape.contacts.push(crate::contact::Contact::new(
+                contact_transform.apply(contact.position),
+                a,
+                b,
+            ));
+        }
+    }
+    for group in &donor.symmetry {
+        let mapped: Vec<PartId> = group.parts.iter().filter_map(|&id| map(id)).collect();
+        if mapped.len() >= 2 {
+            shape.symmetry.push(SymmetryGroup::new(mapped));
+        }
+    }
+    new_ids
+}
+
+/// Appends the donor's categories that `shape` does not have yet.
+fn merge_categories(shape: &mut Shape, donor: &Shape) {
+    for category in &donor.categories {
+        if !shape.categories.contains(category) {
+            shape.categories.push(category.clone());
+        }
+    }
+}
+
+/// Whether a group box touches the ground: its min z is within `fraction` of the shape's
+/// diagonal of z = 0.
+fn touches_ground(group_box: &Aabb, diagonal: Real, fraction: Real) -> bool {
+    !group_box.is_empty() && group_box.min.z.abs() <= fraction * diagonal
+}
+
+/// Checks that a parameter is finite and positive.
+fn check_positive(operation: &'static str, name: &str, value: Real) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(GeomError::InvalidArgument {
+            operation,
+            message: format!("{name} must be finite and positive, got {value}"),
+        })
+    }
+}
