@@ -87,6 +87,13 @@ pub struct Insertion {
     pub fallback: bool,
 }
 
+/// The outcome of [`search`].
+struct Found {
+    location: Vector,
+    residual: Real,
+    anchors: Vec<(Label, Vec<PartId>)>,
+}
+
 /// One candidate anchor for a label: one target part or all of the label's parts.
 struct Candidate {
     parts: Vec<PartId>,
@@ -109,7 +116,7 @@ fn search(
     target: &Shape,
     neighbours: &BTreeMap<Label, (Vector, usize)>,
     max_combinations: usize,
-) -> Option<(Vector, Real, Vec<(Label, Vec<PartId>)>)> {
+) -> Option<Found> {
     let mut labels: Vec<(&Label, Vector, usize, Vec<Candidate>)> = Vec::new();
     for (label, &(offset, count)) in neighbours {
         let parts: Vec<(PartId, Vector)> = target
@@ -190,7 +197,11 @@ fn search(
         .zip(&choice)
         .map(|((label, _, _, candidates), &c)| ((*label).clone(), candidates[c].parts.clone()))
         .collect();
-    Some((location, residual, anchors))
+    Some(Found {
+        location,
+        residual,
+        anchors,
+    })
 }
 
 /// The volume of a box (zero when empty).
@@ -280,7 +291,7 @@ fn site(
 
     let (mut location, residual, anchors, fallback) =
         match search(target, &neighbours, params.max_combinations) {
-            Some((location, residual, anchors)) => (location, residual, anchors, false),
+            Some(found) => (found.location, found.residual, found.anchors, false),
             None => {
                 // Fallback: the group's normalised position in the donor's box, mapped into
                 // the target's box (the authors' code maps contacts into an anchor's box in
