@@ -469,6 +469,18 @@ pub fn place_exchange(
 ///
 /// Errors: as [`place_exchange`], and [`GeomError::InvalidShape`] if the offspring does not
 /// validate.
+///
+/// ```
+/// use fame_geom::{exchange, testutil, ExchangeParams, PartId, PlacementMode};
+///
+/// let table = testutil::box_table();
+/// let chair = testutil::box_chair();
+/// let legs_of = |ids: std::ops::Range<u32>| ids.map(PartId).collect::<Vec<_>>();
+/// let child = exchange(&table, &legs_of(1..5), &chair, &legs_of(2..6), &ExchangeParams::default())?;
+/// assert_eq!(child.placement.mode, PlacementMode::Refined);
+/// assert_eq!(child.shape.parts.len(), 5);
+/// # Ok::<(), fame_geom::GeomError>(())
+/// ```
 pub fn exchange(
     target: &Shape,
     removed: &[PartId],
@@ -541,6 +553,23 @@ mod tests {
             Vector::splat(9.0),
         ];
         assert_eq!(greedy_match(&sources, &targets), vec![(1, 0), (0, 1)]);
+    }
+
+    #[test]
+    fn refined_alignment_translates_for_one_pair_and_rejects_absurd_scales() {
+        let one = refined_alignment(&[Vector::ZERO], &[Vector::ONE], 1e-3, 10.0);
+        assert_eq!(one, PartTransform::from_translation(Vector::ONE));
+        // x needs a scale of 20 (absurd: kept at 1), y a scale of 2, z has no offset.
+        let sources = [Vector::new(-0.1, -1.0, 0.0), Vector::new(0.1, 1.0, 0.0)];
+        let targets = [Vector::new(-2.0, -2.0, 0.0), Vector::new(2.0, 2.0, 0.0)];
+        let t = refined_alignment(&sources, &targets, 1e-3, 10.0);
+        assert_eq!(t.scale, Vector::new(1.0, 2.0, 1.0));
+        // A mirrored pair (negative scale) also keeps 1.
+        let flipped = [targets[1], targets[0]];
+        assert_eq!(
+            refined_alignment(&sources, &flipped, 1e-3, 10.0).scale,
+            Vector::ONE
+        );
     }
 
     #[test]
