@@ -1,1 +1,87 @@
-fn main() {}
+//! The `fame` command: import, inspect and evolve segmented 3D shapes.
+//!
+//! Exit codes: 0 on success, 1 for a user error (bad input, a missing file; the message
+//! names the file and the field), 2 for an internal error.
+
+mod data;
+mod demo;
+mod inspect;
+mod library;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// FAME-rs: functionality-aware evolution of segmented 3D shapes.
+#[derive(Parser, Debug)]
+#[command(name = "fame", version, about, long_about = None)]
+struct Cli {
+    /// The shipped data folder (default: $FAME_DATA, else ./data, else the one beside the
+    /// sources this binary was built from).
+    #[arg(long, global = true, value_name = "DIR")]
+    data: Option<PathBuf>,
+    /// Print machine-readable JSON instead of text.
+    #[arg(long, global = true)]
+    json: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Cross every pair of a shipped demo population by part-group exchange and insertion,
+    /// check each offspring's stability, and write the offspring as GLB files.
+    Demo(demo::DemoArgs),
+    /// Print the parts, labels, contacts and stability of shape files.
+    Info(inspect::InfoArgs),
+    /// Import OBJ (+ JSON sidecar), GLB/glTF, IKEA MJCF or OFF (+ .seg) files into canonical
+    /// GLB files, with detected contacts and surface samples.
+    Import(inspect::ImportArgs),
+    /// Build the shipped shape library from its sources and annotations.
+    Library(library::LibraryArgs),
+}
+
+/// An error with its exit code.
+#[derive(Debug)]
+pub(crate) enum CliError {
+    /// Bad input or usage: exit code 1.
+    User(anyhow::Error),
+    /// A bug or an unexpected failure: exit code 2.
+    Internal(anyhow::Error),
+}
+
+impl<E: Into<anyhow::Error>> From<E> for CliError {
+    fn from(error: E) -> Self {
+        CliError::User(error.into())
+    }
+}
+
+/// The result type of the subcommands.
+pub(crate) type CliResult<T = ()> = Result<T, CliError>;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let data = data::DataDir::locate(cli.data.as_deref());
+    let outcome = std::panic::catch_unwind(|| match &cli.command {
+        Command::Demo(args) => demo::run(args, &data, cli.json),
+        Command::Info(args) => inspect::info(args, cli.json),
+        Command::Import(args) => inspect::import(args, cli.json),
+        Command::Library(args) => library::run(args, &data, cli.json),
+    });
+    match outcome {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(CliError::User(error))) => {
+            eprintln!("error: {error:#}");
+            ExitCode::from(1)
+        }
+        Ok(Err(CliError::Internal(error))) => {
+            eprintln!("internal error: {error:#}");
+            ExitCode::from(2)
+        }
+        Err(_) => {
+            eprintln!("internal error: the command panicked (please report this)");
+            ExitCode::from(2)
+        }
+    }
+}

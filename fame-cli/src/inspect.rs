@@ -1,0 +1,198 @@
+//! `fame info` and `fame import`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use clap::Args;
+use fame_geom::{ContactParams, Shape, StabilityParams, io};
+use serde::Serialize;
+
+use crate::CliResult;
+
+/// Arguments of `fame info`.
+#[derive(Args, Debug)]
+pub(crate) struct InfoArgs {
+    /// Shape files (canonical `.glb`, or anything `fame import` reads).
+    #[arg(required = true, value_name = "SHAPE")]
+    shapes: Vec<PathBuf>,
+}
+
+/// Arguments of `fame import`.
+#[derive(Args, Debug)]
+pub(crate) struct ImportArgs {
+    /// Source files: `.obj` (with `<stem>.fame.json` beside it, if present), `.glb`/`.gltf`,
+    /// IKEA MuJoCo `.xml` assemblies, `.off` (with `<stem>.seg` beside it, if present).
+    #[arg(required = true, value_name = "SRC")]
+    sources: Vec<PathBuf>,
+    /// The output folder; each source becomes `<DIR>/<name>.glb`.
+    #[arg(short, long, value_name = "DIR")]
+    out: PathBuf,
+    /// Surface samples per shape.
+    #[arg(long, default_value_t = fame_geom::DEFAULT_SAMPLES_PER_SHAPE)]
+    samples: usize,
+    /// The sampling seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Replace existing output files (otherwise an existing file is an error).
+    #[arg(long)]
+    force: bool,
+}
+
+/// Reads a shape from any supported file, by extension, with the loader's notes.
+pub(crate) fn load_any(path: &Path) -> anyhow::Result<(Shape, Vec<String>)> {
+    let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    match extension.as_deref() {
+        Some("glb" | "gltf") => Ok((io::read_glb(path)?, Vec::new())),
+        Some("obj") => {
+            let import = io::read_obj(path, None)?;
+            let mut notes = import.report.warnings.clone();
+            for group in &import.report.unlisted_groups {
+                notes.push(format!("group {group:?} became an unlabelled part (name it in the sidecar)"));
+            }
+            Ok((import.shape, notes))
+        }
+        Some("xml") => {
+            let import = io::read_mjcf(path)?;
+            Ok((import.shape, import.report.warnings.clone()))
+        }
+        Some("off") => {
+            let seg = path.with_extension("seg");
+            let seg = seg.is_file().then_some(seg);
+            Ok((io::read_off(path, seg.as_deref(), &io::Limits::default())?, Vec::new()))
+        }
+        _ => bail!("{}: unknown file type (expected .glb, .gltf, .obj, .xml or .off)", path.display()),
+    }
+}
+
+#[derive(Serialize)]
+struct PartInfo {
+    id: u32,
+    name: String,
+    label: Option<String>,
+    triangles: usize,
+    samples: usize,
+}
+
+#[derive(Serialize)]
+struct ShapeInfo {
+    file: String,
+    name: String,
+    categories: Vec<String>,
+    parts: Vec<PartInfo>,
+    contacts: usize,
+    symmetry_groups: Vec<Vec<u32>>,
+    extent: [f32; 3],
+    stable: bool,
+    support: String,
+    notes: Vec<String>,
+}
+
+fn describe(path: &Path, shape: &Shape, notes: Vec<String>) -> ShapeInfo {
+    let verdict = fame_geom::stability(shape, &StabilityParams::default());
+    ShapeInfo {
+        file: path.display().to_string(),
+        name: shape.name.clone(),
+        categories: shape.categories.iter().map(|c| c.to_string()).collect(),
+        parts: shape
+            .parts
+            .iter()
+            .map(|p| PartInfo {
+                id: p.id.0,
+                name: p.name.clone(),
+                label: p.label.as_ref().map(|l| l.to_string()),
+                triangles: p.mesh.triangles().len(),
+                samples: p.samples.len(),
+            })
+            .collect(),
+        contacts: shape.contacts.len(),
+        symmetry_groups: shape.symmetry.iter().map(|g| g.parts.iter().map(|p| p.0).collect()).collect(),
+        extent: shape.aabb().extent().to_array(),
+        stable: verdict.stable,
+        support: format!("{:?}", verdict.kind),
+        notes,
+    }
+}
+
+/// Runs `fame info`.
+pub(crate) fn info(args: &InfoArgs, json: bool) -> CliResult {
+    let mut infos = Vec::new();
+    for path in &args.shapes {
+        let (shape, notes) = load_any(path)?;
+        infos.push(describe(path, &shape, notes));
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&infos).map_err(|e| crate::CliError::Internal(e.into()))?);
+        return Ok(());
+    }
+    for info in &infos {
+        println!(
+            "{} ({}): {} parts, {} contacts, extent {:.3} x {:.3} x {:.3}, {}",
+            info.name,
+            info.categories.join(", "),
+            info.parts.len(),
+            info.contacts,
+            info.extent[0],
+            info.extent[1],
+            info.extent[2],
+            if info.stable { "stable" } else { "not stable" }
+        );
+        for part in &info.parts {
+            println!(
+                "  #{:<3} {:<28} {:<10} {:>7} triangles {:>5} samples",
+                part.id,
+                part.name,
+                part.label.as_deref().unwrap_or("-"),
+                part.triangles,
+                part.samples
+            );
+        }
+        for note in &info.notes {
+            println!("  note: {note}");
+        }
+    }
+    Ok(())
+}
+
+/// Detects contacts (keeping given ones), samples the surface, validates: what every import
+/// does after loading.
+pub(crate) fn finish_shape(shape: &mut Shape, samples: usize, seed: u64) -> anyhow::Result<usize> {
+    let added = fame_geom::add_detected_contacts(shape, &ContactParams::default());
+    if shape.parts.iter().all(|p| p.samples.is_empty()) {
+        fame_geom::sample_surface(shape, samples, seed);
+    }
+    shape.validate().with_context(|| format!("shape {:?}", shape.name))?;
+    Ok(added)
+}
+
+/// Runs `fame import`.
+pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
+    std::fs::create_dir_all(&args.out).with_context(|| format!("{}: cannot create", args.out.display()))?;
+    let mut infos = Vec::new();
+    for path in &args.sources {
+        let (mut shape, mut notes) = load_any(path)?;
+        let added = finish_shape(&mut shape, args.samples, args.seed)?;
+        notes.push(format!("{added} contacts detected"));
+        let unlabelled: Vec<&str> =
+            shape.parts.iter().filter(|p| p.label.is_none()).map(|p| p.name.as_str()).collect();
+        if !unlabelled.is_empty() {
+            notes.push(format!("unlabelled parts (label them in the sidecar): {}", unlabelled.join(", ")));
+        }
+        let out = args.out.join(format!("{}.glb", shape.name));
+        if out.exists() && !args.force {
+            return Err(anyhow::anyhow!("{}: exists; pass --force to replace it", out.display()).into());
+        }
+        io::write_glb(&shape, &out)?;
+        infos.push(describe(&out, &shape, notes));
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&infos).map_err(|e| crate::CliError::Internal(e.into()))?);
+    } else {
+        for info in &infos {
+            println!("{}: {} parts, {} contacts", info.file, info.parts.len(), info.contacts);
+            for note in &info.notes {
+                println!("  {note}");
+            }
+        }
+    }
+    Ok(())
+}
