@@ -1,1 +1,337 @@
-//! (in progress)
+//! OFF meshes with optional per-face `.seg` segmentations (the Princeton Segmentation
+//! Benchmark / COSEG convention).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use crate::error::{GeomError, Result};
+use crate::io::atomic::{Limits, read_file_limited};
+use crate::math::Vector;
+use crate::mesh::Mesh;
+use crate::part::{Part, PartId};
+use crate::shape::Shape;
+use crate::transform::PartTransform;
+
+/// Reads an ASCII OFF mesh, split into parts by an optional `.seg` file, as a [`Shape`].
+///
+/// The OFF header may be `OFF`, `COFF`, `NOFF`, `CNOFF`, `STOFF` and the like (per-vertex
+/// colours, normals and texture coordinates after the three coordinates are ignored, as are
+/// face colours after the indices); the counts may follow the keyword on the same line, even
+/// glued to it (`OFF1234 5678 0`, as some ModelNet files have). `#` starts a comment. Binary
+/// OFF and 4D OFF are refused. Polygons are triangulated as fans from their first corner.
+///
+/// The seg file holds one integer label per OFF face, one per line (blank lines are skipped),
+/// in face order; faces with the same label form one part named `seg<label>` (parts in
+/// ascending label order). String labels are not accepted: convert them to integers first.
+/// Without a seg file the whole mesh is one part named `whole`. A seg file whose label count
+/// differs from the face count is an error naming both counts and the seg file.
+///
+/// The shape is named after the OFF file's stem and has no category. Axes are kept as they
+/// are (no up-axis conversion); the shape is then centred at x = y = 0 and dropped to z = 0.
+pub fn read_off(path: &Path, seg: Option<&Path>, limits: &Limits) -> Result<Shape> {
+    let bytes = read_file_limited(path, limits)?;
+    let text = std::str::from_utf8(&bytes)
+        .map_err(|e| GeomError::parse(path, "text", format!("OFF file is not UTF-8: {e}")))?;
+    let off = parse_off(text, path, limits)?;
+    let labels = match seg {
+        Some(seg_path) => Some(read_seg(seg_path, off.face_count, limits)?),
+        None => None,
+    };
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut shape = Shape::new(name);
+    match labels {
+        None => {
+            let triangles = off.triangles.iter().map(|&(_, t)| t).collect();
+            let mesh = Mesh::try_new(off.vertices, triangles)
+                .map_err(|e| GeomError::parse(path, "mesh", e.to_string()))?;
+            shape.parts.push(Part::new(PartId(0), "whole", mesh));
+        }
+        Some(labels) => {
+            let mut groups: BTreeMap<i64, Vec<[u32; 3]>> = BTreeMap::new();
+            for &(face, triangle) in &off.triangles {
+                groups
+                    .entry(labels[face as usize])
+                    .or_default()
+                    .push(triangle);
+            }
+            Limits::check(path, "parts", groups.len() as u64, limits.max_parts)?;
+            let mut remap = vec![u32::MAX; off.vertices.len()];
+            for (part_idx, (label, triangles)) in groups.into_iter().enumerate() {
+                let mesh = compact_mesh(&off.vertices, &triangles, &mut remap);
+                shape.parts.push(Part::new(
+                    PartId(part_idx as u32),
+                    format!("seg{label}"),
+                    mesh,
+                ));
+            }
+        }
+    }
+    canonicalize_placement(&mut shape);
+    shape.validate()?;
+    Ok(shape)
+}
+
+/// The mesh made of `triangles` over `vertices`, with only the vertices they use.
+/// `remap` has one entry per vertex and is left all `u32::MAX` again on return.
+fn compact_mesh(vertices: &[Vector], triangles: &[[u32; 3]], remap: &mut [u32]) -> Mesh {
+    let mut used: Vec<u32> = Vec::new();
+    let mut local_vertices = Vec::new();
+    let local_triangles = triangles
+        .iter()
+        .map(|t| {
+            t.map(|i| {
+                let slot = &mut remap[i as usize];
+                if *slot == u32::MAX {
+                    *slot = local_vertices.len() as u32;
+                    local_vertices.push(vertices[i as usize]);
+                    used.push(i);
+                }
+                *slot
+            })
+        })
+        .collect();
+    for i in used {
+        remap[i as usize] = u32::MAX;
+    }
+    // Indices are in range by construction and vertices were checked finite by the parser.
+    Mesh::try_new(local_vertices, local_triangles).unwrap_or_default()
+}
+
+/// Centres the shape's bounding box at x = y = 0 and drops it to z = 0.
+pub(crate) fn canonicalize_placement(shape: &mut Shape) {
+    let aabb = shape.aabb();
+    if aabb.is_empty() {
+        return;
+    }
+    let center = aabb.center();
+    let offset = Vector::new(-center.x, -center.y, -aabb.min.z);
+    if offset != Vector::ZERO {
+        shape.transform(&PartTransform::from_translation(offset));
+    }
+}
+
+/// A parsed OFF file: vertices and triangles tagged with the face they came from.
+#[derive(Debug)]
+struct Off {
+    vertices: Vec<Vector>,
+    triangles: Vec<(u32, [u32; 3])>,
+    face_count: usize,
+}
+
+/// The non-empty lines of `text` with comments removed, with their 1-based line numbers.
+fn content_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.lines().enumerate().filter_map(|(i, line)| {
+        let line = line.split('#').next().unwrap_or("").trim();
+        (!line.is_empty()).then_some((i + 1, line))
+    })
+}
+
+fn parse_off(text: &str, path: &Path, limits: &Limits) -> Result<Off> {
+    let mut lines = content_lines(text);
+    let line_error = |line_no: usize, message: String| {
+        GeomError::parse(path, format!("line {line_no}"), message)
+    };
+    let (header_no, header) = lines
+        .next()
+        .ok_or_else(|| GeomError::parse(path, "header", "empty OFF file"))?;
+    let keyword_end = header.find("OFF").map(|i| i + 3).ok_or_else(|| {
+        line_error(
+            header_no,
+            format!("expected an OFF header, found {header:?}"),
+        )
+    })?;
+    let keyword = &header[..keyword_end];
+    let prefix = &keyword[..keyword.len() - 3];
+    if !prefix.chars().all(|c| matches!(c, 'S' | 'T' | 'C' | 'N')) {
+        return Err(line_error(
+            header_no,
+            format!("unsupported OFF variant {keyword:?}"),
+        ));
+    }
+    let rest = header[keyword_end..].trim();
+    if rest.split_ascii_whitespace().next() == Some("BINARY") {
+        return Err(line_error(header_no, "binary OFF is not supported".into()));
+    }
+    let (counts_no, counts) = if rest.is_empty() {
+        lines
+            .next()
+            .ok_or_else(|| GeomError::parse(path, "header", "OFF file has no counts"))?
+    } else {
+        (header_no, rest)
+    };
+    let mut numbers = counts.split_ascii_whitespace();
+    let mut count = |what: &str| -> Result<u64> {
+        let token = numbers
+            .next()
+            .ok_or_else(|| line_error(counts_no, format!("missing the {what} count")))?;
+        token
+            .parse::<u64>()
+            .map_err(|_| line_error(counts_no, format!("bad {what} count {token:?}")))
+    };
+    let n_vertices = count("vertex")?;
+    let n_faces = count("face")?;
+    Limits::check(path, "vertices", n_vertices, limits.max_vertices)?;
+    Limits::check(path, "faces", n_faces, limits.max_triangles)?;
+
+    let mut vertices = Vec::with_capacity(n_vertices as usize);
+    for vertex_idx in 0..n_vertices {
+        let (line_no, line) = lines.next().ok_or_else(|| {
+            GeomError::parse(
+                path,
+                "vertices",
+                format!("file ends after {vertex_idx} of {n_vertices} vertices"),
+            )
+        })?;
+        let mut tokens = line.split_ascii_whitespace();
+        let mut xyz = [0.0f32; 3];
+        for slot in &mut xyz {
+            let token = tokens
+                .next()
+                .ok_or_else(|| line_error(line_no, "a vertex needs three coordinates".into()))?;
+            *slot = token
+                .parse()
+                .ok()
+                .filter(|v: &f32| v.is_finite())
+                .ok_or_else(|| line_error(line_no, format!("bad coordinate {token:?}")))?;
+        }
+        vertices.push(Vector::from_array(xyz));
+    }
+
+    let mut triangles = Vec::with_capacity(n_faces as usize);
+    let mut corners: Vec<u32> = Vec::new();
+    for face_idx in 0..n_faces {
+        let (line_no, line) = lines.next().ok_or_else(|| {
+            GeomError::parse(
+                path,
+                "faces",
+                format!("file ends after {face_idx} of {n_faces} faces"),
+            )
+        })?;
+        let mut tokens = line.split_ascii_whitespace();
+        let k_token = tokens.next().unwrap_or("");
+        let k: usize = k_token
+            .parse()
+            .map_err(|_| line_error(line_no, format!("bad corner count {k_token:?}")))?;
+        if k < 3 {
+            return Err(line_error(
+                line_no,
+                format!("face {face_idx} has {k} corners, need 3"),
+            ));
+        }
+        corners.clear();
+        for _ in 0..k {
+            let token = tokens.next().ok_or_else(|| {
+                line_error(
+                    line_no,
+                    format!("face {face_idx} lists fewer than {k} corners"),
+                )
+            })?;
+            let index = token
+                .parse::<u64>()
+                .ok()
+                .filter(|&i| i < n_vertices)
+                .ok_or_else(|| {
+                    line_error(
+                        line_no,
+                        format!("bad vertex index {token:?} (there are {n_vertices} vertices)"),
+                    )
+                })?;
+            corners.push(index as u32);
+        }
+        for j in 1..k - 1 {
+            triangles.push((face_idx as u32, [corners[0], corners[j], corners[j + 1]]));
+        }
+        Limits::check(
+            path,
+            "triangles",
+            triangles.len() as u64,
+            limits.max_triangles,
+        )?;
+    }
+    Ok(Off {
+        vertices,
+        triangles,
+        face_count: n_faces as usize,
+    })
+}
+
+/// Reads one integer label per face from a seg file.
+fn read_seg(path: &Path, face_count: usize, limits: &Limits) -> Result<Vec<i64>> {
+    let bytes = read_file_limited(path, limits)?;
+    let text = std::str::from_utf8(&bytes)
+        .map_err(|e| GeomError::parse(path, "text", format!("seg file is not UTF-8: {e}")))?;
+    let mut labels = Vec::with_capacity(face_count);
+    for (line_idx, line) in text.lines().enumerate() {
+        let token = line.trim();
+        if token.is_empty() {
+            continue;
+        }
+        let label = token.parse::<i64>().map_err(|_| {
+            GeomError::parse(
+                path,
+                format!("line {}", line_idx + 1),
+                format!("expected an integer face label, found {token:?}"),
+            )
+        })?;
+        labels.push(label);
+        if labels.len() > face_count {
+            break;
+        }
+    }
+    if labels.len() != face_count {
+        let found = if labels.len() > face_count {
+            format!("more than {face_count}")
+        } else {
+            labels.len().to_string()
+        };
+        return Err(GeomError::parse(
+            path,
+            "labels",
+            format!("the seg file has {found} face labels but the OFF mesh has {face_count} faces"),
+        ));
+    }
+    Ok(labels)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn glued_header_and_variants() {
+        let text = "COFF4 2 0\n0 0 0 255 0 0\n1 0 0 1 2 3\n1 1 0 0 0 0\n0 1 0 0 0 0\n\
+                    3 0 1 2\n3 0 2 3 255 0 0\n";
+        let off = parse_off(text, Path::new("g.off"), &Limits::default()).unwrap();
+        assert_eq!(off.vertices.len(), 4);
+        assert_eq!(off.triangles.len(), 2);
+        assert_eq!(off.face_count, 2);
+        let err = parse_off("4OFF\n1 0 0\n", Path::new("h.off"), &Limits::default())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("h.off") && err.contains("4OFF"), "{err}");
+    }
+
+    #[test]
+    fn bad_index_names_the_line() {
+        let text = "OFF\n# a comment\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n";
+        let err = parse_off(text, Path::new("i.off"), &Limits::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("i.off") && err.contains("line 7") && err.contains("\"7\""),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn face_count_over_limit_is_refused() {
+        let text = "OFF\n3 999999999 0\n";
+        let err = parse_off(text, Path::new("l.off"), &Limits::default())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("l.off") && err.contains("faces"), "{err}");
+    }
+}
