@@ -27,7 +27,9 @@ fn ikea_models(shared: &Path) -> Vec<PathBuf> {
 }
 
 /// The smallest mesh distance from part `index` to any other part, stopping early at one
-/// within `tolerance` (boxes farther apart than that are skipped without a mesh query).
+/// within `tolerance`. Parts whose boxes are farther apart than the best distance so far (or
+/// than 4 × `tolerance`) get no mesh query; when none gets one, the smallest box distance is
+/// returned, which is then more than the tolerance.
 fn nearest_neighbour_distance(import: &MjcfImport, index: usize, tolerance: Real) -> Real {
     let parts = &import.shape.parts;
     let this = parts[index]
@@ -40,9 +42,11 @@ fn nearest_neighbour_distance(import: &MjcfImport, index: usize, tolerance: Real
         .map(|j| (this_box.distance(&parts[j].aabb()), j))
         .collect();
     others.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut best = Real::INFINITY;
-    for (box_distance, j) in others {
-        if box_distance >= best.min(tolerance * 4.0) {
+    let mut best = others
+        .first()
+        .map_or(Real::INFINITY, |o| o.0.max(4.0 * tolerance));
+    for &(box_distance, j) in &others {
+        if box_distance >= best.min(4.0 * tolerance) {
             break;
         }
         let other = parts[j].mesh.to_trimesh().expect("part mesh is not empty");
@@ -54,19 +58,7 @@ fn nearest_neighbour_distance(import: &MjcfImport, index: usize, tolerance: Real
             break;
         }
     }
-    best.min(others_fallback(import, index, best))
-}
-
-/// The box distance to the nearest other part when no mesh query ran (for the message).
-fn others_fallback(import: &MjcfImport, index: usize, best: Real) -> Real {
-    if best.is_finite() {
-        return best;
-    }
-    let parts = &import.shape.parts;
-    (0..parts.len())
-        .filter(|&j| j != index)
-        .map(|j| parts[index].aabb().distance(&parts[j].aabb()))
-        .fold(Real::INFINITY, Real::min)
+    best
 }
 
 #[test]
@@ -77,8 +69,11 @@ fn every_ikea_model_loads() {
     let models = ikea_models(&shared);
     assert_eq!(models.len(), 58, "the README lists 58 models");
     let mut worst_gap: (Real, String) = (0.0, String::new());
+    let mut load_time = std::time::Duration::ZERO;
     for path in &models {
+        let start = std::time::Instant::now();
         let import = read_mjcf(path).unwrap_or_else(|e| panic!("{e}"));
+        load_time += start.elapsed();
         let shape = &import.shape;
         let name = &shape.name;
         shape.validate().unwrap();
@@ -184,6 +179,7 @@ fn every_ikea_model_loads() {
             eprintln!("   warning: {w} (diagonal {})", shape.diagonal());
         }
     }
+    eprintln!("loading all {} models took {load_time:?}", models.len());
     eprintln!(
         "largest nearest-neighbour gap: {} ({})",
         worst_gap.0, worst_gap.1
