@@ -23,7 +23,8 @@ use crate::transform::PartTransform;
 /// The seg file holds one integer label per OFF face, one per line (blank lines are skipped),
 /// in face order; faces with the same label form one part named `seg<label>` (parts in
 /// ascending label order). String labels are not accepted: convert them to integers first.
-/// Without a seg file the whole mesh is one part named `whole`. A seg file whose label count
+/// Without a seg file the whole mesh is one part named `whole`. Vertices no face uses are
+/// dropped. A seg file whose label count
 /// differs from the face count is an error naming both counts and the seg file.
 ///
 /// The shape is named after the OFF file's stem and has no category. Axes are kept as they
@@ -44,9 +45,9 @@ pub fn read_off(path: &Path, seg: Option<&Path>, limits: &Limits) -> Result<Shap
     let mut shape = Shape::new(name);
     match labels {
         None => {
-            let triangles = off.triangles.iter().map(|&(_, t)| t).collect();
-            let mesh = Mesh::try_new(off.vertices, triangles)
-                .map_err(|e| GeomError::parse(path, "mesh", e.to_string()))?;
+            let triangles: Vec<[u32; 3]> = off.triangles.iter().map(|&(_, t)| t).collect();
+            let mut remap = vec![u32::MAX; off.vertices.len()];
+            let mesh = compact_mesh(&off.vertices, &triangles, &mut remap, path)?;
             shape.parts.push(Part::new(PartId(0), "whole", mesh));
         }
         Some(labels) => {
@@ -60,7 +61,7 @@ pub fn read_off(path: &Path, seg: Option<&Path>, limits: &Limits) -> Result<Shap
             Limits::check(path, "parts", groups.len() as u64, limits.max_parts)?;
             let mut remap = vec![u32::MAX; off.vertices.len()];
             for (part_idx, (label, triangles)) in groups.into_iter().enumerate() {
-                let mesh = compact_mesh(&off.vertices, &triangles, &mut remap);
+                let mesh = compact_mesh(&off.vertices, &triangles, &mut remap, path)?;
                 shape.parts.push(Part::new(
                     PartId(part_idx as u32),
                     format!("seg{label}"),
@@ -76,7 +77,12 @@ pub fn read_off(path: &Path, seg: Option<&Path>, limits: &Limits) -> Result<Shap
 
 /// The mesh made of `triangles` over `vertices`, with only the vertices they use.
 /// `remap` has one entry per vertex and is left all `u32::MAX` again on return.
-fn compact_mesh(vertices: &[Vector], triangles: &[[u32; 3]], remap: &mut [u32]) -> Mesh {
+fn compact_mesh(
+    vertices: &[Vector],
+    triangles: &[[u32; 3]],
+    remap: &mut [u32],
+    path: &Path,
+) -> Result<Mesh> {
     let mut used: Vec<u32> = Vec::new();
     let mut local_vertices = Vec::new();
     let local_triangles = triangles
@@ -96,8 +102,8 @@ fn compact_mesh(vertices: &[Vector], triangles: &[[u32; 3]], remap: &mut [u32]) 
     for i in used {
         remap[i as usize] = u32::MAX;
     }
-    // Indices are in range by construction and vertices were checked finite by the parser.
-    Mesh::try_new(local_vertices, local_triangles).unwrap_or_default()
+    Mesh::try_new(local_vertices, local_triangles)
+        .map_err(|e| GeomError::parse(path, "mesh", e.to_string()))
 }
 
 /// Centres the shape's bounding box at x = y = 0 and drops it to z = 0.

@@ -165,6 +165,12 @@ fn ascii_error(path: &Path, line_no: usize, message: &str) -> GeomError {
     GeomError::parse(path, format!("line {line_no}"), message)
 }
 
+/// The merge key of a point: its coordinates' bits, with `-0.0` counted as `0.0`.
+fn vertex_key(point: Vector) -> [u32; 3] {
+    let point = point + Vector::ZERO;
+    [point.x.to_bits(), point.y.to_bits(), point.z.to_bits()]
+}
+
 /// Builds an indexed mesh from triangle soup, merging bit-identical corners.
 pub(crate) struct MeshBuilder {
     vertices: Vec<Vector>,
@@ -184,12 +190,10 @@ impl MeshBuilder {
 
     /// The index of `point`, adding it when new.
     fn vertex(&mut self, point: Vector) -> u32 {
-        // `+ 0.0` turns -0.0 into 0.0 so that both zeros merge.
-        let point = point + Vector::ZERO;
-        let key = [point.x.to_bits(), point.y.to_bits(), point.z.to_bits()];
         let next = self.vertices.len() as u32;
-        *self.index_of.entry(key).or_insert_with(|| {
-            self.vertices.push(point);
+        *self.index_of.entry(vertex_key(point)).or_insert_with(|| {
+            // Stored as `+ 0.0` too, so a merged -0.0 reads back as 0.0 whichever came first.
+            self.vertices.push(point + Vector::ZERO);
             next
         })
     }
@@ -208,10 +212,14 @@ impl MeshBuilder {
                 format!("non-finite vertex coordinate {bad:?}"),
             ));
         }
-        let [a, b, c] = corners.map(|p| self.vertex(p));
-        if a != b && b != c && a != c {
-            self.triangles.push([a, b, c]);
+        // A triangle with two bit-identical corners is dropped before its corners are added,
+        // so that no vertex is left unused.
+        let keys = corners.map(vertex_key);
+        if keys[0] == keys[1] || keys[1] == keys[2] || keys[0] == keys[2] {
+            return Ok(());
         }
+        let triangle = corners.map(|p| self.vertex(p));
+        self.triangles.push(triangle);
         Ok(())
     }
 
@@ -393,5 +401,43 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("missing.stl"), "{err}");
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+        /// Parsing a binary STL keeps every non-degenerate triangle, in order, and makes one
+        /// vertex per distinct corner of those triangles.
+        #[test]
+        fn binary_round_trip(
+            raw in proptest::collection::vec(proptest::array::uniform9(0u8..4), 0..40)
+        ) {
+            let triangles: Vec<[[f32; 3]; 3]> = raw
+                .iter()
+                .map(|t| {
+                    let c = |i: usize| [f32::from(t[i]), f32::from(t[i + 1]) * 0.5, -f32::from(t[i + 2])];
+                    [c(0), c(3), c(6)]
+                })
+                .collect();
+            let mesh = parse_stl(&binary_stl(&triangles), Path::new("p.stl"), &Limits::default()).unwrap();
+            let kept: Vec<&[[f32; 3]; 3]> = triangles
+                .iter()
+                .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+                .collect();
+            proptest::prop_assert_eq!(mesh.triangles().len(), kept.len());
+            for (i, t) in kept.iter().enumerate() {
+                let corners = mesh.triangle(i).map(|v| v.to_array());
+                proptest::prop_assert_eq!(&corners, *t);
+            }
+            let mut distinct: Vec<[u32; 3]> = kept
+                .iter()
+                .copied()
+                .flatten()
+                .map(|c| c.map(|x| (x + 0.0).to_bits()))
+                .collect();
+            distinct.sort_unstable();
+            distinct.dedup();
+            proptest::prop_assert_eq!(mesh.vertices().len(), distinct.len());
+        }
     }
 }

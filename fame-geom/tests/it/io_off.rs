@@ -67,6 +67,19 @@ fn off_without_seg_is_one_part() {
 }
 
 #[test]
+fn unused_vertices_are_dropped() {
+    let dir = tempfile::tempdir().unwrap();
+    let off = write(
+        dir.path(),
+        "stray.off",
+        "OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n50 50 50\n3 0 1 2\n",
+    );
+    let shape = read_off(&off, None, &Limits::default()).unwrap();
+    assert_eq!(shape.parts[0].mesh.vertices().len(), 3);
+    assert!((shape.aabb().extent() - Vector::new(1.0, 1.0, 0.0)).length() < 1e-6);
+}
+
+#[test]
 fn seg_count_mismatch_names_both_counts_and_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let off = write(dir.path(), "squares.off", OFF);
