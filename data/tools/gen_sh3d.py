@@ -56,7 +56,7 @@ TABLE = {
     ['foot_rail_left', 'foot_rail_right'], ['top_rail_left', 'top_rail_right'], ['brace_left', 'brace_right']])),
  (B0, 75): ('desk', 'desk', [('desk_body', ['Desk_desk_main'], P), ('upper_frame', ['Contour'], N), ('rails', ['bus_Szyny'], N),
     ('handles', ['Handles'], H)],
-    dict(drop=['=Ramka_Ksztalt'], note='Group Ramka_Ksztalt holds only 2-vertex faces (no triangles) and is dropped.')),
+    dict(note='Group Ramka_Ksztalt holds only 2-vertex faces (no triangles); the importer ignores groups without triangles.')),
  (B0, 152): ('desk', 'lb_desk', [('top', ['DeskTop'], P), ('top_frame', ['LegsTop'], N), ('legs_back', ['Legs2'], S),
     ('legs_front', ['Legs1'], S), ('feet', ['LegsCup', 'LegsBottom', 'Feet'], S), ('modesty_panel', ['BackDesk'], N),
     ('back_frame', ['Frame1', 'Frame2', 'Circle.001', 'Circle.002', 'Circle.003', 'Circle.004'], N),

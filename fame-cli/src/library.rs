@@ -65,7 +65,11 @@ pub(crate) struct ManifestEntry {
     pub(crate) licence: String,
     pub(crate) creator: String,
     pub(crate) catalog_name: String,
+    /// The source's triangle count, as the annotator counted it (informative).
+    #[allow(dead_code)]
     pub(crate) triangles: u64,
+    /// The annotated part count (informative).
+    #[allow(dead_code)]
     pub(crate) parts: u64,
 }
 
@@ -277,10 +281,11 @@ fn library_readme(built: &[(ManifestEntry, Shape)]) -> String {
         let labels: Vec<String> = shape.labels().iter().map(|l| l.to_string()).collect();
         let labelled = shape.parts.iter().filter(|p| p.label.is_some()).count();
         text.push_str(&format!(
-            "| `{}` | {} | {} `{}` | {} | {} | {} | {} | {} | {} |\n",
+            "| `{}` | {} | {} {:?} (`{}`) | {} | {} | {} | {} | {} | {} |\n",
             entry.name,
             entry.category,
             entry.library,
+            entry.catalog_name,
             entry.path,
             entry.licence,
             entry.creator,

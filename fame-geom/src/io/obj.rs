@@ -140,14 +140,14 @@ pub fn read_obj_with_limits(
         }
     };
     let bytes = read_file_limited(path, limits)?;
-    let groups = parse_groups(&bytes, path, limits)?;
+    let (groups, material_names) = parse_groups(&bytes, path, limits)?;
     let mut report = ObjReport {
         sidecar: sidecar_path.clone(),
         groups: groups.iter().map(|g| g.name.clone()).collect(),
         ..ObjReport::default()
     };
     let sidecar_file = sidecar_path.unwrap_or_else(|| default_sidecar_path(path));
-    let shape = build_shape(path, &sidecar_file, &sidecar, groups, &mut report)?;
+    let shape = build_shape(path, &sidecar_file, &sidecar, groups, &material_names, &mut report)?;
     shape
         .validate()
         .map_err(|e| GeomError::parse(path, "shape", e.to_string()))?;
@@ -155,7 +155,7 @@ pub fn read_obj_with_limits(
 }
 
 /// Parses the OBJ bytes into groups (merging tobj's material splits back by name).
-fn parse_groups(bytes: &[u8], path: &Path, limits: &Limits) -> Result<Vec<Group>> {
+fn parse_groups(bytes: &[u8], path: &Path, limits: &Limits) -> Result<(Vec<Group>, Vec<String>)> {
     let text = String::from_utf8_lossy(bytes);
     // tobj only splits at `usemtl` (and reports material ids) for materials it knows, so give
     // it a synthetic library naming every material the file uses; no .mtl file is read.
@@ -180,7 +180,7 @@ fn parse_groups(bytes: &[u8], path: &Path, limits: &Limits) -> Result<Vec<Group>
     };
     // The loader is called at each `mtllib` line, so start with one.
     let text = format!("mtllib fame-synthetic.mtl\n{text}");
-    let (models, _) = tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &options, |_| {
+    let (models, loaded_materials) = tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &options, |_| {
         tobj::load_mtl_buf(&mut Cursor::new(library.as_bytes()))
     })
     .map_err(|e| GeomError::parse(path, "obj", format!("{e}")))?;
@@ -241,7 +241,12 @@ fn parse_groups(bytes: &[u8], path: &Path, limits: &Limits) -> Result<Vec<Group>
             "the file has no triangle or polygon face",
         ));
     }
-    Ok(groups)
+    // Material ids index tobj's list, which repeats the synthetic library at every `mtllib`.
+    let material_names = match loaded_materials {
+        Ok(list) => list.into_iter().map(|m| m.name).collect(),
+        Err(_) => Vec::new(),
+    };
+    Ok((groups, material_names))
 }
 
 fn build_shape(
@@ -249,6 +254,7 @@ fn build_shape(
     sidecar_path: &Path,
     sidecar: &Sidecar,
     mut groups: Vec<Group>,
+    material_names: &[String],
     report: &mut ObjReport,
 ) -> Result<Shape> {
     let side_err = |field: String, message: String| GeomError::parse(sidecar_path, field, message);
@@ -264,7 +270,7 @@ fn build_shape(
                 )
             })?;
         let group = groups.remove(slot);
-        let mut pieces: Vec<Vec<usize>> = match rule.by {
+        let mut pieces: Vec<(String, Vec<usize>)> = match rule.by {
             SplitBy::Components => {
                 let mut components = group.components();
                 let min_of = |c: &Vec<usize>| {
@@ -281,7 +287,7 @@ fn build_shape(
                         .then(a.z.total_cmp(&b.z))
                         .then(ca[0].cmp(&cb[0]))
                 });
-                keyed.into_iter().map(|(_, c)| c).collect()
+                keyed.into_iter().enumerate().map(|(k, (_, c))| (k.to_string(), c)).collect()
             }
             SplitBy::Material => {
                 let mut order: Vec<Option<usize>> = Vec::new();
@@ -294,7 +300,16 @@ fn build_shape(
                     });
                     pieces[k].push(t);
                 }
-                pieces
+                // Material pieces are named after their material (`none` for faces before
+                // any `usemtl`), so annotations stay readable and stable.
+                order
+                    .iter()
+                    .map(|m| match m {
+                        Some(id) => material_names.get(*id).cloned().unwrap_or_else(|| format!("material{id}")),
+                        None => "none".to_string(),
+                    })
+                    .zip(pieces)
+                    .collect()
             }
         };
         if pieces.len() == 1 {
@@ -306,7 +321,7 @@ fn build_shape(
         let new_groups: Vec<Group> = pieces
             .drain(..)
             .enumerate()
-            .map(|(k, triangles)| group.subset(format!("{}.{k}", group.name), &triangles))
+            .map(|(_, (suffix, triangles))| group.subset(format!("{}.{suffix}", group.name), &triangles))
             .collect();
         for (k, new_group) in new_groups.into_iter().enumerate() {
             if groups.iter().any(|g| g.name == new_group.name) {
