@@ -582,6 +582,8 @@ mod tests {
             .map(|p| p.mesh.triangles().len())
             .collect();
         assert_eq!(counts, [3, 1, 1]);
+        let names: Vec<&str> = shape.parts.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["Block.none", "Block.red", "Other"]);
     }
 
     #[test]

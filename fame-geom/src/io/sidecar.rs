@@ -36,7 +36,8 @@ pub enum SplitBy {
     Material,
 }
 
-/// A rule splitting one OBJ group into parts named `<group>.<k>`.
+/// A rule splitting one OBJ group into parts: `<group>.<k>` by connected component,
+/// `<group>.<material>` by material.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SplitRule {
     /// The group to split.

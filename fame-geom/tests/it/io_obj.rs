@@ -67,10 +67,10 @@ fn sweet_home_wheelbarrow_imports_upright_with_catalog_size() {
         "parts": [
             {"name": "wheel", "groups": ["Wheel_Circle.002", "WheelHub_Circle.000"], "label": "rolling"},
             {"name": "barrow", "groups": ["Barrow_Plane"], "label": "storage"},
-            {"name": "grips", "groups": ["Handles_Mesh.1"], "label": "holding"},
+            {"name": "grips", "groups": ["Handles_Mesh.Rubber_Handles"], "label": "holding"},
         ],
         "drop": ["BottomScrew_Circle"],
-        "contacts": [{"parts": ["wheel", "Handles_Mesh.0"], "position": [0.5, 0.0, 0.2]}],
+        "contacts": [{"parts": ["wheel", "Handles_Mesh.Plug_rusty"], "position": [0.5, 0.0, 0.2]}],
     });
     std::fs::write(&sidecar, serde_json::to_string_pretty(&text).unwrap()).unwrap();
     let import = read_obj(&obj, Some(&sidecar)).unwrap();
@@ -85,11 +85,11 @@ fn sweet_home_wheelbarrow_imports_upright_with_catalog_size() {
             "Wheel_Circle.002"
         ]
     );
-    assert_eq!(import.report.unlisted_groups, ["Handles_Mesh.0"]);
+    assert_eq!(import.report.unlisted_groups, ["Handles_Mesh.Plug_rusty"]);
     assert_eq!(shape.name, "wheelbarrow");
     assert_eq!(shape.categories, [Category::HANDCART]);
     let names: Vec<&str> = shape.parts.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["wheel", "barrow", "grips", "Handles_Mesh.0"]);
+    assert_eq!(names, ["wheel", "barrow", "grips", "Handles_Mesh.Plug_rusty"]);
     assert_eq!(shape.parts[3].label, None);
     assert!(
         shape
