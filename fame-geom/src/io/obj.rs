@@ -320,8 +320,7 @@ fn build_shape(
         }
         let new_groups: Vec<Group> = pieces
             .drain(..)
-            .enumerate()
-            .map(|(_, (suffix, triangles))| group.subset(format!("{}.{suffix}", group.name), &triangles))
+            .map(|(suffix, triangles)| group.subset(format!("{}.{suffix}", group.name), &triangles))
             .collect();
         for (k, new_group) in new_groups.into_iter().enumerate() {
             if groups.iter().any(|g| g.name == new_group.name) {
