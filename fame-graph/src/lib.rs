@@ -1,8 +1,50 @@
 //! Relation graphs, connectivity queries and part-group enumeration for FAME.
 //!
-//! **Status: not yet implemented.** This crate is an empty shell reserved by the workspace
-//! layout (see `docs/ARCHITECTURE.md`); its contents are tracked by the fame-graph issue.
-//! It will hold `RelationGraph` (a node per part, an edge per shared contact), bitset-based
-//! connectivity of part subsets, and the paper's part-group enumeration.
+//! A shape's [`RelationGraph`] has a node per part and an edge wherever two parts share a
+//! contact point (the paper's "relation graph"). It answers connectivity questions about any
+//! subset of parts, given as a [`PartSet`] (a `Copy` bitset over part indices), without heap
+//! allocation, and enumerates the shape's candidate [`PartGroup`]s, the units that crossover
+//! exchanges and inserts: base groups of adjacent same-label parts or of symmetric parts,
+//! their breadth-first expansions, single symmetric parts (structure breaking) and the null
+//! group (insertion).
 //!
-//! Until then it only re-exports nothing; depend on [`fame_geom`] for shapes.
+//! # Overview
+//!
+//! ```
+//! use fame_geom::{testutil, Label, PartId};
+//! use fame_graph::{GroupKind, GroupParams, RelationGraph};
+//!
+//! let chair = testutil::box_chair();
+//! let graph = RelationGraph::from_shape(&chair)?;
+//! // The seat touches the back and the four legs.
+//! assert_eq!(graph.degree(PartId(0)), 5);
+//! let legs = graph.parts_with_label(&Label::SUPPORT);
+//! assert!(!graph.is_connected(&legs));
+//! assert!(graph.is_connected(&(legs | graph.set_of(&[PartId(0)])?)));
+//!
+//! let groups = graph.enumerate_groups(&GroupParams::default());
+//! assert_eq!(groups.groups[0].kind, GroupKind::Null);
+//! // The four legs, stored as two mirror pairs, form one symmetric group.
+//! let four_legs = groups.find(&legs).unwrap();
+//! assert_eq!(four_legs.kind, GroupKind::Symmetric);
+//! assert_eq!(four_legs.adjacent_labels, [Some(Label::SITTING)]);
+//! assert!(groups.groups.iter().all(|g| g.labels.len() <= 2));
+//! # Ok::<(), fame_graph::GraphError>(())
+//! ```
+//!
+//! # Crate features
+//!
+//! None. The relation graph is derived data, cheap to rebuild from a [`fame_geom::Shape`],
+//! so it is not serialised.
+
+mod error;
+mod graph;
+mod groups;
+mod partset;
+
+pub use crate::error::{GraphError, Result};
+pub use crate::graph::{Components, RelationGraph};
+pub use crate::groups::{
+    Enumeration, GroupId, GroupKind, GroupParams, PartGroup, enumerate_groups,
+};
+pub use crate::partset::{Iter, PartSet};

@@ -1,0 +1,442 @@
+//! Part-group enumeration (the paper's "Part groups", section "Evolution Setup").
+
+use std::collections::{BTreeMap, BTreeSet, HashSet, VecDeque};
+use std::fmt;
+
+use fame_geom::{Aabb, Label, PartId, Shape};
+
+use crate::error::Result;
+use crate::graph::RelationGraph;
+use crate::partset::PartSet;
+
+/// The index of a part group in its [`Enumeration`] (in the manner of petgraph's
+/// `NodeIndex`).
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+pub struct GroupId(pub u32);
+
+impl GroupId {
+    /// The id as an index into [`Enumeration::groups`].
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+impl fmt::Debug for GroupId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "GroupId({})", self.0)
+    }
+}
+
+impl fmt::Display for GroupId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "g{}", self.0)
+    }
+}
+
+/// How a part group came about. When two rules produce the same part set, the group keeps
+/// the kind of the first (in the order of this enum's variants, bar `Expanded`, which comes
+/// last).
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Debug)]
+pub enum GroupKind {
+    /// The empty group, which stands for insertion.
+    Null,
+    /// A maximal set of adjacent parts with one label (a connected component of the
+    /// same-label subgraph).
+    Base,
+    /// A set of symmetric parts: one symmetry group of the shape, or the union of the
+    /// symmetry groups whose parts all carry one label (or are all unlabelled). May be
+    /// disconnected.
+    Symmetric,
+    /// One part of a symmetry group on its own, so that structure can break (one arm rest).
+    SingleSymmetric,
+    /// A base group (of any of the kinds above) grown breadth-first with adjacent parts that
+    /// are all unlabelled or all share one label.
+    Expanded,
+}
+
+/// One candidate part group of a shape.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PartGroup {
+    /// Its position in [`Enumeration::groups`].
+    pub id: GroupId,
+    /// How it came about.
+    pub kind: GroupKind,
+    /// The parts, as indices into `shape.parts`.
+    pub parts: PartSet,
+    /// The parts' ids, in index order (ascending indices, not necessarily ascending ids).
+    pub part_ids: Vec<PartId>,
+    /// The labels the parts carry: at most two.
+    pub labels: BTreeSet<Label>,
+    /// The bounding box of the parts ([`Aabb::EMPTY`] for the null group).
+    pub aabb: Aabb,
+    /// The contacts between the group and the rest of the shape, as indices into
+    /// `shape.contacts`, ascending.
+    pub contacts: Vec<usize>,
+    /// The parts outside the group that touch it.
+    pub adjacent: PartSet,
+    /// The labels of the parts of [`PartGroup::adjacent`], one per part in index order
+    /// (`None` for an unlabelled part): the group's context, which insertion matches.
+    pub adjacent_labels: Vec<Option<Label>>,
+    /// The base group it was expanded from (`None` unless the kind is `Expanded`).
+    pub base: Option<GroupId>,
+    /// The number of breadth-first layers added to the base (0 unless `Expanded`).
+    pub depth: usize,
+}
+
+impl PartGroup {
+    fn new(graph: &RelationGraph, id: GroupId, kind: GroupKind, parts: PartSet) -> Self {
+        let adjacent = graph.adjacent_to(&parts);
+        PartGroup {
+            id,
+            kind,
+            parts,
+            part_ids: graph.ids_of(&parts).collect(),
+            labels: graph.labels_of(&parts),
+            aabb: graph.aabb(&parts),
+            contacts: graph.boundary_contacts(&parts).collect(),
+            adjacent,
+            adjacent_labels: adjacent.iter().map(|i| graph.label(i).cloned()).collect(),
+            base: None,
+            depth: 0,
+        }
+    }
+
+    /// Whether this is the null (empty) group.
+    pub fn is_null(&self) -> bool {
+        self.parts.is_empty()
+    }
+
+    /// The number of parts.
+    pub fn len(&self) -> usize {
+        self.parts.len()
+    }
+
+    /// Whether the group has no part (the null group).
+    pub fn is_empty(&self) -> bool {
+        self.parts.is_empty()
+    }
+
+    /// Whether a part of the group carries `label`.
+    pub fn has_label(&self, label: &Label) -> bool {
+        self.labels.contains(label)
+    }
+
+    /// The distinct labels of the adjacent parts.
+    pub fn adjacent_label_set(&self) -> BTreeSet<Label> {
+        self.adjacent_labels.iter().flatten().cloned().collect()
+    }
+}
+
+/// The bounds of [`RelationGraph::enumerate_groups`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GroupParams {
+    /// The largest number of breadth-first layers added to a base group.
+    pub max_depth: usize,
+    /// The largest number of new expanded groups per base group.
+    pub max_groups_per_base: usize,
+    /// The largest number of groups in all, the null group included.
+    pub max_groups: usize,
+    /// Whether to emit the null group (first, as group 0).
+    pub null_group: bool,
+    /// Whether the symmetry groups whose parts all carry one label (or all are unlabelled)
+    /// form one more symmetric base group together, when there are two or more of them (the
+    /// four legs of a chair stored as two mirror pairs).
+    pub symmetric_unions: bool,
+    /// Whether each symmetric part forms a base group on its own (structure breaking).
+    pub single_symmetric: bool,
+}
+
+impl Default for GroupParams {
+    fn default() -> Self {
+        GroupParams {
+            max_depth: 2,
+            max_groups_per_base: 32,
+            max_groups: 512,
+            null_group: true,
+            symmetric_unions: true,
+            single_symmetric: true,
+        }
+    }
+}
+
+/// The part groups of a shape, with what the enumeration left out.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Enumeration {
+    /// The groups: the null group first (when asked for), then the base groups, then the
+    /// expansions, base by base. `groups[i].id == GroupId(i)`. No two have the same parts.
+    pub groups: Vec<PartGroup>,
+    /// How many of the groups are base groups (the null group excluded).
+    pub base_count: usize,
+    /// Whether [`GroupParams::max_groups`] or [`GroupParams::max_groups_per_base`] cut the
+    /// enumeration.
+    pub truncated: bool,
+    /// How many candidates were dropped because an earlier group has the same parts.
+    pub duplicates: usize,
+    /// How many candidate base groups were dropped because they carry more than two labels
+    /// (only a symmetry group with parts of three labels can).
+    pub over_label_cap: usize,
+}
+
+impl Enumeration {
+    /// The number of groups.
+    pub fn len(&self) -> usize {
+        self.groups.len()
+    }
+
+    /// Whether there is no group at all.
+    pub fn is_empty(&self) -> bool {
+        self.groups.is_empty()
+    }
+
+    /// The group with id `id`.
+    pub fn get(&self, id: GroupId) -> Option<&PartGroup> {
+        self.groups.get(id.index())
+    }
+
+    /// The group with exactly these parts.
+    pub fn find(&self, parts: &PartSet) -> Option<&PartGroup> {
+        self.groups.iter().find(|g| g.parts == *parts)
+    }
+
+    /// The groups of a kind.
+    pub fn of_kind(&self, kind: GroupKind) -> impl Iterator<Item = &PartGroup> + '_ {
+        self.groups.iter().filter(move |g| g.kind == kind)
+    }
+
+    /// The groups that carry `label`.
+    pub fn with_label<'a>(&'a self, label: &'a Label) -> impl Iterator<Item = &'a PartGroup> + 'a {
+        self.groups.iter().filter(move |g| g.has_label(label))
+    }
+}
+
+/// The part groups of `shape` (builds its relation graph, then
+/// [`RelationGraph::enumerate_groups`]).
+pub fn enumerate_groups(shape: &Shape, params: &GroupParams) -> Result<Enumeration> {
+    Ok(RelationGraph::from_shape(shape)?.enumerate_groups(params))
+}
+
+/// The growing enumeration, with its de-duplication set.
+struct Builder<'a> {
+    graph: &'a RelationGraph,
+    params: &'a GroupParams,
+    out: Enumeration,
+    seen: HashSet<PartSet>,
+}
+
+impl Builder<'_> {
+    /// Adds a group unless a group has the same parts or the bound is reached; returns its
+    /// id when added.
+    fn push(&mut self, parts: PartSet, kind: GroupKind) -> Option<GroupId> {
+        if self.seen.contains(&parts) {
+            self.out.duplicates += 1;
+            return None;
+        }
+        if self.out.groups.len() >= self.params.max_groups {
+            self.out.truncated = true;
+            return None;
+        }
+        self.seen.insert(parts);
+        let id = GroupId(self.out.groups.len() as u32);
+        self.out
+            .groups
+            .push(PartGroup::new(self.graph, id, kind, parts));
+        Some(id)
+    }
+
+    fn full(&self) -> bool {
+        self.out.groups.len() >= self.params.max_groups
+    }
+}
+
+impl RelationGraph {
+    /// Enumerates the part groups of the shape, as the paper's "Part groups" defines them.
+    ///
+    /// **Base groups**, in this order: for each label (in `Label` order) the connected
+    /// components of its parts ([`GroupKind::Base`]); each symmetry group of the shape, and,
+    /// with [`GroupParams::symmetric_unions`], the union of the symmetry groups whose parts
+    /// all share a label (or are all unlabelled), when there are two or more
+    /// ([`GroupKind::Symmetric`]; these may be disconnected); with
+    /// [`GroupParams::single_symmetric`], each symmetric part alone
+    /// ([`GroupKind::SingleSymmetric`]). Candidates with more than two labels are dropped.
+    /// Every base group is a part group by itself, and all of them are emitted (after the
+    /// null group) before any expansion, so the bounds never starve a base.
+    ///
+    /// **Expansion**: each base group `B` then grows breadth-first, once per *class* of its
+    /// neighbours (the unlabelled parts, then each label in `Label` order, skipping a label
+    /// that would give the group a third one): the added parts must all belong to that class,
+    /// as the paper asks ("either all unlabeled or share a same label"). Layer `k` is the set
+    /// `F` of class parts adjacent to the group and not yet offered in an earlier layer; the
+    /// group grows by one of these subsets of `F`, in this order: the whole `F`; each set of
+    /// parts of `F` that lie in one symmetry group (symmetric parts are added together), when
+    /// it is not all of `F`; each single part of `F`, when `F` has more than one. Layers stop
+    /// at [`GroupParams::max_depth`]; each new set is an [`GroupKind::Expanded`] group.
+    /// Since every added part touches the group, each connected component of a group
+    /// contains a part of its base, so a group is connected unless its base is symmetric.
+    ///
+    /// Groups are de-duplicated by part set, keeping the first. The result is deterministic.
+    ///
+    /// The authors' code differs (reference NOTES §2): it makes one group of *all* parts of a
+    /// label, adjacent or not, grows it only through unlabelled parts, replaces the base by
+    /// its one maximal expansion, and adds "support" and "human" groups with three labels. We
+    /// follow the paper, borrowing only the idea that parts of one label spread over mirror
+    /// pairs (the four legs) form one group, restricted here to symmetric parts.
+    pub fn enumerate_groups(&self, params: &GroupParams) -> Enumeration {
+        let mut builder = Builder {
+            graph: self,
+            params,
+            out: Enumeration {
+                groups: Vec::new(),
+                base_count: 0,
+                truncated: false,
+                duplicates: 0,
+                over_label_cap: 0,
+            },
+            seen: HashSet::new(),
+        };
+        if params.null_group {
+            builder.push(PartSet::EMPTY, GroupKind::Null);
+        }
+        let mut bases: Vec<GroupId> = Vec::new();
+        for (kind, parts) in self.base_candidates(params) {
+            if self.label_count(&parts) > 2 {
+                builder.out.over_label_cap += 1;
+                continue;
+            }
+            if let Some(id) = builder.push(parts, kind) {
+                bases.push(id);
+            }
+        }
+        builder.out.base_count = bases.len();
+        let mut queue = VecDeque::new();
+        let mut choices = Vec::new();
+        for base_id in bases {
+            if builder.full() {
+                builder.out.truncated = true;
+                break;
+            }
+            let base = builder.out.groups[base_id.index()].parts;
+            self.expand(&mut builder, base_id, base, &mut queue, &mut choices);
+        }
+        builder.out
+    }
+
+    /// The candidate base groups, in the documented order.
+    fn base_candidates(&self, params: &GroupParams) -> Vec<(GroupKind, PartSet)> {
+        let mut candidates = Vec::new();
+        for (_, parts) in self.label_sets() {
+            candidates.extend(self.components(&parts).map(|c| (GroupKind::Base, c)));
+        }
+        let symmetric: Vec<PartSet> = self.symmetry_groups().filter(|s| s.len() >= 2).collect();
+        candidates.extend(symmetric.iter().map(|&s| (GroupKind::Symmetric, s)));
+        if params.symmetric_unions {
+            // `None` (unlabelled) sorts first, then labels in `Label` order.
+            let mut by_class: BTreeMap<Option<&Label>, (usize, PartSet)> = BTreeMap::new();
+            for set in &symmetric {
+                let mut classes = set.iter().map(|i| self.label(i));
+                let Some(first) = classes.next() else {
+                    continue;
+                };
+                if classes.all(|c| c == first) {
+                    let entry = by_class.entry(first).or_insert((0, PartSet::EMPTY));
+                    entry.0 += 1;
+                    entry.1 |= *set;
+                }
+            }
+            candidates.extend(
+                by_class
+                    .into_values()
+                    .filter(|(n, _)| *n >= 2)
+                    .map(|(_, s)| (GroupKind::Symmetric, s)),
+            );
+        }
+        if params.single_symmetric {
+            let all: PartSet = symmetric.iter().fold(PartSet::EMPTY, |a, s| a | *s);
+            candidates.extend(
+                all.iter()
+                    .map(|i| (GroupKind::SingleSymmetric, PartSet::single(i))),
+            );
+        }
+        candidates
+    }
+
+    /// The breadth-first expansions of one base group.
+    fn expand(
+        &self,
+        builder: &mut Builder<'_>,
+        base_id: GroupId,
+        base: PartSet,
+        queue: &mut VecDeque<(PartSet, PartSet, usize)>,
+        choices: &mut Vec<PartSet>,
+    ) {
+        let params = builder.params;
+        if params.max_depth == 0 {
+            return;
+        }
+        let neighbours = self.adjacent_to(&base);
+        let mut classes: Vec<PartSet> = Vec::new();
+        let unlabelled = neighbours & self.unlabelled();
+        if !unlabelled.is_empty() {
+            classes.push(self.unlabelled());
+        }
+        for (_, parts) in self.label_sets() {
+            let touching = neighbours & parts;
+            if let Some(one) = touching.first()
+                && self.label_count(&(base | PartSet::single(one))) <= 2
+            {
+                classes.push(parts);
+            }
+        }
+        let mut added = 0usize;
+        for class in classes {
+            queue.clear();
+            queue.push_back((base, base, 0));
+            while let Some((group, offered, depth)) = queue.pop_front() {
+                if depth >= params.max_depth {
+                    continue;
+                }
+                let frontier = (self.adjacent_to(&group) & class) - offered;
+                if frontier.is_empty() {
+                    continue;
+                }
+                let offered = offered | frontier;
+                self.frontier_choices(frontier, choices);
+                for &choice in choices.iter() {
+                    if added >= params.max_groups_per_base || builder.full() {
+                        builder.out.truncated = true;
+                        return;
+                    }
+                    let grown = group | choice;
+                    if let Some(id) = builder.push(grown, GroupKind::Expanded) {
+                        let group = &mut builder.out.groups[id.index()];
+                        group.base = Some(base_id);
+                        group.depth = depth + 1;
+                        added += 1;
+                        queue.push_back((grown, offered, depth + 1));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The subsets of a breadth-first layer to add, in the documented order, de-duplicated.
+    fn frontier_choices(&self, frontier: PartSet, choices: &mut Vec<PartSet>) {
+        choices.clear();
+        choices.push(frontier);
+        let mut covered = PartSet::EMPTY;
+        for i in frontier {
+            if covered.contains(i) {
+                continue;
+            }
+            if let Some(symmetric) = self.symmetry_of(i) {
+                let unit = symmetric & frontier;
+                covered |= unit;
+                if unit.len() >= 2 && unit != frontier {
+                    choices.push(unit);
+                }
+            }
+        }
+        if frontier.len() > 1 {
+            choices.extend(frontier.iter().map(PartSet::single));
+        }
+    }
+}
