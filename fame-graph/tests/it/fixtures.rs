@@ -1,0 +1,225 @@
+//! The part groups of the fixture shapes, group by group.
+
+use fame_geom::{Label, PartId, Shape, testutil};
+use fame_graph::{GroupId, GroupKind, GroupParams, PartSet, RelationGraph, enumerate_groups};
+
+use crate::render_all;
+
+/// Enumerates with the default parameters and compares the rendered groups, in order.
+fn check(shape: &Shape, expect: &[&str]) {
+    let groups = enumerate_groups(shape, &GroupParams::default()).unwrap();
+    let got = render_all(shape, &groups);
+    assert_eq!(got, expect, "groups of {}:\n{}", shape.name, got.join("\n"));
+    assert!(!groups.truncated);
+    for (i, group) in groups.groups.iter().enumerate() {
+        assert_eq!(group.id, GroupId(i as u32));
+    }
+    println!(
+        "{}: {} groups ({} base)",
+        shape.name,
+        groups.len(),
+        groups.base_count
+    );
+}
+
+#[test]
+fn box_chair_groups() {
+    // Labels: seat `sitting`, back `leaning`, four legs `support` (mirror pairs FL/FR and
+    // BL/BR). The legs touch only the seat, so the same-label components are the back, the
+    // seat and each leg alone; the pairs and their union are the symmetric bases; single legs
+    // duplicate the per-leg components. Expansions: the back takes the seat (a `sitting`
+    // neighbour); the seat takes the back (duplicate of back+seat) or, in the `support`
+    // class, all legs, each mirror pair, each single leg. A leg (or pair, or all four) grows
+    // only into the seat, which duplicates a seat expansion. Nothing holds three labels, so
+    // seat+back+legs is not a group. Total: 18 with the null group.
+    let chair = testutil::box_chair();
+    check(
+        &chair,
+        &[
+            "Null: ",
+            "Base: back",
+            "Base: seat",
+            "Base: leg_front_left",
+            "Base: leg_front_right",
+            "Base: leg_back_left",
+            "Base: leg_back_right",
+            "Symmetric: leg_front_left+leg_front_right",
+            "Symmetric: leg_back_left+leg_back_right",
+            "Symmetric: leg_front_left+leg_front_right+leg_back_left+leg_back_right",
+            "Expanded: seat+back",
+            "Expanded: seat+leg_front_left+leg_front_right+leg_back_left+leg_back_right",
+            "Expanded: seat+leg_front_left+leg_front_right",
+            "Expanded: seat+leg_back_left+leg_back_right",
+            "Expanded: seat+leg_front_left",
+            "Expanded: seat+leg_front_right",
+            "Expanded: seat+leg_back_left",
+            "Expanded: seat+leg_back_right",
+        ],
+    );
+    let groups = enumerate_groups(&chair, &GroupParams::default()).unwrap();
+    assert_eq!(groups.base_count, 9);
+    // The four single-leg SingleSymmetric candidates and back+seat from the seat's side.
+    assert!(groups.duplicates >= 5, "{}", groups.duplicates);
+    let seat_back = groups
+        .groups
+        .iter()
+        .find(|g| g.part_ids == [PartId(0), PartId(1)])
+        .unwrap();
+    assert_eq!(seat_back.base, Some(GroupId(1)));
+    assert_eq!(seat_back.depth, 1);
+    // Its context: the four legs, each `support`, through the four leg contacts.
+    assert_eq!(seat_back.adjacent_labels, vec![Some(Label::SUPPORT); 4]);
+    assert_eq!(seat_back.contacts, [0, 1, 2, 3]);
+    assert_eq!(seat_back.labels.len(), 2);
+    assert!((seat_back.aabb.max.z - 0.9).abs() < 1e-6 && (seat_back.aabb.min.z - 0.4).abs() < 1e-6);
+}
+
+#[test]
+fn box_table_groups() {
+    // Top `placement`, four `support` legs in two mirror pairs: as for the chair without a
+    // back. Total: 16.
+    let table = testutil::box_table();
+    check(
+        &table,
+        &[
+            "Null: ",
+            "Base: top",
+            "Base: leg_front_left",
+            "Base: leg_front_right",
+            "Base: leg_back_left",
+            "Base: leg_back_right",
+            "Symmetric: leg_front_left+leg_front_right",
+            "Symmetric: leg_back_left+leg_back_right",
+            "Symmetric: leg_front_left+leg_front_right+leg_back_left+leg_back_right",
+            "Expanded: top+leg_front_left+leg_front_right+leg_back_left+leg_back_right",
+            "Expanded: top+leg_front_left+leg_front_right",
+            "Expanded: top+leg_back_left+leg_back_right",
+            "Expanded: top+leg_front_left",
+            "Expanded: top+leg_front_right",
+            "Expanded: top+leg_back_left",
+            "Expanded: top+leg_back_right",
+        ],
+    );
+}
+
+#[test]
+fn box_cart_groups() {
+    // Basket `storage` on an unlabelled frame, handle `holding` on the basket, four `rolling`
+    // wheels under the frame (pairs 0/2 and 1/3). Labels in order holding < rolling <
+    // storage. The handle grows into the basket; each wheel (pair, all four) into the frame,
+    // the only unlabelled part, and no further since the frame's other neighbours are
+    // labelled with another class; the basket grows into the frame (unlabelled class) or
+    // the handle (duplicate). Unlabelled and labelled parts are never added together, so
+    // basket+frame+wheels is not a group. Total: 19.
+    let cart = testutil::box_cart();
+    check(
+        &cart,
+        &[
+            "Null: ",
+            "Base: handle",
+            "Base: wheel_0",
+            "Base: wheel_1",
+            "Base: wheel_2",
+            "Base: wheel_3",
+            "Base: basket",
+            "Symmetric: wheel_0+wheel_2",
+            "Symmetric: wheel_1+wheel_3",
+            "Symmetric: wheel_0+wheel_1+wheel_2+wheel_3",
+            "Expanded: basket+handle",
+            "Expanded: frame+wheel_0",
+            "Expanded: frame+wheel_1",
+            "Expanded: frame+wheel_2",
+            "Expanded: frame+wheel_3",
+            "Expanded: basket+frame",
+            "Expanded: frame+wheel_0+wheel_2",
+            "Expanded: frame+wheel_1+wheel_3",
+            "Expanded: frame+wheel_0+wheel_1+wheel_2+wheel_3",
+        ],
+    );
+    let groups = enumerate_groups(&cart, &GroupParams::default()).unwrap();
+    let wheels = groups.find(&PartSet::from_indices([3, 4, 5, 6])).unwrap();
+    // Context for insertion: the wheels touch the frame four times.
+    assert_eq!(wheels.adjacent_labels, [None]);
+    assert_eq!(wheels.contacts, [0, 1, 2, 3]);
+}
+
+#[test]
+fn deeper_search_reaches_second_layer() {
+    // Relabel the cart's basket as unlabelled: the frame and the basket are then one
+    // unlabelled region, and a wheel reaches the basket only in the second layer.
+    let mut cart = testutil::box_cart();
+    cart.parts[0].label = None;
+    let shallow = GroupParams {
+        max_depth: 1,
+        ..GroupParams::default()
+    };
+    let graph = RelationGraph::from_shape(&cart).unwrap();
+    let wheel_frame_basket = PartSet::from_indices([0, 1, 3]);
+    assert!(
+        graph
+            .enumerate_groups(&shallow)
+            .find(&wheel_frame_basket)
+            .is_none()
+    );
+    let deep = graph.enumerate_groups(&GroupParams::default());
+    let group = deep.find(&wheel_frame_basket).unwrap();
+    assert_eq!((group.kind, group.depth), (GroupKind::Expanded, 2));
+}
+
+#[test]
+fn bounds_truncate_and_options_drop_groups() {
+    let chair = testutil::box_chair();
+    let graph = RelationGraph::from_shape(&chair).unwrap();
+    let tight = graph.enumerate_groups(&GroupParams {
+        max_groups: 5,
+        ..GroupParams::default()
+    });
+    assert_eq!(tight.len(), 5);
+    assert!(tight.truncated);
+    let per_base = graph.enumerate_groups(&GroupParams {
+        max_groups_per_base: 2,
+        ..GroupParams::default()
+    });
+    assert!(per_base.truncated);
+    // The seat's expansions are cut after two (back+seat, a duplicate, does not count); the
+    // single legs then make seat+leg themselves.
+    let seat = GroupId(2);
+    assert_eq!(
+        per_base
+            .groups
+            .iter()
+            .filter(|g| g.base == Some(seat))
+            .count(),
+        2
+    );
+    assert_eq!(per_base.of_kind(GroupKind::Expanded).count(), 8);
+    let bare = graph.enumerate_groups(&GroupParams {
+        null_group: false,
+        symmetric_unions: false,
+        single_symmetric: false,
+        max_depth: 0,
+        ..GroupParams::default()
+    });
+    assert!(!bare.truncated);
+    assert_eq!(bare.len(), 8, "back, seat, four legs, two mirror pairs");
+    assert!(
+        bare.groups
+            .iter()
+            .all(|g| !g.is_null() && g.kind != GroupKind::Expanded)
+    );
+}
+
+#[test]
+fn label_queries_on_groups() {
+    let chair = testutil::box_chair();
+    let groups = enumerate_groups(&chair, &GroupParams::default()).unwrap();
+    // Groups with `leaning`: the back alone and back+seat.
+    assert_eq!(groups.with_label(&Label::LEANING).count(), 2);
+    let null = groups.get(GroupId(0)).unwrap();
+    assert!(null.is_null() && null.contacts.is_empty() && null.adjacent.is_empty());
+    let back = groups.get(GroupId(1)).unwrap();
+    assert_eq!(
+        back.adjacent_label_set().into_iter().collect::<Vec<_>>(),
+        [Label::SITTING]
+    );
+}

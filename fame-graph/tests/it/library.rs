@@ -1,0 +1,60 @@
+//! The shipped shape library (`data/library/**/*.glb`), when present.
+
+use std::path::{Path, PathBuf};
+
+use fame_graph::{GroupParams, RelationGraph};
+
+fn glb_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    paths.sort();
+    for path in paths {
+        if path.is_dir() {
+            glb_files(&path, out);
+        } else if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("glb"))
+        {
+            out.push(path);
+        }
+    }
+}
+
+#[test]
+fn every_labelled_library_part_is_in_a_group() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
+    let mut files = Vec::new();
+    glb_files(&root, &mut files);
+    if files.is_empty() {
+        eprintln!("skipping: no shipped library yet ({})", root.display());
+        return;
+    }
+    let params = GroupParams::default();
+    for path in &files {
+        let shape = fame_geom::io::read_glb(path).unwrap_or_else(|e| panic!("{e}"));
+        let graph =
+            RelationGraph::from_shape(&shape).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let groups = graph.enumerate_groups(&params);
+        for (part_idx, part) in shape.parts.iter().enumerate() {
+            if part.label.is_some() {
+                assert!(
+                    groups.groups.iter().any(|g| g.parts.contains(part_idx)),
+                    "{}: part {} is in no group",
+                    path.display(),
+                    part.name
+                );
+            }
+        }
+        assert!(groups.groups.iter().all(|g| g.labels.len() <= 2));
+        println!(
+            "{}: {} parts, {} groups ({} base){}",
+            shape.name,
+            shape.parts.len(),
+            groups.len(),
+            groups.base_count,
+            if groups.truncated { ", truncated" } else { "" }
+        );
+    }
+}
