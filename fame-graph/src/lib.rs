@@ -47,4 +47,4 @@ pub use crate::graph::{Components, RelationGraph};
 pub use crate::groups::{
     Enumeration, GroupId, GroupKind, GroupParams, PartGroup, enumerate_groups,
 };
-pub use crate::partset::{Iter, PartSet};
+pub use crate::partset::{PartSet, PartSetIter};

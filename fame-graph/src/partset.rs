@@ -117,8 +117,8 @@ impl PartSet {
     }
 
     /// The members in ascending order.
-    pub fn iter(&self) -> Iter {
-        Iter {
+    pub fn iter(&self) -> PartSetIter {
+        PartSetIter {
             words: self.words,
             word: 0,
         }
@@ -223,28 +223,28 @@ impl Extend<usize> for PartSet {
 
 impl IntoIterator for PartSet {
     type Item = usize;
-    type IntoIter = Iter;
-    fn into_iter(self) -> Iter {
+    type IntoIter = PartSetIter;
+    fn into_iter(self) -> PartSetIter {
         self.iter()
     }
 }
 
 impl IntoIterator for &PartSet {
     type Item = usize;
-    type IntoIter = Iter;
-    fn into_iter(self) -> Iter {
+    type IntoIter = PartSetIter;
+    fn into_iter(self) -> PartSetIter {
         self.iter()
     }
 }
 
 /// The members of a [`PartSet`] in ascending order (see [`PartSet::iter`]).
 #[derive(Clone, Debug)]
-pub struct Iter {
+pub struct PartSetIter {
     words: [u64; WORDS],
     word: usize,
 }
 
-impl Iterator for Iter {
+impl Iterator for PartSetIter {
     type Item = usize;
 
     fn next(&mut self) -> Option<usize> {
@@ -268,7 +268,7 @@ impl Iterator for Iter {
     }
 }
 
-impl ExactSizeIterator for Iter {}
+impl ExactSizeIterator for PartSetIter {}
 
 #[cfg(test)]
 mod tests {
