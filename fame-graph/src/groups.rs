@@ -310,10 +310,6 @@ impl RelationGraph {
         let mut queue = VecDeque::new();
         let mut choices = Vec::new();
         for base_id in bases {
-            if builder.full() {
-                builder.out.truncated = true;
-                break;
-            }
             let base = builder.out.groups[base_id.index()].parts;
             self.expand(&mut builder, base_id, base, &mut queue, &mut choices);
         }
@@ -401,11 +397,17 @@ impl RelationGraph {
                 let offered = offered | frontier;
                 self.frontier_choices(frontier, choices);
                 for &choice in choices.iter() {
+                    let grown = group | choice;
+                    if builder.seen.contains(&grown) {
+                        builder.out.duplicates += 1;
+                        continue;
+                    }
+                    // A bound only counts as cutting the enumeration when a new group is
+                    // refused.
                     if added >= params.max_groups_per_base || builder.full() {
                         builder.out.truncated = true;
                         return;
                     }
-                    let grown = group | choice;
                     if let Some(id) = builder.push(grown, GroupKind::Expanded) {
                         let group = &mut builder.out.groups[id.index()];
                         group.base = Some(base_id);

@@ -193,6 +193,21 @@ fn bounds_truncate_and_options_drop_groups() {
         2
     );
     assert_eq!(per_base.of_kind(GroupKind::Expanded).count(), 8);
+    // The bounds report a cut only when a new group is refused: the chair has 18 groups, the
+    // seat base 7 new expansions.
+    let exact = |max_groups, max_groups_per_base| {
+        let params = GroupParams {
+            max_groups,
+            max_groups_per_base,
+            ..GroupParams::default()
+        };
+        let groups = graph.enumerate_groups(&params);
+        (groups.len(), groups.truncated)
+    };
+    assert_eq!(exact(18, 32), (18, false));
+    assert_eq!(exact(17, 32), (17, true));
+    assert_eq!(exact(512, 7), (18, false));
+    assert!(exact(512, 6).1);
     let bare = graph.enumerate_groups(&GroupParams {
         null_group: false,
         symmetric_unions: false,
