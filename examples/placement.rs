@@ -20,7 +20,12 @@ fn library_shape(category: &str, name: &str) -> anyhow::Result<Shape> {
 }
 
 fn group(shape: &Shape, label: &Label) -> Vec<PartId> {
-    shape.parts.iter().filter(|p| p.has_label(label)).map(|p| p.id).collect()
+    shape
+        .parts
+        .iter()
+        .filter(|p| p.has_label(label))
+        .map(|p| p.id)
+        .collect()
 }
 
 fn report(shape: &Shape, out: &Path) -> anyhow::Result<()> {
@@ -31,8 +36,16 @@ fn report(shape: &Shape, out: &Path) -> anyhow::Result<()> {
         "  {}: {} parts, labels {:?}, {} (support margin {:.3}); written to {}",
         shape.name,
         shape.parts.len(),
-        shape.labels().iter().map(|l| l.as_str()).collect::<Vec<_>>(),
-        if verdict.stable { "stable" } else { "not stable" },
+        shape
+            .labels()
+            .iter()
+            .map(|l| l.as_str())
+            .collect::<Vec<_>>(),
+        if verdict.stable {
+            "stable"
+        } else {
+            "not stable"
+        },
         verdict.margin,
         path.display()
     );
@@ -50,7 +63,13 @@ fn main() -> anyhow::Result<()> {
     let barrow = library_shape("handcart", "handcart_wheelbarrow")?;
 
     let legs = group(&chair, &Label::SUPPORT);
-    let made = fame_geom::exchange(&table, &group(&table, &Label::SUPPORT), &chair, &legs, &ExchangeParams::default())?;
+    let made = fame_geom::exchange(
+        &table,
+        &group(&table, &Label::SUPPORT),
+        &chair,
+        &legs,
+        &ExchangeParams::default(),
+    )?;
     println!(
         "exchange: the chair's {} legs replace the table's; placement {:?}, {} contact pairs matched, largest refined residual {:.4}",
         legs.len(),

@@ -14,16 +14,22 @@ impl DataDir {
     /// `explicit`, else `$FAME_DATA`, else `./data`, else the folder beside the sources.
     pub(crate) fn locate(explicit: Option<&Path>) -> DataDir {
         if let Some(dir) = explicit {
-            return DataDir { root: dir.to_path_buf() };
+            return DataDir {
+                root: dir.to_path_buf(),
+            };
         }
         if let Some(dir) = std::env::var_os("FAME_DATA") {
-            return DataDir { root: PathBuf::from(dir) };
+            return DataDir {
+                root: PathBuf::from(dir),
+            };
         }
         let local = PathBuf::from("data");
         if local.join("library").is_dir() {
             return DataDir { root: local };
         }
-        DataDir { root: PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../data")) }
+        DataDir {
+            root: PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../data")),
+        }
     }
 
     /// The folder.
@@ -36,8 +42,11 @@ impl DataDir {
         let library = self.root.join("library");
         let entries = std::fs::read_dir(&library)
             .with_context(|| format!("{}: cannot list the shape library", library.display()))?;
-        let mut dirs: Vec<PathBuf> =
-            entries.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.is_dir()).collect();
+        let mut dirs: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok())
+            .map(|e| e.path())
+            .filter(|p| p.is_dir())
+            .collect();
         dirs.sort();
         for dir in dirs {
             let candidate = dir.join(format!("{name}.glb"));
@@ -45,7 +54,10 @@ impl DataDir {
                 return Ok(candidate);
             }
         }
-        bail!("{}: no shape named {name:?} in the library", library.display())
+        bail!(
+            "{}: no shape named {name:?} in the library",
+            library.display()
+        )
     }
 
     /// Reads population `name` (`populations/<name>.json`): its shapes, loaded.
@@ -56,18 +68,27 @@ impl DataDir {
         let value: serde_json::Value = serde_json::from_str(&text)
             .with_context(|| format!("{}: not valid JSON", path.display()))?;
         let Some(names) = value.get("shapes").and_then(|s| s.as_array()) else {
-            bail!("{}: shapes: missing, or not a list of names", path.display());
+            bail!(
+                "{}: shapes: missing, or not a list of names",
+                path.display()
+            );
         };
         let mut shapes = Vec::with_capacity(names.len());
         for (i, entry) in names.iter().enumerate() {
             let Some(shape_name) = entry.as_str() else {
                 bail!("{}: shapes[{i}]: not a string", path.display());
             };
-            let file = self.library_shape(shape_name).with_context(|| format!("{}: shapes[{i}]", path.display()))?;
+            let file = self
+                .library_shape(shape_name)
+                .with_context(|| format!("{}: shapes[{i}]", path.display()))?;
             shapes.push(fame_geom::io::read_glb(&file)?);
         }
         if shapes.len() < 2 {
-            bail!("{}: shapes: a population needs at least two shapes, found {}", path.display(), shapes.len());
+            bail!(
+                "{}: shapes: a population needs at least two shapes, found {}",
+                path.display(),
+                shapes.len()
+            );
         }
         Ok(shapes)
     }

@@ -55,7 +55,12 @@ struct Summary {
 
 /// The parts of `shape` carrying `label`: the demo's part groups (one per label).
 fn label_group(shape: &Shape, label: &Label) -> Vec<PartId> {
-    shape.parts.iter().filter(|p| p.has_label(label)).map(|p| p.id).collect()
+    shape
+        .parts
+        .iter()
+        .filter(|p| p.has_label(label))
+        .map(|p| p.id)
+        .collect()
 }
 
 /// Runs `fame demo`.
@@ -82,14 +87,21 @@ pub(crate) fn run(args: &DemoArgs, data: &DataDir, json: bool) -> CliResult {
                     let made = fame_geom::exchange(target, &removed, donor, &incoming, &params)?;
                     (made.shape, "exchange", made.placement.mode)
                 } else {
-                    let site = fame_geom::insertion_site(target, donor, &incoming, &InsertParams::default())?;
+                    let site = fame_geom::insertion_site(
+                        target,
+                        donor,
+                        &incoming,
+                        &InsertParams::default(),
+                    )?;
                     if site.occupied.is_empty() {
-                        let made = fame_geom::insert(target, donor, &incoming, &InsertParams::default())?;
+                        let made =
+                            fame_geom::insert(target, donor, &incoming, &InsertParams::default())?;
                         (made.shape, "insert", PlacementMode::Initial)
                     } else {
                         // The paper: an occupied location means a standard exchange instead.
                         let params = ExchangeParams::default();
-                        let made = fame_geom::exchange(target, &site.occupied, donor, &incoming, &params)?;
+                        let made =
+                            fame_geom::exchange(target, &site.occupied, donor, &incoming, &params)?;
                         (made.shape, "insert-as-exchange", made.placement.mode)
                     }
                 };
@@ -121,7 +133,8 @@ pub(crate) fn run(args: &DemoArgs, data: &DataDir, json: bool) -> CliResult {
         offspring: rows,
         milliseconds: started.elapsed().as_secs_f64() * 1e3,
     };
-    let text = serde_json::to_string_pretty(&summary).map_err(|e| crate::CliError::Internal(e.into()))?;
+    let text =
+        serde_json::to_string_pretty(&summary).map_err(|e| crate::CliError::Internal(e.into()))?;
     io::write_atomic(&args.out.join("summary.json"), text.as_bytes())?;
     if json {
         println!("{text}");
@@ -148,7 +161,8 @@ fn prepare_output(out: &std::path::Path) -> anyhow::Result<()> {
             }
         }
     } else {
-        std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
+        std::fs::create_dir_all(out)
+            .with_context(|| format!("{}: cannot create", out.display()))?;
     }
     std::fs::write(out.join(MARKER), b"written by fame demo\n")
         .with_context(|| format!("{}", out.join(MARKER).display()))?;
@@ -157,16 +171,38 @@ fn prepare_output(out: &std::path::Path) -> anyhow::Result<()> {
 
 /// A file-name-safe version of a shape name.
 fn sanitize(name: &str) -> String {
-    name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' || c == '-' { c } else { '~' }).collect()
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' || c == '-' {
+                c
+            } else {
+                '~'
+            }
+        })
+        .collect()
 }
 
 fn print_summary(summary: &Summary, out: &std::path::Path) {
-    println!("population {} ({} parents): {}", summary.population, summary.parents.len(), summary.parents.join(", "));
-    println!("{:<5} {:<26} {:<26} {:<19} {:<10} {:<8} {:>5} {:>7}", "#", "target", "donor", "operation", "label", "placed", "parts", "stable");
+    println!(
+        "population {} ({} parents): {}",
+        summary.population,
+        summary.parents.len(),
+        summary.parents.join(", ")
+    );
+    println!(
+        "{:<5} {:<26} {:<26} {:<19} {:<10} {:<8} {:>5} {:>7}",
+        "#", "target", "donor", "operation", "label", "placed", "parts", "stable"
+    );
     for (i, row) in summary.offspring.iter().enumerate() {
         println!(
             "{:<5} {:<26} {:<26} {:<19} {:<10} {:<8} {:>5} {:>7}",
-            i, row.target, row.donor, row.operation, row.label, row.placement, row.parts,
+            i,
+            row.target,
+            row.donor,
+            row.operation,
+            row.label,
+            row.placement,
+            row.parts,
             if row.stable { "yes" } else { "no" }
         );
     }

@@ -40,14 +40,19 @@ pub(crate) struct ImportArgs {
 
 /// Reads a shape from any supported file, by extension, with the loader's notes.
 pub(crate) fn load_any(path: &Path) -> anyhow::Result<(Shape, Vec<String>)> {
-    let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
     match extension.as_deref() {
         Some("glb" | "gltf") => Ok((io::read_glb(path)?, Vec::new())),
         Some("obj") => {
             let import = io::read_obj(path, None)?;
             let mut notes = import.report.warnings.clone();
             for group in &import.report.unlisted_groups {
-                notes.push(format!("group {group:?} became an unlabelled part (name it in the sidecar)"));
+                notes.push(format!(
+                    "group {group:?} became an unlabelled part (name it in the sidecar)"
+                ));
             }
             Ok((import.shape, notes))
         }
@@ -58,9 +63,15 @@ pub(crate) fn load_any(path: &Path) -> anyhow::Result<(Shape, Vec<String>)> {
         Some("off") => {
             let seg = path.with_extension("seg");
             let seg = seg.is_file().then_some(seg);
-            Ok((io::read_off(path, seg.as_deref(), &io::Limits::default())?, Vec::new()))
+            Ok((
+                io::read_off(path, seg.as_deref(), &io::Limits::default())?,
+                Vec::new(),
+            ))
         }
-        _ => bail!("{}: unknown file type (expected .glb, .gltf, .obj, .xml or .off)", path.display()),
+        _ => bail!(
+            "{}: unknown file type (expected .glb, .gltf, .obj, .xml or .off)",
+            path.display()
+        ),
     }
 }
 
@@ -105,7 +116,11 @@ fn describe(path: &Path, shape: &Shape, notes: Vec<String>) -> ShapeInfo {
             })
             .collect(),
         contacts: shape.contacts.len(),
-        symmetry_groups: shape.symmetry.iter().map(|g| g.parts.iter().map(|p| p.0).collect()).collect(),
+        symmetry_groups: shape
+            .symmetry
+            .iter()
+            .map(|g| g.parts.iter().map(|p| p.0).collect())
+            .collect(),
         extent: shape.aabb().extent().to_array(),
         stable: verdict.stable,
         support: format!("{:?}", verdict.kind),
@@ -121,7 +136,11 @@ pub(crate) fn info(args: &InfoArgs, json: bool) -> CliResult {
         infos.push(describe(path, &shape, notes));
     }
     if json {
-        println!("{}", serde_json::to_string_pretty(&infos).map_err(|e| crate::CliError::Internal(e.into()))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&infos)
+                .map_err(|e| crate::CliError::Internal(e.into()))?
+        );
         return Ok(());
     }
     for info in &infos {
@@ -160,35 +179,56 @@ pub(crate) fn finish_shape(shape: &mut Shape, samples: usize, seed: u64) -> anyh
     if shape.parts.iter().all(|p| p.samples.is_empty()) {
         fame_geom::sample_surface(shape, samples, seed);
     }
-    shape.validate().with_context(|| format!("shape {:?}", shape.name))?;
+    shape
+        .validate()
+        .with_context(|| format!("shape {:?}", shape.name))?;
     Ok(added)
 }
 
 /// Runs `fame import`.
 pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
-    std::fs::create_dir_all(&args.out).with_context(|| format!("{}: cannot create", args.out.display()))?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create", args.out.display()))?;
     let mut infos = Vec::new();
     for path in &args.sources {
         let (mut shape, mut notes) = load_any(path)?;
         let added = finish_shape(&mut shape, args.samples, args.seed)?;
         notes.push(format!("{added} contacts detected"));
-        let unlabelled: Vec<&str> =
-            shape.parts.iter().filter(|p| p.label.is_none()).map(|p| p.name.as_str()).collect();
+        let unlabelled: Vec<&str> = shape
+            .parts
+            .iter()
+            .filter(|p| p.label.is_none())
+            .map(|p| p.name.as_str())
+            .collect();
         if !unlabelled.is_empty() {
-            notes.push(format!("unlabelled parts (label them in the sidecar): {}", unlabelled.join(", ")));
+            notes.push(format!(
+                "unlabelled parts (label them in the sidecar): {}",
+                unlabelled.join(", ")
+            ));
         }
         let out = args.out.join(format!("{}.glb", shape.name));
         if out.exists() && !args.force {
-            return Err(anyhow::anyhow!("{}: exists; pass --force to replace it", out.display()).into());
+            return Err(
+                anyhow::anyhow!("{}: exists; pass --force to replace it", out.display()).into(),
+            );
         }
         io::write_glb(&shape, &out)?;
         infos.push(describe(&out, &shape, notes));
     }
     if json {
-        println!("{}", serde_json::to_string_pretty(&infos).map_err(|e| crate::CliError::Internal(e.into()))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&infos)
+                .map_err(|e| crate::CliError::Internal(e.into()))?
+        );
     } else {
         for info in &infos {
-            println!("{}: {} parts, {} contacts", info.file, info.parts.len(), info.contacts);
+            println!(
+                "{}: {} parts, {} contacts",
+                info.file,
+                info.parts.len(),
+                info.contacts
+            );
             for note in &info.notes {
                 println!("  {note}");
             }

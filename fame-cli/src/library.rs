@@ -95,14 +95,17 @@ struct IkeaBody {
 /// The seed of a library shape's surface samples: FNV-1a of its name, so it is stable
 /// across platforms and independent of the build order.
 pub(crate) fn name_seed(name: &str) -> u64 {
-    name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
+    name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 /// Reads the manifest.
 pub(crate) fn read_manifest(path: &Path) -> anyhow::Result<Vec<ManifestEntry>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-    let entries: Vec<ManifestEntry> =
-        serde_json::from_str(&text).with_context(|| format!("{}: not a valid manifest", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    let entries: Vec<ManifestEntry> = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a valid manifest", path.display()))?;
     Ok(entries)
 }
 
@@ -117,30 +120,56 @@ fn apply_ikea(import: io::MjcfImport, annotation_path: &Path) -> anyhow::Result<
     let mut seen = 0;
     for part_report in &import.report.parts {
         let Some(body) = annotation.bodies.get(&part_report.body) else {
-            bail!("{}", at(format!("bodies: body {:?} of model {:?} is not annotated", part_report.body, annotation.model)));
+            bail!(
+                "{}",
+                at(format!(
+                    "bodies: body {:?} of model {:?} is not annotated",
+                    part_report.body, annotation.model
+                ))
+            );
         };
         seen += 1;
         let Some(part) = shape.part_mut(part_report.id) else {
-            bail!("internal: the MJCF report names part {} which the shape lacks", part_report.id);
+            bail!(
+                "internal: the MJCF report names part {} which the shape lacks",
+                part_report.id
+            );
         };
         part.name = body.name.clone();
         part.label = match &body.label {
-            Some(text) => Some(Label::try_new(text).map_err(|e| anyhow::anyhow!(at(format!("bodies.{}.label: {e}", part_report.body))))?),
+            Some(text) => Some(Label::try_new(text).map_err(|e| {
+                anyhow::anyhow!(at(format!("bodies.{}.label: {e}", part_report.body)))
+            })?),
             None => None,
         };
     }
     if seen != annotation.bodies.len() {
-        let known: Vec<&str> = import.report.parts.iter().map(|p| p.body.as_str()).collect();
-        let extra: Vec<&String> = annotation.bodies.keys().filter(|b| !known.contains(&b.as_str())).collect();
-        bail!("{}", at(format!("bodies: {extra:?} are not bodies of the model")));
+        let known: Vec<&str> = import
+            .report
+            .parts
+            .iter()
+            .map(|p| p.body.as_str())
+            .collect();
+        let extra: Vec<&String> = annotation
+            .bodies
+            .keys()
+            .filter(|b| !known.contains(&b.as_str()))
+            .collect();
+        bail!(
+            "{}",
+            at(format!("bodies: {extra:?} are not bodies of the model"))
+        );
     }
     shape.categories = annotation
         .categories
         .iter()
         .enumerate()
-        .map(|(i, c)| Category::try_new(c).map_err(|e| anyhow::anyhow!(at(format!("categories[{i}]: {e}")))))
+        .map(|(i, c)| {
+            Category::try_new(c).map_err(|e| anyhow::anyhow!(at(format!("categories[{i}]: {e}"))))
+        })
         .collect::<anyhow::Result<_>>()?;
-    let ids: HashMap<String, fame_geom::PartId> = shape.parts.iter().map(|p| (p.name.clone(), p.id)).collect();
+    let ids: HashMap<String, fame_geom::PartId> =
+        shape.parts.iter().map(|p| (p.name.clone(), p.id)).collect();
     shape.symmetry.clear();
     for (i, group) in annotation.symmetry.iter().enumerate() {
         let mut members = Vec::new();
@@ -152,13 +181,18 @@ fn apply_ikea(import: io::MjcfImport, annotation_path: &Path) -> anyhow::Result<
         }
         shape.symmetry.push(SymmetryGroup::new(members));
     }
-    shape.validate().with_context(|| annotation_path.display().to_string())?;
+    shape
+        .validate()
+        .with_context(|| annotation_path.display().to_string())?;
     Ok(shape)
 }
 
 /// Finds a Sweet Home 3D source among the search folders.
 fn find_sweethome(entry: &ManifestEntry, roots: &[PathBuf]) -> Option<PathBuf> {
-    roots.iter().map(|root| root.join(&entry.library).join(&entry.path)).find(|p| p.is_file())
+    roots
+        .iter()
+        .map(|root| root.join(&entry.library).join(&entry.path))
+        .find(|p| p.is_file())
 }
 
 /// Builds one library shape from its sources, or `Ok(None)` when the source is absent.
@@ -183,23 +217,33 @@ pub(crate) fn build_entry(
             };
             io::read_obj(&source, Some(&annotation))?.shape
         }
-        other => bail!("manifest entry {:?}: source: unknown source {other:?}", entry.name),
+        other => bail!(
+            "manifest entry {:?}: source: unknown source {other:?}",
+            entry.name
+        ),
     };
     shape.name = entry.name.clone();
-    let category = Category::try_new(&entry.category).map_err(|e| anyhow::anyhow!("manifest entry {:?}: category: {e}", entry.name))?;
+    let category = Category::try_new(&entry.category)
+        .map_err(|e| anyhow::anyhow!("manifest entry {:?}: category: {e}", entry.name))?;
     if !shape.categories.contains(&category) {
         shape.categories.insert(0, category);
     }
     for part in &mut shape.parts {
         part.origin = Some(entry.name.clone());
     }
-    inspect::finish_shape(&mut shape, fame_geom::DEFAULT_SAMPLES_PER_SHAPE, name_seed(&entry.name))?;
+    inspect::finish_shape(
+        &mut shape,
+        fame_geom::DEFAULT_SAMPLES_PER_SHAPE,
+        name_seed(&entry.name),
+    )?;
     Ok(Some(shape))
 }
 
 /// The library path of an entry.
 pub(crate) fn entry_path(library: &Path, entry: &ManifestEntry) -> PathBuf {
-    library.join(&entry.category).join(format!("{}.glb", entry.name))
+    library
+        .join(&entry.category)
+        .join(format!("{}.glb", entry.name))
 }
 
 /// Runs `fame library`.
@@ -207,10 +251,19 @@ pub(crate) fn run(args: &LibraryArgs, data: &DataDir, _json: bool) -> CliResult 
     let LibraryCommand::Build(build) = &args.command;
     let manifest_path = data.root().join("annotations/manifest.json");
     let entries = read_manifest(&manifest_path)?;
-    let library = build.out.clone().unwrap_or_else(|| data.root().join("library"));
+    let library = build
+        .out
+        .clone()
+        .unwrap_or_else(|| data.root().join("library"));
     let mut sweethome = build.sweethome.clone();
-    sweethome.push(PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../target/sources/sweethome3d")));
-    sweethome.push(PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/data/sweethome3d-furniture")));
+    sweethome.push(PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../target/sources/sweethome3d"
+    )));
+    sweethome.push(PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../shared/data/sweethome3d-furniture"
+    )));
     let mut built = Vec::new();
     let (mut skipped, mut mismatched) = (Vec::new(), Vec::new());
     for entry in &entries {
@@ -226,13 +279,16 @@ pub(crate) fn run(args: &LibraryArgs, data: &DataDir, _json: bool) -> CliResult 
         let path = entry_path(&library, entry);
         let bytes = io::glb_to_vec(&shape)?;
         if build.check {
-            let same = std::fs::read(&path).map(|old| old == bytes).unwrap_or(false);
+            let same = std::fs::read(&path)
+                .map(|old| old == bytes)
+                .unwrap_or(false);
             if !same {
                 mismatched.push(path.display().to_string());
             }
         } else {
             if let Some(dir) = path.parent() {
-                std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("{}: cannot create", dir.display()))?;
             }
             io::write_atomic(&path, &bytes)?;
         }
@@ -247,11 +303,20 @@ pub(crate) fn run(args: &LibraryArgs, data: &DataDir, _json: bool) -> CliResult 
         built.push((entry.clone(), shape));
     }
     if !skipped.is_empty() {
-        println!("skipped {} shapes whose sources were not found: {}", skipped.len(), skipped.join(", "));
+        println!(
+            "skipped {} shapes whose sources were not found: {}",
+            skipped.len(),
+            skipped.join(", ")
+        );
     }
     if build.check {
         if !mismatched.is_empty() {
-            return Err(anyhow::anyhow!("{} library files differ from a rebuild: {}", mismatched.len(), mismatched.join(", ")).into());
+            return Err(anyhow::anyhow!(
+                "{} library files differ from a rebuild: {}",
+                mismatched.len(),
+                mismatched.join(", ")
+            )
+            .into());
         }
         println!("{} library shapes match their rebuild", built.len());
     } else if build.only.is_empty() && skipped.is_empty() {
@@ -273,8 +338,15 @@ fn library_readme(built: &[(ManifestEntry, Shape)]) -> String {
          Every shape is a canonical GLB (see `docs/formats.md`): upright on z = 0, parts with functionality labels, symmetry groups, contacts (from the source where it has them, else detected) and 2000 surface samples.\n\
          Licence notices are in `../LICENSES/`; CC-BY shapes are credited in `../LICENSES/ATTRIBUTION.md`.\n\n",
     );
-    text.push_str(&format!("{} shapes in {} categories: ", built.len(), by_category.len()));
-    let counts: Vec<String> = by_category.iter().map(|(c, n)| format!("{c} {n}")).collect();
+    text.push_str(&format!(
+        "{} shapes in {} categories: ",
+        built.len(),
+        by_category.len()
+    ));
+    let counts: Vec<String> = by_category
+        .iter()
+        .map(|(c, n)| format!("{c} {n}"))
+        .collect();
     text.push_str(&counts.join(", "));
     text.push_str(".\n\n| shape | category | source | licence | creator | parts | labelled | triangles | labels |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
     for (entry, shape) in built {

@@ -20,16 +20,24 @@ impl Default for Aabb {
 
 impl Aabb {
     /// The empty box: the identity of [`Aabb::union`].
-    pub const EMPTY: Aabb = Aabb { min: Vector::splat(Real::INFINITY), max: Vector::splat(Real::NEG_INFINITY) };
+    pub const EMPTY: Aabb = Aabb {
+        min: Vector::splat(Real::INFINITY),
+        max: Vector::splat(Real::NEG_INFINITY),
+    };
 
     /// The box with the given corners (they are sorted per axis).
     pub fn new(a: Vector, b: Vector) -> Self {
-        Aabb { min: a.min(b), max: a.max(b) }
+        Aabb {
+            min: a.min(b),
+            max: a.max(b),
+        }
     }
 
     /// The smallest box holding every point; [`Aabb::EMPTY`] for no points.
     pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Vector>) -> Self {
-        points.into_iter().fold(Self::EMPTY, |b, p| b.with_point(*p))
+        points
+            .into_iter()
+            .fold(Self::EMPTY, |b, p| b.with_point(*p))
     }
 
     /// Whether the box holds no point.
@@ -39,12 +47,18 @@ impl Aabb {
 
     /// This box grown to hold `point`.
     pub fn with_point(self, point: Vector) -> Self {
-        Aabb { min: self.min.min(point), max: self.max.max(point) }
+        Aabb {
+            min: self.min.min(point),
+            max: self.max.max(point),
+        }
     }
 
     /// The smallest box holding both.
     pub fn union(self, other: Aabb) -> Self {
-        Aabb { min: self.min.min(other.min), max: self.max.max(other.max) }
+        Aabb {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+        }
     }
 
     /// The centre (the mean of the corners).
@@ -54,7 +68,11 @@ impl Aabb {
 
     /// The size along each axis (zero for an empty box).
     pub fn extent(&self) -> Vector {
-        if self.is_empty() { Vector::ZERO } else { self.max - self.min }
+        if self.is_empty() {
+            Vector::ZERO
+        } else {
+            self.max - self.min
+        }
     }
 
     /// The length of the diagonal (zero for an empty box).
@@ -81,12 +99,17 @@ impl Aabb {
 
     /// This box grown by `margin` on every side.
     pub fn expanded(&self, margin: Real) -> Self {
-        Aabb { min: self.min - Vector::splat(margin), max: self.max + Vector::splat(margin) }
+        Aabb {
+            min: self.min - Vector::splat(margin),
+            max: self.max + Vector::splat(margin),
+        }
     }
 
     /// The distance between the two boxes (zero when they overlap or touch).
     pub fn distance(&self, other: &Aabb) -> Real {
-        let gap = (other.min - self.max).max(self.min - other.max).max(Vector::ZERO);
+        let gap = (other.min - self.max)
+            .max(self.min - other.max)
+            .max(Vector::ZERO);
         gap.length()
     }
 

@@ -17,7 +17,10 @@ pub struct Contact {
 impl Contact {
     /// A contact at `position` between parts `a` and `b` (in either order).
     pub fn new(position: Vector, a: PartId, b: PartId) -> Self {
-        Contact { position, parts: if a <= b { [a, b] } else { [b, a] } }
+        Contact {
+            position,
+            parts: if a <= b { [a, b] } else { [b, a] },
+        }
     }
 
     /// Whether the contact touches part `id`.
@@ -43,7 +46,11 @@ impl Contact {
 /// A set of parts that are copies of each other under a symmetry (mirror pairs of legs,
 /// arms, wheels). Symmetric parts form part groups together, and alone (structure breaking).
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(transparent))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(transparent)
+)]
 pub struct SymmetryGroup {
     /// The parts, in ascending id order, at least two.
     pub parts: Vec<PartId>,

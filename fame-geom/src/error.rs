@@ -85,12 +85,19 @@ impl GeomError {
         field: impl Into<String>,
         message: impl Into<String>,
     ) -> Self {
-        GeomError::Parse { path: path.into(), field: field.into(), message: message.into() }
+        GeomError::Parse {
+            path: path.into(),
+            field: field.into(),
+            message: message.into(),
+        }
     }
 
     /// An I/O error for `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        GeomError::Io { path: path.into(), source }
+        GeomError::Io {
+            path: path.into(),
+            source,
+        }
     }
 }
 

@@ -17,8 +17,13 @@ fn normalise(raw: &str, what: &str) -> Result<String, String> {
     if !text.starts_with(|c: char| c.is_ascii_lowercase()) {
         return Err(format!("{what} {raw:?} must start with a letter"));
     }
-    if let Some(bad) = text.chars().find(|c| !(c.is_ascii_lowercase() || c.is_ascii_digit() || *c == '_')) {
-        return Err(format!("{what} {raw:?} has the character {bad:?}; use letters, digits and '_'"));
+    if let Some(bad) = text
+        .chars()
+        .find(|c| !(c.is_ascii_lowercase() || c.is_ascii_digit() || *c == '_'))
+    {
+        return Err(format!(
+            "{what} {raw:?} has the character {bad:?}; use letters, digits and '_'"
+        ));
     }
     if text.len() > 64 {
         return Err(format!("{what} {raw:?} is longer than 64 characters"));
@@ -165,7 +170,10 @@ impl Label {
     /// The paper's "main" functions: the ones a shape must have at least one of to be
     /// functional at all (the authors' `PLACEMENT, STORAGE, SITTING, HANG`).
     pub fn is_main(&self) -> bool {
-        matches!(self.as_str(), "placement" | "storage" | "sitting" | "hanging")
+        matches!(
+            self.as_str(),
+            "placement" | "storage" | "sitting" | "hanging"
+        )
     }
 }
 
@@ -232,7 +240,10 @@ mod tests {
             assert!(label.is_known());
             assert_eq!(label.as_str(), *name);
         }
-        assert_eq!(Category::try_new(" Drying-Rack ").unwrap(), Category::DRYING_RACK);
+        assert_eq!(
+            Category::try_new(" Drying-Rack ").unwrap(),
+            Category::DRYING_RACK
+        );
     }
 
     #[test]

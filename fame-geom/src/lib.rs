@@ -45,14 +45,14 @@ pub mod testutil;
 
 pub use crate::aabb::Aabb;
 pub use crate::contact::{Contact, SymmetryGroup};
+pub use crate::detect::*;
 pub use crate::error::{GeomError, Result};
+pub use crate::hull::*;
 pub use crate::label::{Category, Label};
 pub use crate::mesh::Mesh;
 pub use crate::part::{Part, PartId, Sample};
-pub use crate::shape::Shape;
-pub use crate::transform::PartTransform;
-pub use crate::detect::*;
-pub use crate::hull::*;
 pub use crate::placement::*;
 pub use crate::sampling::*;
+pub use crate::shape::Shape;
 pub use crate::stability::*;
+pub use crate::transform::PartTransform;

@@ -26,16 +26,25 @@ impl Mesh {
             });
         }
         if vertices.len() > u32::MAX as usize {
-            return Err(GeomError::InvalidMesh { part: None, message: "more than 2^32 vertices".into() });
+            return Err(GeomError::InvalidMesh {
+                part: None,
+                message: "more than 2^32 vertices".into(),
+            });
         }
         let n = vertices.len() as u32;
         if let Some(t) = triangles.iter().position(|t| t.iter().any(|&i| i >= n)) {
             return Err(GeomError::InvalidMesh {
                 part: None,
-                message: format!("triangle {t} has index {:?} but there are only {n} vertices", triangles[t]),
+                message: format!(
+                    "triangle {t} has index {:?} but there are only {n} vertices",
+                    triangles[t]
+                ),
             });
         }
-        Ok(Mesh { vertices, triangles })
+        Ok(Mesh {
+            vertices,
+            triangles,
+        })
     }
 
     /// A closed box with outward-facing triangles (12 triangles, 8 vertices).
@@ -43,14 +52,23 @@ impl Mesh {
         let vertices = aabb.corners().to_vec();
         // Corner i has bit 0 = x, bit 1 = y, bit 2 = z set to max.
         let triangles = vec![
-            [0, 2, 1], [1, 2, 3], // z = min, facing -z
-            [4, 5, 6], [5, 7, 6], // z = max, facing +z
-            [0, 1, 4], [1, 5, 4], // y = min, facing -y
-            [2, 6, 3], [3, 6, 7], // y = max, facing +y
-            [0, 4, 2], [2, 4, 6], // x = min, facing -x
-            [1, 3, 5], [3, 7, 5], // x = max, facing +x
+            [0, 2, 1],
+            [1, 2, 3], // z = min, facing -z
+            [4, 5, 6],
+            [5, 7, 6], // z = max, facing +z
+            [0, 1, 4],
+            [1, 5, 4], // y = min, facing -y
+            [2, 6, 3],
+            [3, 6, 7], // y = max, facing +y
+            [0, 4, 2],
+            [2, 4, 6], // x = min, facing -x
+            [1, 3, 5],
+            [3, 7, 5], // x = max, facing +x
         ];
-        Mesh { vertices, triangles }
+        Mesh {
+            vertices,
+            triangles,
+        }
     }
 
     /// The vertex positions.
@@ -71,7 +89,11 @@ impl Mesh {
     /// The three corners of triangle `index`.
     pub fn triangle(&self, index: usize) -> [Vector; 3] {
         let [a, b, c] = self.triangles[index];
-        [self.vertices[a as usize], self.vertices[b as usize], self.vertices[c as usize]]
+        [
+            self.vertices[a as usize],
+            self.vertices[b as usize],
+            self.vertices[c as usize],
+        ]
     }
 
     /// Iterates over the triangles' corners.
@@ -94,7 +116,9 @@ impl Mesh {
 
     /// The total surface area (accumulated in f64).
     pub fn area(&self) -> Real {
-        (0..self.triangles.len()).map(|i| f64::from(self.triangle_area(i))).sum::<f64>() as Real
+        (0..self.triangles.len())
+            .map(|i| f64::from(self.triangle_area(i)))
+            .sum::<f64>() as Real
     }
 
     /// The bounding box of the vertices that triangles use ([`Aabb::EMPTY`] when empty).
@@ -118,7 +142,12 @@ impl Mesh {
         if total > 0.0 {
             (sum / total).as_vec3()
         } else if !self.vertices.is_empty() {
-            let mean = self.vertices.iter().map(|v| v.as_dvec3()).sum::<glam::DVec3>() / self.vertices.len() as f64;
+            let mean = self
+                .vertices
+                .iter()
+                .map(|v| v.as_dvec3())
+                .sum::<glam::DVec3>()
+                / self.vertices.len() as f64;
             mean.as_vec3()
         } else {
             Vector::ZERO
@@ -143,7 +172,8 @@ impl Mesh {
     pub fn append(&mut self, other: &Mesh) {
         let offset = self.vertices.len() as u32;
         self.vertices.extend_from_slice(&other.vertices);
-        self.triangles.extend(other.triangles.iter().map(|t| t.map(|i| i + offset)));
+        self.triangles
+            .extend(other.triangles.iter().map(|t| t.map(|i| i + offset)));
     }
 
     /// Flips the winding of every triangle (turns an inside-out mesh right).

@@ -13,7 +13,11 @@ use crate::transform::PartTransform;
 /// Ids are unique within a shape but need not be dense: parts keep their ids when other
 /// parts are removed or replaced.
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(transparent))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(transparent)
+)]
 pub struct PartId(pub u32);
 
 impl PartId {
@@ -69,7 +73,14 @@ pub struct Part {
 impl Part {
     /// A part with no label, samples or origin.
     pub fn new(id: PartId, name: impl Into<String>, mesh: Mesh) -> Self {
-        Part { id, name: name.into(), mesh, label: None, samples: Vec::new(), origin: None }
+        Part {
+            id,
+            name: name.into(),
+            mesh,
+            label: None,
+            samples: Vec::new(),
+            origin: None,
+        }
     }
 
     /// This part with `label`.

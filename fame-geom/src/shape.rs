@@ -35,12 +35,18 @@ pub struct Shape {
 impl Shape {
     /// An empty shape with a name.
     pub fn new(name: impl Into<String>) -> Self {
-        Shape { name: name.into(), ..Default::default() }
+        Shape {
+            name: name.into(),
+            ..Default::default()
+        }
     }
 
     /// Checks the invariants listed on [`Shape`].
     pub fn validate(&self) -> Result<()> {
-        let invalid = |message: String| GeomError::InvalidShape { shape: self.name.clone(), message };
+        let invalid = |message: String| GeomError::InvalidShape {
+            shape: self.name.clone(),
+            message,
+        };
         let mut ids = HashSet::new();
         let mut names = HashSet::new();
         for part in &self.parts {
@@ -51,7 +57,11 @@ impl Shape {
                 return Err(invalid(format!("two parts are named {:?}", part.name)));
             }
         }
-        let missing = |what: String, part: PartId| GeomError::MissingPart { shape: self.name.clone(), what, part };
+        let missing = |what: String, part: PartId| GeomError::MissingPart {
+            shape: self.name.clone(),
+            what,
+            part,
+        };
         for (i, contact) in self.contacts.iter().enumerate() {
             for id in contact.parts {
                 if !ids.contains(&id) {
@@ -59,7 +69,10 @@ impl Shape {
                 }
             }
             if contact.parts[0] == contact.parts[1] {
-                return Err(invalid(format!("contact {i} joins part {} to itself", contact.parts[0])));
+                return Err(invalid(format!(
+                    "contact {i} joins part {} to itself",
+                    contact.parts[0]
+                )));
             }
             if !contact.position.is_finite() {
                 return Err(invalid(format!("contact {i} has a non-finite position")));
@@ -68,7 +81,9 @@ impl Shape {
         let mut grouped = HashSet::new();
         for (i, group) in self.symmetry.iter().enumerate() {
             if group.parts.len() < 2 {
-                return Err(invalid(format!("symmetry group {i} has fewer than two parts")));
+                return Err(invalid(format!(
+                    "symmetry group {i} has fewer than two parts"
+                )));
             }
             for &id in &group.parts {
                 if !ids.contains(&id) {
@@ -114,12 +129,17 @@ impl Shape {
 
     /// The bounding box of all parts.
     pub fn aabb(&self) -> Aabb {
-        self.parts.iter().fold(Aabb::EMPTY, |b, p| b.union(p.aabb()))
+        self.parts
+            .iter()
+            .fold(Aabb::EMPTY, |b, p| b.union(p.aabb()))
     }
 
     /// The bounding box of the given parts (unknown ids are skipped).
     pub fn aabb_of(&self, ids: &[PartId]) -> Aabb {
-        self.parts.iter().filter(|p| ids.contains(&p.id)).fold(Aabb::EMPTY, |b, p| b.union(p.aabb()))
+        self.parts
+            .iter()
+            .filter(|p| ids.contains(&p.id))
+            .fold(Aabb::EMPTY, |b, p| b.union(p.aabb()))
     }
 
     /// The length of the bounding-box diagonal: the unit of the paper's relative thresholds.
@@ -144,8 +164,13 @@ impl Shape {
 
     /// The paper's centre of mass: the mean of the parts' bounding-box centres.
     pub fn center_of_mass(&self) -> Vector {
-        let centers: Vec<Vector> =
-            self.parts.iter().map(|p| p.aabb()).filter(|b| !b.is_empty()).map(|b| b.center()).collect();
+        let centers: Vec<Vector> = self
+            .parts
+            .iter()
+            .map(|p| p.aabb())
+            .filter(|b| !b.is_empty())
+            .map(|b| b.center())
+            .collect();
         if centers.is_empty() {
             return Vector::ZERO;
         }
@@ -172,7 +197,11 @@ impl Shape {
     pub fn drop_to_ground(&mut self) {
         let aabb = self.aabb();
         if !aabb.is_empty() && aabb.min.z != 0.0 {
-            self.transform(&PartTransform::from_translation(Vector::new(0.0, 0.0, -aabb.min.z)));
+            self.transform(&PartTransform::from_translation(Vector::new(
+                0.0,
+                0.0,
+                -aabb.min.z,
+            )));
         }
     }
 
@@ -180,10 +209,12 @@ impl Shape {
     /// (groups left with fewer than two parts are dropped). Returns the removed parts in
     /// storage order.
     pub fn remove_parts(&mut self, ids: &[PartId]) -> Vec<Part> {
-        let (removed, kept): (Vec<Part>, Vec<Part>) =
-            std::mem::take(&mut self.parts).into_iter().partition(|p| ids.contains(&p.id));
+        let (removed, kept): (Vec<Part>, Vec<Part>) = std::mem::take(&mut self.parts)
+            .into_iter()
+            .partition(|p| ids.contains(&p.id));
         self.parts = kept;
-        self.contacts.retain(|c| !ids.contains(&c.parts[0]) && !ids.contains(&c.parts[1]));
+        self.contacts
+            .retain(|c| !ids.contains(&c.parts[0]) && !ids.contains(&c.parts[1]));
         for group in &mut self.symmetry {
             group.parts.retain(|id| !ids.contains(id));
         }

@@ -21,23 +21,59 @@ pub fn box_part(id: u32, name: &str, min: [f32; 3], max: [f32; 3], label: Option
 pub fn cube() -> Shape {
     let mut shape = Shape::new("cube");
     shape.categories = vec![Category::BOX];
-    shape.parts.push(box_part(0, "cube", [0.0; 3], [1.0; 3], Some(Label::PLACEMENT)));
+    shape.parts.push(box_part(
+        0,
+        "cube",
+        [0.0; 3],
+        [1.0; 3],
+        Some(Label::PLACEMENT),
+    ));
     shape
 }
 
 /// Four legs of side `leg` under a rectangle `[x0, x1] × [y0, y1]`, `height` tall, with ids
 /// starting at `first_id`; returns the parts and the contacts of each leg's top centre with
 /// part `top`.
-fn legs(first_id: u32, x: [f32; 2], y: [f32; 2], leg: f32, height: f32, top: PartId) -> (Vec<Part>, Vec<Contact>) {
+fn legs(
+    first_id: u32,
+    x: [f32; 2],
+    y: [f32; 2],
+    leg: f32,
+    height: f32,
+    top: PartId,
+) -> (Vec<Part>, Vec<Contact>) {
     let mut parts = Vec::new();
     let mut contacts = Vec::new();
-    let corners = [(x[0], y[0], "front_left"), (x[1], y[0], "front_right"), (x[0], y[1], "back_left"), (x[1], y[1], "back_right")];
+    let corners = [
+        (x[0], y[0], "front_left"),
+        (x[1], y[0], "front_right"),
+        (x[0], y[1], "back_left"),
+        (x[1], y[1], "back_right"),
+    ];
     for (i, (cx, cy, name)) in corners.into_iter().enumerate() {
-        let (x0, x1) = if cx == x[0] { (cx, cx + leg) } else { (cx - leg, cx) };
-        let (y0, y1) = if cy == y[0] { (cy, cy + leg) } else { (cy - leg, cy) };
+        let (x0, x1) = if cx == x[0] {
+            (cx, cx + leg)
+        } else {
+            (cx - leg, cx)
+        };
+        let (y0, y1) = if cy == y[0] {
+            (cy, cy + leg)
+        } else {
+            (cy - leg, cy)
+        };
         let id = PartId(first_id + i as u32);
-        parts.push(box_part(id.0, &format!("leg_{name}"), [x0, y0, 0.0], [x1, y1, height], Some(Label::SUPPORT)));
-        contacts.push(Contact::new(Vector::new((x0 + x1) / 2.0, (y0 + y1) / 2.0, height), id, top));
+        parts.push(box_part(
+            id.0,
+            &format!("leg_{name}"),
+            [x0, y0, 0.0],
+            [x1, y1, height],
+            Some(Label::SUPPORT),
+        ));
+        contacts.push(Contact::new(
+            Vector::new((x0 + x1) / 2.0, (y0 + y1) / 2.0, height),
+            id,
+            top,
+        ));
     }
     (parts, contacts)
 }
@@ -47,16 +83,35 @@ fn legs(first_id: u32, x: [f32; 2], y: [f32; 2], leg: f32, height: f32, top: Par
 pub fn box_chair() -> Shape {
     let mut shape = Shape::new("box_chair");
     shape.categories = vec![Category::CHAIR];
-    let seat = box_part(0, "seat", [0.0, 0.0, 0.4], [0.5, 0.5, 0.45], Some(Label::SITTING));
-    let back = box_part(1, "back", [0.0, 0.45, 0.45], [0.5, 0.5, 0.9], Some(Label::LEANING));
+    let seat = box_part(
+        0,
+        "seat",
+        [0.0, 0.0, 0.4],
+        [0.5, 0.5, 0.45],
+        Some(Label::SITTING),
+    );
+    let back = box_part(
+        1,
+        "back",
+        [0.0, 0.45, 0.45],
+        [0.5, 0.5, 0.9],
+        Some(Label::LEANING),
+    );
     let (leg_parts, leg_contacts) = legs(2, [0.0, 0.5], [0.0, 0.5], 0.05, 0.4, PartId(0));
     shape.parts.extend([seat, back]);
     shape.parts.extend(leg_parts);
     shape.contacts.extend(leg_contacts);
     for x in [0.05, 0.25, 0.45] {
-        shape.contacts.push(Contact::new(Vector::new(x, 0.475, 0.45), PartId(0), PartId(1)));
+        shape.contacts.push(Contact::new(
+            Vector::new(x, 0.475, 0.45),
+            PartId(0),
+            PartId(1),
+        ));
     }
-    shape.symmetry = vec![SymmetryGroup::new([PartId(2), PartId(3)]), SymmetryGroup::new([PartId(4), PartId(5)])];
+    shape.symmetry = vec![
+        SymmetryGroup::new([PartId(2), PartId(3)]),
+        SymmetryGroup::new([PartId(4), PartId(5)]),
+    ];
     shape
 }
 
@@ -64,12 +119,21 @@ pub fn box_chair() -> Shape {
 pub fn box_table() -> Shape {
     let mut shape = Shape::new("box_table");
     shape.categories = vec![Category::TABLE];
-    let top = box_part(0, "top", [0.0, 0.0, 0.66], [1.2, 0.8, 0.7], Some(Label::PLACEMENT));
+    let top = box_part(
+        0,
+        "top",
+        [0.0, 0.0, 0.66],
+        [1.2, 0.8, 0.7],
+        Some(Label::PLACEMENT),
+    );
     let (leg_parts, leg_contacts) = legs(1, [0.05, 1.15], [0.05, 0.75], 0.06, 0.66, PartId(0));
     shape.parts.push(top);
     shape.parts.extend(leg_parts);
     shape.contacts.extend(leg_contacts);
-    shape.symmetry = vec![SymmetryGroup::new([PartId(1), PartId(2)]), SymmetryGroup::new([PartId(3), PartId(4)])];
+    shape.symmetry = vec![
+        SymmetryGroup::new([PartId(1), PartId(2)]),
+        SymmetryGroup::new([PartId(3), PartId(4)]),
+    ];
     shape
 }
 
@@ -78,19 +142,54 @@ pub fn box_table() -> Shape {
 pub fn box_cart() -> Shape {
     let mut shape = Shape::new("box_cart");
     shape.categories = vec![Category::HANDCART];
-    shape.parts.push(box_part(0, "basket", [0.0, 0.0, 0.3], [0.8, 0.5, 0.6], Some(Label::STORAGE)));
-    shape.parts.push(box_part(1, "frame", [0.0, 0.0, 0.2], [0.8, 0.5, 0.3], None));
-    shape.parts.push(box_part(2, "handle", [0.8, 0.1, 0.55], [0.9, 0.4, 0.6], Some(Label::HOLDING)));
+    shape.parts.push(box_part(
+        0,
+        "basket",
+        [0.0, 0.0, 0.3],
+        [0.8, 0.5, 0.6],
+        Some(Label::STORAGE),
+    ));
+    shape
+        .parts
+        .push(box_part(1, "frame", [0.0, 0.0, 0.2], [0.8, 0.5, 0.3], None));
+    shape.parts.push(box_part(
+        2,
+        "handle",
+        [0.8, 0.1, 0.55],
+        [0.9, 0.4, 0.6],
+        Some(Label::HOLDING),
+    ));
     let wheels = [(0.05, 0.0), (0.65, 0.0), (0.05, 0.45), (0.65, 0.45)];
     for (i, (x, y)) in wheels.into_iter().enumerate() {
         let id = 3 + i as u32;
-        shape.parts.push(box_part(id, &format!("wheel_{i}"), [x, y, 0.0], [x + 0.1, y + 0.05, 0.2], Some(Label::ROLLING)));
-        shape.contacts.push(Contact::new(Vector::new(x + 0.05, y + 0.025, 0.2), PartId(id), PartId(1)));
+        shape.parts.push(box_part(
+            id,
+            &format!("wheel_{i}"),
+            [x, y, 0.0],
+            [x + 0.1, y + 0.05, 0.2],
+            Some(Label::ROLLING),
+        ));
+        shape.contacts.push(Contact::new(
+            Vector::new(x + 0.05, y + 0.025, 0.2),
+            PartId(id),
+            PartId(1),
+        ));
     }
     for x in [0.1, 0.7] {
-        shape.contacts.push(Contact::new(Vector::new(x, 0.25, 0.3), PartId(0), PartId(1)));
+        shape.contacts.push(Contact::new(
+            Vector::new(x, 0.25, 0.3),
+            PartId(0),
+            PartId(1),
+        ));
     }
-    shape.contacts.push(Contact::new(Vector::new(0.8, 0.25, 0.575), PartId(0), PartId(2)));
-    shape.symmetry = vec![SymmetryGroup::new([PartId(3), PartId(5)]), SymmetryGroup::new([PartId(4), PartId(6)])];
+    shape.contacts.push(Contact::new(
+        Vector::new(0.8, 0.25, 0.575),
+        PartId(0),
+        PartId(2),
+    ));
+    shape.symmetry = vec![
+        SymmetryGroup::new([PartId(3), PartId(5)]),
+        SymmetryGroup::new([PartId(4), PartId(6)]),
+    ];
     shape
 }

@@ -24,16 +24,25 @@ impl Default for PartTransform {
 
 impl PartTransform {
     /// The identity.
-    pub const IDENTITY: PartTransform = PartTransform { scale: Vector::ONE, translation: Vector::ZERO };
+    pub const IDENTITY: PartTransform = PartTransform {
+        scale: Vector::ONE,
+        translation: Vector::ZERO,
+    };
 
     /// A pure translation.
     pub fn from_translation(translation: Vector) -> Self {
-        PartTransform { scale: Vector::ONE, translation }
+        PartTransform {
+            scale: Vector::ONE,
+            translation,
+        }
     }
 
     /// A scale about `center`: `p ↦ center + scale ∘ (p − center)`.
     pub fn from_scale_about(scale: Vector, center: Vector) -> Self {
-        PartTransform { scale, translation: center - scale * center }
+        PartTransform {
+            scale,
+            translation: center - scale * center,
+        }
     }
 
     /// Applies the transform to a point.
@@ -58,18 +67,26 @@ impl PartTransform {
 
     /// `self ∘ inner`: first `inner`, then `self`.
     pub fn after(&self, inner: &PartTransform) -> PartTransform {
-        PartTransform { scale: self.scale * inner.scale, translation: self.apply(inner.translation) }
+        PartTransform {
+            scale: self.scale * inner.scale,
+            translation: self.apply(inner.translation),
+        }
     }
 
     /// The inverse transform.
     pub fn inverse(&self) -> PartTransform {
         let inv = Vector::ONE / self.scale;
-        PartTransform { scale: inv, translation: -self.translation * inv }
+        PartTransform {
+            scale: inv,
+            translation: -self.translation * inv,
+        }
     }
 
     /// Whether every component is finite and every scale positive.
     pub fn is_valid(&self) -> bool {
-        self.scale.is_finite() && self.translation.is_finite() && self.scale.cmpgt(Vector::ZERO).all()
+        self.scale.is_finite()
+            && self.translation.is_finite()
+            && self.scale.cmpgt(Vector::ZERO).all()
     }
 
     /// The largest ratio between two axis scales (1 for a uniform scale).
@@ -84,7 +101,10 @@ mod tests {
 
     #[test]
     fn compose_and_inverse() {
-        let a = PartTransform { scale: Vector::new(2.0, 1.0, 0.5), translation: Vector::new(1.0, 2.0, 3.0) };
+        let a = PartTransform {
+            scale: Vector::new(2.0, 1.0, 0.5),
+            translation: Vector::new(1.0, 2.0, 3.0),
+        };
         let b = PartTransform::from_scale_about(Vector::splat(3.0), Vector::ONE);
         let p = Vector::new(0.3, -0.7, 2.0);
         assert!((a.after(&b).apply(p) - a.apply(b.apply(p))).length() < 1e-5);

@@ -21,7 +21,12 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { max_file_bytes: 512 << 20, max_triangles: 5_000_000, max_vertices: 10_000_000, max_parts: 4096 }
+        Limits {
+            max_file_bytes: 512 << 20,
+            max_triangles: 5_000_000,
+            max_vertices: 10_000_000,
+            max_parts: 4096,
+        }
     }
 }
 
@@ -29,7 +34,12 @@ impl Limits {
     /// Checks `actual` against `limit`, naming `path` and `field` in the error.
     pub fn check(path: &Path, field: &str, actual: u64, limit: u64) -> Result<()> {
         if actual > limit {
-            return Err(GeomError::Limit { path: path.to_path_buf(), field: field.to_owned(), limit, actual });
+            return Err(GeomError::Limit {
+                path: path.to_path_buf(),
+                field: field.to_owned(),
+                limit,
+                actual,
+            });
         }
         Ok(())
     }
@@ -39,9 +49,18 @@ impl Limits {
 pub fn read_file_limited(path: &Path, limits: &Limits) -> Result<Vec<u8>> {
     let metadata = std::fs::metadata(path).map_err(|e| GeomError::io(path, e))?;
     if metadata.is_dir() {
-        return Err(GeomError::parse(path, "path", "is a directory, expected a file"));
+        return Err(GeomError::parse(
+            path,
+            "path",
+            "is a directory, expected a file",
+        ));
     }
-    Limits::check(path, "file size in bytes", metadata.len(), limits.max_file_bytes)?;
+    Limits::check(
+        path,
+        "file size in bytes",
+        metadata.len(),
+        limits.max_file_bytes,
+    )?;
     std::fs::read(path).map_err(|e| GeomError::io(path, e))
 }
 
@@ -84,7 +103,10 @@ mod tests {
         write_atomic(&path, b"one").unwrap();
         write_atomic(&path, b"two").unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"two");
-        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names.len(), 1, "{names:?}");
     }
 
@@ -93,7 +115,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("big.bin");
         std::fs::write(&path, vec![0u8; 100]).unwrap();
-        let limits = Limits { max_file_bytes: 10, ..Limits::default() };
+        let limits = Limits {
+            max_file_bytes: 10,
+            ..Limits::default()
+        };
         let err = read_file_limited(&path, &limits).unwrap_err().to_string();
         assert!(err.contains("big.bin") && err.contains("exceeds"), "{err}");
     }

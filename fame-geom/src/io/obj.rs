@@ -147,7 +147,14 @@ pub fn read_obj_with_limits(
         ..ObjReport::default()
     };
     let sidecar_file = sidecar_path.unwrap_or_else(|| default_sidecar_path(path));
-    let shape = build_shape(path, &sidecar_file, &sidecar, groups, &material_names, &mut report)?;
+    let shape = build_shape(
+        path,
+        &sidecar_file,
+        &sidecar,
+        groups,
+        &material_names,
+        &mut report,
+    )?;
     shape
         .validate()
         .map_err(|e| GeomError::parse(path, "shape", e.to_string()))?;
@@ -180,10 +187,11 @@ fn parse_groups(bytes: &[u8], path: &Path, limits: &Limits) -> Result<(Vec<Group
     };
     // The loader is called at each `mtllib` line, so start with one.
     let text = format!("mtllib fame-synthetic.mtl\n{text}");
-    let (models, loaded_materials) = tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &options, |_| {
-        tobj::load_mtl_buf(&mut Cursor::new(library.as_bytes()))
-    })
-    .map_err(|e| GeomError::parse(path, "obj", format!("{e}")))?;
+    let (models, loaded_materials) =
+        tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &options, |_| {
+            tobj::load_mtl_buf(&mut Cursor::new(library.as_bytes()))
+        })
+        .map_err(|e| GeomError::parse(path, "obj", format!("{e}")))?;
     let mut groups: Vec<Group> = Vec::new();
     let (mut n_vertices, mut n_triangles) = (0u64, 0u64);
     for model in models {
@@ -287,7 +295,11 @@ fn build_shape(
                         .then(a.z.total_cmp(&b.z))
                         .then(ca[0].cmp(&cb[0]))
                 });
-                keyed.into_iter().enumerate().map(|(k, (_, c))| (k.to_string(), c)).collect()
+                keyed
+                    .into_iter()
+                    .enumerate()
+                    .map(|(k, (_, c))| (k.to_string(), c))
+                    .collect()
             }
             SplitBy::Material => {
                 let mut order: Vec<Option<usize>> = Vec::new();
@@ -305,7 +317,10 @@ fn build_shape(
                 order
                     .iter()
                     .map(|m| match m {
-                        Some(id) => material_names.get(*id).cloned().unwrap_or_else(|| format!("material{id}")),
+                        Some(id) => material_names
+                            .get(*id)
+                            .cloned()
+                            .unwrap_or_else(|| format!("material{id}")),
                         None => "none".to_string(),
                     })
                     .zip(pieces)

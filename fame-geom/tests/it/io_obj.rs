@@ -89,7 +89,10 @@ fn sweet_home_wheelbarrow_imports_upright_with_catalog_size() {
     assert_eq!(shape.name, "wheelbarrow");
     assert_eq!(shape.categories, [Category::HANDCART]);
     let names: Vec<&str> = shape.parts.iter().map(|p| p.name.as_str()).collect();
-    assert_eq!(names, ["wheel", "barrow", "grips", "Handles_Mesh.Plug_rusty"]);
+    assert_eq!(
+        names,
+        ["wheel", "barrow", "grips", "Handles_Mesh.Plug_rusty"]
+    );
     assert_eq!(shape.parts[3].label, None);
     assert!(
         shape

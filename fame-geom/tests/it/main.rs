@@ -21,7 +21,10 @@ pub(crate) fn shared_dir() -> Option<PathBuf> {
     if dir.join("data").is_dir() {
         Some(dir)
     } else {
-        eprintln!("skipping: {} not found (set FAME_SHARED to the shared folder)", dir.display());
+        eprintln!(
+            "skipping: {} not found (set FAME_SHARED to the shared folder)",
+            dir.display()
+        );
         None
     }
 }
