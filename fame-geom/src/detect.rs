@@ -3,32 +3,7 @@
 //! the contact point"), extended to the paper's three patterns of four, two or one contact
 //! points per pair.
 //!
-//! # The rule
-//!
-//! Let `tol` = [`ContactParams::tolerance_fraction`] × the shape's bounding-box diagonal.
-//!
-//! 1. Pairs whose bounding boxes are farther apart than `tol` are skipped; for the others the
-//!    exact mesh distance ([`part_distance`]) must be at most `tol`.
-//! 2. The *contact region* of the pair is the set of points of either part that lie within
-//!    `band` = min(gap + ¼·`tol`, `tol`) of the other part's surface (gap = the pair's
-//!    distance): its probe points (mesh vertices and surface samples) and a barycentric
-//!    lattice of spacing about `band` on its triangles that reach the other part (at most
-//!    64 subdivisions per triangle), plus the closest point pair when the parts are apart.
-//! 3. The region is projected to its PCA plane and its minimum-area bounding rectangle
-//!    (along an edge of its 2D convex hull) gives its extents `l1 ≥ l2`:
-//!    - `l1 ≤ 2·tol`: a **point** contact, one contact at the midpoint of the closest pair
-//!      (for touching or overlapping parts, the region's centroid).
-//!    - `l2 ≤ 2·tol` or `l2 < min_patch_aspect · l1`: an **edge**, two contacts at the ends of
-//!      the rectangle's long axis (through the middle of its width).
-//!    - otherwise a **patch** (face to face), four contacts at the rectangle's corners.
-//!
-//!    The ends and corners are pulled in by [`ContactParams::corner_inset`] of the extent on
-//!    each side. Any emitted point farther than `tol` from either part (the region need not
-//!    be rectangular) is replaced by the nearest region point, so every contact lies within
-//!    `tol` of both parts; coincident points are merged.
-//!
-//! Surface samples (see [`crate::sample_surface`]) refine the region of curved parts; box
-//! parts need none.
+//! The exact rule is documented on [`detect_contacts`].
 
 use parry3d::query::{ClosestPoints, PointQuery};
 use parry3d::shape::TriMesh;
@@ -112,9 +87,36 @@ impl<'a> PartGeom<'a> {
 }
 
 /// The contact points between every pair of parts of `shape` closer than the tolerance,
-/// following the rule in the [module documentation](self). Pairs come in storage order
-/// (`(i, j)` with `i < j`), each pair's points in a fixed order; the result is the same with
-/// or without the `parallel` feature.
+/// following the rule below. Pairs come in storage order (`(i, j)` with `i < j`), each
+/// pair's points in a fixed order; the result is the same with or without the `parallel`
+/// feature.
+///
+/// # The rule
+///
+/// Let `tol` = [`ContactParams::tolerance_fraction`] × the shape's bounding-box diagonal.
+///
+/// 1. Pairs whose bounding boxes are farther apart than `tol` are skipped; for the others the
+///    exact mesh distance ([`part_distance`]) must be at most `tol`.
+/// 2. The *contact region* of the pair is the set of points of either part that lie within
+///    `band` = min(gap + ¼·`tol`, `tol`) of the other part's surface (gap = the pair's
+///    distance): its probe points (mesh vertices and surface samples) and a barycentric
+///    lattice of spacing about `band` on its triangles that reach the other part (at most
+///    64 subdivisions per triangle), plus the closest point pair when the parts are apart.
+/// 3. The region is projected to its PCA plane and its minimum-area bounding rectangle
+///    (along an edge of its 2D convex hull) gives its extents `l1 ≥ l2`:
+///    - `l1 ≤ 2·tol`: a **point** contact, one contact at the midpoint of the closest pair
+///      (for touching or overlapping parts, the region's centroid).
+///    - `l2 ≤ 2·tol` or `l2 < min_patch_aspect · l1`: an **edge**, two contacts at the ends of
+///      the rectangle's long axis (through the middle of its width).
+///    - otherwise a **patch** (face to face), four contacts at the rectangle's corners.
+///
+///    The ends and corners are pulled in by [`ContactParams::corner_inset`] of the extent on
+///    each side. Any emitted point farther than `tol` from either part (the region need not
+///    be rectangular) is replaced by the nearest region point, so every contact lies within
+///    `tol` of both parts; coincident points are merged.
+///
+/// Surface samples (see [`crate::sample_surface`]) refine the region of curved parts; box
+/// parts need none.
 pub fn detect_contacts(shape: &Shape, params: &ContactParams) -> Vec<Contact> {
     let tol = params.tolerance_fraction * shape.diagonal();
     if !tol.is_finite() || tol < 0.0 {

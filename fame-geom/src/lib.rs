@@ -22,7 +22,7 @@
 //! - `serde` (default): serde derives on the persisted types.
 //! - `parallel` (default): rayon where work fans out over parts; results are bit-identical
 //!   without it.
-//! - `testutil`: fixture shapes for tests ([`testutil`]).
+//! - `testutil`: fixture shapes for tests (the `testutil` module: box chair, table, cart, cube).
 
 mod aabb;
 mod contact;

@@ -10,7 +10,9 @@
 //!   [`insertion_site`] computes the location alone (and which target parts it occupies).
 //!
 //! A part group is a set of [`PartId`]s of a shape; no rotation is ever applied, since input
-//! shapes are pre-aligned.
+//! shapes are pre-aligned. Both operators return an offspring in the canonical frame: when
+//! the placed group reaches below the ground or lifts the shape off it, the whole offspring
+//! is translated vertically to rest on z = 0 (`ground_shift` in the results).
 
 mod exchange;
 mod insertion;
@@ -162,4 +164,15 @@ fn check_positive(operation: &'static str, name: &str, value: Real) -> Result<()
             message: format!("{name} must be finite and positive, got {value}"),
         })
     }
+}
+
+/// Translates `shape` vertically so that it rests on z = 0; returns the translation.
+fn rest_on_ground(shape: &mut Shape) -> Real {
+    let aabb = shape.aabb();
+    if aabb.is_empty() || aabb.min.z == 0.0 {
+        return 0.0;
+    }
+    let shift = -aabb.min.z;
+    shape.drop_to_ground();
+    shift
 }

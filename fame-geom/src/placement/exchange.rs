@@ -11,7 +11,7 @@ use crate::transform::PartTransform;
 
 use super::{
     add_transformed_group, check_positive, checked_group, in_group, merge_categories,
-    point_box_distance, touches_ground,
+    point_box_distance, rest_on_ground, touches_ground,
 };
 
 const OPERATION: &str = "exchange";
@@ -129,6 +129,10 @@ pub struct Exchange {
     pub placement: Placement,
     /// `(donor id, id in the offspring)` of every incoming part.
     pub new_ids: Vec<(PartId, PartId)>,
+    /// The vertical translation applied to the whole offspring after placement so that it
+    /// rests on z = 0 (the canonical frame), for example when longer incoming legs reach
+    /// below the ground. The placement's transforms do not include it.
+    pub ground_shift: Real,
 }
 
 /// Everything [`exchange`] needs beyond the public placement.
@@ -532,11 +536,13 @@ pub fn exchange(
         }
     }
     merge_categories(&mut shape, donor);
+    let ground_shift = rest_on_ground(&mut shape);
     shape.validate()?;
     Ok(Exchange {
         shape,
         placement,
         new_ids,
+        ground_shift,
     })
 }
 

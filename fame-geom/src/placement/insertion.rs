@@ -15,7 +15,7 @@ use crate::transform::PartTransform;
 
 use super::{
     add_transformed_group, box_closest_midpoint, checked_group, in_group, merge_categories,
-    point_box_distance, touches_ground,
+    point_box_distance, rest_on_ground, touches_ground,
 };
 
 const OPERATION: &str = "insert";
@@ -85,6 +85,9 @@ pub struct Insertion {
     pub new_ids: Vec<(PartId, PartId)>,
     /// Whether the fallback placement was used (see [`InsertionSite::fallback`]).
     pub fallback: bool,
+    /// The vertical translation applied to the whole offspring after insertion so that it
+    /// rests on z = 0 (the canonical frame); the site's transform does not include it.
+    pub ground_shift: Real,
 }
 
 /// The outcome of [`search`].
@@ -476,6 +479,7 @@ pub fn insert(
         }
     }
     merge_categories(&mut shape, donor);
+    let ground_shift = rest_on_ground(&mut shape);
     shape.validate()?;
     let fallback = site.fallback;
     Ok(Insertion {
@@ -483,6 +487,7 @@ pub fn insert(
         site,
         new_ids,
         fallback,
+        ground_shift,
     })
 }
 

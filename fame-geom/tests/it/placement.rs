@@ -226,16 +226,18 @@ fn proportions_of_labelled_parts_are_restored_beyond_the_factor() {
     let block = aabb(&out.shape, new_id(&out.new_ids, 2)).extent();
     assert!((board.z / board.x - 1.0).abs() < 1e-4, "{board:?}");
     assert!((block.z / block.x - 4.0).abs() < 1e-4, "{block:?}");
-    // The restore keeps the board's box centre.
+    // The restore keeps the board's box centre (up to the offspring's final shift onto
+    // the ground).
     let unrestored = out
         .placement
         .transform
         .apply_aabb(&donor.part(PartId(1)).unwrap().aabb());
     assert!(close(
         aabb(&out.shape, new_id(&out.new_ids, 1)).center(),
-        unrestored.center(),
+        unrestored.center() + Vector::new(0.0, 0.0, out.ground_shift),
         1e-4
     ));
+    assert_eq!(out.shape.aabb().min.z, 0.0);
     // Stretch 2.5: below the factor, nothing is restored.
     let target = stretch_fixture("target", 1.25);
     let out = exchange(&target, &group, &donor, &group, &ExchangeParams::default()).unwrap();

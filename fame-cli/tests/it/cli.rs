@@ -1,0 +1,128 @@
+//! The `fame` command's behaviour: exit codes, errors, outputs.
+
+#[test]
+fn demo_writes_offspring_and_a_summary() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().join("demo");
+    let (code, stdout, stderr) = crate::fame(&["demo", "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("offspring"), "{stdout}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let offspring = summary["offspring"].as_array().unwrap();
+    assert!(offspring.len() >= 10, "{} offspring", offspring.len());
+    for row in offspring {
+        let file = dir.join(row["file"].as_str().unwrap());
+        let shape = fame_geom::io::read_glb(&file).unwrap();
+        assert_eq!(
+            shape.aabb().min.z.abs() < 1e-3,
+            true,
+            "{}: on the ground",
+            shape.name
+        );
+        assert_eq!(shape.parts.len() as u64, row["parts"].as_u64().unwrap());
+    }
+    // A second run replaces the first one's offspring in its own folder.
+    let (code, _, stderr) = crate::fame(&["demo", "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+}
+
+#[test]
+fn demo_refuses_a_folder_it_did_not_write() {
+    let out = tempfile::tempdir().unwrap();
+    std::fs::write(out.path().join("precious.txt"), b"mine").unwrap();
+    let (code, _, stderr) = crate::fame(&["demo", "--out", out.path().to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains("was not written by `fame demo`"),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read(out.path().join("precious.txt")).unwrap(),
+        b"mine"
+    );
+}
+
+#[test]
+fn bad_input_is_a_user_error_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("broken.glb");
+    std::fs::write(&bad, b"glTF\x02\x00\x00\x00garbage").unwrap();
+    let (code, _, stderr) = crate::fame(&["info", bad.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("broken.glb"), "{stderr}");
+    let (code, _, stderr) =
+        crate::fame(&["info", dir.path().join("missing.obj").to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("missing.obj"), "{stderr}");
+}
+
+#[test]
+fn import_detects_contacts_and_samples() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("stool.obj");
+    // A seat on one leg: two boxes touching face to face.
+    let mut text = String::new();
+    let boxes = [
+        ("seat", [0.0, 0.0, 0.4], [0.4, 0.4, 0.45]),
+        ("leg", [0.15, 0.15, 0.0], [0.25, 0.25, 0.4]),
+    ];
+    for (k, (name, a, b)) in boxes.iter().enumerate() {
+        text.push_str(&format!("o {name}\n"));
+        for i in 0..8 {
+            let x = if i & 1 == 0 { a[0] } else { b[0] };
+            let y = if i & 2 == 0 { a[1] } else { b[1] };
+            let z = if i & 4 == 0 { a[2] } else { b[2] };
+            text.push_str(&format!("v {x} {y} {z}\n"));
+        }
+        let o = k * 8 + 1;
+        for f in [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ] {
+            text.push_str(&format!(
+                "f {} {} {} {}\n",
+                o + f[0],
+                o + f[1],
+                o + f[2],
+                o + f[3]
+            ));
+        }
+    }
+    std::fs::write(&obj, text).unwrap();
+    std::fs::write(
+        dir.path().join("stool.fame.json"),
+        r#"{"format": "fame-sidecar/1", "categories": ["stool"],
+            "parts": [{"name": "seat", "groups": ["seat"], "label": "sitting"},
+                      {"name": "leg", "groups": ["leg"], "label": "support"}]}"#,
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let (code, stdout, stderr) = crate::fame(&[
+        "import",
+        obj.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(
+        report[0]["contacts"], 4,
+        "face-to-face contact gives four points: {stdout}"
+    );
+    let shape = fame_geom::io::read_glb(&out.join("stool.glb")).unwrap();
+    assert_eq!(
+        shape.parts.iter().map(|p| p.samples.len()).sum::<usize>(),
+        2000
+    );
+    // A second import refuses to overwrite without --force.
+    let (code, _, stderr) =
+        crate::fame(&["import", obj.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("--force"), "{stderr}");
+}
