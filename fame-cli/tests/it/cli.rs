@@ -15,9 +15,9 @@ fn demo_writes_offspring_and_a_summary() {
         let file = dir.join(row["file"].as_str().unwrap());
         let shape = fame_geom::io::read_glb(&file).unwrap();
         assert_eq!(
-            shape.aabb().min.z.abs() < 1e-3,
-            true,
-            "{}: on the ground",
+            shape.aabb().min.z,
+            0.0,
+            "{}: rests on the ground",
             shape.name
         );
         assert_eq!(shape.parts.len() as u64, row["parts"].as_u64().unwrap());

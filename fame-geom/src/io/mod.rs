@@ -15,11 +15,24 @@ mod ply;
 mod sidecar;
 mod stl;
 
-pub use self::atomic::*;
-pub use self::glb::*;
-pub use self::mjcf::*;
-pub use self::obj::*;
-pub use self::off::*;
-pub use self::ply::*;
-pub use self::sidecar::*;
-pub use self::stl::*;
+pub use self::atomic::{Limits, read_file_limited, write_atomic};
+pub use self::glb::{
+    GLB_FORMAT, glb_to_vec, label_color, read_glb, read_glb_slice, read_glb_slice_with_limits,
+    read_glb_with_limits, write_glb,
+};
+pub use self::mjcf::{
+    MjcfImport, MjcfPart, MjcfReport, NameSource, SITE_CONTACT_TOLERANCE, SiteContact,
+    category_from_model_name, read_mjcf, read_mjcf_with_limits,
+};
+pub use self::obj::{
+    ObjImport, ObjReport, obj_to_string, read_obj, read_obj_with_limits, write_obj,
+};
+pub use self::off::read_off;
+pub use self::ply::{
+    LabelledPoint, PLY_POINT_BYTES, points_ply_to_vec, shape_points, write_points_ply,
+};
+pub use self::sidecar::{
+    SIDECAR_FORMAT, Sidecar, SidecarContact, SidecarPart, SplitBy, SplitRule, UpAxis,
+    default_sidecar_path,
+};
+pub use self::stl::{parse_stl, read_stl};
