@@ -7,6 +7,7 @@ mod data;
 mod demo;
 mod inspect;
 mod library;
+mod render;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -40,6 +41,8 @@ enum Command {
     Import(inspect::ImportArgs),
     /// Build the shipped shape library from its sources and annotations.
     Library(library::LibraryArgs),
+    /// Render shaded PNG thumbnails of shape files, parts coloured by label.
+    Render(render::RenderArgs),
 }
 
 /// An error with its exit code.
@@ -68,6 +71,7 @@ fn main() -> ExitCode {
         Command::Info(args) => inspect::info(args, cli.json),
         Command::Import(args) => inspect::import(args, cli.json),
         Command::Library(args) => library::run(args, &data, cli.json),
+        Command::Render(args) => render::run(args),
     });
     match outcome {
         Ok(Ok(())) => ExitCode::SUCCESS,

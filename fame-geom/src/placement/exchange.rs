@@ -367,8 +367,12 @@ fn compute(
 
     // Proportion restore (paper: factor 3 on the y or z scale relative to x). Axis-aligned
     // scaling maps extents e to s ∘ e, so the change of the ratio e_a / e_x is s_a / s_x; using
-    // the scales keeps flat parts (e_x = 0) well defined. The restored axis is rescaled about
-    // the part's placed box centre so that its ratio is the original one.
+    // the scales keeps flat parts (e_x = 0) well defined. The restored axis is rescaled so
+    // that its ratio is the original one, about the part's anchor: the centroid of its placed
+    // contacts with parts outside the group (where it attaches to the rest of the offspring),
+    // or its placed box centre when it has none. Rescaling about the box centre would detach
+    // a restored leg from the seat it was placed under; the paper does not say about which
+    // point to restore.
     let mut part_transforms = Vec::with_capacity(incoming.len());
     let mut restored = Vec::new();
     for &id in incoming {
@@ -384,8 +388,17 @@ fn compute(
                 }
             }
             if fix != Vector::ONE {
+                let anchors: Vec<Vector> = donor
+                    .contacts
+                    .iter()
+                    .filter(|c| c.involves(id))
+                    .filter(|c| c.other(id).is_some_and(|other| !in_group(incoming, other)))
+                    .map(|c| transform.apply(c.position))
+                    .collect();
                 let placed_box = transform.apply_aabb(&part.aabb());
-                let center = if placed_box.is_empty() {
+                let center = if !anchors.is_empty() {
+                    anchors.iter().copied().sum::<Vector>() / anchors.len() as Real
+                } else if placed_box.is_empty() {
                     Vector::ZERO
                 } else {
                     placed_box.center()

@@ -246,6 +246,70 @@ fn proportions_of_labelled_parts_are_restored_beyond_the_factor() {
     assert!((board.z / board.x - 2.5).abs() < 1e-4, "{board:?}");
 }
 
+/// A low, wide bench: a 2 × 0.6 top on four short legs (0.3 tall), contacts at the leg tops.
+fn low_wide_bench() -> Shape {
+    let mut shape = Shape::new("low_wide_bench");
+    shape.categories = vec![Category::BENCH];
+    shape.parts.push(box_part(
+        0,
+        "top",
+        [0.0, 0.0, 0.3],
+        [2.0, 0.6, 0.35],
+        Some(Label::SITTING),
+    ));
+    for (i, (x, y)) in [(0.0, 0.0), (1.9, 0.0), (0.0, 0.5), (1.9, 0.5)]
+        .into_iter()
+        .enumerate()
+    {
+        let id = 1 + i as u32;
+        shape.parts.push(box_part(
+            id,
+            &format!("leg_{i}"),
+            [x, y, 0.0],
+            [x + 0.1, y + 0.1, 0.3],
+            Some(Label::SUPPORT),
+        ));
+        shape.contacts.push(Contact::new(
+            Vector::new(x + 0.05, y + 0.05, 0.3),
+            PartId(id),
+            PartId(0),
+        ));
+    }
+    shape
+}
+
+#[test]
+fn restored_parts_stay_attached_where_they_meet_the_rest() {
+    // The bench's legs under the chair's seat: x shrinks by 4 while z grows, so the labelled
+    // legs' z scale is restored (factor > 3). They must still meet the seat.
+    let chair = box_chair();
+    let bench = low_wide_bench();
+    let out = exchange(
+        &chair,
+        &ids(&[2, 3, 4, 5]),
+        &bench,
+        &ids(&[1, 2, 3, 4]),
+        &ExchangeParams::default(),
+    )
+    .unwrap();
+    assert_eq!(out.placement.restored.len(), 4, "{:?}", out.placement);
+    let seat = aabb(&out.shape, PartId(0));
+    let tolerance = 0.01 * out.shape.diagonal();
+    for leg in 1..=4 {
+        let leg_box = aabb(&out.shape, new_id(&out.new_ids, leg));
+        assert!(
+            (leg_box.max.z - seat.min.z).abs() < tolerance,
+            "leg {leg} {leg_box:?} under seat {seat:?}"
+        );
+        assert!(
+            leg_box.min.z.abs() < tolerance,
+            "leg {leg} {leg_box:?} on the ground"
+        );
+    }
+    assert_eq!(out.shape.aabb().min.z, 0.0);
+    assert!(fame_geom::is_stable(&out.shape));
+}
+
 #[test]
 fn offspring_validates_merges_categories_and_moves_samples() {
     let chair = with_samples(box_chair());
