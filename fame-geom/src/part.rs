@@ -1,5 +1,6 @@
 //! Parts: a mesh, an optional functionality label, and the part's own surface samples.
 
+use std::collections::BTreeMap;
 use std::fmt;
 
 use crate::aabb::Aabb;
@@ -68,10 +69,15 @@ pub struct Part {
     pub samples: Vec<Sample>,
     /// The name of the shape this part first came from (kept through crossovers).
     pub origin: Option<String>,
+    /// Named per-sample scalar fields, one value per sample (for example a functionality
+    /// model's proto-patch weights, keyed `"<category>/<patch>"`). Like the samples, they
+    /// travel with the part through crossovers; [`crate::Shape::validate`] checks that each
+    /// has one value per sample.
+    pub sample_fields: BTreeMap<String, Vec<f32>>,
 }
 
 impl Part {
-    /// A part with no label, samples or origin.
+    /// A part with no label, samples, origin or sample fields.
     pub fn new(id: PartId, name: impl Into<String>, mesh: Mesh) -> Self {
         Part {
             id,
@@ -80,6 +86,7 @@ impl Part {
             label: None,
             samples: Vec::new(),
             origin: None,
+            sample_fields: BTreeMap::new(),
         }
     }
 

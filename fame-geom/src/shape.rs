@@ -14,8 +14,9 @@ use crate::transform::PartTransform;
 ///
 /// Fields are public for construction; [`Shape::validate`] checks the invariants (loaders and
 /// operators call it): part ids and names are unique, contacts and symmetry groups name
-/// existing parts, contacts join two different parts at finite positions, and every
-/// symmetry group has at least two parts and no part is in two groups.
+/// existing parts, contacts join two different parts at finite positions, every
+/// symmetry group has at least two parts and no part is in two groups, and every sample field
+/// has one value per sample.
 #[derive(Clone, Debug, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Shape {
@@ -55,6 +56,16 @@ impl Shape {
             }
             if !names.insert(part.name.as_str()) {
                 return Err(invalid(format!("two parts are named {:?}", part.name)));
+            }
+            for (field, values) in &part.sample_fields {
+                if values.len() != part.samples.len() {
+                    return Err(invalid(format!(
+                        "part {:?}: sample field {field:?} has {} values for {} samples",
+                        part.name,
+                        values.len(),
+                        part.samples.len()
+                    )));
+                }
             }
         }
         let missing = |what: String, part: PartId| GeomError::MissingPart {

@@ -7,6 +7,7 @@
 //! write followed by a read gives back the shape bit for bit. Reading also accepts plain glTF
 //! files (GLB or `.gltf` with embedded or neighbouring buffers) without FAME extras.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde_json::{Value, json};
@@ -121,6 +122,15 @@ pub fn glb_to_vec(shape: &Shape) -> Result<Vec<u8>> {
             }
             let view = builder.view(&bytes, None);
             fame["samples"] = json!({"count": part.samples.len(), "bufferView": view});
+        }
+        if !part.sample_fields.is_empty() {
+            let mut fields = serde_json::Map::new();
+            for (name, values) in &part.sample_fields {
+                let bytes: Vec<u8> = values.iter().flat_map(|x| x.to_le_bytes()).collect();
+                let view = builder.view(&bytes, None);
+                fields.insert(name.clone(), json!({"count": values.len(), "bufferView": view}));
+            }
+            fame["sample_fields"] = Value::Object(fields);
         }
         let mut node = json!({"name": part.name, "extras": {"fame": fame}});
         let vertices = part.mesh.vertices();
@@ -767,7 +777,7 @@ impl Reader<'_> {
             json.check_keys(
                 part_object,
                 &fame_field,
-                &["id", "label", "origin", "samples"],
+                &["id", "label", "origin", "samples", "sample_fields"],
             )?;
             let id = json.u32(
                 part_object.get("id").unwrap_or(&Value::Null),
@@ -786,6 +796,11 @@ impl Reader<'_> {
                 None | Some(Value::Null) => Vec::new(),
                 Some(value) => self.samples_in(value, views, &samples_field)?,
             };
+            let fields_field = format!("{fame_field}.sample_fields");
+            let sample_fields = match part_object.get("sample_fields") {
+                None | Some(Value::Null) => BTreeMap::new(),
+                Some(value) => self.sample_fields_in(value, views, samples.len(), &fields_field)?,
+            };
             let name = node
                 .name()
                 .ok_or_else(|| self.err(&format!("{node_field}.name"), "missing"))?;
@@ -800,9 +815,56 @@ impl Reader<'_> {
                 label,
                 samples,
                 origin,
+                sample_fields,
             });
         }
         Ok(shape)
+    }
+
+    /// Reads `{"<name>": {"count": n, "bufferView": v}, ...}`: one f32 per sample each.
+    fn sample_fields_in(
+        &self,
+        value: &Value,
+        views: &[gltf::buffer::View<'_>],
+        n_samples: usize,
+        field: &str,
+    ) -> Result<BTreeMap<String, Vec<f32>>> {
+        let object = self.json.object(value, field)?;
+        let mut fields = BTreeMap::new();
+        for (name, entry) in object {
+            let entry_field = format!("{field}.{name}");
+            let entry_object = self.json.object(entry, &entry_field)?;
+            self.json.check_keys(entry_object, &entry_field, &["count", "bufferView"])?;
+            let count_field = format!("{entry_field}.count");
+            let count =
+                self.json.u32(entry_object.get("count").unwrap_or(&Value::Null), &count_field)?
+                    as usize;
+            if count != n_samples {
+                return Err(self.err(
+                    &count_field,
+                    format!("{count} values, but the part has {n_samples} samples"),
+                ));
+            }
+            let view_field = format!("{entry_field}.bufferView");
+            let index =
+                self.json.u32(entry_object.get("bufferView").unwrap_or(&Value::Null), &view_field)?
+                    as usize;
+            let view = views
+                .get(index)
+                .ok_or_else(|| self.err(&view_field, format!("no buffer view {index}")))?;
+            let (bytes, stride) = self.view_bytes(view, 0, count, 4, &entry_field)?;
+            let values: Vec<f32> = (0..count)
+                .map(|i| {
+                    let at = i * stride;
+                    f32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]])
+                })
+                .collect();
+            if let Some(i) = values.iter().position(|x| !x.is_finite()) {
+                return Err(self.err(&entry_field, format!("value {i} is not finite")));
+            }
+            fields.insert(name.clone(), values);
+        }
+        Ok(fields)
     }
 
     fn samples_in(
