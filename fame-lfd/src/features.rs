@@ -1,0 +1,737 @@
+//! Per-image features of v1.8: ART, Fourier descriptor, eccentricity and circularity.
+//!
+//! Images are 256 × 256 bytes in `glReadPixels` order (row 0 at the bottom), foreground
+//! below 255, exactly the buffer v1.8 reads back.
+
+use crate::render::{BG, FG, IMAGE_SIZE, PIXELS};
+use realfft::RealFftPlanner;
+use std::sync::OnceLock;
+
+/// Number of ART coefficients per image (12 angular × 3 radial, minus the DC term).
+pub const ART_COEFFS: usize = 35;
+/// Number of Fourier-descriptor coefficients per image.
+pub const FD_COEFFS: usize = 10;
+
+const ART_ANGULAR: usize = 12;
+const ART_RADIAL: usize = 3;
+const ART_BASIS: usize = ART_ANGULAR * ART_RADIAL;
+const LUT_RADIUS: f64 = 50.0;
+const LUT_SIZE: usize = 101;
+/// The LUT padded by one zero row and column (v1.8 may read index 101 with weight 0).
+const LUT_PAD: usize = LUT_SIZE + 1;
+/// v1.8's truncated pi (its `PI` macro), kept for identical basis values.
+#[allow(clippy::approx_constant)]
+const PI_V18: f64 = 3.141592653;
+const W: usize = IMAGE_SIZE;
+
+/// The ART basis look-up table: for each LUT cell `[ix][iy]`, the 36 real parts then the 36
+/// imaginary parts, basis index `p * 3 + r`.
+struct ArtLut {
+    cells: Vec<[f64; 2 * ART_BASIS]>,
+}
+
+fn art_lut() -> &'static ArtLut {
+    static LUT: OnceLock<ArtLut> = OnceLock::new();
+    LUT.get_or_init(|| {
+        let mut cells = vec![[0.0; 2 * ART_BASIS]; LUT_PAD * LUT_PAD];
+        let maxr = LUT_RADIUS;
+        for y in 0..LUT_SIZE {
+            for x in 0..LUT_SIZE {
+                let (fx, fy) = (x as f64 - maxr, y as f64 - maxr);
+                let radius = (fx * fx + fy * fy).sqrt();
+                if radius < maxr {
+                    let angle = fy.atan2(fx);
+                    let cell = &mut cells[x * LUT_PAD + y];
+                    for p in 0..ART_ANGULAR {
+                        for r in 0..ART_RADIAL {
+                            let temp = (radius * PI_V18 * r as f64 / maxr).cos();
+                            cell[p * 3 + r] = temp * (angle * p as f64).cos();
+                            cell[ART_BASIS + p * 3 + r] = temp * (angle * p as f64).sin();
+                        }
+                    }
+                }
+            }
+        }
+        ArtLut { cells }
+    })
+}
+
+/// Bounding-box centre of the foreground, or (-1, -1) when v1.8 treats the image as empty
+/// (no foreground pixel right of column 0).
+pub(crate) fn find_center(img: &[u8]) -> (f64, f64) {
+    let (mut min_x, mut max_x, mut min_y, mut max_y) = (i32::MAX, -1i32, i32::MAX, -1i32);
+    for y in 0..IMAGE_SIZE {
+        let row = &img[y * W..(y + 1) * W];
+        let (Some(first), Some(last)) = (
+            row.iter().position(|&v| v < BG),
+            row.iter().rposition(|&v| v < BG),
+        ) else {
+            continue;
+        };
+        min_x = min_x.min(first as i32);
+        max_x = max_x.max(last as i32);
+        min_y = min_y.min(y as i32);
+        max_y = max_y.max(y as i32);
+    }
+    if max_x > 0 {
+        ((max_x + min_x) as f64 / 2.0, (max_y + min_y) as f64 / 2.0)
+    } else {
+        (-1.0, -1.0)
+    }
+}
+
+/// Largest distance of a foreground pixel from its image's centre, over one camera set.
+pub(crate) fn find_radius(images: &[Vec<u8>], centers: &[(f64, f64)]) -> f64 {
+    let mut radius: f64 = 0.0;
+    for (img, &(cx, cy)) in images.iter().zip(centers) {
+        for y in 0..IMAGE_SIZE {
+            let row = &img[y * W..(y + 1) * W];
+            let (Some(first), Some(last)) = (
+                row.iter().position(|&v| v < BG),
+                row.iter().rposition(|&v| v < BG),
+            ) else {
+                continue;
+            };
+            // The farthest pixel of a row is one of its extreme foreground pixels.
+            for x in [first, last] {
+                let (dx, dy) = (x as f64 - cx, y as f64 - cy);
+                radius = radius.max((dx * dx + dy * dy).sqrt());
+            }
+        }
+    }
+    radius
+}
+
+/// Scratch buffers for ART.
+pub(crate) struct ArtScratch {
+    weights: Vec<f64>,
+    marked: Vec<bool>,
+    touched: Vec<u32>,
+}
+
+impl Default for ArtScratch {
+    fn default() -> Self {
+        ArtScratch {
+            weights: vec![0.0; LUT_PAD * LUT_PAD],
+            marked: vec![false; LUT_PAD * LUT_PAD],
+            touched: Vec::new(),
+        }
+    }
+}
+
+/// The 35 ART magnitudes in MPEG-7 order, unquantised.
+///
+/// v1.8 divides every coefficient by `m_Coeff[0][0]` in a loop that first sets that entry to
+/// 1, so only the mean over the pixels is applied; this reproduces that. The bilinear basis
+/// samples are accumulated as per-cell weights first (same sum, different rounding order).
+pub(crate) fn art(
+    img: &[u8],
+    cx: f64,
+    cy: f64,
+    radius: f64,
+    scratch: &mut ArtScratch,
+) -> [f64; ART_COEFFS] {
+    let mut out = [0.0; ART_COEFFS];
+    if radius <= 0.0 {
+        return out;
+    }
+    let r_radius = LUT_RADIUS / radius;
+    let lut = art_lut();
+    let mut count = 0usize;
+    for y in 0..IMAGE_SIZE {
+        let row = &img[y * W..(y + 1) * W];
+        for (x, &v) in row.iter().enumerate() {
+            if v == BG {
+                continue;
+            }
+            let tx = (x as f64 - cx) * r_radius + LUT_RADIUS;
+            let ty = (y as f64 - cy) * r_radius + LUT_RADIUS;
+            let (ix, iy) = (tx as usize, ty as usize); // truncation, as C's (int)
+            let (ix, iy) = (ix.min(LUT_SIZE - 1), iy.min(LUT_SIZE - 1));
+            let (dx, dy) = (tx - ix as f64, ty - iy as f64);
+            let base = ix * LUT_PAD + iy;
+            for (cell, w) in [
+                (base, (1.0 - dx) * (1.0 - dy)),
+                (base + LUT_PAD, dx * (1.0 - dy)),
+                (base + 1, (1.0 - dx) * dy),
+                (base + LUT_PAD + 1, dx * dy),
+            ] {
+                if !scratch.marked[cell] {
+                    scratch.marked[cell] = true;
+                    scratch.touched.push(cell as u32);
+                }
+                scratch.weights[cell] += w;
+            }
+            count += 1;
+        }
+    }
+    let mut acc = [0.0f64; 2 * ART_BASIS];
+    for &cell in &scratch.touched {
+        let w = scratch.weights[cell as usize];
+        scratch.weights[cell as usize] = 0.0;
+        scratch.marked[cell as usize] = false;
+        let basis = &lut.cells[cell as usize];
+        for (a, b) in acc.iter_mut().zip(basis) {
+            *a += w * b;
+        }
+    }
+    scratch.touched.clear();
+    if count == 0 {
+        return out;
+    }
+    let n = count as f64;
+    let coeff = |p: usize, r: usize| {
+        let (re, im) = (acc[p * 3 + r] / n, acc[ART_BASIS + p * 3 + r] / n);
+        (re * re + im * im).sqrt()
+    };
+    out[0] = coeff(0, 1);
+    out[1] = coeff(0, 2);
+    let mut k = 2;
+    for p in 1..ART_ANGULAR {
+        for r in 0..ART_RADIAL {
+            out[k] = coeff(p, r);
+            k += 1;
+        }
+    }
+    out
+}
+
+/// Eccentricity from second moments about the centre, clipped to 1 (0 for < 2 pixels).
+pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64) -> f64 {
+    let (mut i11, mut i02, mut i20) = (0.0f64, 0.0f64, 0.0f64);
+    let mut count = 0usize;
+    for y in 0..IMAGE_SIZE {
+        let dy = y as f64 - cy;
+        for (x, &v) in img[y * W..(y + 1) * W].iter().enumerate() {
+            if v < BG {
+                let dx = x as f64 - cx;
+                i02 += dy * dy;
+                i11 += dx * dy;
+                i20 += dx * dx;
+                count += 1;
+            }
+        }
+    }
+    if count > 1 {
+        let d = i20 - i02;
+        let s = i20 + i02;
+        ((d * d + 4.0 * i11 * i11) / (s * s)).min(1.0)
+    } else {
+        0.0
+    }
+}
+
+/// Circularity 4πA/p², A the pixel count and p the number of foreground pixels with a
+/// background 8-neighbour inside the image, clipped to 1 (0 when p = 0).
+pub(crate) fn circularity(img: &[u8]) -> f64 {
+    let mut area = 0i64;
+    let mut perimeter = 0i64;
+    for y in 0..IMAGE_SIZE {
+        for x in 0..IMAGE_SIZE {
+            if img[y * W + x] == BG {
+                continue;
+            }
+            area += 1;
+            let mut edge = false;
+            'n: for ny in y.saturating_sub(1)..=(y + 1).min(IMAGE_SIZE - 1) {
+                for nx in x.saturating_sub(1)..=(x + 1).min(IMAGE_SIZE - 1) {
+                    if img[ny * W + nx] == BG {
+                        edge = true;
+                        break 'n;
+                    }
+                }
+            }
+            perimeter += i64::from(edge);
+        }
+    }
+    if perimeter > 0 {
+        (12.5663704 * area as f64 / (perimeter * perimeter) as f64).min(1.0)
+    } else {
+        0.0
+    }
+}
+
+/// Scratch buffers for the Fourier descriptor.
+pub(crate) struct FdScratch {
+    contour: Vec<(i16, i16)>,
+    mask: Vec<u8>,
+    buff: Vec<u8>,
+    flag: Vec<u8>,
+    backup: Vec<u8>,
+    queue: Vec<u32>,
+    signal: Vec<f64>,
+    planner: RealFftPlanner<f64>,
+}
+
+impl Default for FdScratch {
+    fn default() -> Self {
+        FdScratch {
+            contour: Vec::new(),
+            mask: vec![0; PIXELS],
+            buff: vec![0; PIXELS],
+            flag: vec![0; PIXELS],
+            backup: vec![0; PIXELS],
+            queue: Vec::new(),
+            signal: Vec::new(),
+            planner: RealFftPlanner::new(),
+        }
+    }
+}
+
+#[inline]
+fn at(img: &[u8], idx: isize) -> u8 {
+    if idx < 0 {
+        BG
+    } else {
+        img.get(idx as usize).copied().unwrap_or(BG)
+    }
+}
+
+/// v1.8's contour tracer. Returns the number of points (the start point is listed first and
+/// last) or `None` for an empty image or an isolated pixel.
+fn trace_contour(img: &[u8], contour: &mut Vec<(i16, i16)>, mask: &mut [u8]) -> Option<usize> {
+    let w = W as isize;
+    let next_pos: [[isize; 3]; 4] = [
+        [w - 1, w, w + 1],
+        [w + 1, 1, -w + 1],
+        [-w + 1, -w, -w - 1],
+        [-w - 1, -1, w - 1],
+    ];
+    let next_dir: [[usize; 3]; 4] = [[3, 0, 0], [0, 1, 1], [1, 2, 2], [2, 3, 3]];
+    let start = img.iter().position(|&v| v < BG)? as isize;
+    let may_loss = at(img, start + w - 1) < BG
+        && at(img, start + w) == BG
+        && (at(img, start + w + 1) < BG || at(img, start + 1) < BG);
+    let mut pos = start;
+    let mut dir = 0usize;
+    contour.clear();
+    mask.fill(0);
+    let push = |contour: &mut Vec<(i16, i16)>, mask: &mut [u8], pos: isize| {
+        contour.push(((pos % w) as i16, (pos / w) as i16));
+        mask[pos as usize] = 255;
+    };
+    push(contour, mask, pos);
+    loop {
+        let mut walked = false;
+        for _ in 0..4 {
+            for i in 0..3 {
+                let cand = pos + next_pos[dir][i];
+                if at(img, cand) < BG {
+                    pos = cand;
+                    dir = next_dir[dir][i];
+                    push(contour, mask, pos);
+                    walked = true;
+                    break;
+                }
+            }
+            if walked {
+                break;
+            }
+            dir = (dir + 1) % 4;
+        }
+        if !walked || contour.len() > PIXELS {
+            return None;
+        }
+        if pos == start && (!may_loss || dir != 1) {
+            return Some(contour.len());
+        }
+    }
+}
+
+/// v1.8's `IsMultiPart`: floods the outside of the traced contour (4-connected, from the
+/// image border) and reports whether at most 95 % of the foreground lies inside it.
+fn is_multi_part(mask: &mut [u8], img: &[u8], queue: &mut Vec<u32>) -> bool {
+    const OUT: u8 = 128;
+    queue.clear();
+    for i in 0..W {
+        for idx in [i, PIXELS - W + i, i * W, i * W + W - 1] {
+            if mask[idx] != OUT {
+                mask[idx] = OUT;
+                queue.push(idx as u32);
+            }
+        }
+    }
+    while let Some(idx) = queue.pop() {
+        let idx = idx as usize;
+        let (x, y) = (idx % W, idx / W);
+        let mut visit = |n: usize| {
+            let (nx, ny) = (n % W, n / W);
+            if (1..W - 1).contains(&nx) && (1..W - 1).contains(&ny) && mask[n] == 0 {
+                mask[n] = OUT;
+                queue.push(n as u32);
+            }
+        };
+        if x > 0 {
+            visit(idx - 1);
+        }
+        if x + 1 < W {
+            visit(idx + 1);
+        }
+        if y > 0 {
+            visit(idx - W);
+        }
+        if y + 1 < W {
+            visit(idx + W);
+        }
+    }
+    let (mut inside, mut outside) = (0usize, 0usize);
+    for (m, &v) in mask.iter().zip(img) {
+        if v < BG {
+            if *m == OUT {
+                outside += 1;
+            } else {
+                inside += 1;
+            }
+        }
+    }
+    let ratio = inside as f64 / (inside + outside) as f64;
+    // NaN (no foreground) counts as multi-part, as in v1.8.
+    ratio.partial_cmp(&0.95) != Some(std::cmp::Ordering::Greater)
+}
+
+/// Rows and columns holding foreground, as a half-open box, or `None`.
+fn foreground_box(img: &[u8]) -> Option<(usize, usize, usize, usize)> {
+    let (mut x0, mut x1, mut y0, mut y1) = (usize::MAX, 0, usize::MAX, 0);
+    for y in 0..IMAGE_SIZE {
+        let row = &img[y * W..(y + 1) * W];
+        if let (Some(a), Some(b)) = (
+            row.iter().position(|&v| v < BG),
+            row.iter().rposition(|&v| v < BG),
+        ) {
+            x0 = x0.min(a);
+            x1 = x1.max(b + 1);
+            y0 = y0.min(y);
+            y1 = y1.max(y + 1);
+        }
+    }
+    (x0 < x1).then_some((x0, x1, y0, y1))
+}
+
+/// v1.8's `BINARYErosion` with a 3×3 or 5×5 mask: grows the foreground (it erodes the 255
+/// region), on rows and columns 2..254 only.
+fn grow(img: &mut [u8], backup: &mut [u8], big: bool) {
+    const M3: [(isize, isize); 9] = [
+        (-1, -1),
+        (-1, 0),
+        (-1, 1),
+        (0, -1),
+        (0, 0),
+        (0, 1),
+        (1, -1),
+        (1, 0),
+        (1, 1),
+    ];
+    const M5: [(isize, isize); 21] = [
+        (-2, -1),
+        (-2, 0),
+        (-2, 1),
+        (-1, -2),
+        (-1, -1),
+        (-1, 0),
+        (-1, 1),
+        (-1, 2),
+        (0, -2),
+        (0, -1),
+        (0, 0),
+        (0, 1),
+        (0, 2),
+        (1, -2),
+        (1, -1),
+        (1, 0),
+        (1, 1),
+        (1, 2),
+        (2, -1),
+        (2, 0),
+        (2, 1),
+    ];
+    let Some((x0, x1, y0, y1)) = foreground_box(img) else {
+        return;
+    };
+    backup.copy_from_slice(img);
+    let mask: &[(isize, isize)] = if big { &M5 } else { &M3 };
+    let (ylo, yhi) = (y0.saturating_sub(2).max(2), (y1 + 2).min(W - 2));
+    let (xlo, xhi) = (x0.saturating_sub(2).max(2), (x1 + 2).min(W - 2));
+    for y in ylo..yhi {
+        for x in xlo..xhi {
+            let hit = mask.iter().any(|&(mx, my)| {
+                let idx = (y as isize + my) * W as isize + x as isize + mx;
+                backup[idx as usize] < BG
+            });
+            if hit {
+                img[y * W + x] = FG;
+            }
+        }
+    }
+}
+
+/// Fills the bounding box of the foreground.
+fn fill_bounding_box(img: &mut [u8]) {
+    if let Some((x0, x1, y0, y1)) = foreground_box(img) {
+        for y in y0..y1 {
+            img[y * W + x0..y * W + x1].fill(FG);
+        }
+    }
+}
+
+/// v1.8's deletion table for thinning, as a rule: deletable when the Yokoi 4-connectivity
+/// number is 1 and the pixel has more than one neighbour, or when it has no 4-neighbour and
+/// not exactly one neighbour (and, for completeness, index 255).
+fn deletable(index: usize) -> bool {
+    let bit = |k: usize| (index >> (k - 1)) & 1;
+    // Ring order: E, SE, S, SW, W, NW, N, NE in v1.8's neighbour numbering.
+    let r = [
+        bit(1),
+        bit(5),
+        bit(4),
+        bit(8),
+        bit(3),
+        bit(7),
+        bit(2),
+        bit(6),
+    ];
+    let yokoi: usize = [0, 2, 4, 6]
+        .iter()
+        .map(|&k| r[k] - r[k] * r[(k + 1) % 8] * r[(k + 2) % 8])
+        .sum();
+    let n = index.count_ones();
+    let n4 = bit(1) + bit(2) + bit(3) + bit(4);
+    index == 255 || (yokoi == 1 && n > 1) || (n4 == 0 && n != 1)
+}
+
+fn del_table() -> &'static [bool; 256] {
+    static T: OnceLock<[bool; 256]> = OnceLock::new();
+    T.get_or_init(|| std::array::from_fn(deletable))
+}
+
+/// v1.8's `Thin`: removes simple border pixels of `src` that are background in `silhouette`,
+/// side by side (up, down, left, right in index terms), until nothing changes.
+fn thin(src: &mut [u8], silhouette: &[u8], flag: &mut [u8]) {
+    let w = W as isize;
+    let offs: [isize; 9] = [0, 1, -w, -1, w, 1 + w, 1 - w, -1 - w, -1 + w];
+    let sides = [2usize, 4, 3, 1];
+    let table = del_table();
+    for (f, &s) in flag.iter_mut().zip(src.iter()) {
+        *f = u8::from(s < BG);
+    }
+    let Some((x0, x1, y0, y1)) = foreground_box(src) else {
+        return;
+    };
+    let (ylo, yhi) = (y0.max(1), y1.min(W - 1));
+    let (xlo, xhi) = (x0.max(1), x1.min(W - 1));
+    loop {
+        let mut change = false;
+        for &side in &sides {
+            let mut side_change = false;
+            for y in ylo..yhi {
+                for x in xlo..xhi {
+                    let p = (y * W + x) as isize;
+                    let pu = p as usize;
+                    if flag[pu] == 0 || flag[(p + offs[side]) as usize] != 0 || silhouette[pu] != BG
+                    {
+                        continue;
+                    }
+                    let mut index = 0usize;
+                    for (k, &o) in offs.iter().enumerate().skip(1) {
+                        index |= (flag[(p + o) as usize] as usize) << (k - 1);
+                    }
+                    if table[index] {
+                        src[pu] = BG;
+                        side_change = true;
+                    }
+                }
+            }
+            if side_change {
+                for y in ylo..yhi {
+                    for x in xlo..xhi {
+                        let p = y * W + x;
+                        if flag[p] != 0 && src[p] == BG {
+                            flag[p] = 0;
+                        }
+                    }
+                }
+                change = true;
+            }
+        }
+        if !change {
+            break;
+        }
+    }
+}
+
+/// The 10 Fourier-descriptor magnitudes |F_k| / |F_0| of the centroid-distance signature,
+/// with v1.8's handling of multi-part silhouettes.
+pub(crate) fn fourier_descriptor(
+    img: &[u8],
+    cx: f64,
+    cy: f64,
+    s: &mut FdScratch,
+) -> [f64; FD_COEFFS] {
+    let mut out = [0.0; FD_COEFFS];
+    let Some(first) = trace_contour(img, &mut s.contour, &mut s.mask) else {
+        // Empty image or isolated pixel: v1.8 ends with fewer than 8 points either way,
+        // except for an isolated start pixel, handled below like v1.8 does.
+        if img.iter().all(|&v| v == BG) {
+            return out;
+        }
+        return multi_part_path(img, cx, cy, s, None);
+    };
+    if is_multi_part(&mut s.mask, img, &mut s.queue) {
+        return multi_part_path(img, cx, cy, s, Some(first));
+    }
+    spectrum(&s.contour, cx, cy, &mut s.signal, &mut s.planner, &mut out);
+    out
+}
+
+fn multi_part_path(
+    img: &[u8],
+    cx: f64,
+    cy: f64,
+    s: &mut FdScratch,
+    first: Option<usize>,
+) -> [f64; FD_COEFFS] {
+    let mut out = [0.0; FD_COEFFS];
+    if first.is_none() {
+        // v1.8 runs IsMultiPart on the mask left by the failed trace (all zero but the
+        // start pixel): every foreground pixel then counts as inside unless flooded.
+        if !is_multi_part(&mut s.mask, img, &mut s.queue) {
+            return out;
+        }
+    }
+    s.buff.copy_from_slice(img);
+    grow(&mut s.buff, &mut s.backup, false);
+    let _ = trace_contour(&s.buff, &mut s.contour, &mut s.mask);
+    if is_multi_part(&mut s.mask, &s.buff, &mut s.queue) {
+        grow(&mut s.buff, &mut s.backup, true);
+        let _ = trace_contour(&s.buff, &mut s.contour, &mut s.mask);
+        if is_multi_part(&mut s.mask, &s.buff, &mut s.queue) {
+            s.buff.copy_from_slice(img);
+            fill_bounding_box(&mut s.buff);
+        }
+    }
+    thin(&mut s.buff, img, &mut s.flag);
+    if trace_contour(&s.buff, &mut s.contour, &mut s.mask).is_some() {
+        spectrum(&s.contour, cx, cy, &mut s.signal, &mut s.planner, &mut out);
+    }
+    out
+}
+
+fn spectrum(
+    contour: &[(i16, i16)],
+    cx: f64,
+    cy: f64,
+    signal: &mut Vec<f64>,
+    planner: &mut RealFftPlanner<f64>,
+    out: &mut [f64; FD_COEFFS],
+) {
+    let n = contour.len();
+    if n < 8 {
+        return;
+    }
+    signal.clear();
+    signal.extend(contour.iter().map(|&(x, y)| {
+        let (dx, dy) = (x as f64 - cx, y as f64 - cy);
+        (dx * dx + dy * dy).sqrt()
+    }));
+    let fft = planner.plan_fft_forward(n);
+    let mut spec = fft.make_output_vec();
+    if fft.process(signal, &mut spec).is_err() {
+        return;
+    }
+    let dc = spec[0].re.abs();
+    let half = n / 2 + 1;
+    for (i, o) in out.iter_mut().enumerate() {
+        let k = i + 1;
+        if k < half {
+            let c = spec[k];
+            // At the Nyquist bin of an even length v1.8 uses the real part only.
+            let mag = if n.is_multiple_of(2) && k == n / 2 {
+                c.re.abs()
+            } else {
+                (c.re * c.re + c.im * c.im).sqrt()
+            };
+            *o = mag / dc;
+        }
+    }
+}
+
+/// v1.8's 8-bit linear quantisation: `(int)(scale * c)`, capped at 255; C's conversion
+/// yields 0 for NaN and out-of-range values.
+pub(crate) fn quantise(c: f64, scale: f64) -> u8 {
+    let v = scale * c;
+    if v.is_nan() || !(-2147483648.0..2147483648.0).contains(&v) {
+        return 0;
+    }
+    let t = v as i32;
+    if t > 255 { 255 } else { t as u8 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn disc(cx: f64, cy: f64, r: f64) -> Vec<u8> {
+        let mut img = vec![BG; PIXELS];
+        for y in 0..W {
+            for x in 0..W {
+                if (x as f64 - cx).powi(2) + (y as f64 - cy).powi(2) <= r * r {
+                    img[y * W + x] = FG;
+                }
+            }
+        }
+        img
+    }
+
+    #[test]
+    fn deletion_rule_basics() {
+        // Isolated pixel and interior pixel handling as v1.8's table.
+        assert!(deletable(0));
+        assert!(!deletable(1)); // one neighbour: an end point is kept
+        assert!(deletable(1 | 2 | 32)); // E, N and NE: a corner, simple
+        assert!(!deletable(1 | 2)); // E and N without NE are not 4-connected
+        assert!(!deletable(1 | 4)); // E and W only: a bridge
+    }
+
+    #[test]
+    fn disc_features_are_round() {
+        let img = disc(128.0, 128.0, 40.0);
+        let (cx, cy) = find_center(&img);
+        assert_eq!((cx, cy), (128.0, 128.0));
+        assert!(eccentricity(&img, cx, cy) < 1e-3);
+        let c = circularity(&img);
+        assert!(c > 0.5 && c <= 1.0, "{c}");
+        let mut s = FdScratch::default();
+        let fd = fourier_descriptor(&img, cx, cy, &mut s);
+        assert!(fd.iter().all(|&v| v < 0.02), "{fd:?}");
+        let r = find_radius(std::slice::from_ref(&img), &[(cx, cy)]);
+        assert!((r - 40.0).abs() < 1e-9);
+        let a = art(&img, cx, cy, r, &mut ArtScratch::default());
+        // Angular coefficients of a centred disc vanish; radial ones do not.
+        assert!(a[2..].iter().all(|&v| v < 0.01), "{a:?}");
+        assert!(a[0] > 0.1);
+    }
+
+    #[test]
+    fn two_discs_take_the_multi_part_path() {
+        let mut img = disc(80.0, 128.0, 20.0);
+        for (a, b) in img.iter_mut().zip(disc(180.0, 128.0, 20.0)) {
+            *a = (*a).min(b);
+        }
+        let (cx, cy) = find_center(&img);
+        let mut s = FdScratch::default();
+        let single = trace_contour(&img, &mut s.contour, &mut s.mask);
+        assert!(single.is_some());
+        assert!(is_multi_part(&mut s.mask, &img, &mut s.queue));
+        let fd = fourier_descriptor(&img, cx, cy, &mut s);
+        // The bridged outline is elongated: a strong second harmonic.
+        assert!(fd[1] > 0.05, "{fd:?}");
+    }
+
+    #[test]
+    fn quantisation_matches_c() {
+        assert_eq!(quantise(0.5, 256.0), 128);
+        assert_eq!(quantise(0.999, 256.0), 255);
+        assert_eq!(quantise(3.0, 256.0), 255);
+        assert_eq!(quantise(f64::NAN, 256.0), 0);
+        assert_eq!(quantise(f64::INFINITY, 256.0), 0);
+    }
+}
