@@ -1,0 +1,336 @@
+//! Side-by-side comparison with the reference v1.8 build (`shared/tools/lfd-baseline`).
+//!
+//! ```sh
+//! shared/tools/lfd-baseline/lfd-baseline setup --fixed      # once
+//! cargo run --release -p fame-lfd --example baseline -- /tmp/lfd-compare
+//! ```
+//!
+//! Meshes: every OBJ under `shared/data/sweethome3d-furniture` plus four box fixtures. Each
+//! is rewritten by `lfd-baseline normalize`, described by the baseline (`matrix --keep`) and
+//! by this crate from the same file. Printed: the share of images whose quantised bytes are
+//! identical (all 47, and per feature), whether our distance on the baseline's descriptors
+//! reproduces its matrix, the Spearman rank correlation of the two distance matrices, and
+//! timings. `FAME_SHARED` overrides the shared folder (default `../shared` from the
+//! workspace).
+
+use fame_geom::math::Vector;
+use fame_geom::testutil::{box_cart, box_chair, box_table, cube};
+use fame_geom::{Mesh, Shape};
+use fame_lfd::{DescriptorBytes, LightFieldDescriptor, distance_matrix};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+type Res<T> = Result<T, Box<dyn std::error::Error>>;
+
+fn shared() -> PathBuf {
+    std::env::var_os("FAME_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared"))
+}
+
+fn find_objs(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    paths.sort();
+    for p in paths {
+        if p.is_dir() {
+            find_objs(&p, out);
+        } else if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) {
+            out.push(p);
+        }
+    }
+}
+
+fn write_shape_obj(shape: &Shape, path: &Path) -> Res<()> {
+    let mut s = String::new();
+    let mut base = 1;
+    for part in &shape.parts {
+        for v in part.mesh.vertices() {
+            s += &format!("v {} {} {}\n", v.x, v.y, v.z);
+        }
+        for t in part.mesh.triangles() {
+            s += &format!("f {} {} {}\n", t[0] + base, t[1] + base, t[2] + base);
+        }
+        base += part.mesh.vertices().len() as u32;
+    }
+    std::fs::write(path, s)?;
+    Ok(())
+}
+
+/// Reads the triangle-only OBJ that `lfd-baseline normalize` writes.
+fn read_plain_obj(path: &Path) -> Res<Mesh> {
+    let text = std::fs::read_to_string(path)?;
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    for line in text.lines() {
+        let mut it = line.split_whitespace();
+        match it.next() {
+            Some("v") => {
+                let c: Vec<f32> = it.take(3).map(|t| t.parse()).collect::<Result<_, _>>()?;
+                vertices.push(Vector::new(c[0], c[1], c[2]));
+            }
+            Some("f") => {
+                let idx: Vec<u32> = it
+                    .map(|t| {
+                        t.split('/')
+                            .next()
+                            .unwrap_or("")
+                            .parse::<u32>()
+                            .map(|i| i - 1)
+                    })
+                    .collect::<Result<_, _>>()?;
+                for k in 1..idx.len().saturating_sub(1) {
+                    triangles.push([idx[0], idx[k], idx[k + 1]]);
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(Mesh::try_new(vertices, triangles)?)
+}
+
+fn read_keep(keep: &Path, stem: &str) -> Res<LightFieldDescriptor> {
+    let mut prefix = None;
+    for e in std::fs::read_dir(keep)? {
+        let name = e?.file_name().to_string_lossy().into_owned();
+        if let Some(p) = name.strip_suffix("_q8_v1.8.art")
+            && p.ends_with(&format!("_{stem}"))
+        {
+            prefix = Some(p.to_string());
+        }
+    }
+    let p = prefix.ok_or(format!("no kept descriptor for {stem}"))?;
+    let read = |ext: &str| std::fs::read(keep.join(format!("{p}_q8_v1.8.{ext}")));
+    let bytes = DescriptorBytes {
+        art: read("art")?,
+        fd: read("fd")?,
+        cir: read("cir")?,
+        ecc: read("ecc")?,
+    };
+    Ok(LightFieldDescriptor::from_bytes(&bytes)?)
+}
+
+fn ranks(v: &[f64]) -> Vec<f64> {
+    let mut idx: Vec<usize> = (0..v.len()).collect();
+    idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+    let mut r = vec![0.0; v.len()];
+    let mut i = 0;
+    while i < idx.len() {
+        let mut j = i;
+        while j + 1 < idx.len() && v[idx[j + 1]] == v[idx[i]] {
+            j += 1;
+        }
+        for &k in &idx[i..=j] {
+            r[k] = (i + j) as f64 / 2.0;
+        }
+        i = j + 1;
+    }
+    r
+}
+
+fn spearman(a: &[f64], b: &[f64]) -> f64 {
+    let (ra, rb) = (ranks(a), ranks(b));
+    let n = ra.len() as f64;
+    let (ma, mb) = (ra.iter().sum::<f64>() / n, rb.iter().sum::<f64>() / n);
+    let cov: f64 = ra.iter().zip(&rb).map(|(x, y)| (x - ma) * (y - mb)).sum();
+    let va: f64 = ra.iter().map(|x| (x - ma).powi(2)).sum();
+    let vb: f64 = rb.iter().map(|y| (y - mb).powi(2)).sum();
+    cov / (va * vb).sqrt()
+}
+
+fn main() -> Res<()> {
+    let out = PathBuf::from(
+        std::env::args()
+            .nth(1)
+            .unwrap_or_else(|| "/tmp/lfd-compare".into()),
+    );
+    let tool = shared().join("tools/lfd-baseline/lfd-baseline");
+    std::fs::create_dir_all(out.join("in"))?;
+    let keep = out.join("keep");
+    let _ = std::fs::remove_dir_all(&keep);
+    let mut sources = Vec::new();
+    find_objs(&shared().join("data/sweethome3d-furniture"), &mut sources);
+    for (name, shape) in [
+        ("box_chair", box_chair()),
+        ("box_table", box_table()),
+        ("box_cart", box_cart()),
+        ("cube", cube()),
+    ] {
+        let p = out.join("in").join(format!("{name}.obj"));
+        write_shape_obj(&shape, &p)?;
+        sources.push(p);
+    }
+    let mut list = String::new();
+    let mut normalised = Vec::new();
+    for (i, src) in sources.iter().enumerate() {
+        let dst = out.join("in").join(format!("s{i:02}.obj"));
+        let st = Command::new(&tool)
+            .arg("normalize")
+            .arg(src)
+            .arg(&dst)
+            .status()?;
+        if !st.success() {
+            return Err(format!("normalize failed for {}", src.display()).into());
+        }
+        list += &format!("{}\n", dst.display());
+        normalised.push(dst);
+    }
+    std::fs::write(out.join("list.txt"), &list)?;
+    eprintln!("running the baseline on {} meshes ...", normalised.len());
+    let run = Command::new(&tool)
+        .arg("matrix")
+        .arg(out.join("list.txt"))
+        .arg("--keep")
+        .arg(&keep)
+        .arg("--times")
+        .arg(out.join("times.tsv"))
+        .output()?;
+    if !run.status.success() {
+        return Err(format!("baseline failed: {}", String::from_utf8_lossy(&run.stderr)).into());
+    }
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    let n = normalised.len();
+    let mut base = vec![0u32; n * n];
+    for (i, line) in String::from_utf8_lossy(&run.stdout)
+        .lines()
+        .skip(1)
+        .enumerate()
+    {
+        for (j, v) in line.split('\t').skip(1).enumerate() {
+            base[i * n + j] = v.trim().parse()?;
+        }
+    }
+    let times = std::fs::read_to_string(out.join("times.tsv"))?;
+    let base_secs: Vec<f64> = times
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split('\t').nth(4).and_then(|t| t.parse().ok()))
+        .collect();
+
+    let mut ours = Vec::new();
+    let mut our_secs = Vec::new();
+    for p in &normalised {
+        let mesh = read_plain_obj(p)?;
+        let t = Instant::now();
+        ours.push(LightFieldDescriptor::from_mesh(&mesh)?);
+        our_secs.push(t.elapsed().as_secs_f64());
+    }
+    let theirs: Vec<LightFieldDescriptor> = normalised
+        .iter()
+        .map(|p| read_keep(&keep, &p.file_stem().unwrap_or_default().to_string_lossy()))
+        .collect::<Res<_>>()?;
+
+    // Image bytes.
+    let (mut same, mut same_art, mut same_fd, mut same_cir, mut same_ecc) = (0, 0, 0, 0, 0);
+    for (a, b) in ours.iter().zip(&theirs) {
+        for s in 0..10 {
+            for v in 0..10 {
+                let art = a.art(s, v) == b.art(s, v);
+                let fd = a.fourier(s, v) == b.fourier(s, v);
+                let cir = a.circularity(s, v) == b.circularity(s, v);
+                let ecc = a.eccentricity(s, v) == b.eccentricity(s, v);
+                same += usize::from(art && fd && cir && ecc);
+                same_art += usize::from(art);
+                same_fd += usize::from(fd);
+                same_cir += usize::from(cir);
+                same_ecc += usize::from(ecc);
+            }
+        }
+    }
+    let images = (n * 100) as f64;
+    println!("meshes: {n}");
+    println!(
+        "identical image bytes: {:.1} % (ART {:.1} %, FD {:.1} %, circularity {:.1} %, eccentricity {:.1} %)",
+        100.0 * same as f64 / images,
+        100.0 * same_art as f64 / images,
+        100.0 * same_fd as f64 / images,
+        100.0 * same_cir as f64 / images,
+        100.0 * same_ecc as f64 / images
+    );
+    let exact_desc = ours.iter().zip(&theirs).filter(|(a, b)| a == b).count();
+    println!("byte-identical descriptors: {exact_desc} of {n}");
+
+    let t = Instant::now();
+    let on_theirs = distance_matrix(&theirs);
+    let t_theirs = t.elapsed().as_secs_f64();
+    let agree = on_theirs
+        .as_slice()
+        .iter()
+        .zip(&base)
+        .filter(|(a, b)| a == b)
+        .count();
+    println!(
+        "our distance on the baseline's descriptors equals its matrix: {agree} of {} entries",
+        n * n
+    );
+
+    let t = Instant::now();
+    let m = distance_matrix(&ours);
+    let t_ours = t.elapsed().as_secs_f64();
+    let (mut xa, mut xb) = (Vec::new(), Vec::new());
+    for i in 0..n {
+        for j in i + 1..n {
+            xa.push(f64::from(m.get(i, j)));
+            xb.push(f64::from(base[i * n + j]));
+        }
+    }
+    println!(
+        "Spearman (upper triangle, {} pairs): {:.4}",
+        xa.len(),
+        spearman(&xa, &xb)
+    );
+    let mut row_rho = Vec::new();
+    for i in 0..n {
+        let a: Vec<f64> = (0..n)
+            .filter(|&j| j != i)
+            .map(|j| f64::from(m.get(i, j)))
+            .collect();
+        let b: Vec<f64> = (0..n)
+            .filter(|&j| j != i)
+            .map(|j| f64::from(base[i * n + j]))
+            .collect();
+        row_rho.push(spearman(&a, &b));
+    }
+    println!(
+        "Spearman per row: min {:.4}, mean {:.4}",
+        row_rho.iter().copied().fold(f64::INFINITY, f64::min),
+        row_rho.iter().sum::<f64>() / n as f64
+    );
+    let rel: f64 = xa
+        .iter()
+        .zip(&xb)
+        .map(|(a, b)| (a - b).abs() / b.max(1.0))
+        .sum::<f64>()
+        / xa.len() as f64;
+    println!("mean relative distance difference: {:.2} %", 100.0 * rel);
+
+    let ours_total: f64 = our_secs.iter().sum();
+    let base_total: f64 = base_secs.iter().sum();
+    println!(
+        "descriptor time: ours {:.1} ms per mesh, baseline {:.0} ms per mesh, ratio {:.1}x",
+        1e3 * ours_total / n as f64,
+        1e3 * base_total / n.max(1) as f64,
+        base_total / ours_total
+    );
+    let pairs = (n * (n - 1) / 2) as f64;
+    println!(
+        "distance time: ours {:.1} us per pair ({} threads' matrix {:.1} ms, on baseline descriptors {:.1} ms)",
+        1e6 * t_ours / pairs,
+        rayon_threads(),
+        1e3 * t_ours,
+        1e3 * t_theirs
+    );
+    if let Some(line) = stderr.lines().find(|l| l.contains("a pair")) {
+        println!("baseline: {}", line.trim());
+    }
+    Ok(())
+}
+
+fn rayon_threads() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+}
