@@ -223,8 +223,14 @@ impl LightFieldDescriptor {
         let mut block = [[0u16; VIEWS]; VIEWS];
         for sb in 0..CAMERA_SETS {
             for sa in 0..CAMERA_SETS {
+                // Lower bound: each matched view costs at least its row minimum.
+                let mut bound = 0u32;
                 for (m, brow) in block.iter_mut().enumerate() {
                     brow.copy_from_slice(&cost[sb * VIEWS + m][sa * VIEWS..(sa + 1) * VIEWS]);
+                    bound += u32::from(brow.iter().copied().min().unwrap_or(0));
+                }
+                if bound >= best {
+                    continue;
                 }
                 for perm in perms {
                     let mut s = 0u32;
