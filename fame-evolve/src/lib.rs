@@ -1,7 +1,52 @@
-//! The FAME evolution driver: Algorithm 1 of the paper, crossover (part-group exchange),
-//! insertion for missing labels, constraints, ranking and persistent runs.
+//! The FAME evolution driver: one generation of the paper's Algorithm 1 — crossover
+//! (part-group exchange), insertion for missing user labels, validity filters, diversity
+//! selection, scoring and ranking — behind the traits that let the user and the
+//! functionality models into the loop.
 //!
-//! **Status: not yet implemented.** This crate is an empty shell reserved by the workspace
-//! layout (see `docs/ARCHITECTURE.md`); its contents are tracked by the fame-evolve issue.
-//! The building blocks it will use — shapes, placement and stability — already live in
-//! [`fame_geom`].
+//! **Status:** generations work ([`evolve_generation`]); persistent, resumable runs and the
+//! fame-func fitness implementation are not written yet (see the fame-evolve issue).
+//!
+//! # Overview
+//!
+//! ```
+//! use fame_evolve::{BoxDiversity, EvolveConfig, Fitness, Offspring, Scores, evolve_generation};
+//! use fame_geom::testutil;
+//!
+//! /// A geometric stand-in for a functionality model: how far inside its support the
+//! /// centre of mass is.
+//! struct Margin;
+//! impl Fitness for Margin {
+//!     fn score(&self, o: &Offspring) -> Scores {
+//!         let v = fame_geom::stability(&o.shape, &Default::default());
+//!         Scores { plausibility: v.margin.max(0.0), multi_functionality: 0, per_category: vec![] }
+//!     }
+//! }
+//!
+//! let mut parents = vec![testutil::box_chair(), testutil::box_table()];
+//! for p in &mut parents {
+//!     fame_geom::sample_surface(p, 500, 1);
+//! }
+//! let generation = evolve_generation(&parents, &EvolveConfig::default(), &Margin, &BoxDiversity { fraction: 0.5 }, 7)?;
+//! assert!(generation.counts.generated > 0);
+//! assert!(generation.offspring.windows(2).all(|w| w[0].scores.plausibility >= w[1].scores.plausibility));
+//! # Ok::<(), fame_evolve::EvolveError>(())
+//! ```
+//!
+//! # Crate features
+//!
+//! - `parallel` (default): offspring fan out over rayon; results are identical without it
+//!   and for any thread count.
+
+mod crossover;
+mod error;
+mod generation;
+mod traits;
+
+pub use crate::crossover::{
+    CrossoverCounts, Lineage, Offspring, Operation, Rejection, ValidityParams, check_validity,
+};
+pub use crate::error::{EvolveError, Result};
+pub use crate::generation::{EvolveConfig, Generation, Ranked, Ranking, evolve_generation};
+pub use crate::traits::{
+    BoxDiversity, Diversity, Explicit, Fitness, LfdDiversity, ParentSelector, Scores, TopK,
+};

@@ -128,7 +128,10 @@ pub fn glb_to_vec(shape: &Shape) -> Result<Vec<u8>> {
             for (name, values) in &part.sample_fields {
                 let bytes: Vec<u8> = values.iter().flat_map(|x| x.to_le_bytes()).collect();
                 let view = builder.view(&bytes, None);
-                fields.insert(name.clone(), json!({"count": values.len(), "bufferView": view}));
+                fields.insert(
+                    name.clone(),
+                    json!({"count": values.len(), "bufferView": view}),
+                );
             }
             fame["sample_fields"] = Value::Object(fields);
         }
@@ -834,11 +837,13 @@ impl Reader<'_> {
         for (name, entry) in object {
             let entry_field = format!("{field}.{name}");
             let entry_object = self.json.object(entry, &entry_field)?;
-            self.json.check_keys(entry_object, &entry_field, &["count", "bufferView"])?;
+            self.json
+                .check_keys(entry_object, &entry_field, &["count", "bufferView"])?;
             let count_field = format!("{entry_field}.count");
-            let count =
-                self.json.u32(entry_object.get("count").unwrap_or(&Value::Null), &count_field)?
-                    as usize;
+            let count = self.json.u32(
+                entry_object.get("count").unwrap_or(&Value::Null),
+                &count_field,
+            )? as usize;
             if count != n_samples {
                 return Err(self.err(
                     &count_field,
@@ -846,9 +851,10 @@ impl Reader<'_> {
                 ));
             }
             let view_field = format!("{entry_field}.bufferView");
-            let index =
-                self.json.u32(entry_object.get("bufferView").unwrap_or(&Value::Null), &view_field)?
-                    as usize;
+            let index = self.json.u32(
+                entry_object.get("bufferView").unwrap_or(&Value::Null),
+                &view_field,
+            )? as usize;
             let view = views
                 .get(index)
                 .ok_or_else(|| self.err(&view_field, format!("no buffer view {index}")))?;

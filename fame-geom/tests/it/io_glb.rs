@@ -22,8 +22,10 @@ fn with_samples(mut shape: Shape) -> Shape {
         part.origin = Some(format!("origin_of_{k}"));
         if k % 2 == 0 {
             let n = part.samples.len();
-            part.sample_fields.insert("chair/0".into(), (0..n).map(|i| i as f32 / 7.0).collect());
-            part.sample_fields.insert("table/2".into(), vec![f32::MIN_POSITIVE; n]);
+            part.sample_fields
+                .insert("chair/0".into(), (0..n).map(|i| i as f32 / 7.0).collect());
+            part.sample_fields
+                .insert("table/2".into(), vec![f32::MIN_POSITIVE; n]);
         }
     }
     shape

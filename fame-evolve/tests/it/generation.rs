@@ -1,0 +1,288 @@
+//! One generation of Algorithm 1.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use fame_evolve::{
+    BoxDiversity, CrossoverCounts, EvolveConfig, Fitness, Generation, LfdDiversity, Offspring,
+    Operation, Ranking, Scores, ValidityParams, check_validity, evolve_generation,
+};
+use fame_geom::{Label, Shape, testutil};
+
+/// A geometric stand-in for a functionality model (tests only): the stability margin
+/// relative to the diagonal, and the number of distinct labels as "multi-functionality".
+struct Margin;
+
+impl Fitness for Margin {
+    fn score(&self, o: &Offspring) -> Scores {
+        let verdict = fame_geom::stability(&o.shape, &Default::default());
+        Scores {
+            plausibility: (verdict.margin / o.shape.diagonal()).max(0.0),
+            multi_functionality: o.shape.labels().len() as u32,
+            per_category: Vec::new(),
+        }
+    }
+}
+
+fn sampled(mut shapes: Vec<Shape>) -> Vec<Shape> {
+    for (i, shape) in shapes.iter_mut().enumerate() {
+        fame_geom::sample_surface(shape, 400, i as u64);
+    }
+    shapes
+}
+
+fn fixtures() -> Vec<Shape> {
+    sampled(vec![
+        testutil::box_chair(),
+        testutil::box_table(),
+        testutil::box_cart(),
+    ])
+}
+
+fn check_counts(counts: &CrossoverCounts) {
+    let removed = counts.failed
+        + counts.missing_label
+        + counts.duplicate
+        + counts.intersecting
+        + counts.disconnected
+        + counts.unstable;
+    assert_eq!(counts.generated, removed + counts.kept, "{counts:?}");
+}
+
+fn run(parents: &[Shape], config: &EvolveConfig) -> Generation {
+    evolve_generation(
+        parents,
+        config,
+        &Margin,
+        &BoxDiversity { fraction: 0.5 },
+        11,
+    )
+    .unwrap()
+}
+
+#[test]
+fn unconstrained_generation_exchanges_every_group_pair() {
+    let parents = fixtures();
+    let config = EvolveConfig::default();
+    let generation = run(&parents, &config);
+    let groups: Vec<usize> = parents
+        .iter()
+        .map(|p| {
+            fame_graph::enumerate_groups(p, &config.groups)
+                .unwrap()
+                .groups
+                .iter()
+                .filter(|g| !g.is_null())
+                .count()
+        })
+        .collect();
+    let expected: usize = (0..3)
+        .flat_map(|a| (0..3).filter(move |&b| b != a).map(move |b| (a, b)))
+        .map(|(a, b)| groups[a] * groups[b])
+        .sum();
+    assert_eq!(generation.counts.candidates, expected);
+    check_counts(&generation.counts);
+    assert!(generation.counts.kept > 0);
+    assert_eq!(
+        generation.kept_after_diversity,
+        generation.counts.kept.div_ceil(2)
+    );
+    for ranked in &generation.offspring {
+        assert_eq!(ranked.offspring.lineage.operation, Operation::Exchange);
+        assert_eq!(
+            check_validity(&ranked.offspring, &ValidityParams::default()),
+            None
+        );
+        assert!(
+            ranked.offspring.shape.categories.len() >= 2,
+            "categories of both parents"
+        );
+    }
+    let scores: Vec<f32> = generation
+        .offspring
+        .iter()
+        .map(|r| r.scores.plausibility)
+        .collect();
+    assert!(scores.windows(2).all(|w| w[0] >= w[1]), "{scores:?}");
+}
+
+#[test]
+fn constrained_generation_inserts_missing_labels_and_keeps_them() {
+    let parents = fixtures();
+    let config = EvolveConfig {
+        user_labels: BTreeSet::from([Label::ROLLING, Label::SITTING]),
+        ..Default::default()
+    };
+    let generation = run(&parents, &config);
+    check_counts(&generation.counts);
+    assert!(generation.counts.candidates > 0);
+    for ranked in &generation.offspring {
+        let labels = ranked.offspring.shape.labels();
+        assert!(
+            labels.contains(&Label::ROLLING) && labels.contains(&Label::SITTING),
+            "{labels:?}"
+        );
+        assert_ne!(
+            ranked.offspring.lineage.operation,
+            Operation::Exchange,
+            "every parent misses a label"
+        );
+    }
+}
+
+#[test]
+fn groups_with_user_labels_are_not_exchanged_away() {
+    let parents = fixtures()[..2].to_vec();
+    let config = EvolveConfig {
+        user_labels: BTreeSet::from([Label::SUPPORT]),
+        ..Default::default()
+    };
+    let generation = run(&parents, &config);
+    for ranked in &generation.offspring {
+        let lineage = &ranked.offspring.lineage;
+        let target = parents.iter().find(|p| p.name == lineage.target).unwrap();
+        for name in &lineage.removed {
+            assert!(
+                !target
+                    .part_by_name(name)
+                    .unwrap()
+                    .has_label(&Label::SUPPORT),
+                "{lineage:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn generations_are_identical_for_any_thread_count() {
+    let parents = fixtures();
+    let config = EvolveConfig {
+        ranking: Ranking::MultiFunctionality,
+        ..Default::default()
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| run(&parents, &config));
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap()
+        .install(|| run(&parents, &config));
+    assert_eq!(one, two);
+}
+
+#[test]
+fn the_offspring_cap_is_reported() {
+    let parents = fixtures();
+    let config = EvolveConfig {
+        max_offspring: 10,
+        ..Default::default()
+    };
+    let generation = run(&parents, &config);
+    assert!(generation.counts.capped);
+    assert_eq!(generation.counts.generated, 10);
+    // The cap spreads over the parent pairs instead of keeping the first pair's crossovers.
+    let targets: BTreeSet<&str> = generation
+        .offspring
+        .iter()
+        .map(|r| r.offspring.lineage.target.as_str())
+        .collect();
+    assert!(targets.len() >= 2, "{targets:?}");
+}
+
+#[test]
+fn one_parent_is_an_error() {
+    let parents = fixtures()[..1].to_vec();
+    assert!(
+        evolve_generation(
+            &parents,
+            &EvolveConfig::default(),
+            &Margin,
+            &BoxDiversity { fraction: 0.5 },
+            1
+        )
+        .is_err()
+    );
+}
+
+/// The shipped mixed population, with the paper's LFD diversity selection.
+#[test]
+fn mixed_population_of_the_library_evolves_with_lfd_diversity() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+    let population: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root.join("populations/mixed4.json")).unwrap(),
+    )
+    .unwrap();
+    let mut parents = Vec::new();
+    for name in population["shapes"].as_array().unwrap() {
+        let name = name.as_str().unwrap();
+        let category = name.split('_').next().unwrap();
+        let dir = std::fs::read_dir(root.join("library"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|d| d.join(format!("{name}.glb")).is_file())
+            .unwrap_or_else(|| panic!("{name} ({category}) in the library"));
+        parents.push(fame_geom::io::read_glb(&dir.join(format!("{name}.glb"))).unwrap());
+    }
+    let config = EvolveConfig {
+        max_offspring: 160,
+        ..Default::default()
+    };
+    let generation =
+        evolve_generation(&parents, &config, &Margin, &LfdDiversity::default(), 3).unwrap();
+    eprintln!(
+        "mixed4: {:?}, kept after diversity {}",
+        generation.counts, generation.kept_after_diversity
+    );
+    check_counts(&generation.counts);
+    assert!(generation.counts.kept >= 10, "{:?}", generation.counts);
+    assert_eq!(
+        generation.kept_after_diversity,
+        generation.counts.kept.div_ceil(2)
+    );
+}
+
+#[test]
+fn a_part_sunk_into_another_is_rejected_as_intersecting() {
+    let mut shape = testutil::box_chair();
+    // A second seat, shifted by a tenth of its size: it overlaps the first almost entirely.
+    let mut extra = testutil::box_part(
+        9,
+        "seat_copy",
+        [0.05, 0.0, 0.38],
+        [0.55, 0.5, 0.47],
+        Some(Label::SITTING),
+    );
+    extra.origin = Some("donor".into());
+    shape.parts.push(extra);
+    shape.contacts.push(fame_geom::Contact::new(
+        fame_geom::math::Vector::new(0.3, 0.25, 0.45),
+        fame_geom::PartId(9),
+        fame_geom::PartId(0),
+    ));
+    fame_geom::sample_surface(&mut shape, 800, 5);
+    let offspring = |shape: Shape| Offspring {
+        lineage: fame_evolve::Lineage {
+            target: "box_chair".into(),
+            donor: "donor".into(),
+            operation: Operation::Insertion,
+            removed: vec![],
+            incoming: vec!["seat_copy".into()],
+            incoming_ids: vec![fame_geom::PartId(9)],
+            placement: None,
+        },
+        shape,
+    };
+    let params = ValidityParams::default();
+    assert_eq!(
+        check_validity(&offspring(shape.clone()), &params),
+        Some(fame_evolve::Rejection::Intersecting)
+    );
+    // Moved on top of the seat, touching it, it is fine.
+    let lift =
+        fame_geom::PartTransform::from_translation(fame_geom::math::Vector::new(0.0, 0.0, 0.07));
+    shape.parts.last_mut().unwrap().transform(&lift);
+    assert_eq!(check_validity(&offspring(shape), &params), None);
+}

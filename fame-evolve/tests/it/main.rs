@@ -1,0 +1,3 @@
+//! Integration tests of fame-evolve.
+
+mod generation;
