@@ -3,8 +3,9 @@
 //! selection, scoring and ranking — behind the traits that let the user and the
 //! functionality models into the loop.
 //!
-//! **Status:** generations work ([`evolve_generation`]); persistent, resumable runs and the
-//! fame-func fitness implementation are not written yet (see the fame-evolve issue).
+//! Runs ([`run::Run`]) persist every generation as it completes and resume after an
+//! interruption. **Status:** the fame-func fitness implementation and the paper's scenario
+//! examples are not written yet (see the fame-evolve issue).
 //!
 //! # Overview
 //!
@@ -40,6 +41,7 @@
 mod crossover;
 mod error;
 mod generation;
+pub mod run;
 mod traits;
 
 pub use crate::crossover::{

@@ -1,3 +1,4 @@
 //! Integration tests of fame-evolve.
 
 mod generation;
+mod run;

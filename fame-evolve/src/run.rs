@@ -1,0 +1,428 @@
+//! Persistent runs: a run directory that holds every generation as it completes, the
+//! lineage and scores of every offspring, and enough state to resume an interrupted run.
+//!
+//! Layout (documented for users in `docs/formats.md`):
+//!
+//! - `run.json` — the configuration, the seed, the initial population and, per completed
+//!   generation, the filter counts, every kept offspring (file, lineage, scores) and the
+//!   indices selected as the next parents;
+//! - `gen-000/<name>.glb` — the initial population;
+//! - `gen-NNN/<rank>.glb` — generation NNN's offspring, best first, and
+//!   `gen-NNN/scores.csv`.
+//!
+//! Every file is written to a temporary name and renamed into place, and `run.json` is
+//! written last: a generation exists once `run.json` lists it. A run killed in the middle of a
+//! generation resumes by computing that generation again, which gives the same bytes (the
+//! generation's seed is derived from the run's seed and its index), so nothing is lost or
+//! duplicated.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use fame_geom::{Label, PlacementMode, Shape, io};
+use serde::{Deserialize, Serialize};
+
+use crate::crossover::CrossoverCounts;
+use crate::error::{EvolveError, Result};
+use crate::generation::{EvolveConfig, Ranking, evolve_generation};
+use crate::traits::{Diversity, Fitness, ParentSelector};
+
+/// The format tag of `run.json`.
+pub const RUN_FORMAT: &str = "fame-run/1";
+
+/// What a run is asked to do.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunConfig {
+    /// The run's seed: every generation's randomness derives from it.
+    pub seed: u64,
+    /// How many generations to evolve.
+    pub generations: usize,
+    /// The labels every offspring must carry.
+    pub user_labels: BTreeSet<Label>,
+    /// Ranking.
+    pub ranking: RankingName,
+    /// The cap on crossovers per generation.
+    pub max_offspring: usize,
+}
+
+/// [`Ranking`] as it is written in `run.json`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RankingName {
+    /// [`Ranking::Plausibility`].
+    Plausibility,
+    /// [`Ranking::MultiFunctionality`].
+    MultiFunctionality,
+}
+
+impl RunConfig {
+    /// The generation settings this run uses (geometric parameters at their defaults).
+    pub fn evolve_config(&self) -> EvolveConfig {
+        EvolveConfig {
+            user_labels: self.user_labels.clone(),
+            max_offspring: self.max_offspring,
+            ranking: match self.ranking {
+                RankingName::Plausibility => Ranking::Plausibility,
+                RankingName::MultiFunctionality => Ranking::MultiFunctionality,
+            },
+            ..EvolveConfig::default()
+        }
+    }
+}
+
+/// One offspring as `run.json` records it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OffspringRecord {
+    /// The file, relative to the run directory.
+    pub file: String,
+    /// The offspring's name.
+    pub name: String,
+    /// The parent that received the group.
+    pub target: String,
+    /// The parent that gave it.
+    pub donor: String,
+    /// `exchange`, `insertion` or `insertion-as-exchange`.
+    pub operation: String,
+    /// Names of the target's parts removed.
+    pub removed: Vec<String>,
+    /// Names of the donor's parts that came in.
+    pub incoming: Vec<String>,
+    /// `refined`, `initial`, or `null` for a plain insertion.
+    pub placement: Option<String>,
+    /// The plausibility score.
+    pub plausibility: f32,
+    /// The multi-functionality score.
+    pub multi_functionality: u32,
+    /// The normalised score per category.
+    pub per_category: Vec<(String, f32)>,
+}
+
+/// [`CrossoverCounts`] as `run.json` records them.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CountsRecord {
+    /// Crossovers enumerated.
+    pub candidates: usize,
+    /// Whether the cap cut them.
+    pub capped: bool,
+    /// Offspring made.
+    pub generated: usize,
+    /// Placement failures.
+    pub failed: usize,
+    /// Removed for a missing user label.
+    pub missing_label: usize,
+    /// Removed as duplicates.
+    pub duplicate: usize,
+    /// Removed for intersecting parts.
+    pub intersecting: usize,
+    /// Removed as disconnected.
+    pub disconnected: usize,
+    /// Removed as unstable.
+    pub unstable: usize,
+    /// Valid offspring.
+    pub kept: usize,
+    /// Kept by diversity selection.
+    pub kept_after_diversity: usize,
+}
+
+impl CountsRecord {
+    fn new(counts: &CrossoverCounts, kept_after_diversity: usize) -> Self {
+        CountsRecord {
+            candidates: counts.candidates,
+            capped: counts.capped,
+            generated: counts.generated,
+            failed: counts.failed,
+            missing_label: counts.missing_label,
+            duplicate: counts.duplicate,
+            intersecting: counts.intersecting,
+            disconnected: counts.disconnected,
+            unstable: counts.unstable,
+            kept: counts.kept,
+            kept_after_diversity,
+        }
+    }
+}
+
+/// One completed generation in `run.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GenerationRecord {
+    /// The generation's index (1 for the first offspring generation).
+    pub index: usize,
+    /// Filter counts.
+    pub counts: CountsRecord,
+    /// The offspring, best first.
+    pub offspring: Vec<OffspringRecord>,
+    /// Indices into `offspring` of the next generation's parents.
+    pub selected: Vec<usize>,
+}
+
+/// The content of `run.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// [`RUN_FORMAT`].
+    pub format: String,
+    /// The configuration.
+    pub config: RunConfig,
+    /// Files of the initial population, relative to the run directory.
+    pub initial: Vec<String>,
+    /// The completed generations, in order.
+    pub generations: Vec<GenerationRecord>,
+}
+
+/// A run directory.
+#[derive(Debug)]
+pub struct Run {
+    dir: PathBuf,
+    record: RunRecord,
+}
+
+fn io_error(path: &Path, error: std::io::Error) -> EvolveError {
+    EvolveError::Geom(fame_geom::GeomError::io(path, error))
+}
+
+/// The seed of generation `index` of a run seeded `seed` (SplitMix64 of both).
+pub fn generation_seed(seed: u64, index: usize) -> u64 {
+    let mut z = seed ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// A name safe as a file name: letters, digits, `_` and `-`; others become `_`.
+fn file_safe(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+impl Run {
+    /// Creates a run in `dir` (which must not exist, or be empty) with the initial
+    /// population `parents`.
+    pub fn create(dir: &Path, parents: &[Shape], config: RunConfig) -> Result<Run> {
+        if parents.len() < 2 {
+            return Err(EvolveError::Invalid {
+                message: format!("a run needs at least two parents, got {}", parents.len()),
+            });
+        }
+        if dir.exists() {
+            let mut entries = std::fs::read_dir(dir).map_err(|e| io_error(dir, e))?;
+            if entries.next().is_some() {
+                return Err(EvolveError::Invalid {
+                    message: format!(
+                        "{}: exists and is not empty; resume it or choose another folder",
+                        dir.display()
+                    ),
+                });
+            }
+        }
+        let gen0 = dir.join("gen-000");
+        std::fs::create_dir_all(&gen0).map_err(|e| io_error(&gen0, e))?;
+        let mut initial = Vec::new();
+        let mut names = BTreeSet::new();
+        for parent in parents {
+            if !names.insert(parent.name.clone()) {
+                return Err(EvolveError::Invalid {
+                    message: format!("two parents are named {:?}", parent.name),
+                });
+            }
+            let file = format!("gen-000/{}.glb", file_safe(&parent.name));
+            io::write_glb(parent, &dir.join(&file))?;
+            initial.push(file);
+        }
+        let run = Run {
+            dir: dir.to_path_buf(),
+            record: RunRecord {
+                format: RUN_FORMAT.to_owned(),
+                config,
+                initial,
+                generations: Vec::new(),
+            },
+        };
+        run.save()?;
+        Ok(run)
+    }
+
+    /// Opens an existing run (to inspect or resume it). Leftover temporary files of an
+    /// interrupted write are removed.
+    pub fn open(dir: &Path) -> Result<Run> {
+        let path = dir.join("run.json");
+        let bytes = std::fs::read(&path).map_err(|e| io_error(&path, e))?;
+        let record: RunRecord = serde_json::from_slice(&bytes).map_err(|e| {
+            EvolveError::Geom(fame_geom::GeomError::parse(
+                &path,
+                "run.json",
+                e.to_string(),
+            ))
+        })?;
+        if record.format != RUN_FORMAT {
+            return Err(EvolveError::Geom(fame_geom::GeomError::parse(
+                &path,
+                "format",
+                format!("expected {RUN_FORMAT:?}, found {:?}", record.format),
+            )));
+        }
+        let run = Run {
+            dir: dir.to_path_buf(),
+            record,
+        };
+        run.remove_temporaries()?;
+        Ok(run)
+    }
+
+    /// The run's record.
+    pub fn record(&self) -> &RunRecord {
+        &self.record
+    }
+
+    /// The run directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Whether every configured generation is done.
+    pub fn is_complete(&self) -> bool {
+        self.record.generations.len() >= self.record.config.generations
+    }
+
+    fn remove_temporaries(&self) -> Result<()> {
+        let mut folders = vec![self.dir.clone()];
+        for entry in std::fs::read_dir(&self.dir).map_err(|e| io_error(&self.dir, e))? {
+            let path = entry.map_err(|e| io_error(&self.dir, e))?.path();
+            if path.is_dir() {
+                folders.push(path);
+            }
+        }
+        for folder in folders {
+            for entry in std::fs::read_dir(&folder).map_err(|e| io_error(&folder, e))? {
+                let path = entry.map_err(|e| io_error(&folder, e))?.path();
+                let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+                if name.starts_with('.') && name.contains(".tmp-") {
+                    std::fs::remove_file(&path).map_err(|e| io_error(&path, e))?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn save(&self) -> Result<()> {
+        let text =
+            serde_json::to_string_pretty(&self.record).map_err(|e| EvolveError::Invalid {
+                message: format!("serialising run.json: {e}"),
+            })?;
+        io::write_atomic(&self.dir.join("run.json"), text.as_bytes())?;
+        Ok(())
+    }
+
+    fn load(&self, file: &str) -> Result<Shape> {
+        Ok(io::read_glb(&self.dir.join(file))?)
+    }
+
+    /// The parents of the next generation: the initial population, or the offspring the
+    /// last generation selected.
+    pub fn next_parents(&self) -> Result<Vec<Shape>> {
+        match self.record.generations.last() {
+            None => self.record.initial.iter().map(|f| self.load(f)).collect(),
+            Some(last) => last
+                .selected
+                .iter()
+                .filter_map(|&i| last.offspring.get(i))
+                .map(|o| self.load(&o.file))
+                .collect(),
+        }
+    }
+
+    /// Evolves and records the next generation; `selector` picks its parents for the one
+    /// after. Returns `None` when the run is complete.
+    pub fn step(
+        &mut self,
+        fitness: &dyn Fitness,
+        diversity: &dyn Diversity,
+        selector: &mut dyn ParentSelector,
+    ) -> Result<Option<&GenerationRecord>> {
+        if self.is_complete() {
+            return Ok(None);
+        }
+        let index = self.record.generations.len() + 1;
+        let parents = self.next_parents()?;
+        if parents.len() < 2 {
+            return Err(EvolveError::Invalid {
+                message: format!(
+                    "generation {index} has {} parents; select at least two",
+                    parents.len()
+                ),
+            });
+        }
+        let config = self.record.config.evolve_config();
+        let seed = generation_seed(self.record.config.seed, index);
+        let mut generation = evolve_generation(&parents, &config, fitness, diversity, seed)?;
+        let folder = format!("gen-{index:03}");
+        std::fs::create_dir_all(self.dir.join(&folder))
+            .map_err(|e| io_error(&self.dir.join(&folder), e))?;
+        let mut records = Vec::with_capacity(generation.offspring.len());
+        let mut csv =
+            String::from("rank,name,plausibility,multi_functionality,operation,target,donor\n");
+        for (rank, ranked) in generation.offspring.iter_mut().enumerate() {
+            let name = format!("g{index:03}_{rank:04}");
+            ranked.offspring.shape.name = name.clone();
+            let file = format!("{folder}/{rank:04}.glb");
+            io::write_glb(&ranked.offspring.shape, &self.dir.join(&file))?;
+            let lineage = &ranked.offspring.lineage;
+            csv.push_str(&format!(
+                "{rank},{name},{},{},{},{},{}\n",
+                ranked.scores.plausibility,
+                ranked.scores.multi_functionality,
+                lineage.operation.as_str(),
+                lineage.target,
+                lineage.donor
+            ));
+            records.push(OffspringRecord {
+                file,
+                name,
+                target: lineage.target.clone(),
+                donor: lineage.donor.clone(),
+                operation: lineage.operation.as_str().to_owned(),
+                removed: lineage.removed.clone(),
+                incoming: lineage.incoming.clone(),
+                placement: lineage.placement.map(|m| match m {
+                    PlacementMode::Refined => "refined".to_owned(),
+                    PlacementMode::Initial => "initial".to_owned(),
+                }),
+                plausibility: ranked.scores.plausibility,
+                multi_functionality: ranked.scores.multi_functionality,
+                per_category: ranked
+                    .scores
+                    .per_category
+                    .iter()
+                    .map(|(c, s)| (c.to_string(), *s))
+                    .collect(),
+            });
+        }
+        io::write_atomic(&self.dir.join(&folder).join("scores.csv"), csv.as_bytes())?;
+        let selected = selector.select(&generation);
+        self.record.generations.push(GenerationRecord {
+            index,
+            counts: CountsRecord::new(&generation.counts, generation.kept_after_diversity),
+            offspring: records,
+            selected,
+        });
+        self.save()?;
+        Ok(self.record.generations.last())
+    }
+
+    /// Steps until the run is complete (or a generation has fewer than two selected
+    /// parents, which is an error).
+    pub fn run_to_end(
+        &mut self,
+        fitness: &dyn Fitness,
+        diversity: &dyn Diversity,
+        selector: &mut dyn ParentSelector,
+    ) -> Result<()> {
+        while self.step(fitness, diversity, selector)?.is_some() {}
+        Ok(())
+    }
+}

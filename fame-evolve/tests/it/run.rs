@@ -1,0 +1,167 @@
+//! Persistent runs: layout, resume, determinism.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use fame_evolve::run::{RankingName, Run, RunConfig};
+use fame_evolve::{BoxDiversity, Fitness, Offspring, Scores, TopK};
+use fame_geom::{Shape, testutil};
+
+struct Margin;
+
+impl Fitness for Margin {
+    fn score(&self, o: &Offspring) -> Scores {
+        let verdict = fame_geom::stability(&o.shape, &Default::default());
+        Scores {
+            plausibility: (verdict.margin / o.shape.diagonal()).max(0.0),
+            multi_functionality: o.shape.labels().len() as u32,
+            per_category: Vec::new(),
+        }
+    }
+}
+
+fn parents() -> Vec<Shape> {
+    let mut shapes = vec![
+        testutil::box_chair(),
+        testutil::box_table(),
+        testutil::box_cart(),
+    ];
+    for (i, shape) in shapes.iter_mut().enumerate() {
+        fame_geom::sample_surface(shape, 300, i as u64);
+    }
+    shapes
+}
+
+fn config() -> RunConfig {
+    RunConfig {
+        seed: 17,
+        generations: 3,
+        user_labels: BTreeSet::new(),
+        ranking: RankingName::Plausibility,
+        max_offspring: 60,
+    }
+}
+
+/// Every file of a run directory, relative path → bytes.
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(folder) = stack.pop() {
+        for entry in std::fs::read_dir(&folder).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                let relative = path
+                    .strip_prefix(dir)
+                    .unwrap()
+                    .to_string_lossy()
+                    .into_owned();
+                files.push((relative, std::fs::read(&path).unwrap()));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+fn full_run(dir: &Path) {
+    let mut run = Run::create(dir, &parents(), config()).unwrap();
+    run.run_to_end(&Margin, &BoxDiversity { fraction: 0.5 }, &mut TopK(3))
+        .unwrap();
+}
+
+#[test]
+fn a_run_writes_every_generation_with_lineage_and_scores() {
+    let dir = tempfile::tempdir().unwrap();
+    full_run(dir.path());
+    let run = Run::open(dir.path()).unwrap();
+    assert!(run.is_complete());
+    assert_eq!(run.record().generations.len(), 3);
+    for generation in &run.record().generations {
+        assert!(!generation.offspring.is_empty());
+        assert_eq!(generation.selected.len(), 3.min(generation.offspring.len()));
+        for offspring in &generation.offspring {
+            let shape = fame_geom::io::read_glb(&dir.path().join(&offspring.file)).unwrap();
+            assert_eq!(shape.name, offspring.name);
+        }
+        let csv = std::fs::read_to_string(
+            dir.path()
+                .join(format!("gen-{:03}/scores.csv", generation.index)),
+        )
+        .unwrap();
+        assert_eq!(csv.lines().count(), generation.offspring.len() + 1);
+    }
+    // Generation 2's parents are generation 1's selected offspring.
+    let second = &run.record().generations[1];
+    let first_names: BTreeSet<&str> = run.record().generations[0].offspring[..3]
+        .iter()
+        .map(|o| o.name.as_str())
+        .collect();
+    for offspring in &second.offspring {
+        assert!(
+            first_names.contains(offspring.target.as_str()),
+            "{}",
+            offspring.target
+        );
+    }
+}
+
+#[test]
+fn resuming_an_interrupted_run_gives_the_same_bytes() {
+    let reference = tempfile::tempdir().unwrap();
+    full_run(reference.path());
+    let expected = snapshot(reference.path());
+
+    let dir = tempfile::tempdir().unwrap();
+    let mut run = Run::create(dir.path(), &parents(), config()).unwrap();
+    run.step(&Margin, &BoxDiversity { fraction: 0.5 }, &mut TopK(3))
+        .unwrap();
+    drop(run);
+    // Simulate a kill in the middle of generation 2: some of its files written, a temporary
+    // file left behind, run.json not yet updated.
+    std::fs::create_dir_all(dir.path().join("gen-002")).unwrap();
+    std::fs::copy(
+        reference.path().join("gen-002/0000.glb"),
+        dir.path().join("gen-002/0000.glb"),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("gen-002/.0001.glb.tmp-999"), b"half").unwrap();
+    let mut resumed = Run::open(dir.path()).unwrap();
+    assert_eq!(resumed.record().generations.len(), 1);
+    resumed
+        .run_to_end(&Margin, &BoxDiversity { fraction: 0.5 }, &mut TopK(3))
+        .unwrap();
+    assert_eq!(snapshot(dir.path()), expected);
+}
+
+#[test]
+fn runs_are_byte_identical_for_one_and_two_threads() {
+    let one = tempfile::tempdir().unwrap();
+    let two = tempfile::tempdir().unwrap();
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| full_run(one.path()));
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap()
+        .install(|| full_run(two.path()));
+    assert_eq!(snapshot(one.path()), snapshot(two.path()));
+}
+
+#[test]
+fn a_run_refuses_a_non_empty_folder_and_a_bad_run_json() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("mine.txt"), b"keep").unwrap();
+    let err = Run::create(dir.path(), &parents(), config())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("not empty"), "{err}");
+    assert_eq!(std::fs::read(dir.path().join("mine.txt")).unwrap(), b"keep");
+    std::fs::write(dir.path().join("run.json"), b"{\"format\": 3}").unwrap();
+    let err = Run::open(dir.path()).unwrap_err().to_string();
+    assert!(err.contains("run.json"), "{err}");
+}
