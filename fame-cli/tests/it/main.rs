@@ -1,5 +1,6 @@
 //! Integration tests of the `fame` command and of the shipped data.
 
+mod bad_inputs;
 mod cli;
 mod library;
 
