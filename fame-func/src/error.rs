@@ -1,0 +1,45 @@
+//! The error type of fame-func.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in fame-func.
+///
+/// File errors name the file and, where there is one, the field or line at fault.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum FuncError {
+    /// The operating system refused to read or write a file.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file was read but its content is malformed.
+    #[error("{path}: {field}: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// The field, line or column at fault.
+        field: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// An argument is out of its documented domain.
+    #[error("invalid argument: {0}")]
+    InvalidArgument(String),
+    /// A model cannot be trained from the data given.
+    #[error("cannot train: {0}")]
+    Training(String),
+    /// A geometric operation of fame-geom failed.
+    #[error(transparent)]
+    Geom(#[from] fame_geom::GeomError),
+    /// A relation-graph operation of fame-graph failed.
+    #[error(transparent)]
+    Graph(#[from] fame_graph::GraphError),
+}
+
+/// The result type of fame-func.
+pub type Result<T, E = FuncError> = std::result::Result<T, E>;

@@ -1,0 +1,170 @@
+//! The histogram layout of the authors' functionality model and the kNN block distances.
+//!
+//! One shape, seen by the model of one category with `P` proto-patches, is described by
+//! [`PatchHistograms`]: per patch a unary vector of [`UNARY_LEN`] = 420 values (12
+//! one-dimensional histograms of [`BINS`] bins, then 3 joint 10 x 10 histograms with the first
+//! variable's bin varying fastest), and per patch pair `p <= q` a binary vector of
+//! [`BINARY_LEN`] = 110 values (a 10-bin histogram, then a 10 x 10 one). This is the layout of
+//! the authors' `patchFeature` CSV files, so the same scoring code serves their data and ours.
+//!
+//! The score of a query against a set of training shapes (NOTES section 5.4): per descriptor
+//! block (15 unary + 2 binary = [`BLOCKS`]), the mean of the [`KNN_K`] = 5 smallest squared L2
+//! distances to the training shapes' blocks; unary block distances are averaged over the `P`
+//! patches, binary ones summed over pairs `p <= q` with off-diagonal pairs counted twice and
+//! divided by `P^2`; the raw score is `1 - sum_t w_t d_t`.
+
+use std::ops::Range;
+
+use serde::{Deserialize, Serialize};
+
+/// Bins per histogram axis.
+pub const BINS: usize = 10;
+/// Values per patch (unary) descriptor: `12 * 10 + 3 * 10 * 10`.
+pub const UNARY_LEN: usize = 12 * BINS + 3 * BINS * BINS;
+/// Values per patch-pair (binary) descriptor: `10 + 10 * 10`.
+pub const BINARY_LEN: usize = BINS + BINS * BINS;
+/// Unary descriptor blocks per patch (12 single histograms and 3 joint ones).
+pub const UNARY_BLOCKS: usize = 15;
+/// Binary descriptor blocks per patch pair.
+pub const BINARY_BLOCKS: usize = 2;
+/// Blocks in all, and the number of learned block weights.
+pub const BLOCKS: usize = UNARY_BLOCKS + BINARY_BLOCKS;
+/// Neighbours averaged by the kNN block distance.
+pub const KNN_K: usize = 5;
+
+/// The rows of unary block `b` (0..15) in a unary vector.
+pub fn unary_block_range(b: usize) -> Range<usize> {
+    if b < 12 {
+        b * BINS..(b + 1) * BINS
+    } else {
+        let start = 12 * BINS + (b - 12) * BINS * BINS;
+        start..start + BINS * BINS
+    }
+}
+
+/// The rows of binary block `b` (0..2) in a binary vector.
+pub fn binary_block_range(b: usize) -> Range<usize> {
+    if b == 0 { 0..BINS } else { BINS..BINARY_LEN }
+}
+
+/// Number of patch pairs `p <= q` for `patches` patches.
+pub fn pair_count(patches: usize) -> usize {
+    patches * (patches + 1) / 2
+}
+
+/// Index of the pair `(p, q)`, `p <= q < patches`, in the order
+/// `(0,0), (0,1), ..., (0,P-1), (1,1), ...` (the order of the authors' files).
+pub fn pair_index(p: usize, q: usize, patches: usize) -> usize {
+    let (p, q) = if p <= q { (p, q) } else { (q, p) };
+    // Pairs before row p: sum_{i<p} (patches - i).
+    p * patches - p * p.saturating_sub(1) / 2 + (q - p)
+}
+
+/// The descriptors of one shape under one category model.
+///
+/// A `None` patch (or pair) is a shape that lacks that proto-patch (a NaN column in the
+/// authors' data): it is skipped as a kNN neighbour, and as a query it contributes no
+/// distance (see [`block_distances`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PatchHistograms {
+    /// Per patch, [`UNARY_LEN`] values, or `None` when the patch is absent.
+    pub unary: Vec<Option<Vec<f64>>>,
+    /// Per pair `p <= q` (see [`pair_index`]), [`BINARY_LEN`] values, or `None`.
+    pub binary: Vec<Option<Vec<f64>>>,
+}
+
+impl PatchHistograms {
+    /// Number of proto-patches.
+    pub fn patches(&self) -> usize {
+        self.unary.len()
+    }
+}
+
+fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// Mean of the `k` smallest values of `d` (all of them when fewer); `None` when empty.
+fn mean_smallest(d: &mut [f64], k: usize) -> Option<f64> {
+    if d.is_empty() {
+        return None;
+    }
+    let k = k.min(d.len());
+    d.sort_unstable_by(f64::total_cmp);
+    Some(d[..k].iter().sum::<f64>() / k as f64)
+}
+
+/// The 17 combined block distances of `query` against `training`, leaving out training
+/// index `exclude` (leave-one-out), with `k` nearest neighbours.
+///
+/// Training shapes whose patch (pair) is `None` drop out of that patch's kNN, as NaN columns
+/// do in the authors' code. A query patch that is `None`, or one with no training neighbour,
+/// adds nothing to its blocks (the normalisation by `P` and `P^2` is kept).
+pub fn block_distances(
+    query: &PatchHistograms,
+    training: &[PatchHistograms],
+    exclude: Option<usize>,
+    k: usize,
+) -> [f64; BLOCKS] {
+    let p_count = query.patches();
+    let mut res = [0.0; BLOCKS];
+    if p_count == 0 {
+        return res;
+    }
+    let mut d = Vec::with_capacity(training.len());
+    for p in 0..p_count {
+        let Some(q) = query.unary[p].as_deref() else {
+            continue;
+        };
+        for (b, r) in res.iter_mut().enumerate().take(UNARY_BLOCKS) {
+            let range = unary_block_range(b);
+            d.clear();
+            for (j, t) in training.iter().enumerate() {
+                if Some(j) == exclude {
+                    continue;
+                }
+                if let Some(Some(tv)) = t.unary.get(p) {
+                    d.push(sq_dist(&q[range.clone()], &tv[range.clone()]));
+                }
+            }
+            if let Some(m) = mean_smallest(&mut d, k) {
+                *r += m / p_count as f64;
+            }
+        }
+    }
+    let norm = (p_count * p_count) as f64;
+    for p in 0..p_count {
+        for q in p..p_count {
+            let idx = pair_index(p, q, p_count);
+            let Some(Some(qv)) = query.binary.get(idx) else {
+                continue;
+            };
+            let mult = if p == q { 1.0 } else { 2.0 };
+            for b in 0..BINARY_BLOCKS {
+                let range = binary_block_range(b);
+                d.clear();
+                for (j, t) in training.iter().enumerate() {
+                    if Some(j) == exclude {
+                        continue;
+                    }
+                    if let Some(Some(tv)) = t.binary.get(idx) {
+                        d.push(sq_dist(&qv[range.clone()], &tv[range.clone()]));
+                    }
+                }
+                if let Some(m) = mean_smallest(&mut d, k) {
+                    res[UNARY_BLOCKS + b] += mult * m / norm;
+                }
+            }
+        }
+    }
+    res
+}
+
+/// The raw score `1 - sum_t w_t d_t`.
+pub fn raw_score(weights: &[f64; BLOCKS], distances: &[f64; BLOCKS]) -> f64 {
+    1.0 - weights
+        .iter()
+        .zip(distances)
+        .map(|(w, d)| w * d)
+        .sum::<f64>()
+}
