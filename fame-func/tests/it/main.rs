@@ -1,5 +1,6 @@
 //! Integration tests of fame-func.
 
+mod library;
 mod reference;
 
 use std::path::PathBuf;

@@ -1,0 +1,301 @@
+//! Per-point descriptors in the authors' 18-column layout (NOTES section 5.2), computed from a
+//! shape's surface samples.
+//!
+//! All columns are in `[0, 1]`. The shape (or part subset) is first brought to a unit frame:
+//! translated so that its sample box has its minimum at the origin and scaled so that its
+//! largest extent is 1, which makes every column invariant to translation and uniform scaling.
+//!
+//! | col | ours |
+//! |---|---|
+//! | 0 | normal angle `acos(n.up)/pi` |
+//! | 1 | height `(z - min)/(max - min)` over the samples |
+//! | 2 | distance to the best reflection plane / its maximum; candidates are the planes through the box centre normal to x and to y, the best is the one with the smaller mean mirrored nearest-sample distance (on a fixed subsample of 256 points) |
+//! | 3 | surface variation `l0/(l0+l1+l2)` of the local PCA at radius 0.1, times 3 |
+//! | 4 | the neighbourhood average of column 3 |
+//! | 5, 6 | largest and smallest normal-curvature estimate `2 n.(q-p)/|q-p|^2` over the neighbours, mapped by `0.5 + atan(k r)/pi` |
+//! | 7-9 | linearity `(l2-l1)/l2`, planarity `(l1-l0)/l2`, scattering `l0/l2` |
+//! | 10, 11 | angles to up of the principal axis and of the normal axis of the local PCA, folded: `acos(|e.up|)/(pi/2)` |
+//! | 12 | ray distance: along the normal from `p + 0.01 n`, the distance to the first sample of the shape within a tube of radius 0.02, over the sample-box diagonal; 1 if none (the authors cast rays against the mesh; a sample tube keeps it per-part decomposable) |
+//! | 13 | the normal angle again (as theirs) |
+//! | 14, 15 | distance to the sample centroid over its maximum, and the angle of `p - centroid` to up over pi (the authors use the mean of the convex-hull vertices; the centroid is our approximation) |
+//! | 16, 17 | the same pair relative to the sample box centre |
+//!
+//! A neighbourhood with fewer than 4 points gives 0 for columns 3-11.
+
+use fame_geom::Shape;
+use fame_geom::math::{UP, Vector};
+
+/// Columns per point descriptor.
+pub const POINT_FEATURE_DIM: usize = 18;
+/// Local PCA radius in the unit frame.
+pub const LOCAL_RADIUS: f32 = 0.1;
+const RAY_OFFSET: f32 = 0.01;
+const RAY_TUBE: f32 = 0.02;
+const SYM_SUBSAMPLE: usize = 256;
+
+/// The samples of a shape or of a subset of its parts, in the shape's frame.
+#[derive(Clone, Debug, Default)]
+pub struct ShapePoints {
+    /// Sample positions.
+    pub positions: Vec<Vector>,
+    /// Unit sample normals.
+    pub normals: Vec<Vector>,
+    /// For each sample, the index of its part in `Shape::parts`.
+    pub part_of: Vec<usize>,
+    /// For each sample, its index within its part's `samples`.
+    pub sample_of: Vec<usize>,
+}
+
+impl ShapePoints {
+    /// The samples of the parts of `shape` whose indices are in `parts` (all parts if `None`),
+    /// in part order.
+    pub fn from_shape(shape: &Shape, parts: Option<&[usize]>) -> Self {
+        let mut out = Self::default();
+        for (pi, part) in shape.parts.iter().enumerate() {
+            if parts.is_some_and(|p| !p.contains(&pi)) {
+                continue;
+            }
+            for (si, s) in part.samples.iter().enumerate() {
+                out.positions.push(s.position);
+                out.normals.push(s.normal.normalize_or_zero());
+                out.part_of.push(pi);
+                out.sample_of.push(si);
+            }
+        }
+        out
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+}
+
+fn angle01(cos: f32) -> f32 {
+    cos.clamp(-1.0, 1.0).acos() / std::f32::consts::PI
+}
+
+fn folded_axis_angle(e: Vector) -> f32 {
+    e.dot(UP).abs().clamp(0.0, 1.0).acos() / std::f32::consts::FRAC_PI_2
+}
+
+fn finite01(v: f32) -> f32 {
+    if v.is_finite() {
+        v.clamp(0.0, 1.0)
+    } else {
+        0.0
+    }
+}
+
+/// Eigen-decomposition of a symmetric 3x3 matrix by cyclic Jacobi rotations: eigenvalues in
+/// ascending order and the matching unit eigenvectors.
+fn sym_eigen(m: [[f32; 3]; 3]) -> ([f32; 3], [Vector; 3]) {
+    let mut a = m.map(|r| r.map(f64::from));
+    let mut v = [[1.0f64, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    for _ in 0..32 {
+        let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
+        if off < 1e-15 {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if a[p][q].abs() < 1e-18 {
+                continue;
+            }
+            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let t = if theta == 0.0 { 1.0 } else { t };
+            let c = 1.0 / (t * t + 1.0).sqrt();
+            let s = t * c;
+            for row in &mut a {
+                let akp = row[p];
+                let akq = row[q];
+                row[p] = c * akp - s * akq;
+                row[q] = s * akp + c * akq;
+            }
+            let (rp, rq) = (a[p], a[q]);
+            for k in 0..3 {
+                a[p][k] = c * rp[k] - s * rq[k];
+                a[q][k] = s * rp[k] + c * rq[k];
+            }
+            for row in &mut v {
+                let vp = row[p];
+                let vq = row[q];
+                row[p] = c * vp - s * vq;
+                row[q] = s * vp + c * vq;
+            }
+        }
+    }
+    let mut idx = [0usize, 1, 2];
+    idx.sort_by(|&i, &j| a[i][i].total_cmp(&a[j][j]));
+    let vals = idx.map(|i| a[i][i].max(0.0) as f32);
+    let vecs = idx.map(|i| Vector::new(v[0][i] as f32, v[1][i] as f32, v[2][i] as f32));
+    (vals, vecs)
+}
+
+/// The unit frame of a point set: `(min corner, 1 / largest extent)`.
+pub fn unit_frame(positions: &[Vector]) -> (Vector, f32) {
+    let mut lo = Vector::splat(f32::INFINITY);
+    let mut hi = Vector::splat(f32::NEG_INFINITY);
+    for p in positions {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let ext = (hi - lo).max_element();
+    let inv = if ext.is_finite() && ext > 0.0 {
+        1.0 / ext
+    } else {
+        1.0
+    };
+    (lo, inv)
+}
+
+/// The 18 descriptors of every point of `points` (see the module docs).
+pub fn point_descriptors(points: &ShapePoints) -> Vec<[f32; POINT_FEATURE_DIM]> {
+    let n = points.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    let (lo, inv) = unit_frame(&points.positions);
+    let pos: Vec<Vector> = points.positions.iter().map(|p| (*p - lo) * inv).collect();
+    let nrm = &points.normals;
+    let mut hi = Vector::splat(f32::NEG_INFINITY);
+    for p in &pos {
+        hi = hi.max(*p);
+    }
+    let box_centre = hi * 0.5;
+    let diag = hi.length().max(1e-6);
+    let centroid = pos.iter().copied().sum::<Vector>() / n as f32;
+    let mut out = vec![[0.0f32; POINT_FEATURE_DIM]; n];
+
+    // Columns 0, 1, 13, 14-17.
+    let height = hi.z.max(1e-6);
+    let mut max_c = 0.0f32;
+    let mut max_b = 0.0f32;
+    for p in &pos {
+        max_c = max_c.max((*p - centroid).length());
+        max_b = max_b.max((*p - box_centre).length());
+    }
+    for i in 0..n {
+        let a = angle01(nrm[i].dot(UP));
+        let d = &mut out[i];
+        d[0] = a;
+        d[1] = finite01(pos[i].z / height);
+        d[13] = a;
+        let vc = pos[i] - centroid;
+        d[14] = finite01(vc.length() / max_c.max(1e-6));
+        d[15] = angle01(vc.normalize_or_zero().dot(UP));
+        let vb = pos[i] - box_centre;
+        d[16] = finite01(vb.length() / max_b.max(1e-6));
+        d[17] = angle01(vb.normalize_or_zero().dot(UP));
+    }
+
+    // Column 2: best of two reflection planes through the box centre.
+    let step = n.div_ceil(SYM_SUBSAMPLE).max(1);
+    let mut best_axis = 0;
+    let mut best_cost = f32::INFINITY;
+    for axis in 0..2 {
+        let mut cost = 0.0f32;
+        for i in (0..n).step_by(step) {
+            let mut m = pos[i];
+            m[axis] = 2.0 * box_centre[axis] - m[axis];
+            let mut nn = f32::INFINITY;
+            for q in &pos {
+                nn = nn.min(m.distance_squared(*q));
+            }
+            cost += nn.sqrt();
+        }
+        if cost < best_cost {
+            best_cost = cost;
+            best_axis = axis;
+        }
+    }
+    let mut max_s = 0.0f32;
+    for p in &pos {
+        max_s = max_s.max((p[best_axis] - box_centre[best_axis]).abs());
+    }
+    for i in 0..n {
+        out[i][2] = finite01((pos[i][best_axis] - box_centre[best_axis]).abs() / max_s.max(1e-6));
+    }
+
+    // Columns 3-12: one pass over all pairs gives neighbourhoods and the ray distance.
+    let r2 = LOCAL_RADIUS * LOCAL_RADIUS;
+    let mut neigh: Vec<Vec<u32>> = vec![Vec::new(); n];
+    let mut ray = vec![f32::INFINITY; n];
+    for i in 0..n {
+        let o = pos[i] + nrm[i] * RAY_OFFSET;
+        for j in 0..n {
+            let pj = pos[j];
+            if pos[i].distance_squared(pj) <= r2 {
+                neigh[i].push(j as u32);
+            }
+            if j != i {
+                let v = pj - o;
+                let t = v.dot(nrm[i]);
+                if t > 0.0 && t < ray[i] && (v - nrm[i] * t).length_squared() < RAY_TUBE * RAY_TUBE
+                {
+                    ray[i] = t;
+                }
+            }
+        }
+    }
+    for i in 0..n {
+        out[i][12] = if ray[i].is_finite() {
+            finite01((ray[i] + RAY_OFFSET) / diag)
+        } else {
+            1.0
+        };
+        let nb = &neigh[i];
+        if nb.len() < 4 {
+            continue;
+        }
+        let mean = nb.iter().map(|&j| pos[j as usize]).sum::<Vector>() / nb.len() as f32;
+        let mut cov = [[0.0f32; 3]; 3];
+        let (mut kmax, mut kmin) = (f32::NEG_INFINITY, f32::INFINITY);
+        for &j in nb {
+            let q = pos[j as usize];
+            let d = q - mean;
+            for (a, row) in cov.iter_mut().enumerate() {
+                for (b, c) in row.iter_mut().enumerate() {
+                    *c += d[a] * d[b];
+                }
+            }
+            let e = q - pos[i];
+            let l2 = e.length_squared();
+            if l2 > 1e-10 {
+                let k = 2.0 * nrm[i].dot(e) / l2;
+                kmax = kmax.max(k);
+                kmin = kmin.min(k);
+            }
+        }
+        let (l, e) = sym_eigen(cov);
+        let sum = l[0] + l[1] + l[2];
+        let d = &mut out[i];
+        if sum > 1e-12 {
+            d[3] = finite01(3.0 * l[0] / sum);
+        }
+        if kmax.is_finite() {
+            d[5] = finite01(0.5 + (kmax * LOCAL_RADIUS).atan() / std::f32::consts::PI);
+            d[6] = finite01(0.5 + (kmin * LOCAL_RADIUS).atan() / std::f32::consts::PI);
+        }
+        if l[2] > 1e-12 {
+            d[7] = finite01((l[2] - l[1]) / l[2]);
+            d[8] = finite01((l[1] - l[0]) / l[2]);
+            d[9] = finite01(l[0] / l[2]);
+        }
+        d[10] = finite01(folded_axis_angle(e[2]));
+        d[11] = finite01(folded_axis_angle(e[0]));
+    }
+    for i in 0..n {
+        let nb = &neigh[i];
+        if nb.len() >= 4 {
+            let avg = nb.iter().map(|&j| out[j as usize][3]).sum::<f32>() / nb.len() as f32;
+            out[i][4] = finite01(avg);
+        }
+    }
+    out
+}

@@ -1,0 +1,446 @@
+//! The learned category functionality model: proto-patch weight fields, patch histograms,
+//! learned block weights and the score normalisation.
+//!
+//! **Proto-patches** (our choice, the authors' ICON patches are not published): per category,
+//! one proto-patch per functionality label present on the parts of that category's training
+//! shapes, in label order (a chair has `leaning`, `sitting`, `support`). The weight field of
+//! patch `p` on a shape is 1 on the samples of parts carrying that label and 0 elsewhere,
+//! normalised to sum 1 over the evaluated samples. A part that carries a stored field named
+//! [`weight_field_key`] `"<category>/<p>"` in `Part::sample_fields` uses it instead, so fields
+//! travel with parts into offspring. A patch with no weight on a shape gives all-zero
+//! histograms (so a shape without a chair's seat is far from every chair).
+
+use fame_geom::Shape;
+use fame_geom::math::{UP, Vector};
+use serde::{Deserialize, Serialize};
+
+use crate::descriptor::{POINT_FEATURE_DIM, ShapePoints, point_descriptors, unit_frame};
+use crate::error::{FuncError, Result};
+use crate::hist::{
+    BINARY_LEN, BINS, BLOCKS, KNN_K, PatchHistograms, UNARY_LEN, block_distances, pair_count,
+    pair_index, raw_score,
+};
+
+/// At most this many points of a patch enter the pair histograms (a fixed stride, weights
+/// rescaled to keep the patch mass), which bounds their cost at `256^2` per pair.
+pub const PAIR_SUBSAMPLE: usize = 256;
+
+/// The name of the per-sample field holding patch `patch` of `category`.
+pub fn weight_field_key(category: &str, patch: usize) -> String {
+    format!("{category}/{patch}")
+}
+
+/// A shape's samples and their descriptors, computed once and shared by every category.
+#[derive(Clone, Debug)]
+pub struct DescribedShape {
+    /// The samples.
+    pub points: ShapePoints,
+    /// Their 18 descriptors.
+    pub descriptors: Vec<[f32; POINT_FEATURE_DIM]>,
+    /// Per sample, the label of its part (if any).
+    pub labels: Vec<Option<String>>,
+}
+
+impl DescribedShape {
+    /// Describes the parts of `shape` with indices in `parts` (all parts when `None`).
+    pub fn new(shape: &Shape, parts: Option<&[usize]>) -> Self {
+        let points = ShapePoints::from_shape(shape, parts);
+        let descriptors = point_descriptors(&points);
+        let labels = points
+            .part_of
+            .iter()
+            .map(|&p| {
+                shape.parts[p]
+                    .label
+                    .as_ref()
+                    .map(|l| l.as_str().to_string())
+            })
+            .collect();
+        Self {
+            points,
+            descriptors,
+            labels,
+        }
+    }
+
+    /// The weight fields of a category's patches, per patch per sample, normalised to sum 1
+    /// (all zero for a patch without weight). Stored fields of `shape` take precedence over
+    /// the label rule (see the module docs).
+    pub fn weights(&self, shape: &Shape, category: &str, patch_labels: &[String]) -> Vec<Vec<f32>> {
+        let n = self.points.len();
+        let mut out = Vec::with_capacity(patch_labels.len());
+        for (p, label) in patch_labels.iter().enumerate() {
+            let key = weight_field_key(category, p);
+            let mut w = vec![0.0f32; n];
+            for i in 0..n {
+                let part = &shape.parts[self.points.part_of[i]];
+                let stored = part
+                    .sample_fields
+                    .get(&key)
+                    .filter(|f| f.len() == part.samples.len())
+                    .map(|f| f[self.points.sample_of[i]]);
+                w[i] = match stored {
+                    Some(v) if v.is_finite() && v > 0.0 => v,
+                    Some(_) => 0.0,
+                    None => f32::from(self.labels[i].as_deref() == Some(label.as_str())),
+                };
+            }
+            let sum: f32 = w.iter().sum();
+            if sum > 0.0 {
+                w.iter_mut().for_each(|v| *v /= sum);
+            }
+            out.push(w);
+        }
+        out
+    }
+
+    /// The patch histograms for the given per-patch weights.
+    pub fn histograms(&self, weights: &[Vec<f32>]) -> PatchHistograms {
+        patch_histograms(&self.points, &self.descriptors, weights)
+    }
+}
+
+fn bin(v: f32, width: f32) -> usize {
+    if v.is_finite() {
+        ((v / width).floor().max(0.0) as usize).min(BINS - 1)
+    } else {
+        0
+    }
+}
+
+/// Patch histograms of points with descriptors `desc` and per-patch weights (see
+/// [`crate::hist`] for the layout). Unary: 1D histograms of columns 0-11 and joint ones of
+/// (12, 13), (14, 15), (16, 17), bin width 0.1. Binary, mass `w_i^p w_j^q` over `i != j`: the
+/// folded normal angle `acos(|n_i.n_j|)/pi` at width 0.05, and distance bin
+/// (`|p_i - p_j|` over a tenth of the sample-box diagonal, fastest) against the folded
+/// direction angle `acos(|d.up|)/pi` at width 0.05.
+pub fn patch_histograms(
+    points: &ShapePoints,
+    desc: &[[f32; POINT_FEATURE_DIM]],
+    weights: &[Vec<f32>],
+) -> PatchHistograms {
+    let n_patch = weights.len();
+    let mut unary = Vec::with_capacity(n_patch);
+    for w in weights {
+        let mut h = vec![0.0f64; UNARY_LEN];
+        for (d, &wi) in desc.iter().zip(w) {
+            if wi <= 0.0 {
+                continue;
+            }
+            let wi = f64::from(wi);
+            for c in 0..12 {
+                h[c * BINS + bin(d[c], 0.1)] += wi;
+            }
+            for (k, c) in [12usize, 14, 16].into_iter().enumerate() {
+                let idx = bin(d[c], 0.1) + BINS * bin(d[c + 1], 0.1);
+                h[12 * BINS + k * BINS * BINS + idx] += wi;
+            }
+        }
+        unary.push(Some(h));
+    }
+    let (lo, inv) = unit_frame(&points.positions);
+    let pos: Vec<Vector> = points.positions.iter().map(|p| (*p - lo) * inv).collect();
+    let mut hi = Vector::ZERO;
+    for p in &pos {
+        hi = hi.max(*p);
+    }
+    let dist_bin = (hi.length() / BINS as f32).max(1e-6);
+    // Subsampled supports per patch.
+    let supports: Vec<Vec<(usize, f64)>> = weights
+        .iter()
+        .map(|w| {
+            let idx: Vec<usize> = (0..w.len()).filter(|&i| w[i] > 0.0).collect();
+            let step = idx.len().div_ceil(PAIR_SUBSAMPLE).max(1);
+            let picked: Vec<usize> = idx.iter().copied().step_by(step).collect();
+            let total: f64 = idx.iter().map(|&i| f64::from(w[i])).sum();
+            let kept: f64 = picked.iter().map(|&i| f64::from(w[i])).sum();
+            let scale = if kept > 0.0 { total / kept } else { 0.0 };
+            picked
+                .into_iter()
+                .map(|i| (i, f64::from(w[i]) * scale))
+                .collect()
+        })
+        .collect();
+    let mut binary = vec![None; pair_count(n_patch)];
+    for p in 0..n_patch {
+        for q in p..n_patch {
+            let mut h = vec![0.0f64; BINARY_LEN];
+            for &(i, wi) in &supports[p] {
+                for &(j, wj) in &supports[q] {
+                    if i == j {
+                        continue;
+                    }
+                    let m = wi * wj;
+                    let ni = points.normals[i];
+                    let nj = points.normals[j];
+                    let a = ni.dot(nj).abs().clamp(0.0, 1.0).acos() / std::f32::consts::PI;
+                    h[bin(a, 0.05)] += m;
+                    let d = pos[j] - pos[i];
+                    let len = d.length();
+                    let dir = if len > 0.0 {
+                        (d.dot(UP) / len).abs()
+                    } else {
+                        1.0
+                    };
+                    let da = dir.clamp(0.0, 1.0).acos() / std::f32::consts::PI;
+                    let idx = bin(len, dist_bin) + BINS * bin(da, 0.05);
+                    h[BINS + idx] += m;
+                }
+            }
+            binary[pair_index(p, q, n_patch)] = Some(h);
+        }
+    }
+    PatchHistograms { unary, binary }
+}
+
+/// How raw scores are mapped to `[0, 1]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Normalisation {
+    /// The paper: `w1 p1 + w2 p2`, with `p1`, `p2` the empirical cumulative distributions of
+    /// the leave-one-out in-category and the out-of-category training scores at the query
+    /// score and `w1`, `w2` their class frequencies.
+    #[default]
+    Paper,
+    /// The authors' code: Beta distributions fitted by the method of moments to the two score
+    /// sets, `p_in x p_out`, an exact 0 replaced by 0.01.
+    BetaProduct,
+    /// `p1` alone, the empirical in-category cumulative distribution (what the authors' code
+    /// uses for selection, there with a Beta fit).
+    InCategoryCdf,
+}
+
+/// Scores functionality under one category.
+pub trait FunctionalityModel {
+    /// The category's name.
+    fn category(&self) -> &str;
+    /// The raw score (`1 - sum w d`) of the parts `parts` of `shape` (all parts when `None`).
+    fn raw_score(&self, shape: &Shape, parts: Option<&[usize]>) -> f64;
+    /// The normalised score in `[0, 1]` of a raw score.
+    fn normalise(&self, raw: f64) -> f64;
+    /// The per-patch, per-sample weight fields of `shape` under this model (see the module
+    /// docs: stored fields, else the label rule; there is no learned predictor yet).
+    fn weight_fields(&self, shape: &Shape) -> Vec<Vec<f32>>;
+}
+
+/// A category model learned from labelled shapes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CategoryModel {
+    /// The category's name.
+    pub category: String,
+    /// The label of each proto-patch.
+    pub patch_labels: Vec<String>,
+    /// The names of the training shapes.
+    pub training_names: Vec<String>,
+    /// Their histograms.
+    pub training: Vec<PatchHistograms>,
+    /// The 17 learned block weights (non-negative, summing to 1).
+    pub weights: [f64; BLOCKS],
+    /// Leave-one-out raw scores of the training shapes, ascending.
+    pub in_scores: Vec<f64>,
+    /// Raw scores of the other categories' training shapes, ascending.
+    pub out_scores: Vec<f64>,
+    /// The normalisation in use.
+    pub normalisation: Normalisation,
+}
+
+impl CategoryModel {
+    /// The raw score of histograms `h` (a training shape index in `exclude` is left out).
+    pub fn score_histograms(&self, h: &PatchHistograms, exclude: Option<usize>) -> f64 {
+        raw_score(
+            &self.weights,
+            &block_distances(h, &self.training, exclude, KNN_K),
+        )
+    }
+
+    /// The raw score of an already described shape.
+    pub fn score_described(&self, shape: &Shape, described: &DescribedShape) -> f64 {
+        let w = described.weights(shape, &self.category, &self.patch_labels);
+        self.score_histograms(&described.histograms(&w), None)
+    }
+}
+
+fn ecdf(sorted: &[f64], s: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    sorted.partition_point(|&v| v <= s) as f64 / sorted.len() as f64
+}
+
+fn beta_cdf_mom(sorted: &[f64], s: f64) -> f64 {
+    let n = sorted.len();
+    if n < 2 {
+        return ecdf(sorted, s);
+    }
+    let mean = sorted.iter().sum::<f64>() / n as f64;
+    let var = sorted.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    if !(mean > 0.0 && mean < 1.0 && var > 0.0) {
+        return ecdf(sorted, s);
+    }
+    let common = mean * (1.0 - mean) / var - 1.0;
+    if common <= 0.0 {
+        return ecdf(sorted, s);
+    }
+    beta_cdf(s.clamp(0.0, 1.0), mean * common, (1.0 - mean) * common)
+}
+
+/// Regularised incomplete beta by Simpson integration of the density in log space (enough
+/// for a normalisation curve).
+fn beta_cdf(x: f64, a: f64, b: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    if x >= 1.0 {
+        return 1.0;
+    }
+    let ln_pdf = |t: f64| (a - 1.0) * t.ln() + (b - 1.0) * (1.0 - t).ln();
+    let steps = 2000;
+    let integrate = |lo: f64, hi: f64, shift: f64| {
+        let h = (hi - lo) / steps as f64;
+        let mut s = 0.0;
+        for k in 0..=steps {
+            let t = (lo + k as f64 * h).clamp(1e-12, 1.0 - 1e-12);
+            let c = if k == 0 || k == steps {
+                1.0
+            } else if k % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            s += c * (ln_pdf(t) - shift).exp();
+        }
+        s * h / 3.0
+    };
+    let mode = ((a - 1.0) / (a + b - 2.0)).clamp(1e-6, 1.0 - 1e-6);
+    let shift = ln_pdf(mode);
+    let left = integrate(0.0, x, shift);
+    let total = left + integrate(x, 1.0, shift);
+    if total > 0.0 {
+        (left / total).clamp(0.0, 1.0)
+    } else {
+        0.0
+    }
+}
+
+impl CategoryModel {
+    /// The normalised score of a raw score under [`Self::normalisation`].
+    pub fn normalise_raw(&self, raw: f64) -> f64 {
+        match self.normalisation {
+            Normalisation::Paper => {
+                let (ni, no) = (self.in_scores.len() as f64, self.out_scores.len() as f64);
+                if ni + no == 0.0 {
+                    return 0.0;
+                }
+                (ni * ecdf(&self.in_scores, raw) + no * ecdf(&self.out_scores, raw)) / (ni + no)
+            }
+            Normalisation::BetaProduct => {
+                let p = beta_cdf_mom(&self.in_scores, raw) * beta_cdf_mom(&self.out_scores, raw);
+                if p == 0.0 { 0.01 } else { p }
+            }
+            Normalisation::InCategoryCdf => ecdf(&self.in_scores, raw),
+        }
+    }
+}
+
+impl FunctionalityModel for CategoryModel {
+    fn category(&self) -> &str {
+        &self.category
+    }
+
+    fn raw_score(&self, shape: &Shape, parts: Option<&[usize]>) -> f64 {
+        self.score_described(shape, &DescribedShape::new(shape, parts))
+    }
+
+    fn normalise(&self, raw: f64) -> f64 {
+        self.normalise_raw(raw)
+    }
+
+    fn weight_fields(&self, shape: &Shape) -> Vec<Vec<f32>> {
+        let d = DescribedShape::new(shape, None);
+        d.weights(shape, &self.category, &self.patch_labels)
+    }
+}
+
+/// Learns 17 block weights (non-negative, summing to 1) so that the in-category distance
+/// vectors `d_in` score above the out-of-category ones `d_out`: exponentiated-gradient descent
+/// on the mean pairwise logistic loss of `s_in - s_out = w.(d_out - d_in)`, from uniform
+/// weights, 300 deterministic steps. Returns uniform weights when a set is empty.
+pub fn learn_block_weights(d_in: &[[f64; BLOCKS]], d_out: &[[f64; BLOCKS]]) -> [f64; BLOCKS] {
+    let mut w = [1.0 / BLOCKS as f64; BLOCKS];
+    if d_in.is_empty() || d_out.is_empty() {
+        return w;
+    }
+    let mut deltas = Vec::with_capacity(d_in.len() * d_out.len());
+    for a in d_in {
+        for b in d_out {
+            let mut d = [0.0; BLOCKS];
+            for t in 0..BLOCKS {
+                d[t] = b[t] - a[t];
+            }
+            deltas.push(d);
+        }
+    }
+    let margin =
+        |w: &[f64; BLOCKS], d: &[f64; BLOCKS]| -> f64 { w.iter().zip(d).map(|(x, y)| x * y).sum() };
+    // Temperature: the mean absolute margin under uniform weights.
+    let tau =
+        (deltas.iter().map(|d| margin(&w, d).abs()).sum::<f64>() / deltas.len() as f64).max(1e-12);
+    for _ in 0..300 {
+        let mut g = [0.0; BLOCKS];
+        for d in &deltas {
+            let m = margin(&w, d) / tau;
+            let s = 1.0 / (1.0 + m.exp()); // sigmoid(-m)
+            for t in 0..BLOCKS {
+                g[t] -= s * d[t] / tau;
+            }
+        }
+        let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        if gmax <= 0.0 {
+            break;
+        }
+        let mut sum = 0.0;
+        for t in 0..BLOCKS {
+            w[t] *= (-0.5 * g[t] / gmax).exp();
+            sum += w[t];
+        }
+        w.iter_mut().for_each(|v| *v /= sum);
+    }
+    w
+}
+
+/// The fraction of (in, out) pairs ranked correctly by weights `w` (ties count one half):
+/// the AUC of in- versus out-of-category raw scores.
+pub fn pairwise_auc(w: &[f64; BLOCKS], d_in: &[[f64; BLOCKS]], d_out: &[[f64; BLOCKS]]) -> f64 {
+    let s_in: Vec<f64> = d_in.iter().map(|d| raw_score(w, d)).collect();
+    let s_out: Vec<f64> = d_out.iter().map(|d| raw_score(w, d)).collect();
+    auc(&s_in, &s_out)
+}
+
+/// AUC of positive scores `pos` against negative scores `neg` (ties count one half).
+pub fn auc(pos: &[f64], neg: &[f64]) -> f64 {
+    if pos.is_empty() || neg.is_empty() {
+        return 0.5;
+    }
+    let mut good = 0.0;
+    for a in pos {
+        for b in neg {
+            good += if a > b {
+                1.0
+            } else if a == b {
+                0.5
+            } else {
+                0.0
+            };
+        }
+    }
+    good / (pos.len() * neg.len()) as f64
+}
+
+/// Checks that a training set can make a model.
+pub(crate) fn check_training(category: &str, n: usize) -> Result<()> {
+    if n < 2 {
+        return Err(FuncError::Training(format!(
+            "category {category:?} has {n} training shape(s); at least 2 are needed"
+        )));
+    }
+    Ok(())
+}

@@ -1,0 +1,184 @@
+//! Training on the shipped library (`data/library/**/*.glb`).
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use fame_func::{FunctionalityModel, KnowledgeBase, Normalisation, TrainParams};
+use fame_geom::Shape;
+
+fn glb_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    paths.sort();
+    for path in paths {
+        if path.is_dir() {
+            glb_files(&path, out);
+        } else if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("glb"))
+        {
+            out.push(path);
+        }
+    }
+}
+
+/// The shipped library, or `None` (with a printed reason) when absent.
+pub(crate) fn library() -> Option<&'static [Shape]> {
+    static LIB: OnceLock<Vec<Shape>> = OnceLock::new();
+    let lib = LIB.get_or_init(|| {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
+        let mut files = Vec::new();
+        glb_files(&root, &mut files);
+        files
+            .iter()
+            .map(|p| fame_geom::io::read_glb(p).unwrap_or_else(|e| panic!("{e}")))
+            .collect()
+    });
+    if lib.is_empty() {
+        eprintln!("skipping: no shipped library");
+        None
+    } else {
+        Some(lib)
+    }
+}
+
+/// The knowledge base trained on the library, with its report (trained once per test run).
+pub(crate) fn trained() -> Option<&'static (KnowledgeBase, Vec<fame_func::CategoryTrainReport>)> {
+    static KB: OnceLock<(KnowledgeBase, Vec<fame_func::CategoryTrainReport>)> = OnceLock::new();
+    let lib = library()?;
+    Some(KB.get_or_init(|| {
+        let t = std::time::Instant::now();
+        let out = KnowledgeBase::train(lib, &TrainParams::default()).expect("training");
+        eprintln!(
+            "trained {} models in {:.1?}",
+            out.0.models.len(),
+            t.elapsed()
+        );
+        out
+    }))
+}
+
+#[test]
+fn learned_weights_separate_categories_better_than_uniform() {
+    let Some((kb, report)) = trained() else {
+        return;
+    };
+    println!(
+        "{:<14} {:>4} {:>4} {:>8} {:>8}",
+        "category", "in", "out", "learned", "uniform"
+    );
+    let (mut sum_l, mut sum_u) = (0.0, 0.0);
+    for r in report {
+        println!(
+            "{:<14} {:>4} {:>4} {:>8.3} {:>8.3}",
+            r.category, r.n_in, r.n_out, r.auc_learned, r.auc_uniform
+        );
+        sum_l += r.auc_learned;
+        sum_u += r.auc_uniform;
+        // The learned weights optimise a smooth surrogate of this AUC from uniform weights.
+        assert!(
+            r.auc_learned >= r.auc_uniform - 0.02,
+            "{}: learned worse",
+            r.category
+        );
+    }
+    let n = report.len() as f64;
+    println!(
+        "mean AUC learned {:.3}, uniform {:.3}",
+        sum_l / n,
+        sum_u / n
+    );
+    assert!(sum_l >= sum_u);
+    for m in &kb.models {
+        let s: f64 = m.weights.iter().sum();
+        assert!((s - 1.0).abs() < 1e-9 && m.weights.iter().all(|w| *w >= 0.0));
+    }
+}
+
+#[test]
+fn scores_are_invariant_to_translation_and_uniform_scale() {
+    let Some((kb, _)) = trained() else { return };
+    let Some(lib) = library() else { return };
+    let shape = lib
+        .iter()
+        .find(|s| s.name.starts_with("chair"))
+        .expect("a chair");
+    let mut moved = shape.clone();
+    moved.transform(&fame_geom::PartTransform {
+        scale: fame_geom::math::Vector::splat(2.5),
+        translation: fame_geom::math::Vector::new(3.0, -1.0, 0.5),
+    });
+    let a = kb.scores(shape, None);
+    let b = kb.scores(&moved, None);
+    for (x, y) in a.iter().zip(&b) {
+        assert!(
+            (x.raw - y.raw).abs() < 2e-3,
+            "{}: {} vs {}",
+            x.category,
+            x.raw,
+            y.raw
+        );
+    }
+}
+
+#[test]
+fn save_load_round_trip() {
+    let Some((kb, _)) = trained() else { return };
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("kb.json");
+    kb.save(&path).expect("save");
+    let back = KnowledgeBase::load(&path).expect("load");
+    let Some(lib) = library() else { return };
+    let shape = &lib[0];
+    let m0 = &kb.models[0];
+    let m1 = &back.models[0];
+    assert_eq!(m0.patch_labels, m1.patch_labels);
+    let (a, b) = (m0.raw_score(shape, None), m1.raw_score(shape, None));
+    assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+}
+
+#[test]
+fn own_category_is_usually_the_best() {
+    let Some((kb, _)) = trained() else { return };
+    let Some(lib) = library() else { return };
+    // In-sample (each shape is among its category's training shapes): a sanity check of the
+    // pipeline and a comparison of the normalisations, not the leave-one-shape-out figure.
+    let mut best_hits = 0;
+    let mut total = 0;
+    for norm in [
+        Normalisation::Paper,
+        Normalisation::BetaProduct,
+        Normalisation::InCategoryCdf,
+    ] {
+        let mut kb = kb.clone();
+        kb.models.iter_mut().for_each(|m| m.normalisation = norm);
+        let (mut hits, mut raw_hits) = (0, 0);
+        total = 0;
+        for s in lib {
+            let Some(cat) = s.categories.first() else {
+                continue;
+            };
+            if kb.model(cat.as_str()).is_none() {
+                continue;
+            }
+            let scores = kb.scores(s, None);
+            let best = scores
+                .iter()
+                .max_by(|a, b| a.normalised.total_cmp(&b.normalised))
+                .expect("models");
+            let best_raw = scores
+                .iter()
+                .max_by(|a, b| a.raw.total_cmp(&b.raw))
+                .expect("models");
+            total += 1;
+            hits += usize::from(best.category == cat.as_str());
+            raw_hits += usize::from(best_raw.category == cat.as_str());
+        }
+        println!("{norm:?}: in-sample argmax category {hits}/{total} (raw argmax {raw_hits})");
+        best_hits = best_hits.max(hits);
+    }
+    // Chance is 1/16; shared labels (chair, bench, stool; bookcase, shelf, cabinet) confuse.
+    assert!(best_hits * 3 > total, "{best_hits}/{total}");
+}
