@@ -113,84 +113,128 @@ fn bin(v: f32, width: f32) -> usize {
 /// (12, 13), (14, 15), (16, 17), bin width 0.1. Binary, mass `w_i^p w_j^q` over `i != j`: the
 /// folded normal angle `acos(|n_i.n_j|)/pi` at width 0.05, and distance bin
 /// (`|p_i - p_j|` over a tenth of the sample-box diagonal, fastest) against the folded
-/// direction angle `acos(|d.up|)/pi` at width 0.05.
+/// direction angle `acos(|d.up|)/pi` at width 0.05. At most [`PAIR_SUBSAMPLE`] points per
+/// patch enter the pairs.
 pub fn patch_histograms(
     points: &ShapePoints,
     desc: &[[f32; POINT_FEATURE_DIM]],
     weights: &[Vec<f32>],
 ) -> PatchHistograms {
     let n_patch = weights.len();
-    let mut unary = Vec::with_capacity(n_patch);
-    for w in weights {
-        let mut h = vec![0.0f64; UNARY_LEN];
-        for (d, &wi) in desc.iter().zip(w) {
-            if wi <= 0.0 {
-                continue;
-            }
-            let wi = f64::from(wi);
-            for c in 0..12 {
-                h[c * BINS + bin(d[c], 0.1)] += wi;
-            }
-            for (k, c) in [12usize, 14, 16].into_iter().enumerate() {
-                let idx = bin(d[c], 0.1) + BINS * bin(d[c + 1], 0.1);
-                h[12 * BINS + k * BINS * BINS + idx] += wi;
-            }
-        }
-        unary.push(Some(h));
-    }
-    let (lo, inv) = unit_frame(&points.positions);
-    let pos: Vec<Vector> = points.positions.iter().map(|p| (*p - lo) * inv).collect();
-    let mut hi = Vector::ZERO;
-    for p in &pos {
-        hi = hi.max(*p);
-    }
-    let dist_bin = (hi.length() / BINS as f32).max(1e-6);
-    // Subsampled supports per patch.
-    let supports: Vec<Vec<(usize, f64)>> = weights
+    let unary = weights
         .iter()
-        .map(|w| {
-            let idx: Vec<usize> = (0..w.len()).filter(|&i| w[i] > 0.0).collect();
-            let step = idx.len().div_ceil(PAIR_SUBSAMPLE).max(1);
-            let picked: Vec<usize> = idx.iter().copied().step_by(step).collect();
-            let total: f64 = idx.iter().map(|&i| f64::from(w[i])).sum();
-            let kept: f64 = picked.iter().map(|&i| f64::from(w[i])).sum();
-            let scale = if kept > 0.0 { total / kept } else { 0.0 };
-            picked
-                .into_iter()
-                .map(|i| (i, f64::from(w[i]) * scale))
-                .collect()
-        })
+        .map(|w| Some(unary_histogram(desc, w)))
         .collect();
+    let frame = PairFrame::new(points);
+    let supports: Vec<Vec<(usize, f64)>> = weights.iter().map(|w| subsample_support(w)).collect();
     let mut binary = vec![None; pair_count(n_patch)];
     for p in 0..n_patch {
         for q in p..n_patch {
             let mut h = vec![0.0f64; BINARY_LEN];
-            for &(i, wi) in &supports[p] {
-                for &(j, wj) in &supports[q] {
-                    if i == j {
-                        continue;
-                    }
-                    let m = wi * wj;
-                    let ni = points.normals[i];
-                    let nj = points.normals[j];
-                    let a = ni.dot(nj).abs().clamp(0.0, 1.0).acos() / std::f32::consts::PI;
-                    h[bin(a, 0.05)] += m;
-                    let d = pos[j] - pos[i];
-                    let len = d.length();
-                    let dir = if len > 0.0 {
-                        (d.dot(UP) / len).abs()
-                    } else {
-                        1.0
-                    };
-                    let da = dir.clamp(0.0, 1.0).acos() / std::f32::consts::PI;
-                    let idx = bin(len, dist_bin) + BINS * bin(da, 0.05);
-                    h[BINS + idx] += m;
-                }
-            }
+            accumulate_pairs(
+                points,
+                &frame,
+                &supports[p],
+                &supports[q],
+                |_, _, ba, bd, m| {
+                    h[ba] += m;
+                    h[BINS + bd] += m;
+                },
+            );
             binary[pair_index(p, q, n_patch)] = Some(h);
         }
     }
     PatchHistograms { unary, binary }
+}
+
+/// The unary vector of one patch (weights used as given, not renormalised).
+pub(crate) fn unary_histogram(desc: &[[f32; POINT_FEATURE_DIM]], w: &[f32]) -> Vec<f64> {
+    let mut h = vec![0.0f64; UNARY_LEN];
+    for (d, &wi) in desc.iter().zip(w) {
+        if wi <= 0.0 {
+            continue;
+        }
+        let wi = f64::from(wi);
+        for c in 0..12 {
+            h[c * BINS + bin(d[c], 0.1)] += wi;
+        }
+        for (k, c) in [12usize, 14, 16].into_iter().enumerate() {
+            let idx = bin(d[c], 0.1) + BINS * bin(d[c + 1], 0.1);
+            h[12 * BINS + k * BINS * BINS + idx] += wi;
+        }
+    }
+    h
+}
+
+/// Sample positions in the unit frame and the pair-distance bin width.
+pub(crate) struct PairFrame {
+    pos: Vec<Vector>,
+    dist_bin: f32,
+}
+
+impl PairFrame {
+    pub(crate) fn new(points: &ShapePoints) -> Self {
+        let (lo, inv) = unit_frame(&points.positions);
+        let pos: Vec<Vector> = points.positions.iter().map(|p| (*p - lo) * inv).collect();
+        let mut hi = Vector::ZERO;
+        for p in &pos {
+            hi = hi.max(*p);
+        }
+        Self {
+            pos,
+            dist_bin: (hi.length() / BINS as f32).max(1e-6),
+        }
+    }
+}
+
+/// The points with positive weight, at most [`PAIR_SUBSAMPLE`] of them by a fixed stride,
+/// weights rescaled to keep the patch mass.
+pub(crate) fn subsample_support(w: &[f32]) -> Vec<(usize, f64)> {
+    let idx: Vec<usize> = (0..w.len()).filter(|&i| w[i] > 0.0).collect();
+    let step = idx.len().div_ceil(PAIR_SUBSAMPLE).max(1);
+    let picked: Vec<usize> = idx.iter().copied().step_by(step).collect();
+    let total: f64 = idx.iter().map(|&i| f64::from(w[i])).sum();
+    let kept: f64 = picked.iter().map(|&i| f64::from(w[i])).sum();
+    let scale = if kept > 0.0 { total / kept } else { 0.0 };
+    picked
+        .into_iter()
+        .map(|i| (i, f64::from(w[i]) * scale))
+        .collect()
+}
+
+/// Calls `f(i, j, angle bin, distance-direction index, mass)` for every point pair `i != j`
+/// of two supports.
+pub(crate) fn accumulate_pairs(
+    points: &ShapePoints,
+    frame: &PairFrame,
+    sp: &[(usize, f64)],
+    sq: &[(usize, f64)],
+    mut f: impl FnMut(usize, usize, usize, usize, f64),
+) {
+    for &(i, wi) in sp {
+        let ni = points.normals[i];
+        for &(j, wj) in sq {
+            if i == j {
+                continue;
+            }
+            let a = ni.dot(points.normals[j]).abs().clamp(0.0, 1.0).acos() / std::f32::consts::PI;
+            let d = frame.pos[j] - frame.pos[i];
+            let len = d.length();
+            let dir = if len > 0.0 {
+                (d.dot(UP) / len).abs()
+            } else {
+                1.0
+            };
+            let da = dir.clamp(0.0, 1.0).acos() / std::f32::consts::PI;
+            f(
+                i,
+                j,
+                bin(a, 0.05),
+                bin(len, frame.dist_bin) + BINS * bin(da, 0.05),
+                wi * wj,
+            );
+        }
+    }
 }
 
 /// How raw scores are mapped to `[0, 1]`.

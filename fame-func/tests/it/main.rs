@@ -1,6 +1,7 @@
 //! Integration tests of fame-func.
 
 mod library;
+mod partial;
 mod reference;
 
 use std::path::PathBuf;

@@ -1,0 +1,114 @@
+//! Partial matching: the decomposed subset scorer and the reverse beam search.
+
+use fame_func::{PartialParams, SubsetScorer};
+use fame_graph::{PartSet, RelationGraph};
+
+use crate::library::{library, trained};
+
+#[test]
+fn scorer_on_all_parts_equals_whole_shape_scores() {
+    let Some((kb, _)) = trained() else { return };
+    let Some(lib) = library() else { return };
+    for shape in lib.iter().step_by(17) {
+        let scorer = SubsetScorer::new(kb, shape);
+        let all: Vec<usize> = (0..shape.parts.len()).collect();
+        let a = scorer.raw_scores(&all);
+        let b = kb.scores(shape, None);
+        for (x, y) in a.iter().zip(&b) {
+            // Equal up to the summation order of the per-part sums.
+            assert!(
+                (x - y.raw).abs() < 1e-7,
+                "{} {}: {x} vs {}",
+                shape.name,
+                y.category,
+                y.raw
+            );
+        }
+    }
+}
+
+#[test]
+fn wide_beam_equals_exhaustive_search() {
+    let Some((kb, _)) = trained() else { return };
+    let Some(lib) = library() else { return };
+    let mut checked = 0;
+    for shape in lib
+        .iter()
+        .filter(|s| (4..=7).contains(&s.parts.len()))
+        .take(3)
+    {
+        let graph = RelationGraph::from_shape(shape).expect("graph");
+        let scorer = SubsetScorer::new(kb, shape);
+        let n = shape.parts.len();
+        let mut best = vec![f64::NEG_INFINITY; kb.models.len()];
+        for mask in 1u32..(1 << n) {
+            let set = PartSet::from_indices((0..n).filter(|i| mask >> i & 1 == 1));
+            if set.len() < 2 || !graph.is_connected(&set) {
+                continue;
+            }
+            let parts: Vec<usize> = set.iter().collect();
+            for (b, r) in best.iter_mut().zip(scorer.raw_scores(&parts)) {
+                *b = b.max(r);
+            }
+        }
+        let params = PartialParams {
+            beam_width: 1 << n,
+            ..PartialParams::default()
+        };
+        let m = kb.partial_match(shape, &params).expect("partial match");
+        for (c, b) in m.categories.iter().zip(&best) {
+            assert!(
+                (c.best.raw - b).abs() < 1e-12,
+                "{} {}: {} vs {b}",
+                shape.name,
+                c.category,
+                c.best.raw
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked > 0);
+}
+
+#[test]
+fn beam_search_never_reports_less_than_the_whole_shape() {
+    let Some((kb, _)) = trained() else { return };
+    let Some(lib) = library() else { return };
+    let shape = lib
+        .iter()
+        .find(|s| s.name.starts_with("chair") && s.parts.len() >= 6)
+        .expect("chair");
+    let t = std::time::Instant::now();
+    let m = kb
+        .partial_match(shape, &PartialParams::default())
+        .expect("partial match");
+    let dt = t.elapsed();
+    let whole = kb.scores(shape, None);
+    for (c, w) in m.categories.iter().zip(&whole) {
+        assert!(c.best.raw >= w.raw - 1e-12);
+        if let Some(s) = &c.best_stable {
+            assert!(s.stable && s.raw <= c.best.raw);
+        }
+    }
+    let judged = m
+        .categories
+        .iter()
+        .map(|c| c.judged().normalised)
+        .fold(0.0, f64::max);
+    assert_eq!(m.plausibility, judged);
+    println!(
+        "{} ({} parts): plausibility {:.3}, multi-functionality {}, {} subsets scored in {dt:.1?}",
+        shape.name,
+        shape.parts.len(),
+        m.plausibility,
+        m.multi_functionality,
+        m.subsets_scored
+    );
+    for c in &m.categories {
+        let j = c.judged();
+        println!(
+            "  {:<14} raw {:.3} norm {:.3} parts {:?}",
+            c.category, j.raw, j.normalised, j.parts
+        );
+    }
+}
