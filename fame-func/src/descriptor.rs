@@ -299,3 +299,30 @@ pub fn point_descriptors(points: &ShapePoints) -> Vec<[f32; POINT_FEATURE_DIM]> 
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fame_geom::math::glam::Mat3;
+
+    #[test]
+    fn jacobi_eigen_decomposes_a_rotated_diagonal_matrix() {
+        // R diag(1, 2, 5) R^T with R a rotation about z by 30 degrees then x by 40.
+        let r = Mat3::from_rotation_x(0.7) * Mat3::from_rotation_z(0.52);
+        let d = Mat3::from_diagonal(Vector::new(1.0, 2.0, 5.0));
+        let m = r * d * r.transpose();
+        let cols = m.to_cols_array_2d();
+        let (vals, vecs) = sym_eigen(cols);
+        for (v, e) in vals.iter().zip([1.0, 2.0, 5.0]) {
+            assert!((v - e).abs() < 1e-4, "{vals:?}");
+        }
+        for (k, e) in vecs.iter().enumerate() {
+            let me = m * *e;
+            assert!(
+                (me - *e * vals[k]).length() < 1e-4,
+                "{k}: {me} vs {}",
+                *e * vals[k]
+            );
+        }
+    }
+}

@@ -3,6 +3,7 @@
 mod library;
 mod partial;
 mod reference;
+mod units;
 
 use std::path::PathBuf;
 
