@@ -151,19 +151,22 @@ pub fn patch_histograms(
 pub(crate) fn unary_histogram(desc: &[[f32; POINT_FEATURE_DIM]], w: &[f32]) -> Vec<f64> {
     let mut h = vec![0.0f64; UNARY_LEN];
     for (d, &wi) in desc.iter().zip(w) {
-        if wi <= 0.0 {
-            continue;
-        }
-        let wi = f64::from(wi);
-        for c in 0..12 {
-            h[c * BINS + bin(d[c], 0.1)] += wi;
-        }
-        for (k, c) in [12usize, 14, 16].into_iter().enumerate() {
-            let idx = bin(d[c], 0.1) + BINS * bin(d[c + 1], 0.1);
-            h[12 * BINS + k * BINS * BINS + idx] += wi;
+        if wi > 0.0 {
+            add_point_unary(&mut h, d, f64::from(wi));
         }
     }
     h
+}
+
+/// Adds one point of mass `w` to a unary vector.
+pub(crate) fn add_point_unary(h: &mut [f64], d: &[f32; POINT_FEATURE_DIM], w: f64) {
+    for c in 0..12 {
+        h[c * BINS + bin(d[c], 0.1)] += w;
+    }
+    for (k, c) in [12usize, 14, 16].into_iter().enumerate() {
+        let idx = bin(d[c], 0.1) + BINS * bin(d[c + 1], 0.1);
+        h[12 * BINS + k * BINS * BINS + idx] += w;
+    }
 }
 
 /// Sample positions in the unit frame and the pair-distance bin width.

@@ -32,7 +32,7 @@ use crate::hist::{
 };
 use crate::kb::KnowledgeBase;
 use crate::model::{
-    DescribedShape, PairFrame, accumulate_pairs, subsample_support, unary_histogram,
+    DescribedShape, PairFrame, accumulate_pairs, add_point_unary, subsample_support,
 };
 
 /// The cached per-part histogram contributions of one category.
@@ -68,15 +68,14 @@ impl<'a> SubsetScorer<'a> {
             let mut unary = vec![vec![vec![0.0; UNARY_LEN]; n]; n_patch];
             let mut mass = vec![vec![0.0; n]; n_patch];
             let mut binary = vec![vec![vec![0.0; BINARY_LEN]; n * n]; pair_count(n_patch)];
-            // Per part: unary sums of the part's own weights.
+            // Per part: unary sums and masses of the part's own weights, in one pass.
             for (p, w) in weights.iter().enumerate() {
-                let mut part_w = vec![0.0f32; w.len()];
-                for a in 0..n {
-                    for (i, (&v, &pa)) in w.iter().zip(part_of).enumerate() {
-                        part_w[i] = if pa == a { v } else { 0.0 };
+                for (i, &v) in w.iter().enumerate() {
+                    if v > 0.0 {
+                        let a = part_of[i];
+                        mass[p][a] += f64::from(v);
+                        add_point_unary(&mut unary[p][a], &described.descriptors[i], f64::from(v));
                     }
-                    mass[p][a] = part_w.iter().map(|&v| f64::from(v)).sum();
-                    unary[p][a] = unary_histogram(&described.descriptors, &part_w);
                 }
             }
             // Pairs: one pass over the whole shape's (subsampled) point pairs, split by parts.
@@ -108,10 +107,10 @@ impl<'a> SubsetScorer<'a> {
             .map(|p| parts.iter().map(|&a| c.mass[p][a]).sum())
             .collect();
         let mut unary = Vec::with_capacity(n_patch);
-        for (cu, &mp) in c.unary.iter().zip(&masses) {
+        for ((cu, cm), &mp) in c.unary.iter().zip(&c.mass).zip(&masses) {
             let mut h = vec![0.0; UNARY_LEN];
             if mp > 0.0 {
-                for &a in parts {
+                for &a in parts.iter().filter(|&&a| cm[a] > 0.0) {
                     for (x, y) in h.iter_mut().zip(&cu[a]) {
                         *x += y;
                     }
@@ -127,8 +126,8 @@ impl<'a> SubsetScorer<'a> {
                 let mut h = vec![0.0; BINARY_LEN];
                 let m = masses[p] * masses[q];
                 if m > 0.0 {
-                    for &a in parts {
-                        for &b in parts {
+                    for &a in parts.iter().filter(|&&a| c.mass[p][a] > 0.0) {
+                        for &b in parts.iter().filter(|&&b| c.mass[q][b] > 0.0) {
                             for (x, y) in h.iter_mut().zip(&c.binary[idx][a * n + b]) {
                                 *x += y;
                             }

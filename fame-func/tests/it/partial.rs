@@ -112,3 +112,31 @@ fn beam_search_never_reports_less_than_the_whole_shape() {
         );
     }
 }
+
+#[test]
+fn simplified_match_scores_whole_shape_and_origin_groups() {
+    let Some((kb, _)) = trained() else { return };
+    let Some(lib) = library() else { return };
+    // A two-origin "offspring": a chair whose first three parts claim another parent.
+    let mut shape = lib
+        .iter()
+        .find(|s| s.name.starts_with("chair") && s.parts.len() >= 6)
+        .expect("chair")
+        .clone();
+    for (i, p) in shape.parts.iter_mut().enumerate() {
+        p.origin = Some(if i < 3 { "parent_a" } else { "parent_b" }.to_string());
+    }
+    let m = kb
+        .simplified_match(&shape, &PartialParams::default())
+        .expect("simplified");
+    assert_eq!(m.subsets_scored, 3);
+    let scorer = SubsetScorer::new(kb, &shape);
+    let n = shape.parts.len();
+    let candidates: Vec<Vec<usize>> = vec![(0..n).collect(), (0..3).collect(), (3..n).collect()];
+    let raws: Vec<Vec<f64>> = candidates.iter().map(|c| scorer.raw_scores(c)).collect();
+    for (k, c) in m.categories.iter().enumerate() {
+        let best = raws.iter().map(|r| r[k]).fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(c.best.raw, best, "{}", c.category);
+        assert!(candidates.contains(&c.best.parts));
+    }
+}
