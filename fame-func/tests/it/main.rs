@@ -1,5 +1,6 @@
 //! Integration tests of fame-func.
 
+mod determinism;
 mod library;
 mod partial;
 mod reference;
