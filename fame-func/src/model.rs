@@ -407,10 +407,16 @@ impl FunctionalityModel for CategoryModel {
     }
 }
 
+/// Steps of the block-weight learning.
+const LEARN_STEPS: usize = 60;
+/// Largest log-change of a block weight per step.
+const LEARN_RATE: f64 = 0.1;
+
 /// Learns 17 block weights (non-negative, summing to 1) so that the in-category distance
 /// vectors `d_in` score above the out-of-category ones `d_out`: exponentiated-gradient descent
 /// on the mean pairwise logistic loss of `s_in - s_out = w.(d_out - d_in)`, from uniform
-/// weights, 300 deterministic steps. Returns uniform weights when a set is empty.
+/// weights, 60 deterministic steps of at most a factor e^0.1 per weight (early stopping keeps
+/// the weights from collapsing onto one block, which overfits small categories). Returns uniform weights when a set is empty.
 pub fn learn_block_weights(d_in: &[[f64; BLOCKS]], d_out: &[[f64; BLOCKS]]) -> [f64; BLOCKS] {
     let mut w = [1.0 / BLOCKS as f64; BLOCKS];
     if d_in.is_empty() || d_out.is_empty() {
@@ -431,7 +437,7 @@ pub fn learn_block_weights(d_in: &[[f64; BLOCKS]], d_out: &[[f64; BLOCKS]]) -> [
     // Temperature: the mean absolute margin under uniform weights.
     let tau =
         (deltas.iter().map(|d| margin(&w, d).abs()).sum::<f64>() / deltas.len() as f64).max(1e-12);
-    for _ in 0..300 {
+    for _ in 0..LEARN_STEPS {
         let mut g = [0.0; BLOCKS];
         for d in &deltas {
             let m = margin(&w, d) / tau;
@@ -446,7 +452,7 @@ pub fn learn_block_weights(d_in: &[[f64; BLOCKS]], d_out: &[[f64; BLOCKS]]) -> [
         }
         let mut sum = 0.0;
         for t in 0..BLOCKS {
-            w[t] *= (-0.5 * g[t] / gmax).exp();
+            w[t] *= (-LEARN_RATE * g[t] / gmax).exp();
             sum += w[t];
         }
         w.iter_mut().for_each(|v| *v /= sum);
