@@ -8,14 +8,14 @@
 //! subset's points keep the descriptors they have in the whole shape, so the shape-wide terms
 //! (height, distance to the reflection plane, to the centroid and the box centre, ray
 //! distances, and the unit frame of the pair-distance bins) are those of the whole shape, not
-//! recomputed on the subset. The whole set of parts scores exactly as
-//! [`KnowledgeBase::scores`] does.
+//! recomputed on the subset. The whole set of parts scores as
+//! [`KnowledgeBase::scores`] does (up to the summation order, about 1e-9).
 //!
 //! **Reverse beam search** ([`KnowledgeBase::partial_match`]): per category, start from all
 //! parts; expand every subset in the beam by removing one part (the first level is the whole
 //! set of single removals, since the beam starts with one subset); keep only connected subsets
-//! (fame-graph) of at least [`PartialParams::min_parts`] parts; the next beam is the `beam_width` best by raw score, stable or not, while the
-//! best *stable* subset (fame-geom's stability test) is kept beside the beam, as the paper
+//! (fame-graph) of at least [`PartialParams::min_parts`] parts; the next beam is the
+//! `beam_width` best by raw score, stable or not, while the best *stable* subset (fame-geom's stability test) is kept beside the beam, as the paper
 //! does. Subset scores are computed for all categories at once and cached across categories.
 //! The functional-space (obstruction) check is **not** implemented yet.
 
