@@ -8,7 +8,7 @@
 //! * [`descriptor`]: 18 per-point descriptors in `[0, 1]` in the authors' column layout.
 //! * [`hist`]: the histogram layout (420 values per proto-patch, 110 per patch pair) and the
 //!   kNN block distances (k = 5, squared L2), raw score `1 - sum w_t d_t` over 17 blocks.
-//! * [`reference`]: a loader for the authors' published histograms, weights and scores; the
+//! * [`reference`](mod@reference): a loader for the authors' published histograms, weights and scores; the
 //!   test suite reproduces their stored scores with it.
 //! * [`CategoryModel`] (a [`FunctionalityModel`]): proto-patches derived from part labels,
 //!   training histograms, 17 learned block weights, normalisation ([`Normalisation`]).
