@@ -4,8 +4,8 @@
 //! functionality models into the loop.
 //!
 //! Runs ([`run::Run`]) persist every generation as it completes and resume after an
-//! interruption. **Status:** the fame-func fitness implementation and the paper's scenario
-//! examples are not written yet (see the fame-evolve issue).
+//! interruption. [`FunctionalFitness`] scores offspring with fame-func's knowledge base.
+//! **Status:** the paper's scenario examples are not written yet (see the fame-evolve issue).
 //!
 //! # Overview
 //!
@@ -40,6 +40,7 @@
 
 mod crossover;
 mod error;
+mod fitness;
 mod generation;
 pub mod run;
 mod traits;
@@ -48,6 +49,7 @@ pub use crate::crossover::{
     CrossoverCounts, Lineage, Offspring, Operation, Rejection, ValidityParams, check_validity,
 };
 pub use crate::error::{EvolveError, Result};
+pub use crate::fitness::{FunctionalFitness, Matcher};
 pub use crate::generation::{EvolveConfig, Generation, Ranked, Ranking, evolve_generation};
 pub use crate::traits::{
     BoxDiversity, Diversity, Explicit, Fitness, LfdDiversity, ParentSelector, Scores, TopK,
