@@ -205,6 +205,26 @@ pub(crate) fn subsample_support(w: &[f32]) -> Vec<(usize, f64)> {
         .collect()
 }
 
+/// `cos(k pi / 20)` for `k = 1..=9`: the bin edges of a folded angle `acos(c)/pi` at width
+/// 0.05, as cosines.
+const FOLDED_EDGES: [f32; 9] = [
+    0.987_688_36,
+    0.951_056_54,
+    0.891_006_53,
+    0.809_017,
+    0.707_106_77,
+    0.587_785_24,
+    0.453_990_5,
+    0.309_017,
+    0.156_434_46,
+];
+
+/// `floor((acos(c)/pi) / 0.05)` for `c` in `[0, 1]`, clamped to `0..=9`, without the `acos`
+/// (NaN falls in bin 0).
+fn folded_angle_bin(c: f32) -> usize {
+    FOLDED_EDGES.iter().take_while(|&&e| c <= e).count()
+}
+
 /// Calls `f(i, j, angle bin, distance-direction index, mass)` for every point pair `i != j`
 /// of two supports.
 pub(crate) fn accumulate_pairs(
@@ -220,7 +240,7 @@ pub(crate) fn accumulate_pairs(
             if i == j {
                 continue;
             }
-            let a = ni.dot(points.normals[j]).abs().clamp(0.0, 1.0).acos() / std::f32::consts::PI;
+            let ba = folded_angle_bin(ni.dot(points.normals[j]).abs());
             let d = frame.pos[j] - frame.pos[i];
             let len = d.length();
             let dir = if len > 0.0 {
@@ -228,14 +248,8 @@ pub(crate) fn accumulate_pairs(
             } else {
                 1.0
             };
-            let da = dir.clamp(0.0, 1.0).acos() / std::f32::consts::PI;
-            f(
-                i,
-                j,
-                bin(a, 0.05),
-                bin(len, frame.dist_bin) + BINS * bin(da, 0.05),
-                wi * wj,
-            );
+            let bd = bin(len, frame.dist_bin) + BINS * folded_angle_bin(dir);
+            f(i, j, ba, bd, wi * wj);
         }
     }
 }
@@ -496,4 +510,22 @@ pub(crate) fn check_training(category: &str, n: usize) -> Result<()> {
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn folded_angle_bin_matches_acos_binning() {
+        for k in 0..=10_000 {
+            let c = k as f32 / 10_000.0;
+            let a = c.acos() / std::f32::consts::PI;
+            let expected = bin(a, 0.05);
+            let got = folded_angle_bin(c);
+            // Equal except within float noise of a bin edge.
+            let near_edge = ((a / 0.05) - (a / 0.05).round()).abs() < 1e-4;
+            assert!(got == expected || near_edge, "c {c}: {got} vs {expected}");
+        }
+    }
 }
