@@ -5,6 +5,7 @@
 
 mod data;
 mod demo;
+mod gallery;
 mod inspect;
 mod library;
 mod render;
@@ -34,6 +35,9 @@ enum Command {
     /// Cross every pair of a shipped demo population by part-group exchange and insertion,
     /// check each offspring's stability, and write the offspring as GLB files.
     Demo(demo::DemoArgs),
+    /// (Re)write the static design gallery of a run directory: RUN/index.html, thumbnails
+    /// and an offline 3D viewer.
+    Gallery(gallery::GalleryArgs),
     /// Print the parts, labels, contacts and stability of shape files.
     Info(inspect::InfoArgs),
     /// Import OBJ (+ JSON sidecar), GLB/glTF, IKEA MJCF or OFF (+ .seg) files into canonical
@@ -68,6 +72,7 @@ fn main() -> ExitCode {
     let data = data::DataDir::locate(cli.data.as_deref());
     let outcome = std::panic::catch_unwind(|| match &cli.command {
         Command::Demo(args) => demo::run(args, &data, cli.json),
+        Command::Gallery(args) => gallery::run(args, cli.json),
         Command::Info(args) => inspect::info(args, cli.json),
         Command::Import(args) => inspect::import(args, cli.json),
         Command::Library(args) => library::run(args, &data, cli.json),

@@ -1,6 +1,7 @@
 //! Integration tests of the `fame` command and of the shipped data.
 
 mod cli;
+mod gallery;
 mod library;
 
 use std::path::{Path, PathBuf};

@@ -1,0 +1,502 @@
+// The FAME design gallery: filters, picks, and the 3D view. Data: #fame-data (written by
+// `fame gallery`). No network access: the viewer is vendor/model-viewer-umd.min.js.
+(function () {
+  "use strict";
+  const data = JSON.parse(document.getElementById("fame-data").textContent);
+  const PREVIEW = 24; // cards shown per generation before "Show all"
+  const fromDisk = location.protocol === "file:";
+  const state = {
+    sort: "rank",
+    category: "",
+    minScore: 0,
+    labels: new Set(),
+    expanded: new Set(),
+    picks: { generation: null, ranks: new Set() },
+    open: null, // [generation, rank]
+  };
+  const $ = (id) => document.getElementById(id);
+  const generations = data.generations.slice().reverse(); // newest first
+  const byName = new Map();
+  for (const g of data.generations) {
+    for (const c of g.cards) byName.set(c.name, { g: g.index, rank: c.rank });
+  }
+
+  function el(tag, cls, text) {
+    const e = document.createElement(tag);
+    if (cls) e.className = cls;
+    if (text !== undefined && text !== null) e.textContent = text;
+    return e;
+  }
+  function fmt(x) {
+    return typeof x === "number" ? x.toFixed(2) : "–";
+  }
+  function toast(message, error) {
+    const t = $("toast");
+    t.textContent = message;
+    t.className = "toast" + (error ? " error" : "");
+    t.hidden = false;
+    clearTimeout(toast.timer);
+    toast.timer = setTimeout(() => (t.hidden = true), error ? 6000 : 3000);
+  }
+  function chip(label) {
+    const c = el("span", "chip");
+    const dot = el("i");
+    dot.style.background = data.palette[label] || data.unlabelled;
+    c.append(dot, document.createTextNode(label));
+    return c;
+  }
+  function card(g, rank) {
+    return data.generations[g] && data.generations[g].cards[rank];
+  }
+
+  // ---- header and filters -------------------------------------------------------------
+  const offspringCount = data.generations.reduce((n, g) => n + (g.index ? g.cards.length : 0), 0);
+  const cfg = data.config || {};
+  const summary = [
+    `${data.generations.length - 1} of ${cfg.generations ?? "?"} generations`,
+    `${offspringCount} offspring`,
+    `ranked by ${String(cfg.ranking || "plausibility").replace("-", " ")}`,
+    cfg.user_labels && cfg.user_labels.length ? `required labels: ${cfg.user_labels.join(", ")}` : null,
+    `seed ${cfg.seed ?? "?"}`,
+  ].filter(Boolean);
+  $("run-summary").textContent = summary.join(" · ");
+
+  let maxScore = 0;
+  const categories = new Set();
+  for (const g of data.generations) {
+    for (const c of g.cards) {
+      if (typeof c.plausibility === "number") maxScore = Math.max(maxScore, c.plausibility);
+      for (const [name] of c.categories || []) categories.add(name);
+    }
+  }
+  const slider = $("min-score");
+  slider.max = String(Math.max(0.01, Math.ceil(maxScore * 100) / 100));
+  slider.step = String(Number(slider.max) / 100);
+  slider.addEventListener("input", () => {
+    state.minScore = Number(slider.value);
+    $("min-score-value").textContent = state.minScore.toFixed(2);
+    renderAll();
+  });
+  for (const name of [...categories].sort()) {
+    const o = el("option", null, name);
+    o.value = name;
+    $("category").append(o);
+  }
+  $("category").addEventListener("change", (e) => {
+    state.category = e.target.value;
+    renderAll();
+  });
+  $("sort").addEventListener("change", (e) => {
+    state.sort = e.target.value;
+    renderAll();
+  });
+  for (const label of Object.keys(data.palette)) {
+    const c = chip(label);
+    c.title = `Only shapes with a ${label} part`;
+    c.tabIndex = 0;
+    const toggle = () => {
+      state.labels.has(label) ? state.labels.delete(label) : state.labels.add(label);
+      c.classList.toggle("on", state.labels.has(label));
+      renderAll();
+    };
+    c.addEventListener("click", toggle);
+    c.addEventListener("keydown", (e) => (e.key === "Enter" || e.key === " ") && (e.preventDefault(), toggle()));
+    $("label-filter").append(c);
+  }
+
+  function passes(c) {
+    if (state.minScore > 0 && !(typeof c.plausibility === "number" && c.plausibility >= state.minScore)) {
+      return false;
+    }
+    if (state.category) {
+      const top = (c.categories || [])[0];
+      if (!top || top[0] !== state.category) return false;
+    }
+    for (const l of state.labels) if (!(c.labels || []).includes(l)) return false;
+    return true;
+  }
+  function sorted(cards) {
+    const key = state.sort;
+    if (key === "rank") return cards;
+    return cards.slice().sort((a, b) => {
+      const x = typeof a[key] === "number" ? a[key] : -Infinity;
+      const y = typeof b[key] === "number" ? b[key] : -Infinity;
+      return y - x || a.rank - b.rank;
+    });
+  }
+
+  // ---- cards ------------------------------------------------------------------------
+  function parentLink(name) {
+    const where = byName.get(name);
+    if (!where) return el("span", null, name);
+    const a = el("a", null, name);
+    a.href = "#";
+    a.title = `Show ${name} (generation ${where.g})`;
+    a.addEventListener("click", (e) => {
+      e.preventDefault();
+      e.stopPropagation();
+      reveal(where.g, where.rank);
+    });
+    return a;
+  }
+  function cardElement(g, c) {
+    const node = el("article", "card");
+    node.dataset.generation = g;
+    node.dataset.rank = c.rank;
+    node.id = `card-${g}-${c.rank}`;
+    const picked = state.picks.generation === g && state.picks.ranks.has(c.rank);
+    if (picked) node.classList.add("picked");
+    if (state.open && state.open[0] === g && state.open[1] === c.rank) node.classList.add("open");
+
+    const thumb = el("div", "thumb");
+    const img = el("img");
+    img.src = c.thumb;
+    img.alt = c.name;
+    img.loading = "lazy";
+    img.width = 256;
+    img.height = 256;
+    thumb.append(img);
+    thumb.append(el("span", "rank", g === 0 ? "parent" : `#${c.rank + 1}`));
+    if (c.parent_next) {
+      const b = el("span", "next-badge", "parent of next");
+      b.title = "Selected as a parent of the next generation";
+      thumb.append(b);
+    }
+    const pick = el("label", "pick");
+    const box = el("input");
+    box.type = "checkbox";
+    box.checked = picked;
+    box.setAttribute("aria-label", `Pick ${c.name}`);
+    box.addEventListener("click", (e) => e.stopPropagation());
+    box.addEventListener("change", () => togglePick(g, c.rank, box.checked));
+    pick.addEventListener("click", (e) => e.stopPropagation());
+    pick.append(box, document.createTextNode(picked ? "Picked" : "Pick"));
+    thumb.append(pick);
+    node.append(thumb);
+
+    const body = el("div", "body");
+    body.append(el("div", "name", c.name));
+    if (typeof c.plausibility === "number") {
+      const scores = el("div", "scores");
+      const bar = el("div", "bar");
+      const fill = el("span");
+      fill.style.width = `${Math.min(100, (100 * c.plausibility) / Math.max(maxScore, 1e-9)).toFixed(1)}%`;
+      bar.append(fill);
+      bar.title = "Plausibility";
+      const s = el("span", "score", fmt(c.plausibility));
+      s.title = "Plausibility";
+      const mf = el("span", "mf", `${c.multi_functionality} fn`);
+      mf.title = "Multi-functionality: functional categories the shape scores in";
+      scores.append(bar, s, mf);
+      body.append(scores);
+    }
+    const cats = el("div", "cats");
+    const top = (c.categories || []).slice(0, 3);
+    if (top.length) {
+      top.forEach(([name, score], i) => {
+        if (i) cats.append(document.createTextNode(" · "));
+        const b = el("b", null, name);
+        cats.append(b);
+        if (typeof score === "number") cats.append(document.createTextNode(` ${fmt(score)}`));
+      });
+      cats.title = (c.categories || []).map(([n, s]) => `${n} ${fmt(s)}`).join("\n");
+    } else {
+      cats.textContent = "no category";
+    }
+    body.append(cats);
+    const chips = el("div", "chips");
+    for (const l of c.labels || []) chips.append(chip(l));
+    body.append(chips);
+    const lineage = el("div", "lineage");
+    if (c.operation) {
+      lineage.append(el("span", `op ${c.operation}`, c.operation.replace(/-/g, " ")), document.createTextNode(" "));
+      lineage.append(parentLink(c.target), document.createTextNode(" ← "), parentLink(c.donor));
+    } else {
+      lineage.append(el("span", "op initial", "initial population"));
+    }
+    body.append(lineage);
+    node.append(body);
+    node.addEventListener("click", () => openViewer(g, c.rank));
+    return node;
+  }
+
+  function renderAll() {
+    const root = $("generations");
+    root.replaceChildren();
+    let shown = 0;
+    let total = 0;
+    for (const gen of generations) {
+      const g = gen.index;
+      const section = el("section", "generation");
+      section.id = `generation-${g}`;
+      const head = el("div", "gen-head");
+      head.append(el("h2", null, g === 0 ? "Initial population" : `Generation ${g}`));
+      const visible = sorted(gen.cards.filter(passes));
+      total += gen.cards.length;
+      shown += visible.length;
+      const count = visible.length === gen.cards.length
+        ? `${gen.cards.length} ${g === 0 ? "shapes" : "offspring"}`
+        : `${visible.length} of ${gen.cards.length} shown`;
+      head.append(el("span", "count muted", count));
+      if (gen.counts) {
+        const k = gen.counts;
+        const f = el("span", "funnel");
+        f.title = `candidates ${k.candidates}${k.capped ? " (capped)" : ""}, generated ${k.generated}, ` +
+          `placement failed ${k.failed}, missing label ${k.missing_label}, duplicate ${k.duplicate}, ` +
+          `intersecting ${k.intersecting}, disconnected ${k.disconnected}, unstable ${k.unstable}, ` +
+          `valid ${k.kept}, kept for diversity ${k.kept_after_diversity}`;
+        f.innerHTML = "";
+        f.append(
+          document.createTextNode("crossovers "), el("b", null, String(k.candidates)),
+          document.createTextNode(" → valid "), el("b", null, String(k.kept)),
+          document.createTextNode(" → diverse "), el("b", null, String(k.kept_after_diversity)));
+        head.append(f);
+      }
+      head.append(el("span", "spacer"));
+      const limit = state.expanded.has(g) ? Infinity : PREVIEW;
+      if (visible.length > PREVIEW) {
+        const more = el("button", "ghost", state.expanded.has(g) ? "Show fewer" : `Show all ${visible.length}`);
+        more.type = "button";
+        more.addEventListener("click", () => {
+          state.expanded.has(g) ? state.expanded.delete(g) : state.expanded.add(g);
+          renderAll();
+        });
+        head.append(more);
+      }
+      section.append(head);
+      const grid = el("div", "cards");
+      visible.slice(0, limit).forEach((c) => grid.append(cardElement(g, c)));
+      if (!visible.length) grid.append(el("div", "empty", "No shapes match the filters."));
+      section.append(grid);
+      root.append(section);
+    }
+    $("shown").textContent = shown === total ? `${total} shapes` : `${shown} of ${total} shapes`;
+  }
+
+  function reveal(g, rank) {
+    const c = card(g, rank);
+    if (!c) return;
+    if (!passes(c)) {
+      state.category = "";
+      state.minScore = 0;
+      state.labels.clear();
+      $("category").value = "";
+      slider.value = "0";
+      $("min-score-value").textContent = "0.00";
+      document.querySelectorAll("#label-filter .chip").forEach((x) => x.classList.remove("on"));
+    }
+    state.expanded.add(g);
+    renderAll();
+    const node = $(`card-${g}-${rank}`);
+    if (node) {
+      node.scrollIntoView({ behavior: "smooth", block: "center" });
+      node.classList.add("flash");
+    }
+    openViewer(g, rank);
+  }
+
+  // ---- picks ------------------------------------------------------------------------
+  function selection() {
+    return {
+      format: "fame-selection/1",
+      run: data.run,
+      generation: state.picks.generation,
+      selected: [...state.picks.ranks].sort((a, b) => a - b),
+    };
+  }
+  function togglePick(g, rank, on) {
+    const p = state.picks;
+    if (on && p.generation !== null && p.generation !== g && p.ranks.size) {
+      toast(`Parents come from one generation: picks in generation ${p.generation} were cleared`);
+      p.ranks.clear();
+    }
+    if (on) {
+      p.generation = g;
+      p.ranks.add(rank);
+    } else {
+      p.ranks.delete(rank);
+    }
+    if (!p.ranks.size) p.generation = null;
+    updatePicks();
+    renderAll();
+  }
+  function updatePicks() {
+    const n = state.picks.ranks.size;
+    const status = $("pick-status");
+    status.classList.toggle("active", n > 0);
+    status.textContent = n
+      ? `${n} picked from ${state.picks.generation === 0 ? "the initial population" : `generation ${state.picks.generation}`}`
+      : "Tick cards to pick parents";
+    $("clear-picks").disabled = n === 0;
+    $("download-picks").disabled = n === 0;
+    $("evolve").disabled = n < 2;
+    $("evolve").title = n < 2 ? "Pick at least two parents" : "Evolve the next generation from the picks";
+  }
+  $("clear-picks").addEventListener("click", () => {
+    state.picks = { generation: null, ranks: new Set() };
+    updatePicks();
+    renderAll();
+  });
+  $("download-picks").addEventListener("click", () => {
+    const s = selection();
+    const blob = new Blob([JSON.stringify(s, null, 2) + "\n"], { type: "application/json" });
+    const a = el("a");
+    a.href = URL.createObjectURL(blob);
+    a.download = `${data.run}-gen-${String(s.generation).padStart(3, "0")}-selection.json`;
+    document.body.append(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+    toast(`Saved ${a.download}: run fame evolve --parents ${a.download}`);
+  });
+  const evolve = $("evolve");
+  evolve.hidden = fromDisk;
+  evolve.addEventListener("click", async () => {
+    const s = selection();
+    evolve.disabled = true;
+    evolve.textContent = "Evolving…";
+    try {
+      const response = await fetch("/api/evolve", {
+        method: "POST",
+        headers: { "Content-Type": "application/json" },
+        body: JSON.stringify(s),
+      });
+      if (!response.ok) throw new Error((await response.text()) || response.statusText);
+      location.reload();
+    } catch (error) {
+      toast(`Evolve failed: ${error.message}`, true);
+      evolve.textContent = "Evolve ▸";
+      updatePicks();
+    }
+  });
+
+  // ---- 3D view ----------------------------------------------------------------------
+  let viewerScript = null;
+  function loadScript(src) {
+    return new Promise((resolve, reject) => {
+      const s = el("script");
+      s.src = src;
+      s.onload = () => resolve();
+      s.onerror = () => reject(new Error(`cannot load ${src}`));
+      document.head.append(s);
+    });
+  }
+  function loadViewer() {
+    viewerScript = viewerScript || loadScript("vendor/model-viewer-umd.min.js");
+    return viewerScript;
+  }
+  // From file:// the GLB comes as a base64 script (browsers refuse to fetch files).
+  const glbWaiting = new Map();
+  window.fameGlb = function (file, base64) {
+    const resolve = glbWaiting.get(file);
+    if (resolve) resolve(`data:model/gltf-binary;base64,${base64}`);
+  };
+  function glbSource(c) {
+    if (!fromDisk) return Promise.resolve(c.file);
+    return new Promise((resolve, reject) => {
+      glbWaiting.set(c.file, resolve);
+      loadScript(c.view).catch(reject);
+    });
+  }
+  async function openViewer(g, rank) {
+    const c = card(g, rank);
+    if (!c) return;
+    state.open = [g, rank];
+    document.querySelectorAll(".card.open").forEach((n) => n.classList.remove("open"));
+    const node = $(`card-${g}-${rank}`);
+    if (node) node.classList.add("open");
+    $("viewer").hidden = false;
+    $("viewer-title").textContent = c.name;
+    $("viewer-sub").textContent = g === 0
+      ? `Initial population · ${c.parts} parts`
+      : `Generation ${g} · rank ${c.rank + 1} · ${c.parts} parts`;
+    const stage = $("viewer-stage");
+    stage.replaceChildren(el("div", "loading", "Loading 3D view…"));
+    details(g, c);
+    try {
+      const [src] = await Promise.all([glbSource(c), loadViewer()]);
+      if (!state.open || state.open[0] !== g || state.open[1] !== rank) return;
+      const mv = document.createElement("model-viewer");
+      mv.setAttribute("camera-controls", "");
+      mv.setAttribute("touch-action", "pan-y");
+      mv.setAttribute("shadow-intensity", "0.9");
+      mv.setAttribute("shadow-softness", "0.8");
+      mv.setAttribute("exposure", "1.05");
+      mv.setAttribute("environment-image", "neutral");
+      mv.setAttribute("camera-orbit", "35deg 70deg auto");
+      mv.setAttribute("interaction-prompt", "none");
+      mv.setAttribute("alt", c.name);
+      mv.addEventListener("load", () => stage.querySelector(".loading")?.remove());
+      mv.addEventListener("error", () => {
+        const l = stage.querySelector(".loading");
+        if (l) l.textContent = "The 3D view could not load this GLB.";
+      });
+      mv.src = src;
+      stage.append(mv, el("div", "hint", "drag to orbit · scroll to zoom · right-drag to pan"));
+    } catch (error) {
+      stage.replaceChildren(el("div", "loading", `The 3D view is unavailable: ${error.message}`));
+    }
+  }
+  function details(g, c) {
+    const d = $("viewer-details");
+    d.replaceChildren();
+    if (typeof c.plausibility === "number") {
+      d.append(el("h3", null, "Scores"));
+      const t = el("table");
+      const row = (k, v) => {
+        const tr = el("tr");
+        tr.append(el("td", null, k), el("td", null, v));
+        t.append(tr);
+      };
+      row("Plausibility", fmt(c.plausibility));
+      row("Multi-functionality", String(c.multi_functionality));
+      for (const [name, score] of c.categories || []) row(`  ${name}`, fmt(score));
+      d.append(t);
+    } else if ((c.categories || []).length) {
+      d.append(el("h3", null, "Categories"));
+      d.append(el("div", null, c.categories.map(([n]) => n).join(", ")));
+    }
+    d.append(el("h3", null, "Labels"));
+    const chips = el("div", "chips");
+    for (const l of c.labels || []) chips.append(chip(l));
+    if (!(c.labels || []).length) chips.append(el("span", "muted", "none"));
+    d.append(chips);
+    if (c.operation) {
+      d.append(el("h3", null, "Made by"));
+      const p = el("div", "lineage");
+      p.append(el("span", `op ${c.operation}`, c.operation.replace(/-/g, " ")), document.createTextNode(" of "));
+      p.append(parentLink(c.target), document.createTextNode(" (target) with "), parentLink(c.donor),
+        document.createTextNode(" (donor)"));
+      if (c.placement) p.append(document.createTextNode(`, ${c.placement} placement`));
+      d.append(p);
+      const parts = el("div", "parts-list");
+      parts.append(el("div", null, `Removed: ${(c.removed || []).join(", ") || "nothing"}`));
+      parts.append(el("div", null, `Incoming: ${(c.incoming || []).join(", ") || "nothing"}`));
+      d.append(parts);
+    }
+    const actions = el("div", "actions");
+    const picked = state.picks.generation === g && state.picks.ranks.has(c.rank);
+    const pb = el("button", picked ? "" : "primary", picked ? "Unpick" : "Pick as parent");
+    pb.type = "button";
+    pb.addEventListener("click", () => {
+      togglePick(g, c.rank, !picked);
+      details(g, c);
+    });
+    const a = el("a", null, "Download GLB");
+    a.href = c.file;
+    a.download = c.file.split("/").pop();
+    actions.append(pb, a);
+    d.append(actions);
+  }
+  function closeViewer() {
+    $("viewer").hidden = true;
+    $("viewer-stage").replaceChildren();
+    state.open = null;
+    document.querySelectorAll(".card.open").forEach((n) => n.classList.remove("open"));
+  }
+  $("viewer-close").addEventListener("click", closeViewer);
+  document.addEventListener("keydown", (e) => e.key === "Escape" && closeViewer());
+
+  updatePicks();
+  renderAll();
+})();
