@@ -62,7 +62,10 @@ const VENDOR: &[(&str, &[u8])] = &[
         "LICENSE-three.js",
         include_bytes!("../assets/vendor/LICENSE-three.js"),
     ),
-    ("LICENSE-lit", include_bytes!("../assets/vendor/LICENSE-lit")),
+    (
+        "LICENSE-lit",
+        include_bytes!("../assets/vendor/LICENSE-lit"),
+    ),
     ("README.md", include_bytes!("../assets/vendor/README.md")),
 ];
 
@@ -251,7 +254,13 @@ pub(crate) fn write_gallery(dir: &Path, view: &View, force: bool) -> CliResult<G
             view: format!("view/{stem}.js"),
         })
     };
-    rows.push(record.initial.iter().map(|f| item(f)).collect::<Result<_, _>>()?);
+    rows.push(
+        record
+            .initial
+            .iter()
+            .map(|f| item(f))
+            .collect::<Result<_, _>>()?,
+    );
     for generation in &record.generations {
         rows.push(
             generation

@@ -158,8 +158,11 @@
     thumb.append(img);
     thumb.append(el("span", "rank", g === 0 ? "parent" : `#${c.rank + 1}`));
     if (c.parent_next) {
-      const b = el("span", "next-badge", "parent of next");
-      b.title = "Selected as a parent of the next generation";
+      const last = g === data.generations.length - 1;
+      const b = el("span", "next-badge", last ? "suggested parent" : `parent of gen ${g + 1}`);
+      b.title = last
+        ? "The run's automatic parent selection would pick this shape"
+        : `A parent of generation ${g + 1}`;
       thumb.append(b);
     }
     const pick = el("label", "pick");
@@ -273,7 +276,7 @@
     $("shown").textContent = shown === total ? `${total} shapes` : `${shown} of ${total} shapes`;
   }
 
-  function reveal(g, rank) {
+  function reveal(g, rank, smooth = true) {
     const c = card(g, rank);
     if (!c) return;
     if (!passes(c)) {
@@ -289,7 +292,11 @@
     renderAll();
     const node = $(`card-${g}-${rank}`);
     if (node) {
-      node.scrollIntoView({ behavior: "smooth", block: "center" });
+      const box = node.getBoundingClientRect();
+      window.scrollTo({
+        top: Math.max(0, window.scrollY + box.top - (window.innerHeight - box.height) / 2),
+        behavior: smooth ? "smooth" : "auto",
+      });
       node.classList.add("flash");
     }
     openViewer(g, rank);
@@ -406,6 +413,7 @@
     const node = $(`card-${g}-${rank}`);
     if (node) node.classList.add("open");
     $("viewer").hidden = false;
+    document.body.classList.add("viewer-open");
     $("viewer-title").textContent = c.name;
     $("viewer-sub").textContent = g === 0
       ? `Initial population · ${c.parts} parts`
@@ -421,7 +429,7 @@
       mv.setAttribute("touch-action", "pan-y");
       mv.setAttribute("shadow-intensity", "0.9");
       mv.setAttribute("shadow-softness", "0.8");
-      mv.setAttribute("exposure", "1.05");
+      mv.setAttribute("exposure", "0.9");
       mv.setAttribute("environment-image", "neutral");
       mv.setAttribute("camera-orbit", "35deg 70deg auto");
       mv.setAttribute("interaction-prompt", "none");
@@ -431,6 +439,8 @@
         const l = stage.querySelector(".loading");
         if (l) l.textContent = "The 3D view could not load this GLB.";
       });
+      mv.append(el("div"));
+      mv.lastChild.setAttribute("slot", "progress-bar");
       mv.src = src;
       stage.append(mv, el("div", "hint", "drag to orbit · scroll to zoom · right-drag to pan"));
     } catch (error) {
@@ -490,6 +500,7 @@
   }
   function closeViewer() {
     $("viewer").hidden = true;
+    document.body.classList.remove("viewer-open");
     $("viewer-stage").replaceChildren();
     state.open = null;
     document.querySelectorAll(".card.open").forEach((n) => n.classList.remove("open"));
@@ -499,4 +510,7 @@
 
   updatePicks();
   renderAll();
+  // #open=G-R opens a card (a link to one shape), e.g. index.html#open=2-0.
+  const m = /open=(\d+)-(\d+)/.exec(location.hash);
+  if (m) reveal(Number(m[1]), Number(m[2]), false);
 })();

@@ -102,7 +102,10 @@ fn the_gallery_references_every_shape_and_every_reference_exists() {
             .unwrap()
             .to_rgb8();
         assert_eq!(thumb.dimensions(), (256, 256));
-        assert!(thumb.pixels().any(|p| p.0 != [255, 255, 255]), "{stem}: blank");
+        assert!(
+            thumb.pixels().any(|p| p.0 != [255, 255, 255]),
+            "{stem}: blank"
+        );
     }
     // Every reference resolves to a file of the run.
     for reference in &refs {
@@ -142,7 +145,11 @@ fn a_view_script_holds_the_glb_in_base64() {
     let stem = first.file.strip_suffix(".glb").unwrap();
     let script = std::fs::read_to_string(run_dir.join(format!("view/{stem}.js"))).unwrap();
     let prefix = format!("window.fameGlb&&window.fameGlb(\"{}\",\"", first.file);
-    assert!(script.starts_with(&prefix), "{}", &script[..80.min(script.len())]);
+    assert!(
+        script.starts_with(&prefix),
+        "{}",
+        &script[..80.min(script.len())]
+    );
     let body = script[prefix.len()..].trim_end().trim_end_matches("\");");
     // Base64 of a GLB starts with the magic "glTF".
     assert!(body.starts_with("Z2xURg"), "{}", &body[..12]);
@@ -163,12 +170,18 @@ fn a_missing_or_bad_run_json_is_a_user_error_naming_the_file() {
     for (content, field) in [
         ("{not json", "not valid JSON"),
         ("{\"format\": \"other/1\"}", "format"),
-        ("{\"format\": \"fame-run/1\", \"initial\": 3}", "not a valid run"),
+        (
+            "{\"format\": \"fame-run/1\", \"initial\": 3}",
+            "not a valid run",
+        ),
     ] {
         std::fs::write(empty.join("run.json"), content).unwrap();
         let (code, _, err) = crate::fame(&["gallery", empty.to_str().unwrap()]);
         assert_eq!(code, 1, "{content}: {err}");
-        assert!(err.contains("run.json") && err.contains(field), "{content}: {err}");
+        assert!(
+            err.contains("run.json") && err.contains(field),
+            "{content}: {err}"
+        );
         assert!(!empty.join("index.html").exists());
     }
 
