@@ -219,7 +219,15 @@
     }
     body.append(lineage);
     node.append(body);
+    node.tabIndex = 0;
+    node.setAttribute("aria-label", `${c.name}: open the 3D view`);
     node.addEventListener("click", () => openViewer(g, c.rank));
+    node.addEventListener("keydown", (e) => {
+      if (e.target === node && (e.key === "Enter" || e.key === " ")) {
+        e.preventDefault();
+        openViewer(g, c.rank);
+      }
+    });
     return node;
   }
 
