@@ -2,6 +2,7 @@
 
 mod bad_inputs;
 mod cli;
+mod gallery;
 mod library;
 
 use std::path::{Path, PathBuf};
