@@ -7,7 +7,7 @@ use fame_geom::math::Vector;
 use fame_geom::{
     ExchangeParams, InsertParams, Label, PartId, PlacementMode, Shape, StabilityParams,
 };
-use fame_graph::{Enumeration, GroupParams, PartGroup, RelationGraph};
+use fame_graph::{Enumeration, GroupParams, PartGroup};
 use parry3d::query::{PointQuery, Ray, RayCast};
 use parry3d::shape::TriMesh;
 
@@ -76,6 +76,9 @@ pub struct ValidityParams {
     /// The depth (fraction of the offspring's diagonal) a sample must reach inside the other
     /// part to count, so that parts that merely touch or nest at a joint pass.
     pub overlap_margin_fraction: f32,
+    /// A contact joins its two parts only when they come this close (fraction of the
+    /// offspring's diagonal); otherwise the offspring has a detached part.
+    pub attach_fraction: f32,
 }
 
 impl Default for ValidityParams {
@@ -84,6 +87,7 @@ impl Default for ValidityParams {
             stability: StabilityParams::default(),
             overlap_share: 0.2,
             overlap_margin_fraction: 0.01,
+            attach_fraction: 0.02,
         }
     }
 }
@@ -99,7 +103,8 @@ pub enum Rejection {
     Duplicate,
     /// An incoming part intersects another part beyond the tolerance.
     Intersecting,
-    /// Its relation graph is not connected.
+    /// Its relation graph is not connected, counting only contacts whose parts touch (a
+    /// detached part).
     Disconnected,
     /// It is not statically stable.
     Unstable,
@@ -382,21 +387,55 @@ pub fn check_validity(offspring: &Offspring, params: &ValidityParams) -> Option<
             }
         }
     }
-    let connected = RelationGraph::from_shape(shape)
-        .ok()
-        .and_then(|g| {
-            g.set_of(&shape.part_ids().collect::<Vec<_>>())
-                .ok()
-                .map(|all| g.is_connected(&all))
-        })
-        .unwrap_or(false);
-    if !connected {
+    if !attached_and_connected(shape, params) {
         return Some(Rejection::Disconnected);
     }
     if !fame_geom::stability(shape, &params.stability).stable {
         return Some(Rejection::Unstable);
     }
     None
+}
+
+/// Whether the offspring's relation graph is connected when only contacts whose two parts
+/// really touch count (the parts come within [`ValidityParams::attach_fraction`] of the
+/// diagonal of each other). Placement re-attaches the target's old contacts to the nearest
+/// incoming part, which may be far away: such a contact records an intent, not a joint (the
+/// authors' `hasDetachedParts` makes the same check with 0.04 of the unit frame).
+fn attached_and_connected(shape: &Shape, params: &ValidityParams) -> bool {
+    let n = shape.parts.len();
+    if n <= 1 {
+        return n == 1;
+    }
+    let tolerance = params.attach_fraction * shape.diagonal();
+    let boxes: Vec<fame_geom::Aabb> = shape.parts.iter().map(|p| p.aabb()).collect();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    let mut checked = HashSet::new();
+    for contact in &shape.contacts {
+        let (Some(a), Some(b)) = (
+            shape.part_index(contact.parts[0]),
+            shape.part_index(contact.parts[1]),
+        ) else {
+            continue;
+        };
+        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+        if ra == rb || !checked.insert((a.min(b), a.max(b))) {
+            continue;
+        }
+        let touching = boxes[a].distance(&boxes[b]) <= tolerance
+            && fame_geom::part_distance(&shape.parts[a], &shape.parts[b]) <= tolerance;
+        if touching {
+            parent[ra] = rb;
+        }
+    }
+    let root = find(&mut parent, 0);
+    (1..n).all(|i| find(&mut parent, i) == root)
 }
 
 /// The key by which duplicates are recognised: the parents and the sorted names of the

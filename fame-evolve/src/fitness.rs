@@ -33,7 +33,11 @@ pub struct FunctionalFitness<'a> {
 impl<'a> FunctionalFitness<'a> {
     /// The paper's setting: beam search, width 2.
     pub fn new(kb: &'a KnowledgeBase) -> Self {
-        FunctionalFitness { kb, matcher: Matcher::BeamSearch, params: PartialParams::default() }
+        FunctionalFitness {
+            kb,
+            matcher: Matcher::BeamSearch,
+            params: PartialParams::default(),
+        }
     }
 
     /// The partial match behind the scores.
@@ -53,13 +57,22 @@ impl Fitness for FunctionalFitness<'_> {
             Ok(m) => m,
             Err(error) => {
                 tracing::warn!(%error, shape = %offspring.shape.name, "partial matching failed");
-                return Scores { plausibility: 0.0, multi_functionality: 0, per_category: Vec::new() };
+                return Scores {
+                    plausibility: 0.0,
+                    multi_functionality: 0,
+                    per_category: Vec::new(),
+                };
             }
         };
         let mut per_category: Vec<(Category, f32)> = matched
             .categories
             .iter()
-            .filter_map(|c| Some((Category::try_new(&c.category).ok()?, c.judged().normalised as f32)))
+            .filter_map(|c| {
+                Some((
+                    Category::try_new(&c.category).ok()?,
+                    c.judged().normalised as f32,
+                ))
+            })
             .collect();
         per_category.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
         Scores {

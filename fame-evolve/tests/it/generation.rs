@@ -177,12 +177,12 @@ fn generations_are_identical_for_any_thread_count() {
 fn the_offspring_cap_is_reported() {
     let parents = fixtures();
     let config = EvolveConfig {
-        max_offspring: 10,
+        max_offspring: 40,
         ..Default::default()
     };
     let generation = run(&parents, &config);
     assert!(generation.counts.capped);
-    assert_eq!(generation.counts.generated, 10);
+    assert_eq!(generation.counts.generated, 40);
     // The cap spreads over the parent pairs instead of keeping the first pair's crossovers.
     let targets: BTreeSet<&str> = generation
         .offspring
@@ -285,4 +285,31 @@ fn a_part_sunk_into_another_is_rejected_as_intersecting() {
         fame_geom::PartTransform::from_translation(fame_geom::math::Vector::new(0.0, 0.0, 0.07));
     shape.parts.last_mut().unwrap().transform(&lift);
     assert_eq!(check_validity(&offspring(shape), &params), None);
+}
+
+#[test]
+fn a_part_left_floating_is_rejected_as_detached() {
+    let mut shape = testutil::box_chair();
+    // The back moved away from the seat, its contacts with the seat kept: the contacts no
+    // longer join anything.
+    let away =
+        fame_geom::PartTransform::from_translation(fame_geom::math::Vector::new(0.0, 0.6, 0.3));
+    shape.parts[1].transform(&away);
+    fame_geom::sample_surface(&mut shape, 400, 2);
+    let offspring = Offspring {
+        lineage: fame_evolve::Lineage {
+            target: "box_chair".into(),
+            donor: "donor".into(),
+            operation: Operation::Exchange,
+            removed: vec!["back".into()],
+            incoming: vec!["back".into()],
+            incoming_ids: vec![fame_geom::PartId(1)],
+            placement: None,
+        },
+        shape,
+    };
+    assert_eq!(
+        check_validity(&offspring, &ValidityParams::default()),
+        Some(fame_evolve::Rejection::Disconnected)
+    );
 }
