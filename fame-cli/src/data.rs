@@ -62,8 +62,12 @@ impl DataDir {
 
     /// Reads population `name` (`populations/<name>.json`): its shapes, loaded.
     pub(crate) fn population(&self, name: &str) -> anyhow::Result<Vec<Shape>> {
-        let path = self.root.join("populations").join(format!("{name}.json"));
-        let text = std::fs::read_to_string(&path)
+        self.population_file(&self.root.join("populations").join(format!("{name}.json")))
+    }
+
+    /// Reads a population file: `{"shapes": [library names]}`.
+    pub(crate) fn population_file(&self, path: &Path) -> anyhow::Result<Vec<Shape>> {
+        let text = std::fs::read_to_string(path)
             .with_context(|| format!("{}: cannot read the population", path.display()))?;
         let value: serde_json::Value = serde_json::from_str(&text)
             .with_context(|| format!("{}: not valid JSON", path.display()))?;

@@ -5,6 +5,7 @@
 
 mod data;
 mod demo;
+mod evolve;
 mod gallery;
 mod inspect;
 mod library;
@@ -32,12 +33,17 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Cross every pair of a shipped demo population by part-group exchange and insertion,
-    /// check each offspring's stability, and write the offspring as GLB files.
+    /// The main job on the shipped data: evolve a demo population for two generations with
+    /// the default knowledge base, and write the run and its design gallery.
     Demo(demo::DemoArgs),
     /// (Re)write the static design gallery of a run directory: RUN/index.html, thumbnails
     /// and an offline 3D viewer.
     Gallery(gallery::GalleryArgs),
+    /// Evolve a population (the paper's Algorithm 1) into a run directory with its gallery,
+    /// or resume a run.
+    Evolve(evolve::EvolveArgs),
+    /// Train a knowledge base of category functionality models on a shape library.
+    Train(evolve::TrainArgs),
     /// Print the parts, labels, contacts and stability of shape files.
     Info(inspect::InfoArgs),
     /// Import OBJ (+ JSON sidecar), GLB/glTF, IKEA MJCF or OFF (+ .seg) files into canonical
@@ -74,6 +80,8 @@ fn main() -> ExitCode {
         Command::Demo(args) => demo::run(args, &data, cli.json),
         Command::Gallery(args) => gallery::run(args, cli.json),
         Command::Info(args) => inspect::info(args, cli.json),
+        Command::Evolve(args) => evolve::evolve(args, &data, cli.json).map(|_| ()),
+        Command::Train(args) => evolve::train(args, &data, cli.json),
         Command::Import(args) => inspect::import(args, cli.json),
         Command::Library(args) => library::run(args, &data, cli.json),
         Command::Render(args) => render::run(args),

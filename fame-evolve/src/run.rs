@@ -284,6 +284,12 @@ impl Run {
         &self.dir
     }
 
+    /// Raises the run's target number of generations to `generations` (to evolve further
+    /// after it completed); lower values are ignored. Saved with the next generation.
+    pub fn extend_to(&mut self, generations: usize) {
+        self.record.config.generations = self.record.config.generations.max(generations);
+    }
+
     /// Whether every configured generation is done.
     pub fn is_complete(&self) -> bool {
         self.record.generations.len() >= self.record.config.generations

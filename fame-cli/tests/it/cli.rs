@@ -1,29 +1,43 @@
 //! The `fame` command's behaviour: exit codes, errors, outputs.
 
 #[test]
-fn demo_writes_offspring_and_a_summary() {
+fn demo_evolves_a_run_with_its_gallery() {
     let out = tempfile::tempdir().unwrap();
     let dir = out.path().join("demo");
-    let (code, stdout, stderr) = crate::fame(&["demo", "--out", dir.to_str().unwrap()]);
+    let args = [
+        "demo",
+        "--out",
+        dir.to_str().unwrap(),
+        "--generations",
+        "1",
+        "--max-offspring",
+        "40",
+    ];
+    let (code, stdout, stderr) = crate::fame(&args);
     assert_eq!(code, 0, "{stderr}");
-    assert!(stdout.contains("offspring"), "{stdout}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    let offspring = summary["offspring"].as_array().unwrap();
-    assert!(offspring.len() >= 10, "{} offspring", offspring.len());
+    assert!(stdout.contains("generation 1:"), "{stdout}");
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    let offspring = record["generations"][0]["offspring"].as_array().unwrap();
+    assert!(!offspring.is_empty());
     for row in offspring {
-        let file = dir.join(row["file"].as_str().unwrap());
-        let shape = fame_geom::io::read_glb(&file).unwrap();
+        let shape = fame_geom::io::read_glb(&dir.join(row["file"].as_str().unwrap())).unwrap();
         assert_eq!(
             shape.aabb().min.z,
             0.0,
             "{}: rests on the ground",
             shape.name
         );
-        assert_eq!(shape.parts.len() as u64, row["parts"].as_u64().unwrap());
+        let plausibility = row["plausibility"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&plausibility), "{plausibility}");
     }
-    // A second run replaces the first one's offspring in its own folder.
-    let (code, _, stderr) = crate::fame(&["demo", "--out", dir.to_str().unwrap()]);
+    let page = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    assert!(
+        page.contains("gen-001/0000"),
+        "the gallery shows the best offspring"
+    );
+    // A second run replaces the first one in its own folder.
+    let (code, _, stderr) = crate::fame(&args);
     assert_eq!(code, 0, "{stderr}");
 }
 
@@ -31,7 +45,13 @@ fn demo_writes_offspring_and_a_summary() {
 fn demo_refuses_a_folder_it_did_not_write() {
     let out = tempfile::tempdir().unwrap();
     std::fs::write(out.path().join("precious.txt"), b"mine").unwrap();
-    let (code, _, stderr) = crate::fame(&["demo", "--out", out.path().to_str().unwrap()]);
+    let (code, _, stderr) = crate::fame(&[
+        "demo",
+        "--out",
+        out.path().to_str().unwrap(),
+        "--generations",
+        "1",
+    ]);
     assert_eq!(code, 1, "{stderr}");
     assert!(
         stderr.contains("was not written by `fame demo`"),
@@ -125,4 +145,19 @@ fn import_detects_contacts_and_samples() {
         crate::fame(&["import", obj.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert_eq!(code, 1, "{stderr}");
     assert!(stderr.contains("--force"), "{stderr}");
+}
+
+/// The committed default knowledge base is what `fame train` makes from the shipped library.
+#[test]
+fn fame_train_reproduces_the_default_knowledge_base() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("kb.json");
+    let (code, stdout, stderr) = crate::fame(&["train", "-o", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("category models"), "{stdout}");
+    let committed = std::fs::read(crate::root().join("data/models/default-kb.json")).unwrap();
+    assert!(
+        std::fs::read(&out).unwrap() == committed,
+        "data/models/default-kb.json differs from `fame train`: retrain it"
+    );
 }
