@@ -104,6 +104,44 @@ fn enumeration(c: &mut Criterion) {
     group.finish();
 }
 
+/// The enumeration over every shape of the shipped library (skipped when it is absent).
+fn library(c: &mut Criterion) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
+    let mut graphs = Vec::new();
+    let mut stack = vec![root];
+    while let Some(dir) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "glb")
+                && let Ok(shape) = fame_geom::io::read_glb(&path)
+                && let Ok(graph) = RelationGraph::from_shape(&shape)
+            {
+                graphs.push(graph);
+            }
+        }
+    }
+    if graphs.is_empty() {
+        return;
+    }
+    let params = GroupParams::default();
+    c.bench_function(
+        &format!("enumerate_groups/library ({} shapes)", graphs.len()),
+        |b| {
+            b.iter(|| {
+                graphs
+                    .iter()
+                    .map(|g| g.enumerate_groups(&params).len())
+                    .sum::<usize>()
+            })
+        },
+    );
+}
+
 fn building(c: &mut Criterion) {
     let shape = bench_40();
     let mut graph = RelationGraph::from_shape(&shape).unwrap();
@@ -139,5 +177,5 @@ fn connectivity(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, enumeration, building, connectivity);
+criterion_group!(benches, enumeration, library, building, connectivity);
 criterion_main!(benches);
