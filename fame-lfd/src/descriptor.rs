@@ -12,16 +12,40 @@ use std::sync::OnceLock;
 
 /// Number of images per descriptor (10 camera sets × 10 views).
 pub const IMAGES: usize = CAMERA_SETS * VIEWS;
-/// Bytes of one packed view: 35 ART, the 10 FD bytes twice, circularity twice, eccentricity,
-/// then zero padding, so that the weighted v1.8 view distance is a plain sum of absolute
-/// differences.
-const VIEW_BYTES: usize = 64;
+/// Bytes of one image in v1.8 order: 35 ART, 10 FD, circularity, eccentricity.
+const RAW_BYTES: usize = ART_COEFFS + FD_COEFFS + 2;
 const FD_AT: usize = ART_COEFFS;
-const FD2_AT: usize = FD_AT + FD_COEFFS;
-const CIR_AT: usize = FD2_AT + FD_COEFFS;
-const ECC_AT: usize = CIR_AT + 2;
+const CIR_AT: usize = FD_AT + FD_COEFFS;
+const ECC_AT: usize = CIR_AT + 1;
+/// Images padded to a multiple of 16 for the transposed layout.
+const LANES: usize = 112;
+/// Weighted slots of a view: the bytes of weight 1 (35 ART, eccentricity), then those of
+/// weight 2 (10 FD, circularity).
+const SLOTS: usize = RAW_BYTES;
+const WEIGHT1: usize = ART_COEFFS + 1;
+/// For each slot, the raw byte it holds.
+const SLOT_SRC: [usize; SLOTS] = {
+    let mut t = [0; SLOTS];
+    let mut k = 0;
+    while k < ART_COEFFS {
+        t[k] = k;
+        k += 1;
+    }
+    t[ART_COEFFS] = ECC_AT;
+    let mut f = 0;
+    while f < FD_COEFFS {
+        t[WEIGHT1 + f] = FD_AT + f;
+        f += 1;
+    }
+    t[WEIGHT1 + FD_COEFFS] = CIR_AT;
+    t
+};
 
-type View = [u8; VIEW_BYTES];
+type Raw = [u8; RAW_BYTES];
+/// One byte slot of every image, `[image]`, zero padded: the view distance of one image of
+/// another model against all images of this one is then a loop over lanes that the
+/// compiler vectorises.
+type Column = [u8; LANES];
 
 /// The Light Field Descriptor of a model, quantised to bytes exactly as v1.8 stores it.
 ///
@@ -38,15 +62,17 @@ type View = [u8; VIEW_BYTES];
     serde(try_from = "DescriptorBytes", into = "DescriptorBytes")
 )]
 pub struct LightFieldDescriptor {
-    /// `IMAGES` packed views, camera set major.
-    views: Vec<View>,
+    /// `IMAGES` images in v1.8 byte order, camera set major.
+    raw: Vec<Raw>,
+    /// The same bytes transposed for the distance: `[slot][image]` ([`SLOT_SRC`]).
+    columns: Box<[Column; SLOTS]>,
 }
 
 impl std::fmt::Debug for LightFieldDescriptor {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let sum: u64 = self.views.iter().flatten().map(|&b| u64::from(b)).sum();
+        let sum: u64 = self.raw.iter().flatten().map(|&b| u64::from(b)).sum();
         f.debug_struct("LightFieldDescriptor")
-            .field("images", &self.views.len())
+            .field("images", &self.raw.len())
             .field("byte_sum", &sum)
             .finish()
     }
@@ -80,23 +106,19 @@ impl TryFrom<DescriptorBytes> for LightFieldDescriptor {
     }
 }
 
-/// The 60 view permutations: `[rotation][view]` = view of the other model matched to `view`.
-fn rotation_perms() -> &'static [[u8; VIEWS]; ROTATIONS] {
+/// The 60 rotations as flat indices into a camera-set pair's 10 × 10 cost block:
+/// `[rotation][m]` = `m * 10 + view of the first model matched to view m of the second`.
+fn rotation_indices() -> &'static [[u8; VIEWS]; ROTATIONS] {
     static P: OnceLock<[[u8; VIEWS]; ROTATIONS]> = OnceLock::new();
     P.get_or_init(|| {
         let t = align_table();
-        std::array::from_fn(|r| std::array::from_fn(|v| t[r][v]))
+        std::array::from_fn(|r| std::array::from_fn(|m| (m * VIEWS) as u8 + t[r][m]))
     })
 }
 
-#[inline]
-fn sad(a: &View, b: &View) -> u32 {
-    let mut s = 0u32;
-    for i in 0..VIEW_BYTES {
-        s += u32::from(a[i].abs_diff(b[i]));
-    }
-    s
-}
+/// A camera-set pair's view costs, `[m * 10 + i]`: view `i` of the first model against
+/// view `m` of the second; padded to 128 so that `u8 & 127` indices need no bounds check.
+type Block = [u16; 128];
 
 impl LightFieldDescriptor {
     /// The descriptor of a mesh: normalised, rendered from the 100 cameras, featurised.
@@ -111,7 +133,7 @@ impl LightFieldDescriptor {
 
     fn from_normalised(mesh: &NormalisedMesh) -> Self {
         #[cfg(feature = "parallel")]
-        let sets: Vec<[View; VIEWS]> = {
+        let sets: Vec<[Raw; VIEWS]> = {
             use rayon::prelude::*;
             (0..CAMERA_SETS)
                 .into_par_iter()
@@ -119,12 +141,10 @@ impl LightFieldDescriptor {
                 .collect()
         };
         #[cfg(not(feature = "parallel"))]
-        let sets: Vec<[View; VIEWS]> = (0..CAMERA_SETS)
+        let sets: Vec<[Raw; VIEWS]> = (0..CAMERA_SETS)
             .map(|s| camera_set_views(mesh, s))
             .collect();
-        LightFieldDescriptor {
-            views: sets.into_iter().flatten().collect(),
-        }
+        Self::from_raw(sets.into_iter().flatten().collect())
     }
 
     /// The v1.8 byte arrays of this descriptor.
@@ -135,7 +155,7 @@ impl LightFieldDescriptor {
             cir: Vec::with_capacity(IMAGES),
             ecc: Vec::with_capacity(IMAGES),
         };
-        for v in &self.views {
+        for v in &self.raw {
             b.art.extend_from_slice(&v[..ART_COEFFS]);
             b.fd.extend_from_slice(&v[FD_AT..FD_AT + FD_COEFFS]);
             b.cir.push(v[CIR_AT]);
@@ -160,9 +180,9 @@ impl LightFieldDescriptor {
                 });
             }
         }
-        let views = (0..IMAGES)
+        let raw = (0..IMAGES)
             .map(|i| {
-                pack(
+                raw_image(
                     &b.art[i * ART_COEFFS..(i + 1) * ART_COEFFS],
                     &b.fd[i * FD_COEFFS..(i + 1) * FD_COEFFS],
                     b.cir[i],
@@ -170,7 +190,17 @@ impl LightFieldDescriptor {
                 )
             })
             .collect();
-        Ok(LightFieldDescriptor { views })
+        Ok(Self::from_raw(raw))
+    }
+
+    fn from_raw(raw: Vec<Raw>) -> Self {
+        let mut columns = Box::new([[0u8; LANES]; SLOTS]);
+        for (i, r) in raw.iter().enumerate() {
+            for (col, &src) in columns.iter_mut().zip(&SLOT_SRC) {
+                col[i] = r[src];
+            }
+        }
+        LightFieldDescriptor { raw, columns }
     }
 
     /// The quantised ART coefficients of one image (`set` and `view` below 10).
@@ -178,7 +208,7 @@ impl LightFieldDescriptor {
     /// # Panics
     /// If `set` or `view` is 10 or more.
     pub fn art(&self, set: usize, view: usize) -> &[u8] {
-        &self.views[set * VIEWS + view][..ART_COEFFS]
+        &self.raw[set * VIEWS + view][..ART_COEFFS]
     }
 
     /// The quantised Fourier coefficients of one image.
@@ -186,7 +216,7 @@ impl LightFieldDescriptor {
     /// # Panics
     /// If `set` or `view` is 10 or more.
     pub fn fourier(&self, set: usize, view: usize) -> &[u8] {
-        &self.views[set * VIEWS + view][FD_AT..FD_AT + FD_COEFFS]
+        &self.raw[set * VIEWS + view][FD_AT..FD_AT + FD_COEFFS]
     }
 
     /// The quantised circularity of one image.
@@ -194,7 +224,7 @@ impl LightFieldDescriptor {
     /// # Panics
     /// If `set` or `view` is 10 or more.
     pub fn circularity(&self, set: usize, view: usize) -> u8 {
-        self.views[set * VIEWS + view][CIR_AT]
+        self.raw[set * VIEWS + view][CIR_AT]
     }
 
     /// The quantised eccentricity of one image.
@@ -202,7 +232,7 @@ impl LightFieldDescriptor {
     /// # Panics
     /// If `set` or `view` is 10 or more.
     pub fn eccentricity(&self, set: usize, view: usize) -> u8 {
-        self.views[set * VIEWS + view][ECC_AT]
+        self.raw[set * VIEWS + view][ECC_AT]
     }
 
     /// The LFD distance of v1.8 (with the source eccentricity read, as the original program
@@ -211,47 +241,83 @@ impl LightFieldDescriptor {
     ///
     /// `a.distance(b)` equals v1.8's `Distance a b`; it is symmetric and `d(a, a) = 0`.
     pub fn distance(&self, other: &Self) -> u32 {
-        // cost[j][i]: view i of self (camera set major) against view j of other.
-        let mut cost = [[0u16; IMAGES]; IMAGES];
-        for (row, b) in cost.iter_mut().zip(&other.views) {
-            for (c, a) in row.iter_mut().zip(&self.views) {
-                *c = sad(a, b) as u16; // at most 58 × 255 < 2^16
-            }
+        let rots = rotation_indices();
+        // cost[j][i]: view i of self against view j of other (camera set major), at most
+        // 58 × 255 < 2^16.
+        let mut cost = [[0u16; LANES]; IMAGES];
+        for (row, b) in cost.iter_mut().zip(&other.raw) {
+            view_costs(&self.columns, b, row);
         }
-        let perms = rotation_perms();
-        let mut best = u32::MAX;
-        let mut block = [[0u16; VIEWS]; VIEWS];
+        // A lower bound of each camera-set pair: every matched view costs at least the
+        // smallest cost of its row.
+        let mut order = [(0u32, 0u8, 0u8); CAMERA_SETS * CAMERA_SETS];
         for sb in 0..CAMERA_SETS {
             for sa in 0..CAMERA_SETS {
-                // Lower bound: each matched view costs at least its row minimum.
                 let mut bound = 0u32;
-                for (m, brow) in block.iter_mut().enumerate() {
-                    brow.copy_from_slice(&cost[sb * VIEWS + m][sa * VIEWS..(sa + 1) * VIEWS]);
-                    bound += u32::from(brow.iter().copied().min().unwrap_or(0));
+                for row in &cost[sb * VIEWS..(sb + 1) * VIEWS] {
+                    let r = &row[sa * VIEWS..(sa + 1) * VIEWS];
+                    bound += u32::from(r.iter().copied().min().unwrap_or(0));
                 }
-                if bound >= best {
-                    continue;
-                }
-                for perm in perms {
-                    let mut s = 0u32;
-                    for m in 0..VIEWS {
-                        s += u32::from(block[m][perm[m] as usize]);
-                    }
-                    best = best.min(s);
-                }
+                order[sb * CAMERA_SETS + sa] = (bound, sb as u8, sa as u8);
             }
+        }
+        order.sort_unstable();
+        // Most promising camera-set pairs first, until the bound reaches the best found.
+        let mut best = u32::MAX;
+        let mut block: Block = [0; 128];
+        for &(bound, sb, sa) in &order {
+            if bound >= best {
+                break;
+            }
+            let (sb, sa) = (usize::from(sb), usize::from(sa));
+            for m in 0..VIEWS {
+                let row = &cost[sb * VIEWS + m][sa * VIEWS..(sa + 1) * VIEWS];
+                block[m * VIEWS..(m + 1) * VIEWS].copy_from_slice(row);
+            }
+            best = best.min(best_rotation(&block, rots));
         }
         best
     }
 }
 
-fn pack(art: &[u8], fd: &[u8], cir: u8, ecc: u8) -> View {
-    let mut v = [0u8; VIEW_BYTES];
+/// The weighted v1.8 view distances of one image `b` (raw bytes) against every image of a
+/// descriptor (its columns), into `out[image]`.
+#[inline]
+fn view_costs(columns: &[Column; SLOTS], b: &Raw, out: &mut [u16; LANES]) {
+    let mut w1 = [0u16; LANES];
+    let mut w2 = [0u16; LANES];
+    for (k, col) in columns.iter().enumerate() {
+        let bk = b[SLOT_SRC[k]];
+        let acc = if k < WEIGHT1 { &mut w1 } else { &mut w2 };
+        for (x, &a) in acc.iter_mut().zip(col) {
+            // |a - bk| as saturating differences: stays in u8 lanes (`abs_diff` widens).
+            *x += u16::from(a.saturating_sub(bk) | bk.saturating_sub(a));
+        }
+    }
+    for ((o, &x), &y) in out.iter_mut().zip(&w1).zip(&w2) {
+        *o = x + 2 * y;
+    }
+}
+
+/// The smallest summed cost over the 60 rotations of one camera-set pair's view costs.
+#[inline]
+fn best_rotation(block: &Block, rots: &[[u8; VIEWS]; ROTATIONS]) -> u32 {
+    let mut best = u32::MAX;
+    for idx in rots {
+        let mut s = 0u32;
+        for &k in idx {
+            s += u32::from(block[usize::from(k & 127)]);
+        }
+        best = best.min(s);
+    }
+    best
+}
+
+fn raw_image(art: &[u8], fd: &[u8], cir: u8, ecc: u8) -> Raw {
+    let mut v = [0u8; RAW_BYTES];
     v[..ART_COEFFS].copy_from_slice(art);
     v[FD_AT..FD_AT + FD_COEFFS].copy_from_slice(fd);
-    v[FD2_AT..FD2_AT + FD_COEFFS].copy_from_slice(fd);
     v[CIR_AT] = cir;
-    v[CIR_AT + 1] = cir;
     v[ECC_AT] = ecc;
     v
 }
@@ -264,7 +330,7 @@ fn render_set(mesh: &NormalisedMesh, set: usize, images: &mut [Vec<u8>]) {
     }
 }
 
-fn camera_set_views(mesh: &NormalisedMesh, set: usize) -> [View; VIEWS] {
+fn camera_set_views(mesh: &NormalisedMesh, set: usize) -> [Raw; VIEWS] {
     let mut images = vec![vec![0u8; PIXELS]; VIEWS];
     render_set(mesh, set, &mut images);
     let centers: Vec<(f64, f64)> = images.iter().map(|img| find_center(img)).collect();
@@ -280,7 +346,7 @@ fn camera_set_views(mesh: &NormalisedMesh, set: usize) -> [View; VIEWS] {
         let c = circularity(img);
         let qa: [u8; ART_COEFFS] = a.map(|v| quantise(v, 256.0));
         let qf: [u8; FD_COEFFS] = f.map(|v| quantise(v, 512.0));
-        pack(&qa, &qf, quantise(c, 256.0), quantise(e, 256.0))
+        raw_image(&qa, &qf, quantise(c, 256.0), quantise(e, 256.0))
     })
 }
 
