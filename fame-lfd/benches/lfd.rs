@@ -1,27 +1,95 @@
-//! Benchmarks: descriptor extraction, one distance, and a distance matrix.
+//! Benchmarks: the descriptor of a real IKEA mesh, one distance (single thread), and the
+//! distance matrix of 100 shapes of the shipped library.
+//!
+//! `FAME_SHARED` overrides the shared folder (default `../shared` from the workspace); the
+//! box-chair fixture stands in for the IKEA mesh when it is absent.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use fame_geom::Shape;
 use fame_geom::testutil::{box_chair, box_table};
 use fame_lfd::{LightFieldDescriptor, distance_matrix};
 use std::hint::black_box;
+use std::path::{Path, PathBuf};
+
+fn shared() -> PathBuf {
+    std::env::var_os("FAME_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared"))
+}
+
+/// The IKEA chair `chair_agam_0005`, or the box-chair fixture.
+fn ikea_chair() -> (String, Shape) {
+    let path = shared().join("data/ikea-furniture/objects/chair_agam_0005.xml");
+    match fame_geom::io::read_mjcf(&path) {
+        Ok(import) => ("chair_agam_0005".into(), import.shape),
+        Err(e) => {
+            eprintln!("{}: {e}; using the box chair", path.display());
+            ("box_chair".into(), box_chair())
+        }
+    }
+}
+
+fn glbs(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    paths.sort();
+    for p in paths {
+        if p.is_dir() {
+            glbs(&p, out);
+        } else if p.extension().is_some_and(|e| e == "glb") {
+            out.push(p);
+        }
+    }
+}
+
+/// Descriptors of the first 100 shapes of the shipped library (repeated if fewer).
+fn library_descriptors() -> Vec<LightFieldDescriptor> {
+    let mut paths = Vec::new();
+    glbs(
+        &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data/library"),
+        &mut paths,
+    );
+    let mut ds: Vec<LightFieldDescriptor> = paths
+        .iter()
+        .take(100)
+        .filter_map(|p| fame_geom::io::read_glb(p).ok())
+        .filter_map(|s| LightFieldDescriptor::from_shape(&s).ok())
+        .collect();
+    if ds.is_empty() {
+        for s in [box_chair(), box_table()] {
+            ds.push(LightFieldDescriptor::from_shape(&s).expect("fixture descriptor"));
+        }
+    }
+    let n = ds.len();
+    for i in n..100 {
+        ds.push(ds[i % n].clone());
+    }
+    ds
+}
 
 fn bench(c: &mut Criterion) {
-    let chair = box_chair();
-    let table = box_table();
-    c.bench_function("descriptor/box_chair", |b| {
+    let (name, chair) = ikea_chair();
+    let mut g = c.benchmark_group("descriptor");
+    g.sample_size(10);
+    g.bench_function(&name, |b| {
         b.iter(|| LightFieldDescriptor::from_shape(black_box(&chair)))
     });
+    g.finish();
+
     let a = LightFieldDescriptor::from_shape(&chair).expect("chair descriptor");
-    let t = LightFieldDescriptor::from_shape(&table).expect("table descriptor");
-    c.bench_function("distance/chair_table", |b| {
+    let t = LightFieldDescriptor::from_shape(&box_table()).expect("table descriptor");
+    c.bench_function("distance/pair_single_thread", |b| {
         b.iter(|| black_box(&a).distance(black_box(&t)))
     });
-    let set: Vec<LightFieldDescriptor> = (0..20)
-        .map(|i| if i % 2 == 0 { a.clone() } else { t.clone() })
-        .collect();
+
+    let set = library_descriptors();
     let mut g = c.benchmark_group("matrix");
     g.sample_size(10);
-    g.bench_function("20_shapes", |b| b.iter(|| distance_matrix(black_box(&set))));
+    g.bench_function("100_library_shapes", |b| {
+        b.iter(|| distance_matrix(black_box(&set)))
+    });
     g.finish();
 }
 

@@ -10,6 +10,7 @@ fn main() {
         Err(_) => fame_geom::testutil::box_chair(),
     };
     let table = fame_geom::testutil::box_table();
+    eprintln!("triangles: {}", tri_count(&shape));
     let mode = std::env::args().nth(1).unwrap_or_default();
     let n: usize = std::env::args()
         .nth(2)
@@ -111,4 +112,8 @@ fn library() -> Vec<LightFieldDescriptor> {
         .filter_map(|p| fame_geom::io::read_glb(p).ok())
         .filter_map(|s| LightFieldDescriptor::from_shape(&s).ok())
         .collect()
+}
+#[allow(dead_code)]
+fn tri_count(s: &fame_geom::Shape) -> usize {
+    s.parts.iter().map(|p| p.mesh.triangles().len()).sum()
 }

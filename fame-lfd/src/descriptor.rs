@@ -4,7 +4,7 @@ use crate::camera::{CAMERA_SETS, ROTATIONS, VIEWS, align_table, camera_sets};
 use crate::error::LfdError;
 use crate::features::{
     ART_COEFFS, ArtScratch, FD_COEFFS, FdScratch, art, circularity, eccentricity, find_center,
-    find_radius, fourier_descriptor, quantise,
+    find_radius, foreground_box, fourier_descriptor, quantise,
 };
 use crate::render::{NormalisedMesh, PIXELS, Rasterizer};
 use fame_geom::{Mesh, Shape};
@@ -340,10 +340,11 @@ fn camera_set_views(mesh: &NormalisedMesh, set: usize) -> [Raw; VIEWS] {
     std::array::from_fn(|i| {
         let (cx, cy) = centers[i];
         let img = &images[i];
-        let a = art(img, cx, cy, radius, &mut art_scratch);
+        let bx = foreground_box(img);
+        let a = art(img, cx, cy, radius, bx, &mut art_scratch);
         let f = fourier_descriptor(img, cx, cy, &mut fd_scratch);
-        let e = eccentricity(img, cx, cy);
-        let c = circularity(img);
+        let e = eccentricity(img, cx, cy, bx);
+        let c = circularity(img, bx);
         let qa: [u8; ART_COEFFS] = a.map(|v| quantise(v, 256.0));
         let qf: [u8; FD_COEFFS] = f.map(|v| quantise(v, 512.0));
         raw_image(&qa, &qf, quantise(c, 256.0), quantise(e, 256.0))

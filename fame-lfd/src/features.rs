@@ -129,6 +129,7 @@ pub(crate) fn art(
     cx: f64,
     cy: f64,
     radius: f64,
+    bx: FgBox,
     scratch: &mut ArtScratch,
 ) -> [f64; ART_COEFFS] {
     let mut out = [0.0; ART_COEFFS];
@@ -138,9 +139,10 @@ pub(crate) fn art(
     let r_radius = LUT_RADIUS / radius;
     let lut = art_lut();
     let mut count = 0usize;
-    for y in 0..IMAGE_SIZE {
-        let row = &img[y * W..(y + 1) * W];
-        for (x, &v) in row.iter().enumerate() {
+    let (x0, x1, y0, y1) = bx.unwrap_or((0, 0, 0, 0));
+    for y in y0..y1 {
+        let row = &img[y * W + x0..y * W + x1];
+        for (x, &v) in (x0..).zip(row) {
             if v == BG {
                 continue;
             }
@@ -197,12 +199,13 @@ pub(crate) fn art(
 }
 
 /// Eccentricity from second moments about the centre, clipped to 1 (0 for < 2 pixels).
-pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64) -> f64 {
+pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64, bx: FgBox) -> f64 {
     let (mut i11, mut i02, mut i20) = (0.0f64, 0.0f64, 0.0f64);
     let mut count = 0usize;
-    for y in 0..IMAGE_SIZE {
+    let (x0, x1, y0, y1) = bx.unwrap_or((0, 0, 0, 0));
+    for y in y0..y1 {
         let dy = y as f64 - cy;
-        for (x, &v) in img[y * W..(y + 1) * W].iter().enumerate() {
+        for (x, &v) in (x0..).zip(&img[y * W + x0..y * W + x1]) {
             if v < BG {
                 let dx = x as f64 - cx;
                 i02 += dy * dy;
@@ -223,11 +226,12 @@ pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64) -> f64 {
 
 /// Circularity 4πA/p², A the pixel count and p the number of foreground pixels with a
 /// background 8-neighbour inside the image, clipped to 1 (0 when p = 0).
-pub(crate) fn circularity(img: &[u8]) -> f64 {
+pub(crate) fn circularity(img: &[u8], bx: FgBox) -> f64 {
     let mut area = 0i64;
     let mut perimeter = 0i64;
-    for y in 0..IMAGE_SIZE {
-        for x in 0..IMAGE_SIZE {
+    let (x0, x1, y0, y1) = bx.unwrap_or((0, 0, 0, 0));
+    for y in y0..y1 {
+        for x in x0..x1 {
             if img[y * W + x] == BG {
                 continue;
             }
@@ -340,57 +344,87 @@ fn trace_contour(img: &[u8], contour: &mut Vec<(i16, i16)>, mask: &mut [u8]) -> 
 
 /// v1.8's `IsMultiPart`: floods the outside of the traced contour (4-connected, from the
 /// image border) and reports whether at most 95 % of the foreground lies inside it.
-fn is_multi_part(mask: &mut [u8], img: &[u8], queue: &mut Vec<u32>) -> bool {
+///
+/// `mask` holds 255 on the `contour` points and 0 elsewhere. Everything outside the
+/// contour's bounding box grown by one pixel is reachable from the border, so the flood
+/// runs inside that window only, seeded from its boundary; the result equals v1.8's
+/// whole-image flood ([`is_multi_part_whole`] in the tests).
+fn is_multi_part(
+    mask: &mut [u8],
+    img: &[u8],
+    contour: &[(i16, i16)],
+    queue: &mut Vec<u32>,
+) -> bool {
     const OUT: u8 = 128;
-    queue.clear();
-    for i in 0..W {
-        for idx in [i, PIXELS - W + i, i * W, i * W + W - 1] {
-            if mask[idx] != OUT {
-                mask[idx] = OUT;
-                queue.push(idx as u32);
+    let total = img.iter().filter(|&&v| v < BG).count();
+    let mut inside = 0usize;
+    if let (Some(x0), Some(x1), Some(y0), Some(y1)) = (
+        contour.iter().map(|p| p.0).min(),
+        contour.iter().map(|p| p.0).max(),
+        contour.iter().map(|p| p.1).min(),
+        contour.iter().map(|p| p.1).max(),
+    ) {
+        // Window [wx0, wx1] × [wy0, wy1], inclusive.
+        let wx0 = (x0 as usize).saturating_sub(1);
+        let wy0 = (y0 as usize).saturating_sub(1);
+        let wx1 = (x1 as usize + 1).min(W - 1);
+        let wy1 = (y1 as usize + 1).min(W - 1);
+        queue.clear();
+        for y in wy0..=wy1 {
+            let edge_row = y == wy0 || y == wy1;
+            for x in wx0..=wx1 {
+                if edge_row || x == wx0 || x == wx1 {
+                    let idx = y * W + x;
+                    if mask[idx] != OUT {
+                        mask[idx] = OUT;
+                        queue.push(idx as u32);
+                    }
+                }
             }
         }
-    }
-    while let Some(idx) = queue.pop() {
-        let idx = idx as usize;
-        let (x, y) = (idx % W, idx / W);
-        let mut visit = |n: usize| {
-            let (nx, ny) = (n % W, n / W);
-            if (1..W - 1).contains(&nx) && (1..W - 1).contains(&ny) && mask[n] == 0 {
-                mask[n] = OUT;
-                queue.push(n as u32);
+        while let Some(idx) = queue.pop() {
+            let idx = idx as usize;
+            let (x, y) = (idx % W, idx / W);
+            let mut visit = |n: usize| {
+                let (nx, ny) = (n % W, n / W);
+                if nx > wx0 && nx < wx1 && ny > wy0 && ny < wy1 && mask[n] == 0 {
+                    mask[n] = OUT;
+                    queue.push(n as u32);
+                }
+            };
+            if x > 0 {
+                visit(idx - 1);
             }
-        };
-        if x > 0 {
-            visit(idx - 1);
-        }
-        if x + 1 < W {
-            visit(idx + 1);
-        }
-        if y > 0 {
-            visit(idx - W);
-        }
-        if y + 1 < W {
-            visit(idx + W);
-        }
-    }
-    let (mut inside, mut outside) = (0usize, 0usize);
-    for (m, &v) in mask.iter().zip(img) {
-        if v < BG {
-            if *m == OUT {
-                outside += 1;
-            } else {
-                inside += 1;
+            if x + 1 < W {
+                visit(idx + 1);
+            }
+            if y > 0 {
+                visit(idx - W);
+            }
+            if y + 1 < W {
+                visit(idx + W);
             }
         }
+        for y in wy0..=wy1 {
+            let row = y * W + wx0..=y * W + wx1;
+            inside += mask[row.clone()]
+                .iter()
+                .zip(&img[row])
+                .filter(|&(&m, &v)| v < BG && m != OUT)
+                .count();
+        }
     }
+    let outside = total - inside;
     let ratio = inside as f64 / (inside + outside) as f64;
     // NaN (no foreground) counts as multi-part, as in v1.8.
     ratio.partial_cmp(&0.95) != Some(std::cmp::Ordering::Greater)
 }
 
+/// Columns and rows holding foreground, as a half-open box `(x0, x1, y0, y1)`, or `None`.
+pub(crate) type FgBox = Option<(usize, usize, usize, usize)>;
+
 /// Rows and columns holding foreground, as a half-open box, or `None`.
-fn foreground_box(img: &[u8]) -> Option<(usize, usize, usize, usize)> {
+pub(crate) fn foreground_box(img: &[u8]) -> Option<(usize, usize, usize, usize)> {
     let (mut x0, mut x1, mut y0, mut y1) = (usize::MAX, 0, usize::MAX, 0);
     for y in 0..IMAGE_SIZE {
         let row = &img[y * W..(y + 1) * W];
@@ -575,7 +609,7 @@ pub(crate) fn fourier_descriptor(
         }
         return multi_part_path(img, cx, cy, s, None);
     };
-    if is_multi_part(&mut s.mask, img, &mut s.queue) {
+    if is_multi_part(&mut s.mask, img, &s.contour, &mut s.queue) {
         return multi_part_path(img, cx, cy, s, Some(first));
     }
     spectrum(&s.contour, cx, cy, &mut s.signal, &mut s.planner, &mut out);
@@ -593,17 +627,17 @@ fn multi_part_path(
     if first.is_none() {
         // v1.8 runs IsMultiPart on the mask left by the failed trace (all zero but the
         // start pixel): every foreground pixel then counts as inside unless flooded.
-        if !is_multi_part(&mut s.mask, img, &mut s.queue) {
+        if !is_multi_part(&mut s.mask, img, &s.contour, &mut s.queue) {
             return out;
         }
     }
     s.buff.copy_from_slice(img);
     grow(&mut s.buff, &mut s.backup, false);
     let _ = trace_contour(&s.buff, &mut s.contour, &mut s.mask);
-    if is_multi_part(&mut s.mask, &s.buff, &mut s.queue) {
+    if is_multi_part(&mut s.mask, &s.buff, &s.contour, &mut s.queue) {
         grow(&mut s.buff, &mut s.backup, true);
         let _ = trace_contour(&s.buff, &mut s.contour, &mut s.mask);
-        if is_multi_part(&mut s.mask, &s.buff, &mut s.queue) {
+        if is_multi_part(&mut s.mask, &s.buff, &s.contour, &mut s.queue) {
             s.buff.copy_from_slice(img);
             fill_bounding_box(&mut s.buff);
         }
@@ -669,6 +703,104 @@ pub(crate) fn quantise(c: f64, scale: f64) -> u8 {
 mod tests {
     use super::*;
 
+    /// v1.8's `IsMultiPart` as written: floods the outside of the traced contour (4-connected, from the
+    /// image border) and reports whether at most 95 % of the foreground lies inside it.
+    fn is_multi_part_whole(mask: &mut [u8], img: &[u8], queue: &mut Vec<u32>) -> bool {
+        const OUT: u8 = 128;
+        queue.clear();
+        for i in 0..W {
+            for idx in [i, PIXELS - W + i, i * W, i * W + W - 1] {
+                if mask[idx] != OUT {
+                    mask[idx] = OUT;
+                    queue.push(idx as u32);
+                }
+            }
+        }
+        while let Some(idx) = queue.pop() {
+            let idx = idx as usize;
+            let (x, y) = (idx % W, idx / W);
+            let mut visit = |n: usize| {
+                let (nx, ny) = (n % W, n / W);
+                if (1..W - 1).contains(&nx) && (1..W - 1).contains(&ny) && mask[n] == 0 {
+                    mask[n] = OUT;
+                    queue.push(n as u32);
+                }
+            };
+            if x > 0 {
+                visit(idx - 1);
+            }
+            if x + 1 < W {
+                visit(idx + 1);
+            }
+            if y > 0 {
+                visit(idx - W);
+            }
+            if y + 1 < W {
+                visit(idx + W);
+            }
+        }
+        let (mut inside, mut outside) = (0usize, 0usize);
+        for (m, &v) in mask.iter().zip(img) {
+            if v < BG {
+                if *m == OUT {
+                    outside += 1;
+                } else {
+                    inside += 1;
+                }
+            }
+        }
+        let ratio = inside as f64 / (inside + outside) as f64;
+        // NaN (no foreground) counts as multi-part, as in v1.8.
+        ratio.partial_cmp(&0.95) != Some(std::cmp::Ordering::Greater)
+    }
+
+    #[test]
+    fn windowed_flood_equals_whole_image_flood() {
+        // Blobs, rings and noise: traced, then both floods on the same mask.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut s = FdScratch::default();
+        let mut mask2 = vec![0u8; PIXELS];
+        let mut queue2 = Vec::new();
+        let mut multi = 0;
+        for case in 0..60 {
+            let mut img = vec![BG; PIXELS];
+            let blobs = 1 + (next() % 4) as usize;
+            for _ in 0..blobs {
+                let cx = (next() % 256) as f64;
+                let cy = (next() % 256) as f64;
+                let r = 2.0 + (next() % 60) as f64;
+                let hole = if case % 3 == 0 { r * 0.5 } else { -1.0 };
+                for y in 0..W {
+                    for x in 0..W {
+                        let d = ((x as f64 - cx).powi(2) + (y as f64 - cy).powi(2)).sqrt();
+                        if d <= r && d > hole {
+                            img[y * W + x] = FG;
+                        }
+                    }
+                }
+            }
+            for _ in 0..(next() % 50) {
+                img[(next() % PIXELS as u64) as usize] = FG;
+            }
+            if trace_contour(&img, &mut s.contour, &mut s.mask).is_none() {
+                continue;
+            }
+            mask2.copy_from_slice(&s.mask);
+            let fast = is_multi_part(&mut s.mask, &img, &s.contour, &mut s.queue);
+            let whole = is_multi_part_whole(&mut mask2, &img, &mut queue2);
+            assert_eq!(fast, whole, "case {case}");
+            multi += usize::from(fast);
+        }
+        // Both outcomes occur.
+        assert!(multi > 5 && multi < 55, "{multi}");
+    }
+
     fn disc(cx: f64, cy: f64, r: f64) -> Vec<u8> {
         let mut img = vec![BG; PIXELS];
         for y in 0..W {
@@ -696,15 +828,16 @@ mod tests {
         let img = disc(128.0, 128.0, 40.0);
         let (cx, cy) = find_center(&img);
         assert_eq!((cx, cy), (128.0, 128.0));
-        assert!(eccentricity(&img, cx, cy) < 1e-3);
-        let c = circularity(&img);
+        let bx = foreground_box(&img);
+        assert!(eccentricity(&img, cx, cy, bx) < 1e-3);
+        let c = circularity(&img, bx);
         assert!(c > 0.5 && c <= 1.0, "{c}");
         let mut s = FdScratch::default();
         let fd = fourier_descriptor(&img, cx, cy, &mut s);
         assert!(fd.iter().all(|&v| v < 0.02), "{fd:?}");
         let r = find_radius(std::slice::from_ref(&img), &[(cx, cy)]);
         assert!((r - 40.0).abs() < 1e-9);
-        let a = art(&img, cx, cy, r, &mut ArtScratch::default());
+        let a = art(&img, cx, cy, r, bx, &mut ArtScratch::default());
         // Angular coefficients of a centred disc vanish; radial ones do not.
         assert!(a[2..].iter().all(|&v| v < 0.01), "{a:?}");
         assert!(a[0] > 0.1);
@@ -720,7 +853,7 @@ mod tests {
         let mut s = FdScratch::default();
         let single = trace_contour(&img, &mut s.contour, &mut s.mask);
         assert!(single.is_some());
-        assert!(is_multi_part(&mut s.mask, &img, &mut s.queue));
+        assert!(is_multi_part(&mut s.mask, &img, &s.contour, &mut s.queue));
         let fd = fourier_descriptor(&img, cx, cy, &mut s);
         // The bridged outline is elongated: a strong second harmonic.
         assert!(fd[1] > 0.05, "{fd:?}");

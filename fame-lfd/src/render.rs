@@ -154,10 +154,7 @@ impl Rasterizer {
             // glOrtho(-1, 1, -1, 1, 0, 2) keeps x and y; the window framebuffer flips y.
             let xw = x * 128.0 + 128.0;
             let yw = y * -128.0 + 128.0;
-            [
-                ((xw - 0.5) * 256.0).round_ties_even() as i64,
-                ((yw - 0.5) * 256.0).round_ties_even() as i64,
-            ]
+            [rint((xw - 0.5) * 256.0), rint((yw - 0.5) * 256.0)]
         }));
         for t in &mesh.triangles {
             let p = [
@@ -167,6 +164,18 @@ impl Rasterizer {
             ];
             fill_triangle(p, image);
         }
+    }
+}
+
+/// Round half to even, as `f32::round_ties_even` (which calls `rintf` without SSE4.1):
+/// adding and subtracting 1.5 × 2^23 rounds in the FPU's default mode when |v| < 2^22.
+#[inline]
+fn rint(v: f32) -> i64 {
+    const MAGIC: f32 = 12_582_912.0;
+    if v.abs() < 4_194_304.0 {
+        ((v + MAGIC) - MAGIC) as i64
+    } else {
+        v.round_ties_even() as i64
     }
 }
 
@@ -231,6 +240,19 @@ fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rint_rounds_half_to_even() {
+        for i in -2000..2000 {
+            for f in [0.0f32, 0.25, 0.5, 0.75, 0.499_999_97, 0.500_000_06] {
+                let v = i as f32 + f;
+                assert_eq!(rint(v), v.round_ties_even() as i64, "{v}");
+                assert_eq!(rint(v * 37.0), (v * 37.0).round_ties_even() as i64, "{v}");
+            }
+        }
+        assert_eq!(rint(1.0e7), 10_000_000);
+        assert_eq!(rint(-8_388_609.0), -8_388_609);
+    }
 
     #[test]
     fn last_below_is_exact() {
