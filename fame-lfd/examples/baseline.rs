@@ -5,12 +5,16 @@
 //! cargo run --release -p fame-lfd --example baseline -- /tmp/lfd-compare
 //! ```
 //!
-//! Meshes: every OBJ under `shared/data/sweethome3d-furniture` plus four box fixtures. Each
-//! is rewritten by `lfd-baseline normalize`, described by the baseline (`matrix --keep`) and
+//! Meshes: 24 shapes of the shipped library (`data/library/**/*.glb`, every fifth in path
+//! order, so that the categories are spread), every OBJ under
+//! `shared/data/sweethome3d-furniture`, and four box fixtures. Each is rewritten by
+//! `lfd-baseline normalize`, described by the baseline (`matrix --keep`) and
 //! by this crate from the same file. Printed: the share of images whose quantised bytes are
 //! identical (all 47, and per feature), whether our distance on the baseline's descriptors
-//! reproduces its matrix, the Spearman rank correlation of the two distance matrices, and
-//! timings. `FAME_SHARED` overrides the shared folder (default `../shared` from the
+//! reproduces its matrix, the Spearman rank correlation of the two distance matrices (over
+//! all meshes and over the library shapes alone), and timings measured in the same run: the
+//! descriptor per mesh and the distance per pair on one thread, each with its ratio to the
+//! baseline. `FAME_SHARED` overrides the shared folder (default `../shared` from the
 //! workspace).
 
 use fame_geom::math::Vector;
@@ -23,13 +27,16 @@ use std::time::Instant;
 
 type Res<T> = Result<T, Box<dyn std::error::Error>>;
 
+/// Number of shipped library shapes in the comparison.
+const LIBRARY_SHAPES: usize = 24;
+
 fn shared() -> PathBuf {
     std::env::var_os("FAME_SHARED")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared"))
 }
 
-fn find_objs(dir: &Path, out: &mut Vec<PathBuf>) {
+fn find_files(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
     };
@@ -37,8 +44,8 @@ fn find_objs(dir: &Path, out: &mut Vec<PathBuf>) {
     paths.sort();
     for p in paths {
         if p.is_dir() {
-            find_objs(&p, out);
-        } else if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj")) {
+            find_files(&p, ext, out);
+        } else if p.extension().is_some_and(|e| e.eq_ignore_ascii_case(ext)) {
             out.push(p);
         }
     }
@@ -152,7 +159,24 @@ fn main() -> Res<()> {
     let keep = out.join("keep");
     let _ = std::fs::remove_dir_all(&keep);
     let mut sources = Vec::new();
-    find_objs(&shared().join("data/sweethome3d-furniture"), &mut sources);
+    let mut glbs = Vec::new();
+    find_files(
+        &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data/library"),
+        "glb",
+        &mut glbs,
+    );
+    for (k, glb) in glbs.iter().step_by(5).take(LIBRARY_SHAPES).enumerate() {
+        let shape = fame_geom::io::read_glb(glb)?;
+        let p = out.join("in").join(format!("lib{k:02}.obj"));
+        write_shape_obj(&shape, &p)?;
+        sources.push(p);
+    }
+    let library = sources.len();
+    find_files(
+        &shared().join("data/sweethome3d-furniture"),
+        "obj",
+        &mut sources,
+    );
     for (name, shape) in [
         ("box_chair", box_chair()),
         ("box_table", box_table()),
@@ -241,7 +265,7 @@ fn main() -> Res<()> {
         }
     }
     let images = (n * 100) as f64;
-    println!("meshes: {n}");
+    println!("meshes: {n} ({library} from the shipped library)");
     println!(
         "identical image bytes: {:.1} % (ART {:.1} %, FD {:.1} %, circularity {:.1} %, eccentricity {:.1} %)",
         100.0 * same as f64 / images,
@@ -282,6 +306,18 @@ fn main() -> Res<()> {
         xa.len(),
         spearman(&xa, &xb)
     );
+    let (mut la, mut lb) = (Vec::new(), Vec::new());
+    for i in 0..library {
+        for j in i + 1..library {
+            la.push(f64::from(m.get(i, j)));
+            lb.push(f64::from(base[i * n + j]));
+        }
+    }
+    println!(
+        "Spearman over the {library} library shapes ({} pairs): {:.4}",
+        la.len(),
+        spearman(&la, &lb)
+    );
     let mut row_rho = Vec::new();
     for i in 0..n {
         let a: Vec<f64> = (0..n)
@@ -316,13 +352,40 @@ fn main() -> Res<()> {
         base_total / ours_total
     );
     let pairs = (n * (n - 1) / 2) as f64;
+    // One thread: every pair of the upper triangle, in turn.
+    let t = Instant::now();
+    let mut check = 0u64;
+    for i in 0..n {
+        for j in i + 1..n {
+            check += u64::from(ours[i].distance(&ours[j]));
+        }
+    }
+    let single = t.elapsed().as_secs_f64() / pairs;
+    let base_pair = stderr
+        .lines()
+        .find_map(|l| {
+            let (head, _) = l.split_once(" us a pair")?;
+            head.rsplit(' ')
+                .next()?
+                .trim_start_matches('(')
+                .parse::<f64>()
+                .ok()
+        })
+        .map(|us| us * 1e-6);
     println!(
-        "distance time: ours {:.1} us per pair ({} threads' matrix {:.1} ms, on baseline descriptors {:.1} ms)",
-        1e6 * t_ours / pairs,
+        "distance time: ours {:.1} us per pair on one thread (checksum {check}), {} threads' matrix {:.1} ms ({:.1} us per pair; on baseline descriptors {:.1} ms)",
+        1e6 * single,
         rayon_threads(),
         1e3 * t_ours,
+        1e6 * t_ours / pairs,
         1e3 * t_theirs
     );
+    if let Some(bp) = base_pair {
+        println!(
+            "distance ratio (baseline per pair / ours on one thread): {:.1}x",
+            bp / single
+        );
+    }
     if let Some(line) = stderr.lines().find(|l| l.contains("a pair")) {
         println!("baseline: {}", line.trim());
     }

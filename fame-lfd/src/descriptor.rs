@@ -3,10 +3,10 @@
 use crate::camera::{CAMERA_SETS, ROTATIONS, VIEWS, align_table, camera_sets};
 use crate::error::LfdError;
 use crate::features::{
-    ART_COEFFS, ArtScratch, FD_COEFFS, FdScratch, art, circularity, eccentricity, find_center,
-    find_radius, foreground_box, fourier_descriptor, quantise,
+    ART_COEFFS, ArtScratch, Extents, FD_COEFFS, FdScratch, art, circularity, eccentricity,
+    find_center, find_radius, fourier_descriptor, quantise,
 };
-use crate::render::{NormalisedMesh, PIXELS, Rasterizer};
+use crate::render::{IMAGE_SIZE, NormalisedMesh, PIXELS, Rasterizer};
 use fame_geom::{Mesh, Shape};
 use std::sync::OnceLock;
 
@@ -322,29 +322,33 @@ fn raw_image(art: &[u8], fd: &[u8], cir: u8, ecc: u8) -> Raw {
     v
 }
 
-/// Renders the 10 views of one camera set into `images`.
-fn render_set(mesh: &NormalisedMesh, set: usize, images: &mut [Vec<u8>]) {
+/// Renders the 10 views of one camera set into `images`, with their row extents.
+fn render_set(mesh: &NormalisedMesh, set: usize, images: &mut [Vec<u8>], ext: &mut [Extents]) {
     let mut raster = Rasterizer::default();
-    for (img, eye) in images.iter_mut().zip(&camera_sets()[set][..VIEWS]) {
-        raster.render(mesh, *eye, img);
+    for ((img, ext), eye) in images
+        .iter_mut()
+        .zip(ext.iter_mut())
+        .zip(&camera_sets()[set][..VIEWS])
+    {
+        raster.render(mesh, *eye, img, ext);
     }
 }
 
 fn camera_set_views(mesh: &NormalisedMesh, set: usize) -> [Raw; VIEWS] {
     let mut images = vec![vec![0u8; PIXELS]; VIEWS];
-    render_set(mesh, set, &mut images);
-    let centers: Vec<(f64, f64)> = images.iter().map(|img| find_center(img)).collect();
-    let radius = find_radius(&images, &centers);
+    let mut extents = vec![[(0u16, 0u16); IMAGE_SIZE]; VIEWS];
+    render_set(mesh, set, &mut images, &mut extents);
+    let centers: Vec<(f64, f64)> = extents.iter().map(find_center).collect();
+    let radius = find_radius(&extents, &centers);
     let mut art_scratch = ArtScratch::default();
     let mut fd_scratch = FdScratch::default();
     std::array::from_fn(|i| {
         let (cx, cy) = centers[i];
-        let img = &images[i];
-        let bx = foreground_box(img);
-        let a = art(img, cx, cy, radius, bx, &mut art_scratch);
+        let (img, ext) = (&images[i], &extents[i]);
+        let a = art(img, cx, cy, radius, ext, &mut art_scratch);
         let f = fourier_descriptor(img, cx, cy, &mut fd_scratch);
-        let e = eccentricity(img, cx, cy, bx);
-        let c = circularity(img, bx);
+        let e = eccentricity(img, cx, cy, ext);
+        let c = circularity(img, ext);
         let qa: [u8; ART_COEFFS] = a.map(|v| quantise(v, 256.0));
         let qf: [u8; FD_COEFFS] = f.map(|v| quantise(v, 512.0));
         raw_image(&qa, &qf, quantise(c, 256.0), quantise(e, 256.0))
@@ -356,8 +360,9 @@ fn camera_set_views(mesh: &NormalisedMesh, set: usize) -> [Raw; VIEWS] {
 pub fn render_silhouettes(mesh: &Mesh) -> Result<Vec<Vec<u8>>, LfdError> {
     let m = NormalisedMesh::from_mesh(mesh)?;
     let mut images = vec![vec![0u8; PIXELS]; IMAGES];
+    let mut extents = vec![[(0u16, 0u16); IMAGE_SIZE]; VIEWS];
     for (set, chunk) in images.chunks_mut(VIEWS).enumerate() {
-        render_set(&m, set, chunk);
+        render_set(&m, set, chunk, &mut extents);
     }
     Ok(images)
 }

@@ -56,44 +56,65 @@ fn art_lut() -> &'static ArtLut {
     })
 }
 
-/// Bounding-box centre of the foreground, or (-1, -1) when v1.8 treats the image as empty
-/// (no foreground pixel right of column 0).
-pub(crate) fn find_center(img: &[u8]) -> (f64, f64) {
-    let (mut min_x, mut max_x, mut min_y, mut max_y) = (i32::MAX, -1i32, i32::MAX, -1i32);
-    for y in 0..IMAGE_SIZE {
+/// Per image row (in `glReadPixels` order), the half-open column range from its first to
+/// its last foreground pixel; `(0, 0)` for a row without foreground.
+pub(crate) type Extents = [(u16, u16); IMAGE_SIZE];
+
+/// The row extents of an image, found by scanning it (the rasterizer tracks them as it
+/// fills).
+#[cfg(test)]
+pub(crate) fn row_extents(img: &[u8]) -> Extents {
+    std::array::from_fn(|y| {
         let row = &img[y * W..(y + 1) * W];
-        let (Some(first), Some(last)) = (
+        match (
             row.iter().position(|&v| v < BG),
             row.iter().rposition(|&v| v < BG),
-        ) else {
-            continue;
-        };
-        min_x = min_x.min(first as i32);
-        max_x = max_x.max(last as i32);
-        min_y = min_y.min(y as i32);
-        max_y = max_y.max(y as i32);
+        ) {
+            (Some(a), Some(b)) => (a as u16, b as u16 + 1),
+            _ => (0, 0),
+        }
+    })
+}
+
+/// The non-empty rows of `ext` as `(y, first, last + 1)`.
+fn rows(ext: &Extents) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+    ext.iter()
+        .enumerate()
+        .filter(|(_, e)| e.0 < e.1)
+        .map(|(y, e)| (y, usize::from(e.0), usize::from(e.1)))
+}
+
+/// The foreground's bounding box from its row extents.
+pub(crate) fn extents_box(ext: &Extents) -> FgBox {
+    let (mut x0, mut x1, mut y0, mut y1) = (usize::MAX, 0, usize::MAX, 0);
+    for (y, a, b) in rows(ext) {
+        x0 = x0.min(a);
+        x1 = x1.max(b);
+        y0 = y0.min(y);
+        y1 = y1.max(y + 1);
     }
-    if max_x > 0 {
-        ((max_x + min_x) as f64 / 2.0, (max_y + min_y) as f64 / 2.0)
-    } else {
-        (-1.0, -1.0)
+    (x0 < x1).then_some((x0, x1, y0, y1))
+}
+
+/// Bounding-box centre of the foreground, or (-1, -1) when v1.8 treats the image as empty
+/// (no foreground pixel right of column 0).
+pub(crate) fn find_center(ext: &Extents) -> (f64, f64) {
+    match extents_box(ext) {
+        Some((min_x, x1, min_y, y1)) if x1 > 1 => {
+            let (max_x, max_y) = (x1 - 1, y1 - 1);
+            ((max_x + min_x) as f64 / 2.0, (max_y + min_y) as f64 / 2.0)
+        }
+        _ => (-1.0, -1.0),
     }
 }
 
 /// Largest distance of a foreground pixel from its image's centre, over one camera set.
-pub(crate) fn find_radius(images: &[Vec<u8>], centers: &[(f64, f64)]) -> f64 {
+pub(crate) fn find_radius(extents: &[Extents], centers: &[(f64, f64)]) -> f64 {
     let mut radius: f64 = 0.0;
-    for (img, &(cx, cy)) in images.iter().zip(centers) {
-        for y in 0..IMAGE_SIZE {
-            let row = &img[y * W..(y + 1) * W];
-            let (Some(first), Some(last)) = (
-                row.iter().position(|&v| v < BG),
-                row.iter().rposition(|&v| v < BG),
-            ) else {
-                continue;
-            };
+    for (ext, &(cx, cy)) in extents.iter().zip(centers) {
+        for (y, first, end) in rows(ext) {
             // The farthest pixel of a row is one of its extreme foreground pixels.
-            for x in [first, last] {
+            for x in [first, end - 1] {
                 let (dx, dy) = (x as f64 - cx, y as f64 - cy);
                 radius = radius.max((dx * dx + dy * dy).sqrt());
             }
@@ -129,7 +150,7 @@ pub(crate) fn art(
     cx: f64,
     cy: f64,
     radius: f64,
-    bx: FgBox,
+    ext: &Extents,
     scratch: &mut ArtScratch,
 ) -> [f64; ART_COEFFS] {
     let mut out = [0.0; ART_COEFFS];
@@ -139,8 +160,7 @@ pub(crate) fn art(
     let r_radius = LUT_RADIUS / radius;
     let lut = art_lut();
     let mut count = 0usize;
-    let (x0, x1, y0, y1) = bx.unwrap_or((0, 0, 0, 0));
-    for y in y0..y1 {
+    for (y, x0, x1) in rows(ext) {
         let row = &img[y * W + x0..y * W + x1];
         for (x, &v) in (x0..).zip(row) {
             if v == BG {
@@ -199,11 +219,10 @@ pub(crate) fn art(
 }
 
 /// Eccentricity from second moments about the centre, clipped to 1 (0 for < 2 pixels).
-pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64, bx: FgBox) -> f64 {
+pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64, ext: &Extents) -> f64 {
     let (mut i11, mut i02, mut i20) = (0.0f64, 0.0f64, 0.0f64);
     let mut count = 0usize;
-    let (x0, x1, y0, y1) = bx.unwrap_or((0, 0, 0, 0));
-    for y in y0..y1 {
+    for (y, x0, x1) in rows(ext) {
         let dy = y as f64 - cy;
         for (x, &v) in (x0..).zip(&img[y * W + x0..y * W + x1]) {
             if v < BG {
@@ -226,11 +245,10 @@ pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64, bx: FgBox) -> f64 {
 
 /// Circularity 4πA/p², A the pixel count and p the number of foreground pixels with a
 /// background 8-neighbour inside the image, clipped to 1 (0 when p = 0).
-pub(crate) fn circularity(img: &[u8], bx: FgBox) -> f64 {
+pub(crate) fn circularity(img: &[u8], ext: &Extents) -> f64 {
     let mut area = 0i64;
     let mut perimeter = 0i64;
-    let (x0, x1, y0, y1) = bx.unwrap_or((0, 0, 0, 0));
-    for y in y0..y1 {
+    for (y, x0, x1) in rows(ext) {
         for x in x0..x1 {
             if img[y * W + x] == BG {
                 continue;
@@ -826,18 +844,18 @@ mod tests {
     #[test]
     fn disc_features_are_round() {
         let img = disc(128.0, 128.0, 40.0);
-        let (cx, cy) = find_center(&img);
+        let ext = row_extents(&img);
+        let (cx, cy) = find_center(&ext);
         assert_eq!((cx, cy), (128.0, 128.0));
-        let bx = foreground_box(&img);
-        assert!(eccentricity(&img, cx, cy, bx) < 1e-3);
-        let c = circularity(&img, bx);
+        assert!(eccentricity(&img, cx, cy, &ext) < 1e-3);
+        let c = circularity(&img, &ext);
         assert!(c > 0.5 && c <= 1.0, "{c}");
         let mut s = FdScratch::default();
         let fd = fourier_descriptor(&img, cx, cy, &mut s);
         assert!(fd.iter().all(|&v| v < 0.02), "{fd:?}");
-        let r = find_radius(std::slice::from_ref(&img), &[(cx, cy)]);
+        let r = find_radius(std::slice::from_ref(&ext), &[(cx, cy)]);
         assert!((r - 40.0).abs() < 1e-9);
-        let a = art(&img, cx, cy, r, bx, &mut ArtScratch::default());
+        let a = art(&img, cx, cy, r, &ext, &mut ArtScratch::default());
         // Angular coefficients of a centred disc vanish; radial ones do not.
         assert!(a[2..].iter().all(|&v| v < 0.01), "{a:?}");
         assert!(a[0] > 0.1);
@@ -849,7 +867,7 @@ mod tests {
         for (a, b) in img.iter_mut().zip(disc(180.0, 128.0, 20.0)) {
             *a = (*a).min(b);
         }
-        let (cx, cy) = find_center(&img);
+        let (cx, cy) = find_center(&row_extents(&img));
         let mut s = FdScratch::default();
         let single = trace_contour(&img, &mut s.contour, &mut s.mask);
         assert!(single.is_some());

@@ -8,6 +8,7 @@
 //! inside). The image is returned in `glReadPixels` order, row 0 at the bottom.
 
 use crate::error::LfdError;
+use crate::features::Extents;
 use fame_geom::{Mesh, Shape};
 
 /// Width and height of a silhouette image in pixels.
@@ -144,8 +145,15 @@ pub(crate) struct Rasterizer {
 impl Rasterizer {
     /// Renders the silhouette seen from `eye` into `image` (row 0 at the bottom; [`FG`] for
     /// covered pixels, [`BG`] elsewhere).
-    pub(crate) fn render(&mut self, mesh: &NormalisedMesh, eye: [f64; 3], image: &mut [u8]) {
+    pub(crate) fn render(
+        &mut self,
+        mesh: &NormalisedMesh,
+        eye: [f64; 3],
+        image: &mut [u8],
+        ext: &mut Extents,
+    ) {
         image.fill(BG);
+        ext.fill((0, 0));
         let rows = look_at_rows(eye);
         self.snapped.clear();
         self.snapped.extend(mesh.vertices.iter().map(|v| {
@@ -162,7 +170,7 @@ impl Rasterizer {
                 self.snapped[t[1] as usize],
                 self.snapped[t[2] as usize],
             ];
-            fill_triangle(p, image);
+            fill_triangle(p, image, ext);
         }
     }
 }
@@ -185,7 +193,7 @@ fn last_below(a: i64, d: i64) -> i64 {
 }
 
 /// Fills one triangle given in snapped memory coordinates (1/256 pixel, y down).
-fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8]) {
+fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents) {
     let area =
         (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
     if area == 0 {
@@ -233,6 +241,13 @@ fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8]) {
             let mem_row = IMAGE_SIZE - 1 - row as usize;
             let start = mem_row * IMAGE_SIZE;
             image[start + lo as usize..=start + hi as usize].fill(FG);
+            let e = &mut ext[mem_row];
+            let (lo, end) = (lo as u16, hi as u16 + 1);
+            *e = if e.0 < e.1 {
+                (e.0.min(lo), e.1.max(end))
+            } else {
+                (lo, end)
+            };
         }
     }
 }
@@ -240,6 +255,20 @@ fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tracked_extents_equal_scanned_extents() {
+        let chair = fame_geom::testutil::box_chair();
+        let mesh = NormalisedMesh::from_shape(&chair).expect("mesh");
+        let mut raster = Rasterizer::default();
+        let mut img = vec![0u8; PIXELS];
+        let mut ext = [(0u16, 0u16); IMAGE_SIZE];
+        for eye in &crate::camera::camera_sets()[3][..10] {
+            raster.render(&mesh, *eye, &mut img, &mut ext);
+            assert_eq!(ext, crate::features::row_extents(&img));
+            assert!(ext.iter().any(|e| e.0 < e.1));
+        }
+    }
 
     #[test]
     fn rint_rounds_half_to_even() {
@@ -269,10 +298,11 @@ mod tests {
         // Two triangles of a square split along its diagonal: every pixel centre inside the
         // square is covered exactly once (the fill rule gives each boundary pixel one owner).
         let sq = [[1000i64, 1000], [9000, 1100], [8800, 9000], [900, 8700]];
+        let mut ext = [(0u16, 0u16); IMAGE_SIZE];
         let mut a = vec![BG; PIXELS];
         let mut b = vec![BG; PIXELS];
-        fill_triangle([sq[0], sq[1], sq[2]], &mut a);
-        fill_triangle([sq[0], sq[2], sq[3]], &mut b);
+        fill_triangle([sq[0], sq[1], sq[2]], &mut a, &mut ext);
+        fill_triangle([sq[0], sq[2], sq[3]], &mut b, &mut ext);
         let both = a
             .iter()
             .zip(&b)
@@ -280,8 +310,8 @@ mod tests {
             .count();
         assert_eq!(both, 0);
         let mut whole = vec![BG; PIXELS];
-        fill_triangle([sq[0], sq[1], sq[2]], &mut whole);
-        fill_triangle([sq[0], sq[2], sq[3]], &mut whole);
+        fill_triangle([sq[0], sq[1], sq[2]], &mut whole, &mut ext);
+        fill_triangle([sq[0], sq[2], sq[3]], &mut whole, &mut ext);
         let n = whole.iter().filter(|&&v| v == FG).count();
         assert!(n > 900, "{n}");
     }
@@ -298,8 +328,9 @@ mod tests {
             [2 * s, 5 * s],
         ];
         let mut img = vec![BG; PIXELS];
-        fill_triangle([q[0], q[1], q[2]], &mut img);
-        fill_triangle([q[0], q[2], q[3]], &mut img);
+        let mut ext = [(0u16, 0u16); IMAGE_SIZE];
+        fill_triangle([q[0], q[1], q[2]], &mut img, &mut ext);
+        fill_triangle([q[0], q[2], q[3]], &mut img, &mut ext);
         let covered = |x: usize, y_mem: usize| img[(IMAGE_SIZE - 1 - y_mem) * IMAGE_SIZE + x] == FG;
         for y in 0..8 {
             for x in 0..8 {
