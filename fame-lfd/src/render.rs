@@ -187,6 +187,9 @@ fn rint(v: f32) -> i64 {
     }
 }
 
+/// Bounding boxes narrower than this many pixels are tested pixel by pixel.
+const SMALL: i64 = 8;
+
 /// Largest `c` with `c * d < a` for `d > 0`.
 fn last_below(a: i64, d: i64) -> i64 {
     (a - 1).div_euclid(d)
@@ -221,6 +224,38 @@ fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents) {
         (b[0] - a[0], b[1] - a[1], a[0], a[1])
     });
     let biases = edges.map(|(dx, dy, _, _)| i64::from(dy < 0 || (dy == 0 && dx < 0)));
+    if col1 - col0 < SMALL {
+        // A narrow triangle: evaluate the three edge functions at every pixel centre of its
+        // bounding box, stepping them incrementally (the same integers as the spans below,
+        // without a division per row).
+        let mut e_row: [i64; 3] = std::array::from_fn(|k| {
+            let (dx, dy, x0, y0) = edges[k];
+            dx * (row0 * ONE - y0) - dy * (col0 * ONE - x0) + biases[k]
+        });
+        let step_c = edges.map(|(_, dy, _, _)| -ONE * dy);
+        let step_r = edges.map(|(dx, _, _, _)| ONE * dx);
+        for row in row0..=row1 {
+            let mem_row = IMAGE_SIZE - 1 - row as usize;
+            let mut e = e_row;
+            let (mut lo, mut hi) = (i64::MAX, -1);
+            for c in col0..=col1 {
+                if e[0] > 0 && e[1] > 0 && e[2] > 0 {
+                    lo = lo.min(c);
+                    hi = c;
+                }
+                for k in 0..3 {
+                    e[k] += step_c[k];
+                }
+            }
+            if lo <= hi {
+                fill_span(image, ext, mem_row, lo, hi);
+            }
+            for k in 0..3 {
+                e_row[k] += step_r[k];
+            }
+        }
+        return;
+    }
     for row in row0..=row1 {
         let y = row * ONE;
         let mut lo = col0;
@@ -238,18 +273,23 @@ fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents) {
             }
         }
         if lo <= hi {
-            let mem_row = IMAGE_SIZE - 1 - row as usize;
-            let start = mem_row * IMAGE_SIZE;
-            image[start + lo as usize..=start + hi as usize].fill(FG);
-            let e = &mut ext[mem_row];
-            let (lo, end) = (lo as u16, hi as u16 + 1);
-            *e = if e.0 < e.1 {
-                (e.0.min(lo), e.1.max(end))
-            } else {
-                (lo, end)
-            };
+            fill_span(image, ext, IMAGE_SIZE - 1 - row as usize, lo, hi);
         }
     }
+}
+
+/// Fills columns `lo..=hi` of memory row `mem_row` and widens its extent.
+#[inline]
+fn fill_span(image: &mut [u8], ext: &mut Extents, mem_row: usize, lo: i64, hi: i64) {
+    let start = mem_row * IMAGE_SIZE;
+    image[start + lo as usize..=start + hi as usize].fill(FG);
+    let e = &mut ext[mem_row];
+    let (lo, end) = (lo as u16, hi as u16 + 1);
+    *e = if e.0 < e.1 {
+        (e.0.min(lo), e.1.max(end))
+    } else {
+        (lo, end)
+    };
 }
 
 #[cfg(test)]
@@ -267,6 +307,59 @@ mod tests {
             raster.render(&mesh, *eye, &mut img, &mut ext);
             assert_eq!(ext, crate::features::row_extents(&img));
             assert!(ext.iter().any(|e| e.0 < e.1));
+        }
+    }
+
+    /// Pixel-by-pixel reference of the fill rule: all three edge functions positive, zero
+    /// counting as inside on left and bottom-of-memory edges.
+    fn covered_reference(mut p: [[i64; 2]; 3], x: i64, y: i64) -> bool {
+        let area =
+            (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
+        if area == 0 {
+            return false;
+        }
+        if area < 0 {
+            p.swap(1, 2);
+        }
+        (0..3).all(|i| {
+            let (a, b) = (p[i], p[(i + 1) % 3]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let e = dx * (y - a[1]) - dy * (x - a[0]);
+            e > 0 || (e == 0 && (dy < 0 || (dy == 0 && dx < 0)))
+        })
+    }
+
+    #[test]
+    fn narrow_and_wide_triangles_follow_the_reference_rule() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move |n: i64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % n as u64) as i64
+        };
+        for case in 0..300 {
+            // Sizes from sub-pixel to most of the image; some vertices on the pixel grid.
+            let size = [300, 2_000, 6_000, 40_000][case % 4];
+            let (ox, oy) = (next(60_000), next(60_000));
+            let p: [[i64; 2]; 3] = std::array::from_fn(|_| {
+                let mut q = [ox + next(size), oy + next(size)];
+                if next(3) == 0 {
+                    q = q.map(|v| v / 256 * 256);
+                }
+                q
+            });
+            let mut img = vec![BG; PIXELS];
+            let mut ext = [(0u16, 0u16); IMAGE_SIZE];
+            fill_triangle(p, &mut img, &mut ext);
+            for row in 0..IMAGE_SIZE as i64 {
+                for col in 0..IMAGE_SIZE as i64 {
+                    let ours =
+                        img[(IMAGE_SIZE - 1 - row as usize) * IMAGE_SIZE + col as usize] == FG;
+                    let want = covered_reference(p, col * 256, row * 256);
+                    assert_eq!(ours, want, "case {case} {p:?} at ({col}, {row})");
+                }
+            }
         }
     }
 
