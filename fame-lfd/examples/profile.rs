@@ -10,7 +10,15 @@ fn main() {
         Err(_) => fame_geom::testutil::box_chair(),
     };
     let table = fame_geom::testutil::box_table();
-    eprintln!("triangles: {}", tri_count(&shape));
+    eprintln!(
+        "triangles: {}, vertices: {}",
+        tri_count(&shape),
+        shape
+            .parts
+            .iter()
+            .map(|p| p.mesh.vertices().len())
+            .sum::<usize>()
+    );
     let mode = std::env::args().nth(1).unwrap_or_default();
     let n: usize = std::env::args()
         .nth(2)

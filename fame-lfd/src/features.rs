@@ -392,35 +392,35 @@ fn is_multi_part(
             let edge_row = y == wy0 || y == wy1;
             for x in wx0..=wx1 {
                 if edge_row || x == wx0 || x == wx1 {
-                    let idx = y * W + x;
-                    if mask[idx] != OUT {
-                        mask[idx] = OUT;
-                        queue.push(idx as u32);
-                    }
+                    mask[y * W + x] = OUT;
                 }
+            }
+        }
+        // Seeds: the open interior pixels next to the boundary. Every pixel on the queue is
+        // then interior, so its four neighbours lie inside the window.
+        let seed = |idx: usize, mask: &mut [u8], queue: &mut Vec<u32>| {
+            if mask[idx] == 0 {
+                mask[idx] = OUT;
+                queue.push(idx as u32);
+            }
+        };
+        if wx1 > wx0 + 1 && wy1 > wy0 + 1 {
+            for x in wx0 + 1..wx1 {
+                seed((wy0 + 1) * W + x, mask, queue);
+                seed((wy1 - 1) * W + x, mask, queue);
+            }
+            for y in wy0 + 1..wy1 {
+                seed(y * W + wx0 + 1, mask, queue);
+                seed(y * W + wx1 - 1, mask, queue);
             }
         }
         while let Some(idx) = queue.pop() {
             let idx = idx as usize;
-            let (x, y) = (idx % W, idx / W);
-            let mut visit = |n: usize| {
-                let (nx, ny) = (n % W, n / W);
-                if nx > wx0 && nx < wx1 && ny > wy0 && ny < wy1 && mask[n] == 0 {
+            for n in [idx - 1, idx + 1, idx - W, idx + W] {
+                if mask[n] == 0 {
                     mask[n] = OUT;
                     queue.push(n as u32);
                 }
-            };
-            if x > 0 {
-                visit(idx - 1);
-            }
-            if x + 1 < W {
-                visit(idx + 1);
-            }
-            if y > 0 {
-                visit(idx - W);
-            }
-            if y + 1 < W {
-                visit(idx + W);
             }
         }
         for y in wy0..=wy1 {
