@@ -274,7 +274,7 @@ impl LightFieldDescriptor {
                 let row = &cost[sb * VIEWS + m][sa * VIEWS..(sa + 1) * VIEWS];
                 block[m * VIEWS..(m + 1) * VIEWS].copy_from_slice(row);
             }
-            best = best.min(best_rotation(&block, rots));
+            best = best.min(best_rotation(&block, rots, best));
         }
         best
     }
@@ -284,28 +284,56 @@ impl LightFieldDescriptor {
 /// descriptor (its columns), into `out[image]`.
 #[inline]
 fn view_costs(columns: &[Column; SLOTS], b: &Raw, out: &mut [u16; LANES]) {
+    let bs: [u8; SLOTS] = std::array::from_fn(|k| b[SLOT_SRC[k]]);
     let mut w1 = [0u16; LANES];
     let mut w2 = [0u16; LANES];
-    for (k, col) in columns.iter().enumerate() {
-        let bk = b[SLOT_SRC[k]];
-        let acc = if k < WEIGHT1 { &mut w1 } else { &mut w2 };
-        for (x, &a) in acc.iter_mut().zip(col) {
-            // |a - bk| as saturating differences: stays in u8 lanes (`abs_diff` widens).
-            *x += u16::from(a.saturating_sub(bk) | bk.saturating_sub(a));
-        }
-    }
+    add_diffs(&mut w1, &columns[..WEIGHT1], &bs[..WEIGHT1]);
+    add_diffs(&mut w2, &columns[WEIGHT1..], &bs[WEIGHT1..]);
     for ((o, &x), &y) in out.iter_mut().zip(&w1).zip(&w2) {
         *o = x + 2 * y;
     }
 }
 
-/// The smallest summed cost over the 60 rotations of one camera-set pair's view costs.
+/// |a - b| of bytes as saturating differences (stays in u8 lanes; `abs_diff` widens).
+#[inline(always)]
+fn diff(a: u8, b: u8) -> u16 {
+    u16::from(a.saturating_sub(b) | b.saturating_sub(a))
+}
+
+/// `acc[i] += Σ_k |columns[k][i] - bs[k]|`, four slots per pass over the accumulator.
 #[inline]
-fn best_rotation(block: &Block, rots: &[[u8; VIEWS]; ROTATIONS]) -> u32 {
-    let mut best = u32::MAX;
+fn add_diffs(acc: &mut [u16; LANES], columns: &[Column], bs: &[u8]) {
+    let quads = columns.chunks_exact(4).zip(bs.chunks_exact(4));
+    for (c, b) in quads {
+        let (c0, c1, c2, c3) = (&c[0], &c[1], &c[2], &c[3]);
+        for i in 0..LANES {
+            acc[i] += diff(c0[i], b[0]) + diff(c1[i], b[1]) + diff(c2[i], b[2]) + diff(c3[i], b[3]);
+        }
+    }
+    let done = columns.len() / 4 * 4;
+    for (col, &bk) in columns[done..].iter().zip(&bs[done..]) {
+        for (x, &a) in acc.iter_mut().zip(col) {
+            *x += diff(a, bk);
+        }
+    }
+}
+
+/// The smallest summed cost over the 60 rotations of one camera-set pair's view costs, or
+/// any value of at least `limit` when none is below it (a rotation is abandoned as soon as
+/// its first half reaches `limit`).
+#[inline]
+fn best_rotation(block: &Block, rots: &[[u8; VIEWS]; ROTATIONS], limit: u32) -> u32 {
+    let mut best = limit;
     for idx in rots {
+        let (first, second) = idx.split_at(VIEWS / 2);
         let mut s = 0u32;
-        for &k in idx {
+        for &k in first {
+            s += u32::from(block[usize::from(k & 127)]);
+        }
+        if s >= best {
+            continue;
+        }
+        for &k in second {
             s += u32::from(block[usize::from(k & 127)]);
         }
         best = best.min(s);
