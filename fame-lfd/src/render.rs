@@ -196,7 +196,12 @@ fn last_below(a: i64, d: i64) -> i64 {
 }
 
 /// Fills one triangle given in snapped memory coordinates (1/256 pixel, y down).
-fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents) {
+fn fill_triangle(p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents) {
+    fill_triangle_with(p, image, ext, SMALL);
+}
+
+/// [`fill_triangle`] with the pixel-by-pixel path for boxes narrower than `small` pixels.
+fn fill_triangle_with(mut p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents, small: i64) {
     let area =
         (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
     if area == 0 {
@@ -224,7 +229,7 @@ fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents) {
         (b[0] - a[0], b[1] - a[1], a[0], a[1])
     });
     let biases = edges.map(|(dx, dy, _, _)| i64::from(dy < 0 || (dy == 0 && dx < 0)));
-    if col1 - col0 < SMALL {
+    if col1 - col0 < small {
         // A narrow triangle: evaluate the three edge functions at every pixel centre of its
         // bounding box, stepping them incrementally (the same integers as the spans below,
         // without a division per row).
@@ -265,7 +270,8 @@ fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents) {
             let a = dx * (y - y0) + dy * x0 + bias;
             let b = -ONE * dy;
             if b > 0 {
-                lo = lo.max(last_below(-a, b) + 1);
+                // The smallest c with b c > -a, i.e. b c >= 1 - a.
+                lo = lo.max(last_below(1 - a, b) + 1);
             } else if b < 0 {
                 hi = hi.min(last_below(a, -b));
             } else if a <= 0 {
@@ -338,26 +344,46 @@ mod tests {
             seed ^= seed << 17;
             (seed % n as u64) as i64
         };
-        for case in 0..300 {
+        for case in 0..1000 {
             // Sizes from sub-pixel to most of the image; some vertices on the pixel grid.
             let size = [300, 2_000, 6_000, 40_000][case % 4];
             let (ox, oy) = (next(60_000), next(60_000));
-            let p: [[i64; 2]; 3] = std::array::from_fn(|_| {
+            let mut p: [[i64; 2]; 3] = std::array::from_fn(|_| {
                 let mut q = [ox + next(size), oy + next(size)];
                 if next(3) == 0 {
                     q = q.map(|v| v / 256 * 256);
                 }
                 q
             });
-            let mut img = vec![BG; PIXELS];
-            let mut ext = [(0u16, 0u16); IMAGE_SIZE];
-            fill_triangle(p, &mut img, &mut ext);
-            for row in 0..IMAGE_SIZE as i64 {
-                for col in 0..IMAGE_SIZE as i64 {
-                    let ours =
-                        img[(IMAGE_SIZE - 1 - row as usize) * IMAGE_SIZE + col as usize] == FG;
-                    let want = covered_reference(p, col * 256, row * 256);
-                    assert_eq!(ours, want, "case {case} {p:?} at ({col}, {row})");
+            if case < 2 {
+                // The line of the first edge has edge function -1 at the pixel centre
+                // (9984, 3328) between its end points: a span bound falls exactly there.
+                let third = [[8_000, 6_000], [9_000, 1_000]][case];
+                p = [[9_719, 3_454], [10_575, 3_047], third];
+            } else if case % 2 == 1 {
+                // A nearly horizontal edge (|dy| of 1 or 2 sub-pixels) on a wide triangle:
+                // the span bounds then fall exactly on pixel centres now and then.
+                p[1] = [
+                    p[0][0] + 3_000 + next(3_000),
+                    p[0][1] + [-2, -1, 1, 2][case % 4],
+                ];
+                p[2] = [p[0][0] + next(6_000), p[0][1] + next(4_000) - 2_000];
+            }
+            // Spans only, the default split, pixels only.
+            for small in [0, SMALL, i64::MAX] {
+                let mut img = vec![BG; PIXELS];
+                let mut ext = [(0u16, 0u16); IMAGE_SIZE];
+                fill_triangle_with(p, &mut img, &mut ext, small);
+                for row in 0..IMAGE_SIZE as i64 {
+                    for col in 0..IMAGE_SIZE as i64 {
+                        let mem = (IMAGE_SIZE - 1 - row as usize) * IMAGE_SIZE + col as usize;
+                        let want = covered_reference(p, col * 256, row * 256);
+                        assert_eq!(
+                            img[mem] == FG,
+                            want,
+                            "case {case} {small} {p:?} ({col}, {row})"
+                        );
+                    }
                 }
             }
         }
