@@ -53,13 +53,17 @@
 //!   quantised byte can differ when a value falls within rounding of a step.
 //! - v1.8 divides ART coefficients by `|F00|` in a loop that overwrites `|F00|` with 1 first,
 //!   so the division has no effect; this crate reproduces that.
-//! - Measured against the reference build on 34 meshes (`baseline` example): 99.9 % of
-//!   images have identical bytes, 30 of 34 descriptors are byte-identical, our distance on
-//!   the reference descriptors reproduces its matrix exactly, and the Spearman correlation
-//!   of the two matrices is 1.0000. Speed is short of the targets: about 100 ms per
-//!   descriptor (5.6× faster than the reference, not 30×) and about 70 µs per distance pair
-//!   on 2 threads (not yet the 50× goal); the per-view SAD and the ART accumulation are the
-//!   next things to optimise.
+//! - Measured against the reference build on 58 meshes, 24 of them from the shipped
+//!   library (`baseline` example, one run): 99.9 % of images have identical bytes, 51 of 58
+//!   descriptors are byte-identical, our distance on the reference descriptors reproduces
+//!   its matrix exactly, and the Spearman correlation of the two matrices is 1.0000 (also
+//!   over the 24 library shapes alone). Speed in that run: 57 ms per descriptor against
+//!   597 ms (10.4×, short of the 30× goal: rasterizing every triangle 100 times is about
+//!   half of it, ART and the contour flood most of the rest) and 59 µs per distance pair on
+//!   one thread against 3.2 ms (54×).
+//! - The distance keeps each descriptor transposed (`[byte slot][image]`), so one image of
+//!   the other model is compared with all 100 images at once in u8/u16 lanes; camera-set
+//!   pairs are visited in the order of a lower bound and skipped once it reaches the best.
 //! - The 4-bit ART file (`_q4_v1.8.art`) is not produced: no distance program reads it.
 //!
 //! # Crate features
