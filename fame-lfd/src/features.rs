@@ -249,21 +249,36 @@ pub(crate) fn circularity(img: &[u8], ext: &Extents) -> f64 {
     let mut area = 0i64;
     let mut perimeter = 0i64;
     for (y, x0, x1) in rows(ext) {
-        for x in x0..x1 {
-            if img[y * W + x] == BG {
+        if y == 0 || y == IMAGE_SIZE - 1 {
+            let (a, p) = circularity_counts_generic(img, y, x0, x1);
+            area += a;
+            perimeter += p;
+            continue;
+        }
+        // Interior row: the first and last columns take the generic path, the others read
+        // their eight neighbours without bounds arithmetic.
+        let (lo, hi) = (x0.max(1), x1.min(IMAGE_SIZE - 1));
+        if lo >= hi {
+            let (a, p) = circularity_counts_generic(img, y, x0, x1);
+            area += a;
+            perimeter += p;
+            continue;
+        }
+        for (gx0, gx1) in [(x0, lo), (hi, x1)] {
+            let (a, p) = circularity_counts_generic(img, y, gx0, gx1);
+            area += a;
+            perimeter += p;
+        }
+        let up = &img[(y - 1) * W..y * W];
+        let mid = &img[y * W..(y + 1) * W];
+        let down = &img[(y + 1) * W..(y + 2) * W];
+        for x in lo..hi {
+            if mid[x] == BG {
                 continue;
             }
             area += 1;
-            let mut edge = false;
-            'n: for ny in y.saturating_sub(1)..=(y + 1).min(IMAGE_SIZE - 1) {
-                for nx in x.saturating_sub(1)..=(x + 1).min(IMAGE_SIZE - 1) {
-                    if img[ny * W + nx] == BG {
-                        edge = true;
-                        break 'n;
-                    }
-                }
-            }
-            perimeter += i64::from(edge);
+            let bg = |r: &[u8]| r[x - 1] == BG || r[x] == BG || r[x + 1] == BG;
+            perimeter += i64::from(bg(up) || bg(down) || mid[x - 1] == BG || mid[x + 1] == BG);
         }
     }
     if perimeter > 0 {
@@ -271,6 +286,28 @@ pub(crate) fn circularity(img: &[u8], ext: &Extents) -> f64 {
     } else {
         0.0
     }
+}
+
+/// Area and perimeter counts of row `y`, columns `x0..x1`, with the image bounds checked.
+fn circularity_counts_generic(img: &[u8], y: usize, x0: usize, x1: usize) -> (i64, i64) {
+    let (mut area, mut perimeter) = (0, 0);
+    for x in x0..x1 {
+        if img[y * W + x] == BG {
+            continue;
+        }
+        area += 1;
+        let mut edge = false;
+        'n: for ny in y.saturating_sub(1)..=(y + 1).min(IMAGE_SIZE - 1) {
+            for nx in x.saturating_sub(1)..=(x + 1).min(IMAGE_SIZE - 1) {
+                if img[ny * W + nx] == BG {
+                    edge = true;
+                    break 'n;
+                }
+            }
+        }
+        perimeter += i64::from(edge);
+    }
+    (area, perimeter)
 }
 
 /// Scratch buffers for the Fourier descriptor.
@@ -770,6 +807,65 @@ mod tests {
         let ratio = inside as f64 / (inside + outside) as f64;
         // NaN (no foreground) counts as multi-part, as in v1.8.
         ratio.partial_cmp(&0.95) != Some(std::cmp::Ordering::Greater)
+    }
+
+    fn circularity_whole(img: &[u8], ext: &Extents) -> f64 {
+        let mut area = 0i64;
+        let mut perimeter = 0i64;
+        for (y, x0, x1) in rows(ext) {
+            for x in x0..x1 {
+                if img[y * W + x] == BG {
+                    continue;
+                }
+                area += 1;
+                let mut edge = false;
+                'n: for ny in y.saturating_sub(1)..=(y + 1).min(IMAGE_SIZE - 1) {
+                    for nx in x.saturating_sub(1)..=(x + 1).min(IMAGE_SIZE - 1) {
+                        if img[ny * W + nx] == BG {
+                            edge = true;
+                            break 'n;
+                        }
+                    }
+                }
+                perimeter += i64::from(edge);
+            }
+        }
+        if perimeter > 0 {
+            (12.5663704 * area as f64 / (perimeter * perimeter) as f64).min(1.0)
+        } else {
+            0.0
+        }
+    }
+
+    #[test]
+    fn circularity_fast_path_equals_plain_loop() {
+        let mut seed = 0x1234_5678_9abc_def1u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for case in 0..40 {
+            let mut img = vec![BG; PIXELS];
+            // Blocks, some touching the image border, and single pixels.
+            for _ in 0..(1 + next() % 6) {
+                let (x, y) = ((next() % 256) as usize, (next() % 256) as usize);
+                let (w, h) = (1 + (next() % 90) as usize, 1 + (next() % 90) as usize);
+                for yy in y..(y + h).min(W) {
+                    img[yy * W + x..yy * W + (x + w).min(W)].fill(FG);
+                }
+            }
+            for _ in 0..(next() % 300) {
+                img[(next() % PIXELS as u64) as usize] = if case % 2 == 0 { FG } else { BG };
+            }
+            let ext = row_extents(&img);
+            assert_eq!(
+                circularity(&img, &ext).to_bits(),
+                circularity_whole(&img, &ext).to_bits(),
+                "case {case}"
+            );
+        }
     }
 
     #[test]
