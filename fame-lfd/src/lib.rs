@@ -57,10 +57,13 @@
 //!   library (`baseline` example, one run): 99.9 % of images have identical bytes, 51 of 58
 //!   descriptors are byte-identical, our distance on the reference descriptors reproduces
 //!   its matrix exactly, and the Spearman correlation of the two matrices is 1.0000 (also
-//!   over the 24 library shapes alone). Speed in that run: 57 ms per descriptor against
-//!   597 ms (10.4×, short of the 30× goal: rasterizing every triangle 100 times is about
-//!   half of it, ART and the contour flood most of the rest) and 59 µs per distance pair on
-//!   one thread against 3.2 ms (54×).
+//!   over the 24 library shapes alone). Speed in that run: 51 ms per descriptor against
+//!   577 ms (11.4×, short of the 30× goal: rasterizing every triangle 100 times is about
+//!   half of it, ART and the contour flood most of the rest) and 58 µs per distance pair on
+//!   one thread against 2.4 ms (40×; 54× in a run where the reference took 3.2 ms a pair;
+//!   the 50× goal needs about 46 µs). Criterion (`benches/lfd.rs`): 58 ms for the 19 350
+//!   triangles of IKEA `chair_agam_0005`, 58 µs a pair, 263 ms for the matrix of 100
+//!   library shapes on this shared 2-core machine.
 //! - The distance keeps each descriptor transposed (`[byte slot][image]`), so one image of
 //!   the other model is compared with all 100 images at once in u8/u16 lanes; camera-set
 //!   pairs are visited in the order of a lower bound and skipped once it reaches the best.
