@@ -56,44 +56,65 @@ fn art_lut() -> &'static ArtLut {
     })
 }
 
-/// Bounding-box centre of the foreground, or (-1, -1) when v1.8 treats the image as empty
-/// (no foreground pixel right of column 0).
-pub(crate) fn find_center(img: &[u8]) -> (f64, f64) {
-    let (mut min_x, mut max_x, mut min_y, mut max_y) = (i32::MAX, -1i32, i32::MAX, -1i32);
-    for y in 0..IMAGE_SIZE {
+/// Per image row (in `glReadPixels` order), the half-open column range from its first to
+/// its last foreground pixel; `(0, 0)` for a row without foreground.
+pub(crate) type Extents = [(u16, u16); IMAGE_SIZE];
+
+/// The row extents of an image, found by scanning it (the rasterizer tracks them as it
+/// fills).
+#[cfg(test)]
+pub(crate) fn row_extents(img: &[u8]) -> Extents {
+    std::array::from_fn(|y| {
         let row = &img[y * W..(y + 1) * W];
-        let (Some(first), Some(last)) = (
+        match (
             row.iter().position(|&v| v < BG),
             row.iter().rposition(|&v| v < BG),
-        ) else {
-            continue;
-        };
-        min_x = min_x.min(first as i32);
-        max_x = max_x.max(last as i32);
-        min_y = min_y.min(y as i32);
-        max_y = max_y.max(y as i32);
+        ) {
+            (Some(a), Some(b)) => (a as u16, b as u16 + 1),
+            _ => (0, 0),
+        }
+    })
+}
+
+/// The non-empty rows of `ext` as `(y, first, last + 1)`.
+fn rows(ext: &Extents) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+    ext.iter()
+        .enumerate()
+        .filter(|(_, e)| e.0 < e.1)
+        .map(|(y, e)| (y, usize::from(e.0), usize::from(e.1)))
+}
+
+/// The foreground's bounding box from its row extents.
+pub(crate) fn extents_box(ext: &Extents) -> FgBox {
+    let (mut x0, mut x1, mut y0, mut y1) = (usize::MAX, 0, usize::MAX, 0);
+    for (y, a, b) in rows(ext) {
+        x0 = x0.min(a);
+        x1 = x1.max(b);
+        y0 = y0.min(y);
+        y1 = y1.max(y + 1);
     }
-    if max_x > 0 {
-        ((max_x + min_x) as f64 / 2.0, (max_y + min_y) as f64 / 2.0)
-    } else {
-        (-1.0, -1.0)
+    (x0 < x1).then_some((x0, x1, y0, y1))
+}
+
+/// Bounding-box centre of the foreground, or (-1, -1) when v1.8 treats the image as empty
+/// (no foreground pixel right of column 0).
+pub(crate) fn find_center(ext: &Extents) -> (f64, f64) {
+    match extents_box(ext) {
+        Some((min_x, x1, min_y, y1)) if x1 > 1 => {
+            let (max_x, max_y) = (x1 - 1, y1 - 1);
+            ((max_x + min_x) as f64 / 2.0, (max_y + min_y) as f64 / 2.0)
+        }
+        _ => (-1.0, -1.0),
     }
 }
 
 /// Largest distance of a foreground pixel from its image's centre, over one camera set.
-pub(crate) fn find_radius(images: &[Vec<u8>], centers: &[(f64, f64)]) -> f64 {
+pub(crate) fn find_radius(extents: &[Extents], centers: &[(f64, f64)]) -> f64 {
     let mut radius: f64 = 0.0;
-    for (img, &(cx, cy)) in images.iter().zip(centers) {
-        for y in 0..IMAGE_SIZE {
-            let row = &img[y * W..(y + 1) * W];
-            let (Some(first), Some(last)) = (
-                row.iter().position(|&v| v < BG),
-                row.iter().rposition(|&v| v < BG),
-            ) else {
-                continue;
-            };
+    for (ext, &(cx, cy)) in extents.iter().zip(centers) {
+        for (y, first, end) in rows(ext) {
             // The farthest pixel of a row is one of its extreme foreground pixels.
-            for x in [first, last] {
+            for x in [first, end - 1] {
                 let (dx, dy) = (x as f64 - cx, y as f64 - cy);
                 radius = radius.max((dx * dx + dy * dy).sqrt());
             }
@@ -129,6 +150,7 @@ pub(crate) fn art(
     cx: f64,
     cy: f64,
     radius: f64,
+    ext: &Extents,
     scratch: &mut ArtScratch,
 ) -> [f64; ART_COEFFS] {
     let mut out = [0.0; ART_COEFFS];
@@ -138,9 +160,9 @@ pub(crate) fn art(
     let r_radius = LUT_RADIUS / radius;
     let lut = art_lut();
     let mut count = 0usize;
-    for y in 0..IMAGE_SIZE {
-        let row = &img[y * W..(y + 1) * W];
-        for (x, &v) in row.iter().enumerate() {
+    for (y, x0, x1) in rows(ext) {
+        let row = &img[y * W + x0..y * W + x1];
+        for (x, &v) in (x0..).zip(row) {
             if v == BG {
                 continue;
             }
@@ -197,12 +219,12 @@ pub(crate) fn art(
 }
 
 /// Eccentricity from second moments about the centre, clipped to 1 (0 for < 2 pixels).
-pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64) -> f64 {
+pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64, ext: &Extents) -> f64 {
     let (mut i11, mut i02, mut i20) = (0.0f64, 0.0f64, 0.0f64);
     let mut count = 0usize;
-    for y in 0..IMAGE_SIZE {
+    for (y, x0, x1) in rows(ext) {
         let dy = y as f64 - cy;
-        for (x, &v) in img[y * W..(y + 1) * W].iter().enumerate() {
+        for (x, &v) in (x0..).zip(&img[y * W + x0..y * W + x1]) {
             if v < BG {
                 let dx = x as f64 - cx;
                 i02 += dy * dy;
@@ -223,25 +245,40 @@ pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64) -> f64 {
 
 /// Circularity 4πA/p², A the pixel count and p the number of foreground pixels with a
 /// background 8-neighbour inside the image, clipped to 1 (0 when p = 0).
-pub(crate) fn circularity(img: &[u8]) -> f64 {
+pub(crate) fn circularity(img: &[u8], ext: &Extents) -> f64 {
     let mut area = 0i64;
     let mut perimeter = 0i64;
-    for y in 0..IMAGE_SIZE {
-        for x in 0..IMAGE_SIZE {
-            if img[y * W + x] == BG {
+    for (y, x0, x1) in rows(ext) {
+        if y == 0 || y == IMAGE_SIZE - 1 {
+            let (a, p) = circularity_counts_generic(img, y, x0, x1);
+            area += a;
+            perimeter += p;
+            continue;
+        }
+        // Interior row: the first and last columns take the generic path, the others read
+        // their eight neighbours without bounds arithmetic.
+        let (lo, hi) = (x0.max(1), x1.min(IMAGE_SIZE - 1));
+        if lo >= hi {
+            let (a, p) = circularity_counts_generic(img, y, x0, x1);
+            area += a;
+            perimeter += p;
+            continue;
+        }
+        for (gx0, gx1) in [(x0, lo), (hi, x1)] {
+            let (a, p) = circularity_counts_generic(img, y, gx0, gx1);
+            area += a;
+            perimeter += p;
+        }
+        let up = &img[(y - 1) * W..y * W];
+        let mid = &img[y * W..(y + 1) * W];
+        let down = &img[(y + 1) * W..(y + 2) * W];
+        for x in lo..hi {
+            if mid[x] == BG {
                 continue;
             }
             area += 1;
-            let mut edge = false;
-            'n: for ny in y.saturating_sub(1)..=(y + 1).min(IMAGE_SIZE - 1) {
-                for nx in x.saturating_sub(1)..=(x + 1).min(IMAGE_SIZE - 1) {
-                    if img[ny * W + nx] == BG {
-                        edge = true;
-                        break 'n;
-                    }
-                }
-            }
-            perimeter += i64::from(edge);
+            let bg = |r: &[u8]| r[x - 1] == BG || r[x] == BG || r[x + 1] == BG;
+            perimeter += i64::from(bg(up) || bg(down) || mid[x - 1] == BG || mid[x + 1] == BG);
         }
     }
     if perimeter > 0 {
@@ -249,6 +286,28 @@ pub(crate) fn circularity(img: &[u8]) -> f64 {
     } else {
         0.0
     }
+}
+
+/// Area and perimeter counts of row `y`, columns `x0..x1`, with the image bounds checked.
+fn circularity_counts_generic(img: &[u8], y: usize, x0: usize, x1: usize) -> (i64, i64) {
+    let (mut area, mut perimeter) = (0, 0);
+    for x in x0..x1 {
+        if img[y * W + x] == BG {
+            continue;
+        }
+        area += 1;
+        let mut edge = false;
+        'n: for ny in y.saturating_sub(1)..=(y + 1).min(IMAGE_SIZE - 1) {
+            for nx in x.saturating_sub(1)..=(x + 1).min(IMAGE_SIZE - 1) {
+                if img[ny * W + nx] == BG {
+                    edge = true;
+                    break 'n;
+                }
+            }
+        }
+        perimeter += i64::from(edge);
+    }
+    (area, perimeter)
 }
 
 /// Scratch buffers for the Fourier descriptor.
@@ -340,57 +399,87 @@ fn trace_contour(img: &[u8], contour: &mut Vec<(i16, i16)>, mask: &mut [u8]) -> 
 
 /// v1.8's `IsMultiPart`: floods the outside of the traced contour (4-connected, from the
 /// image border) and reports whether at most 95 % of the foreground lies inside it.
-fn is_multi_part(mask: &mut [u8], img: &[u8], queue: &mut Vec<u32>) -> bool {
+///
+/// `mask` holds 255 on the `contour` points and 0 elsewhere. Everything outside the
+/// contour's bounding box grown by one pixel is reachable from the border, so the flood
+/// runs inside that window only, seeded from its boundary; the result equals v1.8's
+/// whole-image flood ([`is_multi_part_whole`] in the tests).
+fn is_multi_part(
+    mask: &mut [u8],
+    img: &[u8],
+    contour: &[(i16, i16)],
+    queue: &mut Vec<u32>,
+) -> bool {
     const OUT: u8 = 128;
-    queue.clear();
-    for i in 0..W {
-        for idx in [i, PIXELS - W + i, i * W, i * W + W - 1] {
-            if mask[idx] != OUT {
+    let total = img.iter().filter(|&&v| v < BG).count();
+    let mut inside = 0usize;
+    if let (Some(x0), Some(x1), Some(y0), Some(y1)) = (
+        contour.iter().map(|p| p.0).min(),
+        contour.iter().map(|p| p.0).max(),
+        contour.iter().map(|p| p.1).min(),
+        contour.iter().map(|p| p.1).max(),
+    ) {
+        // Window [wx0, wx1] × [wy0, wy1], inclusive.
+        let wx0 = (x0 as usize).saturating_sub(1);
+        let wy0 = (y0 as usize).saturating_sub(1);
+        let wx1 = (x1 as usize + 1).min(W - 1);
+        let wy1 = (y1 as usize + 1).min(W - 1);
+        queue.clear();
+        for y in wy0..=wy1 {
+            let edge_row = y == wy0 || y == wy1;
+            for x in wx0..=wx1 {
+                if edge_row || x == wx0 || x == wx1 {
+                    mask[y * W + x] = OUT;
+                }
+            }
+        }
+        // Seeds: the open interior pixels next to the boundary. Every pixel on the queue is
+        // then interior, so its four neighbours lie inside the window.
+        let seed = |idx: usize, mask: &mut [u8], queue: &mut Vec<u32>| {
+            if mask[idx] == 0 {
                 mask[idx] = OUT;
                 queue.push(idx as u32);
             }
-        }
-    }
-    while let Some(idx) = queue.pop() {
-        let idx = idx as usize;
-        let (x, y) = (idx % W, idx / W);
-        let mut visit = |n: usize| {
-            let (nx, ny) = (n % W, n / W);
-            if (1..W - 1).contains(&nx) && (1..W - 1).contains(&ny) && mask[n] == 0 {
-                mask[n] = OUT;
-                queue.push(n as u32);
-            }
         };
-        if x > 0 {
-            visit(idx - 1);
-        }
-        if x + 1 < W {
-            visit(idx + 1);
-        }
-        if y > 0 {
-            visit(idx - W);
-        }
-        if y + 1 < W {
-            visit(idx + W);
-        }
-    }
-    let (mut inside, mut outside) = (0usize, 0usize);
-    for (m, &v) in mask.iter().zip(img) {
-        if v < BG {
-            if *m == OUT {
-                outside += 1;
-            } else {
-                inside += 1;
+        if wx1 > wx0 + 1 && wy1 > wy0 + 1 {
+            for x in wx0 + 1..wx1 {
+                seed((wy0 + 1) * W + x, mask, queue);
+                seed((wy1 - 1) * W + x, mask, queue);
+            }
+            for y in wy0 + 1..wy1 {
+                seed(y * W + wx0 + 1, mask, queue);
+                seed(y * W + wx1 - 1, mask, queue);
             }
         }
+        while let Some(idx) = queue.pop() {
+            let idx = idx as usize;
+            for n in [idx - 1, idx + 1, idx - W, idx + W] {
+                if mask[n] == 0 {
+                    mask[n] = OUT;
+                    queue.push(n as u32);
+                }
+            }
+        }
+        for y in wy0..=wy1 {
+            let row = y * W + wx0..=y * W + wx1;
+            inside += mask[row.clone()]
+                .iter()
+                .zip(&img[row])
+                .filter(|&(&m, &v)| v < BG && m != OUT)
+                .count();
+        }
     }
+    let outside = total - inside;
     let ratio = inside as f64 / (inside + outside) as f64;
     // NaN (no foreground) counts as multi-part, as in v1.8.
     ratio.partial_cmp(&0.95) != Some(std::cmp::Ordering::Greater)
 }
 
+/// Columns and rows holding foreground, as a half-open box `(x0, x1, y0, y1)`, or `None`.
+pub(crate) type FgBox = Option<(usize, usize, usize, usize)>;
+
 /// Rows and columns holding foreground, as a half-open box, or `None`.
-fn foreground_box(img: &[u8]) -> Option<(usize, usize, usize, usize)> {
+pub(crate) fn foreground_box(img: &[u8]) -> Option<(usize, usize, usize, usize)> {
     let (mut x0, mut x1, mut y0, mut y1) = (usize::MAX, 0, usize::MAX, 0);
     for y in 0..IMAGE_SIZE {
         let row = &img[y * W..(y + 1) * W];
@@ -575,7 +664,7 @@ pub(crate) fn fourier_descriptor(
         }
         return multi_part_path(img, cx, cy, s, None);
     };
-    if is_multi_part(&mut s.mask, img, &mut s.queue) {
+    if is_multi_part(&mut s.mask, img, &s.contour, &mut s.queue) {
         return multi_part_path(img, cx, cy, s, Some(first));
     }
     spectrum(&s.contour, cx, cy, &mut s.signal, &mut s.planner, &mut out);
@@ -593,17 +682,17 @@ fn multi_part_path(
     if first.is_none() {
         // v1.8 runs IsMultiPart on the mask left by the failed trace (all zero but the
         // start pixel): every foreground pixel then counts as inside unless flooded.
-        if !is_multi_part(&mut s.mask, img, &mut s.queue) {
+        if !is_multi_part(&mut s.mask, img, &s.contour, &mut s.queue) {
             return out;
         }
     }
     s.buff.copy_from_slice(img);
     grow(&mut s.buff, &mut s.backup, false);
     let _ = trace_contour(&s.buff, &mut s.contour, &mut s.mask);
-    if is_multi_part(&mut s.mask, &s.buff, &mut s.queue) {
+    if is_multi_part(&mut s.mask, &s.buff, &s.contour, &mut s.queue) {
         grow(&mut s.buff, &mut s.backup, true);
         let _ = trace_contour(&s.buff, &mut s.contour, &mut s.mask);
-        if is_multi_part(&mut s.mask, &s.buff, &mut s.queue) {
+        if is_multi_part(&mut s.mask, &s.buff, &s.contour, &mut s.queue) {
             s.buff.copy_from_slice(img);
             fill_bounding_box(&mut s.buff);
         }
@@ -669,6 +758,163 @@ pub(crate) fn quantise(c: f64, scale: f64) -> u8 {
 mod tests {
     use super::*;
 
+    /// v1.8's `IsMultiPart` as written: floods the outside of the traced contour (4-connected, from the
+    /// image border) and reports whether at most 95 % of the foreground lies inside it.
+    fn is_multi_part_whole(mask: &mut [u8], img: &[u8], queue: &mut Vec<u32>) -> bool {
+        const OUT: u8 = 128;
+        queue.clear();
+        for i in 0..W {
+            for idx in [i, PIXELS - W + i, i * W, i * W + W - 1] {
+                if mask[idx] != OUT {
+                    mask[idx] = OUT;
+                    queue.push(idx as u32);
+                }
+            }
+        }
+        while let Some(idx) = queue.pop() {
+            let idx = idx as usize;
+            let (x, y) = (idx % W, idx / W);
+            let mut visit = |n: usize| {
+                let (nx, ny) = (n % W, n / W);
+                if (1..W - 1).contains(&nx) && (1..W - 1).contains(&ny) && mask[n] == 0 {
+                    mask[n] = OUT;
+                    queue.push(n as u32);
+                }
+            };
+            if x > 0 {
+                visit(idx - 1);
+            }
+            if x + 1 < W {
+                visit(idx + 1);
+            }
+            if y > 0 {
+                visit(idx - W);
+            }
+            if y + 1 < W {
+                visit(idx + W);
+            }
+        }
+        let (mut inside, mut outside) = (0usize, 0usize);
+        for (m, &v) in mask.iter().zip(img) {
+            if v < BG {
+                if *m == OUT {
+                    outside += 1;
+                } else {
+                    inside += 1;
+                }
+            }
+        }
+        let ratio = inside as f64 / (inside + outside) as f64;
+        // NaN (no foreground) counts as multi-part, as in v1.8.
+        ratio.partial_cmp(&0.95) != Some(std::cmp::Ordering::Greater)
+    }
+
+    fn circularity_whole(img: &[u8], ext: &Extents) -> f64 {
+        let mut area = 0i64;
+        let mut perimeter = 0i64;
+        for (y, x0, x1) in rows(ext) {
+            for x in x0..x1 {
+                if img[y * W + x] == BG {
+                    continue;
+                }
+                area += 1;
+                let mut edge = false;
+                'n: for ny in y.saturating_sub(1)..=(y + 1).min(IMAGE_SIZE - 1) {
+                    for nx in x.saturating_sub(1)..=(x + 1).min(IMAGE_SIZE - 1) {
+                        if img[ny * W + nx] == BG {
+                            edge = true;
+                            break 'n;
+                        }
+                    }
+                }
+                perimeter += i64::from(edge);
+            }
+        }
+        if perimeter > 0 {
+            (12.5663704 * area as f64 / (perimeter * perimeter) as f64).min(1.0)
+        } else {
+            0.0
+        }
+    }
+
+    #[test]
+    fn circularity_fast_path_equals_plain_loop() {
+        let mut seed = 0x1234_5678_9abc_def1u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for case in 0..40 {
+            let mut img = vec![BG; PIXELS];
+            // Blocks, some touching the image border, and single pixels.
+            for _ in 0..(1 + next() % 6) {
+                let (x, y) = ((next() % 256) as usize, (next() % 256) as usize);
+                let (w, h) = (1 + (next() % 90) as usize, 1 + (next() % 90) as usize);
+                for yy in y..(y + h).min(W) {
+                    img[yy * W + x..yy * W + (x + w).min(W)].fill(FG);
+                }
+            }
+            for _ in 0..(next() % 300) {
+                img[(next() % PIXELS as u64) as usize] = if case % 2 == 0 { FG } else { BG };
+            }
+            let ext = row_extents(&img);
+            assert_eq!(
+                circularity(&img, &ext).to_bits(),
+                circularity_whole(&img, &ext).to_bits(),
+                "case {case}"
+            );
+        }
+    }
+
+    #[test]
+    fn windowed_flood_equals_whole_image_flood() {
+        // Blobs, rings and noise: traced, then both floods on the same mask.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut s = FdScratch::default();
+        let mut mask2 = vec![0u8; PIXELS];
+        let mut queue2 = Vec::new();
+        let mut multi = 0;
+        for case in 0..60 {
+            let mut img = vec![BG; PIXELS];
+            let blobs = 1 + (next() % 4) as usize;
+            for _ in 0..blobs {
+                let cx = (next() % 256) as f64;
+                let cy = (next() % 256) as f64;
+                let r = 2.0 + (next() % 60) as f64;
+                let hole = if case % 3 == 0 { r * 0.5 } else { -1.0 };
+                for y in 0..W {
+                    for x in 0..W {
+                        let d = ((x as f64 - cx).powi(2) + (y as f64 - cy).powi(2)).sqrt();
+                        if d <= r && d > hole {
+                            img[y * W + x] = FG;
+                        }
+                    }
+                }
+            }
+            for _ in 0..(next() % 50) {
+                img[(next() % PIXELS as u64) as usize] = FG;
+            }
+            if trace_contour(&img, &mut s.contour, &mut s.mask).is_none() {
+                continue;
+            }
+            mask2.copy_from_slice(&s.mask);
+            let fast = is_multi_part(&mut s.mask, &img, &s.contour, &mut s.queue);
+            let whole = is_multi_part_whole(&mut mask2, &img, &mut queue2);
+            assert_eq!(fast, whole, "case {case}");
+            multi += usize::from(fast);
+        }
+        // Both outcomes occur.
+        assert!(multi > 5 && multi < 55, "{multi}");
+    }
+
     fn disc(cx: f64, cy: f64, r: f64) -> Vec<u8> {
         let mut img = vec![BG; PIXELS];
         for y in 0..W {
@@ -694,17 +940,18 @@ mod tests {
     #[test]
     fn disc_features_are_round() {
         let img = disc(128.0, 128.0, 40.0);
-        let (cx, cy) = find_center(&img);
+        let ext = row_extents(&img);
+        let (cx, cy) = find_center(&ext);
         assert_eq!((cx, cy), (128.0, 128.0));
-        assert!(eccentricity(&img, cx, cy) < 1e-3);
-        let c = circularity(&img);
+        assert!(eccentricity(&img, cx, cy, &ext) < 1e-3);
+        let c = circularity(&img, &ext);
         assert!(c > 0.5 && c <= 1.0, "{c}");
         let mut s = FdScratch::default();
         let fd = fourier_descriptor(&img, cx, cy, &mut s);
         assert!(fd.iter().all(|&v| v < 0.02), "{fd:?}");
-        let r = find_radius(std::slice::from_ref(&img), &[(cx, cy)]);
+        let r = find_radius(std::slice::from_ref(&ext), &[(cx, cy)]);
         assert!((r - 40.0).abs() < 1e-9);
-        let a = art(&img, cx, cy, r, &mut ArtScratch::default());
+        let a = art(&img, cx, cy, r, &ext, &mut ArtScratch::default());
         // Angular coefficients of a centred disc vanish; radial ones do not.
         assert!(a[2..].iter().all(|&v| v < 0.01), "{a:?}");
         assert!(a[0] > 0.1);
@@ -716,11 +963,11 @@ mod tests {
         for (a, b) in img.iter_mut().zip(disc(180.0, 128.0, 20.0)) {
             *a = (*a).min(b);
         }
-        let (cx, cy) = find_center(&img);
+        let (cx, cy) = find_center(&row_extents(&img));
         let mut s = FdScratch::default();
         let single = trace_contour(&img, &mut s.contour, &mut s.mask);
         assert!(single.is_some());
-        assert!(is_multi_part(&mut s.mask, &img, &mut s.queue));
+        assert!(is_multi_part(&mut s.mask, &img, &s.contour, &mut s.queue));
         let fd = fourier_descriptor(&img, cx, cy, &mut s);
         // The bridged outline is elongated: a strong second harmonic.
         assert!(fd[1] > 0.05, "{fd:?}");

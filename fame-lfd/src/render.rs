@@ -8,6 +8,7 @@
 //! inside). The image is returned in `glReadPixels` order, row 0 at the bottom.
 
 use crate::error::LfdError;
+use crate::features::Extents;
 use fame_geom::{Mesh, Shape};
 
 /// Width and height of a silhouette image in pixels.
@@ -144,8 +145,15 @@ pub(crate) struct Rasterizer {
 impl Rasterizer {
     /// Renders the silhouette seen from `eye` into `image` (row 0 at the bottom; [`FG`] for
     /// covered pixels, [`BG`] elsewhere).
-    pub(crate) fn render(&mut self, mesh: &NormalisedMesh, eye: [f64; 3], image: &mut [u8]) {
+    pub(crate) fn render(
+        &mut self,
+        mesh: &NormalisedMesh,
+        eye: [f64; 3],
+        image: &mut [u8],
+        ext: &mut Extents,
+    ) {
         image.fill(BG);
+        ext.fill((0, 0));
         let rows = look_at_rows(eye);
         self.snapped.clear();
         self.snapped.extend(mesh.vertices.iter().map(|v| {
@@ -154,10 +162,7 @@ impl Rasterizer {
             // glOrtho(-1, 1, -1, 1, 0, 2) keeps x and y; the window framebuffer flips y.
             let xw = x * 128.0 + 128.0;
             let yw = y * -128.0 + 128.0;
-            [
-                ((xw - 0.5) * 256.0).round_ties_even() as i64,
-                ((yw - 0.5) * 256.0).round_ties_even() as i64,
-            ]
+            [rint((xw - 0.5) * 256.0), rint((yw - 0.5) * 256.0)]
         }));
         for t in &mesh.triangles {
             let p = [
@@ -165,10 +170,25 @@ impl Rasterizer {
                 self.snapped[t[1] as usize],
                 self.snapped[t[2] as usize],
             ];
-            fill_triangle(p, image);
+            fill_triangle(p, image, ext);
         }
     }
 }
+
+/// Round half to even, as `f32::round_ties_even` (which calls `rintf` without SSE4.1):
+/// adding and subtracting 1.5 × 2^23 rounds in the FPU's default mode when |v| < 2^22.
+#[inline]
+fn rint(v: f32) -> i64 {
+    const MAGIC: f32 = 12_582_912.0;
+    if v.abs() < 4_194_304.0 {
+        ((v + MAGIC) - MAGIC) as i64
+    } else {
+        v.round_ties_even() as i64
+    }
+}
+
+/// Bounding boxes narrower than this many pixels are tested pixel by pixel.
+const SMALL: i64 = 8;
 
 /// Largest `c` with `c * d < a` for `d > 0`.
 fn last_below(a: i64, d: i64) -> i64 {
@@ -176,7 +196,12 @@ fn last_below(a: i64, d: i64) -> i64 {
 }
 
 /// Fills one triangle given in snapped memory coordinates (1/256 pixel, y down).
-fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8]) {
+fn fill_triangle(p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents) {
+    fill_triangle_with(p, image, ext, SMALL);
+}
+
+/// [`fill_triangle`] with the pixel-by-pixel path for boxes narrower than `small` pixels.
+fn fill_triangle_with(mut p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents, small: i64) {
     let area =
         (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
     if area == 0 {
@@ -204,6 +229,38 @@ fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8]) {
         (b[0] - a[0], b[1] - a[1], a[0], a[1])
     });
     let biases = edges.map(|(dx, dy, _, _)| i64::from(dy < 0 || (dy == 0 && dx < 0)));
+    if col1 - col0 < small {
+        // A narrow triangle: evaluate the three edge functions at every pixel centre of its
+        // bounding box, stepping them incrementally (the same integers as the spans below,
+        // without a division per row).
+        let mut e_row: [i64; 3] = std::array::from_fn(|k| {
+            let (dx, dy, x0, y0) = edges[k];
+            dx * (row0 * ONE - y0) - dy * (col0 * ONE - x0) + biases[k]
+        });
+        let step_c = edges.map(|(_, dy, _, _)| -ONE * dy);
+        let step_r = edges.map(|(dx, _, _, _)| ONE * dx);
+        for row in row0..=row1 {
+            let mem_row = IMAGE_SIZE - 1 - row as usize;
+            let mut e = e_row;
+            let (mut lo, mut hi) = (i64::MAX, -1);
+            for c in col0..=col1 {
+                if e[0] > 0 && e[1] > 0 && e[2] > 0 {
+                    lo = lo.min(c);
+                    hi = c;
+                }
+                for k in 0..3 {
+                    e[k] += step_c[k];
+                }
+            }
+            if lo <= hi {
+                fill_span(image, ext, mem_row, lo, hi);
+            }
+            for k in 0..3 {
+                e_row[k] += step_r[k];
+            }
+        }
+        return;
+    }
     for row in row0..=row1 {
         let y = row * ONE;
         let mut lo = col0;
@@ -213,7 +270,8 @@ fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8]) {
             let a = dx * (y - y0) + dy * x0 + bias;
             let b = -ONE * dy;
             if b > 0 {
-                lo = lo.max(last_below(-a, b) + 1);
+                // The smallest c with b c > -a, i.e. b c >= 1 - a.
+                lo = lo.max(last_below(1 - a, b) + 1);
             } else if b < 0 {
                 hi = hi.min(last_below(a, -b));
             } else if a <= 0 {
@@ -221,16 +279,128 @@ fn fill_triangle(mut p: [[i64; 2]; 3], image: &mut [u8]) {
             }
         }
         if lo <= hi {
-            let mem_row = IMAGE_SIZE - 1 - row as usize;
-            let start = mem_row * IMAGE_SIZE;
-            image[start + lo as usize..=start + hi as usize].fill(FG);
+            fill_span(image, ext, IMAGE_SIZE - 1 - row as usize, lo, hi);
         }
     }
+}
+
+/// Fills columns `lo..=hi` of memory row `mem_row` and widens its extent.
+#[inline]
+fn fill_span(image: &mut [u8], ext: &mut Extents, mem_row: usize, lo: i64, hi: i64) {
+    let start = mem_row * IMAGE_SIZE;
+    image[start + lo as usize..=start + hi as usize].fill(FG);
+    let e = &mut ext[mem_row];
+    let (lo, end) = (lo as u16, hi as u16 + 1);
+    *e = if e.0 < e.1 {
+        (e.0.min(lo), e.1.max(end))
+    } else {
+        (lo, end)
+    };
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tracked_extents_equal_scanned_extents() {
+        let chair = fame_geom::testutil::box_chair();
+        let mesh = NormalisedMesh::from_shape(&chair).expect("mesh");
+        let mut raster = Rasterizer::default();
+        let mut img = vec![0u8; PIXELS];
+        let mut ext = [(0u16, 0u16); IMAGE_SIZE];
+        for eye in &crate::camera::camera_sets()[3][..10] {
+            raster.render(&mesh, *eye, &mut img, &mut ext);
+            assert_eq!(ext, crate::features::row_extents(&img));
+            assert!(ext.iter().any(|e| e.0 < e.1));
+        }
+    }
+
+    /// Pixel-by-pixel reference of the fill rule: all three edge functions positive, zero
+    /// counting as inside on left and bottom-of-memory edges.
+    fn covered_reference(mut p: [[i64; 2]; 3], x: i64, y: i64) -> bool {
+        let area =
+            (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
+        if area == 0 {
+            return false;
+        }
+        if area < 0 {
+            p.swap(1, 2);
+        }
+        (0..3).all(|i| {
+            let (a, b) = (p[i], p[(i + 1) % 3]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let e = dx * (y - a[1]) - dy * (x - a[0]);
+            e > 0 || (e == 0 && (dy < 0 || (dy == 0 && dx < 0)))
+        })
+    }
+
+    #[test]
+    fn narrow_and_wide_triangles_follow_the_reference_rule() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move |n: i64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % n as u64) as i64
+        };
+        for case in 0..1000 {
+            // Sizes from sub-pixel to most of the image; some vertices on the pixel grid.
+            let size = [300, 2_000, 6_000, 40_000][case % 4];
+            let (ox, oy) = (next(60_000), next(60_000));
+            let mut p: [[i64; 2]; 3] = std::array::from_fn(|_| {
+                let mut q = [ox + next(size), oy + next(size)];
+                if next(3) == 0 {
+                    q = q.map(|v| v / 256 * 256);
+                }
+                q
+            });
+            if case < 2 {
+                // The line of the first edge has edge function -1 at the pixel centre
+                // (9984, 3328) between its end points: a span bound falls exactly there.
+                let third = [[8_000, 6_000], [9_000, 1_000]][case];
+                p = [[9_719, 3_454], [10_575, 3_047], third];
+            } else if case % 2 == 1 {
+                // A nearly horizontal edge (|dy| of 1 or 2 sub-pixels) on a wide triangle:
+                // the span bounds then fall exactly on pixel centres now and then.
+                p[1] = [
+                    p[0][0] + 3_000 + next(3_000),
+                    p[0][1] + [-2, -1, 1, 2][case % 4],
+                ];
+                p[2] = [p[0][0] + next(6_000), p[0][1] + next(4_000) - 2_000];
+            }
+            // Spans only, the default split, pixels only.
+            for small in [0, SMALL, i64::MAX] {
+                let mut img = vec![BG; PIXELS];
+                let mut ext = [(0u16, 0u16); IMAGE_SIZE];
+                fill_triangle_with(p, &mut img, &mut ext, small);
+                for row in 0..IMAGE_SIZE as i64 {
+                    for col in 0..IMAGE_SIZE as i64 {
+                        let mem = (IMAGE_SIZE - 1 - row as usize) * IMAGE_SIZE + col as usize;
+                        let want = covered_reference(p, col * 256, row * 256);
+                        assert_eq!(
+                            img[mem] == FG,
+                            want,
+                            "case {case} {small} {p:?} ({col}, {row})"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rint_rounds_half_to_even() {
+        for i in -2000..2000 {
+            for f in [0.0f32, 0.25, 0.5, 0.75, 0.499_999_97, 0.500_000_06] {
+                let v = i as f32 + f;
+                assert_eq!(rint(v), v.round_ties_even() as i64, "{v}");
+                assert_eq!(rint(v * 37.0), (v * 37.0).round_ties_even() as i64, "{v}");
+            }
+        }
+        assert_eq!(rint(1.0e7), 10_000_000);
+        assert_eq!(rint(-8_388_609.0), -8_388_609);
+    }
 
     #[test]
     fn last_below_is_exact() {
@@ -247,10 +417,11 @@ mod tests {
         // Two triangles of a square split along its diagonal: every pixel centre inside the
         // square is covered exactly once (the fill rule gives each boundary pixel one owner).
         let sq = [[1000i64, 1000], [9000, 1100], [8800, 9000], [900, 8700]];
+        let mut ext = [(0u16, 0u16); IMAGE_SIZE];
         let mut a = vec![BG; PIXELS];
         let mut b = vec![BG; PIXELS];
-        fill_triangle([sq[0], sq[1], sq[2]], &mut a);
-        fill_triangle([sq[0], sq[2], sq[3]], &mut b);
+        fill_triangle([sq[0], sq[1], sq[2]], &mut a, &mut ext);
+        fill_triangle([sq[0], sq[2], sq[3]], &mut b, &mut ext);
         let both = a
             .iter()
             .zip(&b)
@@ -258,8 +429,8 @@ mod tests {
             .count();
         assert_eq!(both, 0);
         let mut whole = vec![BG; PIXELS];
-        fill_triangle([sq[0], sq[1], sq[2]], &mut whole);
-        fill_triangle([sq[0], sq[2], sq[3]], &mut whole);
+        fill_triangle([sq[0], sq[1], sq[2]], &mut whole, &mut ext);
+        fill_triangle([sq[0], sq[2], sq[3]], &mut whole, &mut ext);
         let n = whole.iter().filter(|&&v| v == FG).count();
         assert!(n > 900, "{n}");
     }
@@ -276,8 +447,9 @@ mod tests {
             [2 * s, 5 * s],
         ];
         let mut img = vec![BG; PIXELS];
-        fill_triangle([q[0], q[1], q[2]], &mut img);
-        fill_triangle([q[0], q[2], q[3]], &mut img);
+        let mut ext = [(0u16, 0u16); IMAGE_SIZE];
+        fill_triangle([q[0], q[1], q[2]], &mut img, &mut ext);
+        fill_triangle([q[0], q[2], q[3]], &mut img, &mut ext);
         let covered = |x: usize, y_mem: usize| img[(IMAGE_SIZE - 1 - y_mem) * IMAGE_SIZE + x] == FG;
         for y in 0..8 {
             for x in 0..8 {
