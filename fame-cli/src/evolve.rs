@@ -100,33 +100,13 @@ impl EvolveArgs {
     }
 }
 
-/// Every `.glb` under `dir`, sorted.
-fn glb_files(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(folder) = stack.pop() {
-        for entry in std::fs::read_dir(&folder)
-            .with_context(|| format!("{}: cannot list", folder.display()))?
-        {
-            let path = entry?.path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path.extension().is_some_and(|e| e == "glb") {
-                out.push(path);
-            }
-        }
-    }
-    out.sort();
-    Ok(out)
-}
-
 /// Runs `fame train`.
 pub(crate) fn train(args: &TrainArgs, data: &DataDir, json: bool) -> CliResult {
     let library = args
         .library
         .clone()
         .unwrap_or_else(|| data.root().join("library"));
-    let files = glb_files(&library)?;
+    let files = io::find_glb_files(&library)?;
     if files.is_empty() {
         return Err(anyhow::anyhow!("{}: no .glb shapes to train on", library.display()).into());
     }

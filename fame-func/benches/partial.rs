@@ -1,33 +1,14 @@
 //! Speed of functionality partial matching against every category of a knowledge base
 //! trained on the shipped library (check 4 of the issue).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use fame_func::{KnowledgeBase, PartialParams, SubsetScorer, TrainParams};
 
-fn glb_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    paths.sort();
-    for path in paths {
-        if path.is_dir() {
-            glb_files(&path, out);
-        } else if path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("glb"))
-        {
-            out.push(path);
-        }
-    }
-}
-
 fn bench(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
-    let mut files = Vec::new();
-    glb_files(&root, &mut files);
+    let files = fame_geom::io::find_glb_files(&root).unwrap_or_default();
     if files.is_empty() {
         eprintln!("skipping: no shipped library");
         return;

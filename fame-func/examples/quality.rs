@@ -10,31 +10,12 @@ use std::path::{Path, PathBuf};
 
 use fame_func::{KnowledgeBase, Normalisation, TrainParams};
 
-fn glb_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    paths.sort();
-    for path in paths {
-        if path.is_dir() {
-            glb_files(&path, out);
-        } else if path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("glb"))
-        {
-            out.push(path);
-        }
-    }
-}
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = std::env::args()
         .nth(1)
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library"));
-    let mut files = Vec::new();
-    glb_files(&root, &mut files);
+    let files = fame_geom::io::find_glb_files(&root).unwrap_or_default();
     let shapes = files
         .iter()
         .map(|p| fame_geom::io::read_glb(p))

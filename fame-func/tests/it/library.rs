@@ -1,36 +1,17 @@
 //! Training on the shipped library (`data/library/**/*.glb`).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::OnceLock;
 
 use fame_func::{FunctionalityModel, KnowledgeBase, Normalisation, TrainParams};
 use fame_geom::Shape;
-
-fn glb_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    paths.sort();
-    for path in paths {
-        if path.is_dir() {
-            glb_files(&path, out);
-        } else if path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("glb"))
-        {
-            out.push(path);
-        }
-    }
-}
 
 /// The shipped library, or `None` (with a printed reason) when absent.
 pub(crate) fn library() -> Option<&'static [Shape]> {
     static LIB: OnceLock<Vec<Shape>> = OnceLock::new();
     let lib = LIB.get_or_init(|| {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
-        let mut files = Vec::new();
-        glb_files(&root, &mut files);
+        let files = fame_geom::io::find_glb_files(&root).unwrap_or_default();
         files
             .iter()
             .map(|p| fame_geom::io::read_glb(p).unwrap_or_else(|e| panic!("{e}")))

@@ -36,3 +36,26 @@ pub use self::sidecar::{
     default_sidecar_path,
 };
 pub use self::stl::{parse_stl, read_stl};
+
+/// Every `.glb` file under `dir` (recursively, in sorted path order): how the shipped
+/// library (`data/library/<category>/<name>.glb`) and run folders are listed.
+pub fn find_glb_files(dir: &std::path::Path) -> crate::Result<Vec<std::path::PathBuf>> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(folder) = stack.pop() {
+        let entries = std::fs::read_dir(&folder).map_err(|e| crate::GeomError::io(&folder, e))?;
+        for entry in entries {
+            let path = entry.map_err(|e| crate::GeomError::io(&folder, e))?.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("glb"))
+            {
+                out.push(path);
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}

@@ -1,32 +1,13 @@
 //! The shipped shape library (`data/library/**/*.glb`), when present.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use fame_graph::{GroupParams, RelationGraph};
-
-fn glb_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    paths.sort();
-    for path in paths {
-        if path.is_dir() {
-            glb_files(&path, out);
-        } else if path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("glb"))
-        {
-            out.push(path);
-        }
-    }
-}
 
 #[test]
 fn every_labelled_library_part_is_in_a_group() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
-    let mut files = Vec::new();
-    glb_files(&root, &mut files);
+    let files = fame_geom::io::find_glb_files(&root).unwrap_or_default();
     if files.is_empty() {
         eprintln!("skipping: no shipped library yet ({})", root.display());
         return;
@@ -64,8 +45,7 @@ fn every_labelled_library_part_is_in_a_group() {
 #[test]
 fn library_group_counts_match_the_snapshot() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
-    let mut files = Vec::new();
-    glb_files(&root, &mut files);
+    let files = fame_geom::io::find_glb_files(&root).unwrap_or_default();
     if files.is_empty() {
         eprintln!("skipping: no shipped library yet ({})", root.display());
         return;
