@@ -260,7 +260,10 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
         Box::new(Explicit(selection_file(Path::new(&args.parents))?))
     };
     while let Some(generation) = run.step(&fitness, &diversity, selector.as_mut())? {
-        let c = &generation.counts;
+        let (c, kept_after_diversity) = (
+            &generation.counts.crossovers,
+            generation.counts.kept_after_diversity,
+        );
         if !json {
             println!(
                 "generation {}: {} crossovers{}, {} made; removed: {} intersecting, {} detached, {} unstable, {} missing a label, {} duplicates, {} failed; {} valid, {} kept after diversity",
@@ -275,7 +278,7 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
                 c.duplicate,
                 c.failed,
                 c.kept,
-                c.kept_after_diversity
+                kept_after_diversity
             );
             for o in generation.offspring.iter().take(5) {
                 let best: Vec<String> = o

@@ -111,7 +111,7 @@ pub enum Rejection {
 }
 
 /// How many offspring were generated and how many each filter removed.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct CrossoverCounts {
     /// Candidate crossovers enumerated (before the cap).
     pub candidates: usize,

@@ -97,49 +97,15 @@ pub struct OffspringRecord {
     pub per_category: Vec<(String, f32)>,
 }
 
-/// [`CrossoverCounts`] as `run.json` records them.
+/// A generation's counts as `run.json` records them: the crossover and filter counts, and
+/// how many offspring diversity selection kept.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct CountsRecord {
-    /// Crossovers enumerated.
-    pub candidates: usize,
-    /// Whether the cap cut them.
-    pub capped: bool,
-    /// Offspring made.
-    pub generated: usize,
-    /// Placement failures.
-    pub failed: usize,
-    /// Removed for a missing user label.
-    pub missing_label: usize,
-    /// Removed as duplicates.
-    pub duplicate: usize,
-    /// Removed for intersecting parts.
-    pub intersecting: usize,
-    /// Removed as disconnected.
-    pub disconnected: usize,
-    /// Removed as unstable.
-    pub unstable: usize,
-    /// Valid offspring.
-    pub kept: usize,
+    /// Crossovers made and what each filter removed.
+    #[serde(flatten)]
+    pub crossovers: CrossoverCounts,
     /// Kept by diversity selection.
     pub kept_after_diversity: usize,
-}
-
-impl CountsRecord {
-    fn new(counts: &CrossoverCounts, kept_after_diversity: usize) -> Self {
-        CountsRecord {
-            candidates: counts.candidates,
-            capped: counts.capped,
-            generated: counts.generated,
-            failed: counts.failed,
-            missing_label: counts.missing_label,
-            duplicate: counts.duplicate,
-            intersecting: counts.intersecting,
-            disconnected: counts.disconnected,
-            unstable: counts.unstable,
-            kept: counts.kept,
-            kept_after_diversity,
-        }
-    }
 }
 
 /// One completed generation in `run.json`.
@@ -412,7 +378,10 @@ impl Run {
         let selected = selector.select(&generation);
         self.record.generations.push(GenerationRecord {
             index,
-            counts: CountsRecord::new(&generation.counts, generation.kept_after_diversity),
+            counts: CountsRecord {
+                crossovers: generation.counts.clone(),
+                kept_after_diversity: generation.kept_after_diversity,
+            },
             offspring: records,
             selected,
         });

@@ -256,6 +256,24 @@ pub struct PartialMatch {
     pub subsets_scored: usize,
 }
 
+impl PartialMatch {
+    /// Aggregates per-category matches: plausibility is the largest judged normalised score,
+    /// multi-functionality the number of categories above [`MULTI_FUNCTIONALITY_THRESHOLD`].
+    fn from_categories(categories: Vec<CategoryMatch>, subsets_scored: usize) -> Self {
+        let judged = || categories.iter().map(|c| c.judged().normalised);
+        let plausibility = judged().fold(0.0, f64::max);
+        let multi_functionality = judged()
+            .filter(|&n| n > MULTI_FUNCTIONALITY_THRESHOLD)
+            .count();
+        PartialMatch {
+            categories,
+            plausibility,
+            multi_functionality,
+            subsets_scored,
+        }
+    }
+}
+
 /// Threshold of the multi-functionality count.
 pub const MULTI_FUNCTIONALITY_THRESHOLD: f64 = 0.9;
 
@@ -345,20 +363,10 @@ impl KnowledgeBase {
                 best_stable: best_stable.map(|(s, r)| mk(s, r, true)),
             });
         }
-        let plausibility = categories
-            .iter()
-            .map(|c| c.judged().normalised)
-            .fold(0.0, f64::max);
-        let multi_functionality = categories
-            .iter()
-            .filter(|c| c.judged().normalised > MULTI_FUNCTIONALITY_THRESHOLD)
-            .count();
-        Ok(PartialMatch {
+        Ok(PartialMatch::from_categories(
             categories,
-            plausibility,
-            multi_functionality,
-            subsets_scored: search.cache.len(),
-        })
+            search.cache.len(),
+        ))
     }
 
     /// Simplified partial matching: scores the whole shape and, for each distinct
@@ -406,19 +414,6 @@ impl KnowledgeBase {
                 best_stable,
             });
         }
-        let plausibility = categories
-            .iter()
-            .map(|c| c.judged().normalised)
-            .fold(0.0, f64::max);
-        let multi_functionality = categories
-            .iter()
-            .filter(|c| c.judged().normalised > MULTI_FUNCTIONALITY_THRESHOLD)
-            .count();
-        Ok(PartialMatch {
-            categories,
-            plausibility,
-            multi_functionality,
-            subsets_scored: scored.len(),
-        })
+        Ok(PartialMatch::from_categories(categories, scored.len()))
     }
 }

@@ -194,18 +194,3 @@ fn a_missing_or_bad_run_json_is_a_user_error_naming_the_file() {
     assert!(err.contains("0000.glb"), "{err}");
     assert!(!run_dir.join("index.html").exists());
 }
-
-/// Writes a demo run and its gallery to `$FAME_GALLERY_DEMO` (for looking at the page):
-/// `FAME_GALLERY_DEMO=/tmp/run cargo test -p fame-cli gallery::demo -- --ignored`.
-#[test]
-#[ignore]
-fn demo() {
-    let Some(dir) = std::env::var_os("FAME_GALLERY_DEMO") else {
-        return;
-    };
-    let dir = std::path::PathBuf::from(dir);
-    small_run(&dir, 3, 40);
-    let (code, out, err) = crate::fame(&["gallery", dir.to_str().unwrap()]);
-    assert_eq!(code, 0, "{err}");
-    println!("{out}");
-}
