@@ -1,39 +1,53 @@
-//! Speed of functionality partial matching against every category of a knowledge base
-//! trained on the shipped library (check 4 of the issue).
+//! Speed of functionality partial matching against every category of the default knowledge
+//! base (check 4 of the issue), next to the implementation before the caches
+//! (`fame_func::baseline`) measured in the same run.
+//!
+//! `cargo bench -p fame-func --bench partial`
 
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use fame_func::{KnowledgeBase, PartialParams, SubsetScorer, TrainParams};
+use fame_func::descriptor::{ShapePoints, point_descriptors, point_descriptors_all_pairs};
+use fame_func::{KnowledgeBase, PartialParams, SubsetScorer, TrainParams, baseline};
+use fame_geom::Shape;
+
+fn knowledge_base(root: &Path, shapes: &[Shape]) -> KnowledgeBase {
+    let path = root.join("data/models/default-kb.json");
+    match KnowledgeBase::load(&path) {
+        Ok(kb) => kb,
+        Err(e) => {
+            eprintln!("{e}: training on the library instead");
+            KnowledgeBase::train(shapes, &TrainParams::default())
+                .expect("training")
+                .0
+        }
+    }
+}
 
 fn bench(c: &mut Criterion) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
-    let files = fame_geom::io::find_glb_files(&root).unwrap_or_default();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let files = fame_geom::io::find_glb_files(&root.join("data/library")).unwrap_or_default();
     if files.is_empty() {
         eprintln!("skipping: no shipped library");
         return;
     }
-    let shapes: Vec<_> = files
+    let shapes: Vec<Shape> = files
         .iter()
         .filter_map(|p| fame_geom::io::read_glb(p).ok())
         .collect();
-    let t = std::time::Instant::now();
-    let (kb, _) = KnowledgeBase::train(&shapes, &TrainParams::default()).expect("training");
-    eprintln!(
-        "trained {} models on {} shapes in {:.2?}",
-        kb.models.len(),
-        shapes.len(),
-        t.elapsed()
-    );
+    let kb = knowledge_base(&root, &shapes);
     let Some(shape) = shapes.iter().find(|s| s.name == "chair_agam_0005") else {
+        eprintln!("skipping: chair_agam_0005 is not in the library");
         return;
     };
     let params = PartialParams::default();
     let m = kb.partial_match(shape, &params).expect("partial match");
     eprintln!(
-        "{}: {} parts, {} subsets scored",
+        "{}: {} parts, {} samples, {} models, {} subsets evaluated",
         shape.name,
         shape.parts.len(),
+        shape.parts.iter().map(|p| p.samples.len()).sum::<usize>(),
+        kb.models.len(),
         m.subsets_scored
     );
     let mut g = c.benchmark_group("partial");
@@ -41,13 +55,34 @@ fn bench(c: &mut Criterion) {
     g.bench_function("partial_match_chair_10_parts_all_categories", |b| {
         b.iter(|| kb.partial_match(shape, &params).expect("partial match"))
     });
+    g.bench_function(
+        "baseline_partial_match_chair_10_parts_all_categories",
+        |b| b.iter(|| baseline::partial_match(&kb, shape, &params).expect("partial match")),
+    );
     g.bench_function("subset_scorer_new", |b| {
         b.iter(|| SubsetScorer::new(&kb, shape))
     });
-    let scorer = SubsetScorer::new(&kb, shape);
-    let subset: Vec<usize> = (0..shape.parts.len() - 1).collect();
-    g.bench_function("raw_scores_one_subset_all_categories", |b| {
-        b.iter(|| scorer.raw_scores(&subset))
+    let points = ShapePoints::from_shape(shape, None);
+    g.bench_function("point_descriptors_grid", |b| {
+        b.iter(|| point_descriptors(&points))
+    });
+    g.bench_function("point_descriptors_all_pairs", |b| {
+        b.iter(|| point_descriptors_all_pairs(&points))
+    });
+    // A spread of library shapes (every 8th), per iteration all of them.
+    let spread: Vec<&Shape> = shapes.iter().step_by(8).collect();
+    let total_parts: usize = spread.iter().map(|s| s.parts.len()).sum();
+    eprintln!(
+        "spread: {} shapes, {:.1} parts on average",
+        spread.len(),
+        total_parts as f64 / spread.len() as f64
+    );
+    g.bench_function("partial_match_library_spread_all_shapes", |b| {
+        b.iter(|| {
+            for s in &spread {
+                let _ = kb.partial_match(s, &params);
+            }
+        })
     });
     g.finish();
 }

@@ -32,6 +32,8 @@ pub const LOCAL_RADIUS: f32 = 0.1;
 const RAY_OFFSET: f32 = 0.01;
 const RAY_TUBE: f32 = 0.02;
 const SYM_SUBSAMPLE: usize = 256;
+/// Cell size of the ray-distance grid: twice the tube radius.
+const RAY_CELL: f32 = 2.0 * RAY_TUBE;
 
 /// The samples of a shape or of a subset of its parts, in the shape's frame.
 #[derive(Clone, Debug, Default)]
@@ -154,8 +156,209 @@ pub fn unit_frame(positions: &[Vector]) -> (Vector, f32) {
     (lo, inv)
 }
 
-/// The 18 descriptors of every point of `points` (see the module docs).
+/// A uniform grid over unit-frame positions (a counting sort): the points of cell `c` are
+/// `order[start[c]..start[c + 1]]`, ascending by index. Coordinates outside the grid are
+/// clamped to its boundary cells, which keeps every range query a superset of the exact one.
+struct Grid {
+    cell: f32,
+    dims: [usize; 3],
+    start: Vec<u32>,
+    order: Vec<u32>,
+}
+
+/// Cells per axis at most (the unit frame needs `1 / cell + 1`).
+const GRID_MAX_DIM: usize = 64;
+
+impl Grid {
+    fn new(pos: &[Vector], hi: Vector, cell: f32) -> Self {
+        let dims = [0, 1, 2].map(|a| {
+            let d = (hi[a] / cell).floor();
+            if d.is_finite() && d >= 0.0 {
+                (d as usize + 1).min(GRID_MAX_DIM)
+            } else {
+                1
+            }
+        });
+        let mut grid = Grid {
+            cell,
+            dims,
+            start: vec![0; dims[0] * dims[1] * dims[2] + 1],
+            order: vec![0; pos.len()],
+        };
+        let cells: Vec<usize> = pos.iter().map(|p| grid.cell_of(*p)).collect();
+        for &c in &cells {
+            grid.start[c + 1] += 1;
+        }
+        for c in 1..grid.start.len() {
+            grid.start[c] += grid.start[c - 1];
+        }
+        let mut fill = grid.start.clone();
+        for (i, &c) in cells.iter().enumerate() {
+            grid.order[fill[c] as usize] = i as u32;
+            fill[c] += 1;
+        }
+        grid
+    }
+
+    fn coord(&self, v: f32, axis: usize) -> usize {
+        let c = (v / self.cell).floor();
+        if c >= 0.0 {
+            (c as usize).min(self.dims[axis] - 1)
+        } else {
+            0
+        }
+    }
+
+    fn cell_of(&self, p: Vector) -> usize {
+        self.index([self.coord(p.x, 0), self.coord(p.y, 1), self.coord(p.z, 2)])
+    }
+
+    fn index(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    fn points(&self, cell: usize) -> &[u32] {
+        &self.order[self.start[cell] as usize..self.start[cell + 1] as usize]
+    }
+
+    /// The cell coordinate ranges (inclusive) of the box `centre +- radius`.
+    fn range(&self, centre: Vector, radius: f32) -> [(usize, usize); 3] {
+        [0, 1, 2].map(|a| {
+            (
+                self.coord(centre[a] - radius, a),
+                self.coord(centre[a] + radius, a),
+            )
+        })
+    }
+
+    /// Calls `f(cell)` for every cell of a coordinate range.
+    fn for_cells(&self, r: [(usize, usize); 3], mut f: impl FnMut(usize)) {
+        for z in r[2].0..=r[2].1 {
+            for y in r[1].0..=r[1].1 {
+                for x in r[0].0..=r[0].1 {
+                    f(self.index([x, y, z]));
+                }
+            }
+        }
+    }
+
+    /// The smallest squared distance from `m` to a point, exactly (rings of cells around
+    /// `m`'s cell until no farther cell can hold a nearer point).
+    fn nearest_sq(&self, pos: &[Vector], m: Vector) -> f32 {
+        let c = [self.coord(m.x, 0), self.coord(m.y, 1), self.coord(m.z, 2)];
+        let max_ring = self.dims.iter().copied().max().unwrap_or(1);
+        let mut nn = f32::INFINITY;
+        for r in 0..=max_ring {
+            let lo = c.map(|v| v.saturating_sub(r));
+            let hi = [0, 1, 2].map(|a| (c[a] + r).min(self.dims[a] - 1));
+            for z in lo[2]..=hi[2] {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        let ring = x.abs_diff(c[0]).max(y.abs_diff(c[1])).max(z.abs_diff(c[2]));
+                        if ring != r {
+                            continue;
+                        }
+                        for &j in self.points(self.index([x, y, z])) {
+                            nn = nn.min(m.distance_squared(pos[j as usize]));
+                        }
+                    }
+                }
+            }
+            // Points not yet seen are in cells `r + 1` or more away: at least `r * cell`.
+            let bound = r as f32 * self.cell;
+            if nn <= bound * bound {
+                break;
+            }
+        }
+        nn
+    }
+}
+
+/// Column 12's ray hit of point `i` (the smallest `t > 0` of a sample `j != i` with
+/// `|(p_j - o) - t n| < RAY_TUBE`, `o = p_i + RAY_OFFSET n`), or infinity. The tube is
+/// covered by balls around `o + s n` for `s` = 0, `RAY_CELL`, ... whose cells are visited
+/// once each (`stamp`), stopping when a hit is nearer than the covered length or the balls
+/// leave the grid.
+fn ray_distance(
+    grid: &Grid,
+    pos: &[Vector],
+    hi: Vector,
+    i: usize,
+    n: Vector,
+    stamp: &mut [u32],
+) -> f32 {
+    let o = pos[i] + n * RAY_OFFSET;
+    let mut best = f32::INFINITY;
+    if n == Vector::ZERO {
+        // `t` is 0 for every sample: never a hit.
+        return best;
+    }
+    if (n.length_squared() - 1.0).abs() > 1e-3 {
+        // The ball cover below assumes a unit normal: test every sample instead.
+        for (j, &pj) in pos.iter().enumerate() {
+            let v = pj - o;
+            let t = v.dot(n);
+            if j != i && t > 0.0 && t < best && (v - n * t).length_squared() < RAY_TUBE * RAY_TUBE {
+                best = t;
+            }
+        }
+        return best;
+    }
+    let step = RAY_CELL;
+    let radius = (0.5 * step + RAY_TUBE) * (1.0 + 1e-3) + 1e-6;
+    // Every sample lies in `[0, hi]`, so no hit is farther than `|hi|` plus the offset.
+    let reach = ((hi.length() + RAY_OFFSET + radius) / step).ceil();
+    let max_steps = if reach.is_finite() {
+        (reach as usize + 2).min(1 << 16)
+    } else {
+        1 << 16
+    };
+    for k in 0..max_steps {
+        let s = k as f32 * step;
+        let c = o + n * s;
+        let outside = (0..3).any(|a| {
+            (c[a] - radius > hi[a] && n[a] >= 0.0) || (c[a] + radius < 0.0 && n[a] <= 0.0)
+        });
+        if outside {
+            break;
+        }
+        grid.for_cells(grid.range(c, radius), |cell| {
+            if stamp[cell] == i as u32 {
+                return;
+            }
+            stamp[cell] = i as u32;
+            for &j in grid.points(cell) {
+                let j = j as usize;
+                if j != i {
+                    let v = pos[j] - o;
+                    let t = v.dot(n);
+                    if t > 0.0 && t < best && (v - n * t).length_squared() < RAY_TUBE * RAY_TUBE {
+                        best = t;
+                    }
+                }
+            }
+        });
+        if best <= s + 0.5 * step {
+            break;
+        }
+    }
+    best
+}
+
+/// The 18 descriptors of every point of `points` (see the module docs). Neighbourhoods, ray
+/// hits and mirrored nearest neighbours come from uniform grids; the values are those of
+/// [`point_descriptors_all_pairs`], bit for bit.
 pub fn point_descriptors(points: &ShapePoints) -> Vec<[f32; POINT_FEATURE_DIM]> {
+    describe(points, true)
+}
+
+/// [`point_descriptors`] by passes over all point pairs (quadratic): the reference definition,
+/// kept for tests and as the speed baseline of the benches.
+pub fn point_descriptors_all_pairs(points: &ShapePoints) -> Vec<[f32; POINT_FEATURE_DIM]> {
+    describe(points, false)
+}
+
+fn describe(points: &ShapePoints, use_grid: bool) -> Vec<[f32; POINT_FEATURE_DIM]> {
     let n = points.len();
     if n == 0 {
         return Vec::new();
@@ -196,6 +399,7 @@ pub fn point_descriptors(points: &ShapePoints) -> Vec<[f32; POINT_FEATURE_DIM]> 
 
     // Column 2: best of two reflection planes through the box centre.
     let step = n.div_ceil(SYM_SUBSAMPLE).max(1);
+    let grid = Grid::new(&pos, hi, LOCAL_RADIUS);
     let mut best_axis = 0;
     let mut best_cost = f32::INFINITY;
     for axis in 0..2 {
@@ -203,10 +407,12 @@ pub fn point_descriptors(points: &ShapePoints) -> Vec<[f32; POINT_FEATURE_DIM]> 
         for i in (0..n).step_by(step) {
             let mut m = pos[i];
             m[axis] = 2.0 * box_centre[axis] - m[axis];
-            let mut nn = f32::INFINITY;
-            for q in &pos {
-                nn = nn.min(m.distance_squared(*q));
-            }
+            let nn = if use_grid {
+                grid.nearest_sq(&pos, m)
+            } else {
+                pos.iter()
+                    .fold(f32::INFINITY, |a, q| a.min(m.distance_squared(*q)))
+            };
             cost += nn.sqrt();
         }
         if cost < best_cost {
@@ -222,27 +428,54 @@ pub fn point_descriptors(points: &ShapePoints) -> Vec<[f32; POINT_FEATURE_DIM]> 
         out[i][2] = finite01((pos[i][best_axis] - box_centre[best_axis]).abs() / max_s.max(1e-6));
     }
 
-    // Columns 3-12: one pass over all pairs gives neighbourhoods and the ray distance.
+    // Columns 3-12: neighbourhoods and ray distances from two grids (the same predicates as
+    // a pass over all pairs, on a superset of the candidates, so the same values).
     let r2 = LOCAL_RADIUS * LOCAL_RADIUS;
-    let mut neigh: Vec<Vec<u32>> = vec![Vec::new(); n];
-    let mut ray = vec![f32::INFINITY; n];
-    for i in 0..n {
-        let o = pos[i] + nrm[i] * RAY_OFFSET;
-        for j in 0..n {
-            let pj = pos[j];
-            if pos[i].distance_squared(pj) <= r2 {
-                neigh[i].push(j as u32);
-            }
-            if j != i {
-                let v = pj - o;
-                let t = v.dot(nrm[i]);
-                if t > 0.0 && t < ray[i] && (v - nrm[i] * t).length_squared() < RAY_TUBE * RAY_TUBE
-                {
-                    ray[i] = t;
+    let (neigh, ray) = if use_grid {
+        let mut neigh: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for i in 0..n {
+            let nb = &mut neigh[i];
+            grid.for_cells(grid.range(pos[i], LOCAL_RADIUS * (1.0 + 1e-4)), |c| {
+                nb.extend(
+                    grid.points(c)
+                        .iter()
+                        .copied()
+                        .filter(|&j| pos[i].distance_squared(pos[j as usize]) <= r2),
+                );
+            });
+            // Ascending, as the all-pairs pass visits them (the PCA sums are order dependent).
+            nb.sort_unstable();
+        }
+        let ray_grid = Grid::new(&pos, hi, RAY_CELL);
+        let mut stamp = vec![u32::MAX; ray_grid.start.len() - 1];
+        let ray: Vec<f32> = (0..n)
+            .map(|i| ray_distance(&ray_grid, &pos, hi, i, nrm[i], &mut stamp))
+            .collect();
+        (neigh, ray)
+    } else {
+        let mut neigh: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut ray = vec![f32::INFINITY; n];
+        for i in 0..n {
+            let o = pos[i] + nrm[i] * RAY_OFFSET;
+            for j in 0..n {
+                let pj = pos[j];
+                if pos[i].distance_squared(pj) <= r2 {
+                    neigh[i].push(j as u32);
+                }
+                if j != i {
+                    let v = pj - o;
+                    let t = v.dot(nrm[i]);
+                    if t > 0.0
+                        && t < ray[i]
+                        && (v - nrm[i] * t).length_squared() < RAY_TUBE * RAY_TUBE
+                    {
+                        ray[i] = t;
+                    }
                 }
             }
         }
-    }
+        (neigh, ray)
+    };
     for i in 0..n {
         out[i][12] = if ray[i].is_finite() {
             finite01((ray[i] + RAY_OFFSET) / diag)

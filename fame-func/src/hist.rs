@@ -94,12 +94,70 @@ fn mean_smallest(d: &mut [f64], k: usize) -> Option<f64> {
     Some(d[..k].iter().sum::<f64>() / k as f64)
 }
 
+/// Per unary block, the mean of the `k` smallest squared L2 distances of the query patch
+/// vector `q` ([`UNARY_LEN`] values) to patch `patch` of the training shapes, leaving out
+/// training index `exclude`; `None` for a block when no training shape has the patch.
+pub fn unary_patch_knn(
+    q: &[f64],
+    training: &[PatchHistograms],
+    patch: usize,
+    exclude: Option<usize>,
+    k: usize,
+) -> [Option<f64>; UNARY_BLOCKS] {
+    let mut out = [None; UNARY_BLOCKS];
+    let mut d = Vec::with_capacity(training.len());
+    for (b, o) in out.iter_mut().enumerate() {
+        let range = unary_block_range(b);
+        d.clear();
+        for (j, t) in training.iter().enumerate() {
+            if Some(j) == exclude {
+                continue;
+            }
+            if let Some(Some(tv)) = t.unary.get(patch) {
+                d.push(sq_dist(&q[range.clone()], &tv[range.clone()]));
+            }
+        }
+        *o = mean_smallest(&mut d, k);
+    }
+    out
+}
+
+/// Per binary block, the mean of the `k` smallest squared L2 distances of the query pair
+/// vector `q` ([`BINARY_LEN`] values) to pair `pair` (a [`pair_index`]) of the training
+/// shapes, leaving out training index `exclude`; `None` for a block when no training shape has
+/// the pair.
+pub fn binary_pair_knn(
+    q: &[f64],
+    training: &[PatchHistograms],
+    pair: usize,
+    exclude: Option<usize>,
+    k: usize,
+) -> [Option<f64>; BINARY_BLOCKS] {
+    let mut out = [None; BINARY_BLOCKS];
+    let mut d = Vec::with_capacity(training.len());
+    for (b, o) in out.iter_mut().enumerate() {
+        let range = binary_block_range(b);
+        d.clear();
+        for (j, t) in training.iter().enumerate() {
+            if Some(j) == exclude {
+                continue;
+            }
+            if let Some(Some(tv)) = t.binary.get(pair) {
+                d.push(sq_dist(&q[range.clone()], &tv[range.clone()]));
+            }
+        }
+        *o = mean_smallest(&mut d, k);
+    }
+    out
+}
+
 /// The 17 combined block distances of `query` against `training`, leaving out training
 /// index `exclude` (leave-one-out), with `k` nearest neighbours.
 ///
 /// Training shapes whose patch (pair) is `None` drop out of that patch's kNN, as NaN columns
 /// do in the authors' code. A query patch that is `None`, or one with no training neighbour,
-/// adds nothing to its blocks (the normalisation by `P` and `P^2` is kept).
+/// adds nothing to its blocks (the normalisation by `P` and `P^2` is kept). Per patch (pair)
+/// this is [`unary_patch_knn`] ([`binary_pair_knn`]).
 pub fn block_distances(
     query: &PatchHistograms,
     training: &[PatchHistograms],
@@ -111,23 +169,13 @@ pub fn block_distances(
     if p_count == 0 {
         return res;
     }
-    let mut d = Vec::with_capacity(training.len());
     for p in 0..p_count {
         let Some(q) = query.unary[p].as_deref() else {
             continue;
         };
-        for (b, r) in res.iter_mut().enumerate().take(UNARY_BLOCKS) {
-            let range = unary_block_range(b);
-            d.clear();
-            for (j, t) in training.iter().enumerate() {
-                if Some(j) == exclude {
-                    continue;
-                }
-                if let Some(Some(tv)) = t.unary.get(p) {
-                    d.push(sq_dist(&q[range.clone()], &tv[range.clone()]));
-                }
-            }
-            if let Some(m) = mean_smallest(&mut d, k) {
+        let d = unary_patch_knn(q, training, p, exclude, k);
+        for (r, m) in res.iter_mut().zip(d) {
+            if let Some(m) = m {
                 *r += m / p_count as f64;
             }
         }
@@ -140,18 +188,9 @@ pub fn block_distances(
                 continue;
             };
             let mult = if p == q { 1.0 } else { 2.0 };
-            for b in 0..BINARY_BLOCKS {
-                let range = binary_block_range(b);
-                d.clear();
-                for (j, t) in training.iter().enumerate() {
-                    if Some(j) == exclude {
-                        continue;
-                    }
-                    if let Some(Some(tv)) = t.binary.get(idx) {
-                        d.push(sq_dist(&qv[range.clone()], &tv[range.clone()]));
-                    }
-                }
-                if let Some(m) = mean_smallest(&mut d, k) {
+            let d = binary_pair_knn(qv, training, idx, exclude, k);
+            for (b, m) in d.into_iter().enumerate() {
+                if let Some(m) = m {
                     res[UNARY_BLOCKS + b] += mult * m / norm;
                 }
             }

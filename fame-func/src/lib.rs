@@ -12,6 +12,9 @@
 //!   test suite reproduces their stored scores with it.
 //! * [`CategoryModel`] (a [`FunctionalityModel`]): proto-patches derived from part labels,
 //!   training histograms, 17 learned block weights, normalisation ([`Normalisation`]).
+//! * [`obstruction`]: the functional-space boxes per label and the obstruction test of partial
+//!   matching.
+//! * [`baseline`]: the partial matching before its caches, kept as the benches' baseline.
 //! * [`KnowledgeBase`]: one model per category, [`KnowledgeBase::train`], JSON
 //!   [`save`](KnowledgeBase::save) / [`load`](KnowledgeBase::load),
 //!   [`scores`](KnowledgeBase::scores), reverse beam-search
@@ -57,11 +60,13 @@
 //!
 //! None: the crate has no optional features. Everything is deterministic and single-threaded.
 
+pub mod baseline;
 pub mod descriptor;
 mod error;
 pub mod hist;
 mod kb;
 mod model;
+pub mod obstruction;
 mod partial;
 pub mod reference;
 

@@ -1,25 +1,33 @@
 //! Functionality partial matching: scoring part subsets of a shape against every category.
 //!
 //! **Decomposed subset scoring.** A [`SubsetScorer`] describes the whole shape once (per-point
-//! descriptors on all its samples) and, per category, caches each part's weighted unary
-//! histogram contribution and patch mass and each part pair's binary contribution. The
-//! histograms of a subset are then sums over its parts (pairs), divided by the subset's patch
-//! masses, so a subset costs a few vector sums plus the kNN distances. The approximation: a
-//! subset's points keep the descriptors they have in the whole shape, so the shape-wide terms
-//! (height, distance to the reflection plane, to the centroid and the box centre, ray
-//! distances, and the unit frame of the pair-distance bins) are those of the whole shape, not
-//! recomputed on the subset. The whole set of parts scores as
-//! [`KnowledgeBase::scores`] does (up to the summation order, about 1e-9).
+//! descriptors on all its samples) and splits every patch histogram by parts: per distinct
+//! weight field (the categories that share a label share its field), each part's weighted
+//! unary histogram and patch mass, and per pair of fields each part pair's binary histogram.
+//! The histograms of a subset are then sums over its parts (pairs), divided by the subset's
+//! patch masses. The approximation: a subset's points keep the descriptors they have in the
+//! whole shape, so the shape-wide terms (height, distance to the reflection plane, to the
+//! centroid and the box centre, ray distances, and the unit frame of the pair-distance bins)
+//! are those of the whole shape, not recomputed on the subset. The whole set of parts scores
+//! as [`KnowledgeBase::scores`] does (up to the summation order, about 1e-9).
+//!
+//! **Caches.** A patch's histogram depends only on the subset's parts that carry weight in
+//! it (its *key*), and a pair's only on the parts of its two patches, so the kNN distances
+//! of a patch (a pair) are computed once per category and key. With label-rule weight fields a
+//! patch lives on a few parts, so most subsets of a search reuse every patch's distances, and
+//! a subset's score costs a few table look-ups. The stability and functional-space verdicts
+//! of a subset are computed once and shared by the categories.
 //!
 //! **Reverse beam search** ([`KnowledgeBase::partial_match`]): per category, start from all
 //! parts; expand every subset in the beam by removing one part (the first level is the whole
 //! set of single removals, since the beam starts with one subset); keep only connected subsets
 //! (fame-graph) of at least [`PartialParams::min_parts`] parts; the next beam is the
-//! `beam_width` best by raw score, stable or not, while the best *stable* subset (fame-geom's stability test) is kept beside the beam, as the paper
-//! does. Subset scores are computed for all categories at once and cached across categories.
-//! The functional-space (obstruction) check is **not** implemented yet.
+//! `beam_width` best by raw score, stable or not, while the best *stable* subset (fame-geom's
+//! stability test) is kept beside the beam, as the paper does. A subset whose functional space
+//! is obstructed ([`crate::obstruction`]) stays in the beam (removing the obstacle may free
+//! it) but cannot be a result.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, HashSet};
 
 use fame_geom::math::Vector2;
 use fame_geom::{PartId, PartSupportCache, Shape, StabilityParams};
@@ -28,67 +36,128 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{FuncError, Result};
 use crate::hist::{
-    BINARY_LEN, BINS, KNN_K, PatchHistograms, UNARY_LEN, block_distances, pair_count,
+    BINARY_BLOCKS, BINARY_LEN, BINS, BLOCKS, KNN_K, PatchHistograms, UNARY_BLOCKS, UNARY_LEN,
+    binary_pair_knn, block_distances, pair_count, raw_score, unary_patch_knn,
 };
 use crate::kb::KnowledgeBase;
 use crate::model::{
     DescribedShape, PairFrame, accumulate_pairs, add_point_unary, subsample_support,
 };
+use crate::obstruction::FunctionalSpaces;
 
-/// The cached per-part histogram contributions of one category.
+/// One distinct weight field of the shape, split by parts.
 #[derive(Clone, Debug)]
-struct CategoryParts {
-    /// `[patch][part]` unary sums (weights not normalised).
-    unary: Vec<Vec<Vec<f64>>>,
-    /// `[patch][part]` weight mass.
-    mass: Vec<Vec<f64>>,
-    /// `[pair][part a * n + part b]` binary sums.
-    binary: Vec<Vec<Vec<f64>>>,
+struct Field {
+    /// The per-sample weights (the identity of the field).
+    weights: Vec<f32>,
+    /// `[part]` unary sums (weights not normalised), [`UNARY_LEN`] each.
+    unary: Vec<Vec<f64>>,
+    /// `[part]` weight mass.
+    mass: Vec<f64>,
+    /// The parts with positive mass.
+    parts: PartSet,
+}
+
+/// The binary histograms of two fields `a <= b`, split by part pairs.
+#[derive(Clone, Debug)]
+struct FieldPair {
+    /// `[part of a's point * n + part of b's point]`, [`BINARY_LEN`] each, flattened.
+    binary: Vec<f64>,
+}
+
+/// How one category sees the shape: its patches' fields and its pairs' field pairs.
+#[derive(Clone, Debug)]
+struct CategoryView {
+    /// Per patch, the index of its field.
+    fields: Vec<usize>,
+    /// Per pair `p <= q` (in [`crate::hist::pair_index`] order): the field pair and whether
+    /// the category's `(p, q)` is the field pair's `(b, a)`.
+    pairs: Vec<(usize, bool)>,
 }
 
 /// Scores part subsets of one shape under every model of a knowledge base (see the module
-/// docs for what is cached and approximated).
+/// docs for what is shared and approximated).
 #[derive(Clone, Debug)]
 pub struct SubsetScorer<'a> {
     kb: &'a KnowledgeBase,
     n_parts: usize,
-    cats: Vec<CategoryParts>,
+    fields: Vec<Field>,
+    field_pairs: Vec<FieldPair>,
+    cats: Vec<CategoryView>,
 }
 
 impl<'a> SubsetScorer<'a> {
-    /// Describes `shape` and caches its per-part contributions for every model of `kb`.
+    /// Describes `shape` and splits its patch histograms by parts for every model of `kb`.
     pub fn new(kb: &'a KnowledgeBase, shape: &Shape) -> Self {
-        let n = shape.parts.len();
         let described = DescribedShape::new(shape, None);
+        Self::from_described(kb, shape, &described)
+    }
+
+    /// [`Self::new`] on an already described shape (the whole shape, `parts = None`).
+    pub fn from_described(
+        kb: &'a KnowledgeBase,
+        shape: &Shape,
+        described: &DescribedShape,
+    ) -> Self {
+        let n = shape.parts.len();
         let part_of = &described.points.part_of;
+        let mut fields: Vec<Field> = Vec::new();
         let mut cats = Vec::with_capacity(kb.models.len());
+        let mut field_pair_index: HashMap<(usize, usize), usize> = HashMap::new();
+        let mut pair_keys: Vec<(usize, usize)> = Vec::new();
         for m in &kb.models {
             let weights = described.weights(shape, &m.category, &m.patch_labels);
-            let n_patch = weights.len();
-            let mut unary = vec![vec![vec![0.0; UNARY_LEN]; n]; n_patch];
-            let mut mass = vec![vec![0.0; n]; n_patch];
-            let mut binary = vec![vec![vec![0.0; BINARY_LEN]; n * n]; pair_count(n_patch)];
-            // Per part: unary sums and masses of the part's own weights, in one pass.
-            for (p, w) in weights.iter().enumerate() {
-                for (i, &v) in w.iter().enumerate() {
-                    if v > 0.0 {
-                        let a = part_of[i];
-                        mass[p][a] += f64::from(v);
-                        add_point_unary(&mut unary[p][a], &described.descriptors[i], f64::from(v));
+            let mut ids = Vec::with_capacity(weights.len());
+            for w in weights {
+                let id = match fields.iter().position(|f| f.weights == w) {
+                    Some(id) => id,
+                    None => {
+                        let mut unary = vec![vec![0.0; UNARY_LEN]; n];
+                        let mut mass = vec![0.0; n];
+                        for (i, &v) in w.iter().enumerate() {
+                            if v > 0.0 {
+                                let a = part_of[i];
+                                mass[a] += f64::from(v);
+                                add_point_unary(
+                                    &mut unary[a],
+                                    &described.descriptors[i],
+                                    f64::from(v),
+                                );
+                            }
+                        }
+                        let parts = PartSet::from_indices((0..n).filter(|&a| mass[a] > 0.0));
+                        fields.push(Field {
+                            weights: w,
+                            unary,
+                            mass,
+                            parts,
+                        });
+                        fields.len() - 1
                     }
+                };
+                ids.push(id);
+            }
+            let mut pairs = Vec::with_capacity(pair_count(ids.len()));
+            for p in 0..ids.len() {
+                for q in p..ids.len() {
+                    let (a, b) = (ids[p], ids[q]);
+                    let key = (a.min(b), a.max(b));
+                    let next = pair_keys.len();
+                    let idx = *field_pair_index.entry(key).or_insert(next);
+                    if idx == next {
+                        pair_keys.push(key);
+                    }
+                    pairs.push((idx, a > b));
                 }
             }
-            // Pairs: one pass over the whole shape's (subsampled) point pairs, split by parts.
-            pair_contributions(&described, &weights, n, &mut binary);
-            cats.push(CategoryParts {
-                unary,
-                mass,
-                binary,
-            });
+            cats.push(CategoryView { fields: ids, pairs });
         }
+        let field_pairs = field_pair_histograms(described, &fields, &pair_keys, n);
         Self {
             kb,
             n_parts: n,
+            fields,
+            field_pairs,
             cats,
         }
     }
@@ -98,94 +167,195 @@ impl<'a> SubsetScorer<'a> {
         self.n_parts
     }
 
-    /// The histograms of subset `parts` under model `model` (index into `kb.models`).
-    pub fn histograms(&self, model: usize, parts: &[usize]) -> PatchHistograms {
+    /// Number of distinct weight fields over all categories (categories that share a label
+    /// share its field).
+    pub fn field_count(&self) -> usize {
+        self.fields.len()
+    }
+
+    /// The parts of `set` that carry weight in patch `patch` of model `model`.
+    fn unary_key(&self, model: usize, patch: usize, set: PartSet) -> PartSet {
+        set & self.fields[self.cats[model].fields[patch]].parts
+    }
+
+    /// The parts of `set` that carry weight in either patch of pair `(p, q)`.
+    fn pair_key(&self, model: usize, p: usize, q: usize, set: PartSet) -> PartSet {
         let c = &self.cats[model];
-        let n_patch = c.mass.len();
+        set & (self.fields[c.fields[p]].parts | self.fields[c.fields[q]].parts)
+    }
+
+    /// The mass of `field` on the parts of `key`.
+    fn mass(&self, field: usize, key: PartSet) -> f64 {
+        key.iter().map(|a| self.fields[field].mass[a]).sum()
+    }
+
+    /// The unary vector of `field` on the parts of `key`.
+    fn unary_vector(&self, field: usize, key: PartSet) -> Vec<f64> {
+        let f = &self.fields[field];
+        let mut h = vec![0.0; UNARY_LEN];
+        let mp = self.mass(field, key);
+        if mp > 0.0 {
+            for a in key.iter() {
+                for (x, y) in h.iter_mut().zip(&f.unary[a]) {
+                    *x += y;
+                }
+            }
+            h.iter_mut().for_each(|x| *x /= mp);
+        }
+        h
+    }
+
+    /// The binary vector of pair `pair` of model `model` on the parts of `key`.
+    fn binary_vector(
+        &self,
+        model: usize,
+        pair: usize,
+        p: usize,
+        q: usize,
+        key: PartSet,
+    ) -> Vec<f64> {
+        let c = &self.cats[model];
+        let (fp, fq) = (c.fields[p], c.fields[q]);
+        let (fpi, swapped) = c.pairs[pair];
+        let fpair = &self.field_pairs[fpi];
         let n = self.n_parts;
-        let masses: Vec<f64> = (0..n_patch)
-            .map(|p| parts.iter().map(|&a| c.mass[p][a]).sum())
-            .collect();
-        let mut unary = Vec::with_capacity(n_patch);
-        for ((cu, cm), &mp) in c.unary.iter().zip(&c.mass).zip(&masses) {
-            let mut h = vec![0.0; UNARY_LEN];
-            if mp > 0.0 {
-                for &a in parts.iter().filter(|&&a| cm[a] > 0.0) {
-                    for (x, y) in h.iter_mut().zip(&cu[a]) {
+        let mut h = vec![0.0; BINARY_LEN];
+        let m = self.mass(fp, key) * self.mass(fq, key);
+        if m > 0.0 {
+            let (pp, pq) = (self.fields[fp].parts & key, self.fields[fq].parts & key);
+            for a in pp.iter() {
+                for b in pq.iter() {
+                    let cell = if swapped { b * n + a } else { a * n + b };
+                    let src = &fpair.binary[cell * BINARY_LEN..(cell + 1) * BINARY_LEN];
+                    for (x, y) in h.iter_mut().zip(src) {
                         *x += y;
                     }
                 }
-                h.iter_mut().for_each(|x| *x /= mp);
             }
-            unary.push(Some(h));
+            h.iter_mut().for_each(|x| *x /= m);
         }
+        h
+    }
+
+    /// The histograms of subset `parts` under model `model` (index into `kb.models`).
+    pub fn histograms(&self, model: usize, parts: &[usize]) -> PatchHistograms {
+        let set = PartSet::from_indices(parts.iter().copied());
+        let c = &self.cats[model];
+        let n_patch = c.fields.len();
+        let unary = (0..n_patch)
+            .map(|p| Some(self.unary_vector(c.fields[p], self.unary_key(model, p, set))))
+            .collect();
         let mut binary = Vec::with_capacity(pair_count(n_patch));
         let mut idx = 0;
         for p in 0..n_patch {
             for q in p..n_patch {
-                let mut h = vec![0.0; BINARY_LEN];
-                let m = masses[p] * masses[q];
-                if m > 0.0 {
-                    for &a in parts.iter().filter(|&&a| c.mass[p][a] > 0.0) {
-                        for &b in parts.iter().filter(|&&b| c.mass[q][b] > 0.0) {
-                            for (x, y) in h.iter_mut().zip(&c.binary[idx][a * n + b]) {
-                                *x += y;
-                            }
-                        }
-                    }
-                    h.iter_mut().for_each(|x| *x /= m);
-                }
-                binary.push(Some(h));
+                let key = self.pair_key(model, p, q, set);
+                binary.push(Some(self.binary_vector(model, idx, p, q, key)));
                 idx += 1;
             }
         }
         PatchHistograms { unary, binary }
     }
 
+    /// The raw score of subset `parts` under model `model`, computed afresh.
+    pub fn raw_score(&self, model: usize, parts: &[usize]) -> f64 {
+        let h = self.histograms(model, parts);
+        let m = &self.kb.models[model];
+        raw_score(&m.weights, &block_distances(&h, &m.training, None, KNN_K))
+    }
+
     /// The raw score of subset `parts` under every model, in `kb.models` order.
     pub fn raw_scores(&self, parts: &[usize]) -> Vec<f64> {
         (0..self.cats.len())
-            .map(|m| {
-                let h = self.histograms(m, parts);
-                let model = &self.kb.models[m];
-                crate::hist::raw_score(
-                    &model.weights,
-                    &block_distances(&h, &model.training, None, KNN_K),
-                )
-            })
+            .map(|m| self.raw_score(m, parts))
             .collect()
     }
 }
 
-/// Fills `binary[pair][a * n + b]` with the pair-histogram mass of points of parts `a`, `b`,
-/// with the same subsampling and binning as [`patch_histograms`] applied to the whole shape.
-fn pair_contributions(
+/// The part-split binary histograms of every field pair, with the same subsampling and
+/// binning as [`crate::model::patch_histograms`] applied to the whole shape.
+fn field_pair_histograms(
     described: &DescribedShape,
-    weights: &[Vec<f32>],
+    fields: &[Field],
+    keys: &[(usize, usize)],
     n: usize,
-    binary: &mut [Vec<Vec<f64>>],
-) {
+) -> Vec<FieldPair> {
     let frame = PairFrame::new(&described.points);
-    let supports: Vec<Vec<(usize, f64)>> = weights.iter().map(|w| subsample_support(w)).collect();
-    let n_patch = weights.len();
+    let supports: Vec<Vec<(usize, f64)>> = fields
+        .iter()
+        .map(|f| subsample_support(&f.weights))
+        .collect();
     let part_of = &described.points.part_of;
-    let mut idx = 0;
-    for p in 0..n_patch {
-        for q in p..n_patch {
-            let out = &mut binary[idx];
+    keys.iter()
+        .map(|&(a, b)| {
+            let mut binary = vec![0.0; n * n * BINARY_LEN];
             accumulate_pairs(
                 &described.points,
                 &frame,
-                &supports[p],
-                &supports[q],
+                &supports[a],
+                &supports[b],
                 |i, j, ba, bd, m| {
-                    let h = &mut out[part_of[i] * n + part_of[j]];
-                    h[ba] += m;
-                    h[BINS + bd] += m;
+                    let cell = (part_of[i] * n + part_of[j]) * BINARY_LEN;
+                    binary[cell + ba] += m;
+                    binary[cell + BINS + bd] += m;
                 },
             );
-            idx += 1;
+            FieldPair { binary }
+        })
+        .collect()
+}
+
+/// Per-category kNN distances by key, and per-subset verdicts, shared by the searches of
+/// one shape.
+struct ScoreCache<'s, 'a> {
+    scorer: &'s SubsetScorer<'a>,
+    unary: HashMap<(usize, usize, PartSet), [Option<f64>; UNARY_BLOCKS]>,
+    binary: HashMap<(usize, usize, PartSet), [Option<f64>; BINARY_BLOCKS]>,
+}
+
+impl ScoreCache<'_, '_> {
+    /// The raw score of `set` under model `model`: [`SubsetScorer::raw_score`] with every
+    /// patch's and pair's kNN distances looked up by key.
+    fn raw(&mut self, model: usize, set: PartSet) -> f64 {
+        let s = self.scorer;
+        let cat = &s.cats[model];
+        let m = &s.kb.models[model];
+        let n_patch = cat.fields.len();
+        let mut res = [0.0; BLOCKS];
+        if n_patch == 0 {
+            return raw_score(&m.weights, &res);
         }
+        for p in 0..n_patch {
+            let key = s.unary_key(model, p, set);
+            let d = *self.unary.entry((model, p, key)).or_insert_with(|| {
+                let q = s.unary_vector(cat.fields[p], key);
+                unary_patch_knn(&q, &m.training, p, None, KNN_K)
+            });
+            for (r, v) in res.iter_mut().zip(d) {
+                if let Some(v) = v {
+                    *r += v / n_patch as f64;
+                }
+            }
+        }
+        let norm = (n_patch * n_patch) as f64;
+        let mut idx = 0;
+        for p in 0..n_patch {
+            for q in p..n_patch {
+                let key = s.pair_key(model, p, q, set);
+                let d = *self.binary.entry((model, idx, key)).or_insert_with(|| {
+                    let h = s.binary_vector(model, idx, p, q, key);
+                    binary_pair_knn(&h, &m.training, idx, None, KNN_K)
+                });
+                let mult = if p == q { 1.0 } else { 2.0 };
+                for (b, v) in d.into_iter().enumerate() {
+                    if let Some(v) = v {
+                        res[UNARY_BLOCKS + b] += mult * v / norm;
+                    }
+                }
+                idx += 1;
+            }
+        }
+        raw_score(&m.weights, &res)
     }
 }
 
@@ -199,6 +369,10 @@ pub struct PartialParams {
     pub min_parts: usize,
     /// The stability test's parameters.
     pub stability: StabilityParams,
+    /// Whether a subset whose functional space is obstructed ([`crate::obstruction`]) is
+    /// refused as a result (it stays in the beam). Only the spaces of labels that are
+    /// patches of the category count.
+    pub functional_space: bool,
 }
 
 impl Default for PartialParams {
@@ -207,6 +381,7 @@ impl Default for PartialParams {
             beam_width: 2,
             min_parts: 2,
             stability: StabilityParams::default(),
+            functional_space: true,
         }
     }
 }
@@ -222,6 +397,10 @@ pub struct SubsetScore {
     pub normalised: f64,
     /// Whether the subset passes the stability test.
     pub stable: bool,
+    /// Whether a functional space of the subset is obstructed. Only a category whose every
+    /// evaluated subset is obstructed reports one: the whole shape, with normalised score 0.
+    #[serde(default)]
+    pub obstructed: bool,
 }
 
 /// The partial-matching result of one category.
@@ -229,9 +408,10 @@ pub struct SubsetScore {
 pub struct CategoryMatch {
     /// The category.
     pub category: String,
-    /// The best subset by raw score (the whole shape included), stable or not.
+    /// The best subset by raw score (the whole shape included), stable or not, among those
+    /// whose functional space is free.
     pub best: SubsetScore,
-    /// The best stable subset, if any subset evaluated is stable.
+    /// The best stable subset with a free functional space, if any subset evaluated is one.
     pub best_stable: Option<SubsetScore>,
 }
 
@@ -252,14 +432,14 @@ pub struct PartialMatch {
     /// Multi-functionality: the number of categories whose judged subset's normalised score
     /// exceeds 0.9.
     pub multi_functionality: usize,
-    /// Distinct subsets scored (the cache size).
+    /// Distinct subsets evaluated (over all categories).
     pub subsets_scored: usize,
 }
 
 impl PartialMatch {
     /// Aggregates per-category matches: plausibility is the largest judged normalised score,
     /// multi-functionality the number of categories above [`MULTI_FUNCTIONALITY_THRESHOLD`].
-    fn from_categories(categories: Vec<CategoryMatch>, subsets_scored: usize) -> Self {
+    pub(crate) fn from_categories(categories: Vec<CategoryMatch>, subsets_scored: usize) -> Self {
         let judged = || categories.iter().map(|c| c.judged().normalised);
         let plausibility = judged().fold(0.0, f64::max);
         let multi_functionality = judged()
@@ -277,25 +457,40 @@ impl PartialMatch {
 /// Threshold of the multi-functionality count.
 pub const MULTI_FUNCTIONALITY_THRESHOLD: f64 = 0.9;
 
+/// The search state shared by the categories of one shape.
 struct Search<'s, 'a> {
-    scorer: &'s SubsetScorer<'a>,
-    cache: HashMap<PartSet, (Vec<f64>, bool)>,
+    cache: ScoreCache<'s, 'a>,
+    /// Per subset: stable, and the obstructed labels' bits.
+    verdicts: HashMap<PartSet, (bool, u64)>,
     support: PartSupportCache,
+    spaces: Option<FunctionalSpaces>,
     ids: Vec<PartId>,
     scratch: Vec<Vector2>,
 }
 
 impl Search<'_, '_> {
-    fn eval(&mut self, set: PartSet) -> &(Vec<f64>, bool) {
-        if !self.cache.contains_key(&set) {
-            let parts: Vec<usize> = set.iter().collect();
-            let raws = self.scorer.raw_scores(&parts);
-            let ids: Vec<PartId> = parts.iter().map(|&i| self.ids[i]).collect();
-            let stable = self.support.is_stable_with(&ids, &mut self.scratch);
-            self.cache.insert(set, (raws, stable));
+    fn verdict(&mut self, set: PartSet) -> (bool, u64) {
+        if let Some(v) = self.verdicts.get(&set) {
+            return *v;
         }
-        &self.cache[&set]
+        let ids: Vec<PartId> = set.iter().map(|i| self.ids[i]).collect();
+        let stable = self.support.is_stable_with(&ids, &mut self.scratch);
+        let obstructed = self
+            .spaces
+            .as_ref()
+            .map_or(0, |s| s.obstructed_label_bits(set));
+        self.verdicts.insert(set, (stable, obstructed));
+        (stable, obstructed)
     }
+}
+
+/// A subset's raw score and verdicts under one category.
+#[derive(Clone, Copy)]
+struct Scored {
+    set: PartSet,
+    raw: f64,
+    stable: bool,
+    obstructed: bool,
 }
 
 impl KnowledgeBase {
@@ -309,27 +504,55 @@ impl KnowledgeBase {
         }
         let graph = RelationGraph::from_shape(shape)?;
         let scorer = SubsetScorer::new(self, shape);
+        let spaces = params
+            .functional_space
+            .then(|| FunctionalSpaces::new(shape));
         let mut search = Search {
-            scorer: &scorer,
-            cache: HashMap::new(),
+            cache: ScoreCache {
+                scorer: &scorer,
+                unary: HashMap::new(),
+                binary: HashMap::new(),
+            },
+            verdicts: HashMap::new(),
             support: PartSupportCache::new(shape, &params.stability),
+            spaces,
             ids: shape.part_ids().collect(),
             scratch: Vec::new(),
         };
         let full = graph.parts();
         let mut categories = Vec::with_capacity(self.models.len());
         for (c, model) in self.models.iter().enumerate() {
-            let mk = |set: PartSet, raw: f64, stable: bool| SubsetScore {
-                parts: set.iter().collect(),
-                raw,
-                normalised: model.normalise_raw(raw),
-                stable,
+            let label_mask = search
+                .spaces
+                .as_ref()
+                .map_or(0, |s| s.label_bits(&model.patch_labels));
+            let score = |search: &mut Search, set: PartSet| {
+                let raw = search.cache.raw(c, set);
+                let (stable, obstructed) = search.verdict(set);
+                Scored {
+                    set,
+                    raw,
+                    stable,
+                    obstructed: obstructed & label_mask != 0,
+                }
             };
-            let (raws, stable) = search.eval(full).clone();
-            let mut best = (full, raws[c], stable);
-            let mut best_stable = stable.then_some((full, raws[c]));
+            let whole = score(&mut search, full);
+            let mut best: Option<Scored> = None;
+            let mut best_stable: Option<Scored> = None;
+            let mut consider = |s: Scored| {
+                if s.obstructed {
+                    return;
+                }
+                if best.is_none_or(|b| s.raw > b.raw) {
+                    best = Some(s);
+                }
+                if s.stable && best_stable.is_none_or(|b| s.raw > b.raw) {
+                    best_stable = Some(s);
+                }
+            };
+            consider(whole);
             let mut beam = vec![full];
-            let mut seen: BTreeMap<PartSet, ()> = BTreeMap::new();
+            let mut seen: HashSet<PartSet> = HashSet::new();
             while !beam.is_empty() {
                 let mut next: Vec<(PartSet, f64)> = Vec::new();
                 for set in &beam {
@@ -337,35 +560,40 @@ impl KnowledgeBase {
                         let mut sub = *set;
                         sub.remove(part);
                         if sub.len() < params.min_parts.max(1)
-                            || seen.insert(sub, ()).is_some()
+                            || !seen.insert(sub)
                             || !graph.is_connected(&sub)
                         {
                             continue;
                         }
-                        let (raws, stable) = search.eval(sub);
-                        let (raw, stable) = (raws[c], *stable);
-                        if raw > best.1 {
-                            best = (sub, raw, stable);
-                        }
-                        if stable && best_stable.is_none_or(|(_, r)| raw > r) {
-                            best_stable = Some((sub, raw));
-                        }
-                        next.push((sub, raw));
+                        let s = score(&mut search, sub);
+                        consider(s);
+                        next.push((sub, s.raw));
                     }
                 }
                 next.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
                 next.truncate(params.beam_width);
                 beam = next.into_iter().map(|(s, _)| s).collect();
             }
+            let mk = |s: Scored| SubsetScore {
+                parts: s.set.iter().collect(),
+                raw: s.raw,
+                normalised: if s.obstructed {
+                    0.0
+                } else {
+                    model.normalise_raw(s.raw)
+                },
+                stable: s.stable,
+                obstructed: s.obstructed,
+            };
             categories.push(CategoryMatch {
                 category: model.category.clone(),
-                best: mk(best.0, best.1, best.2),
-                best_stable: best_stable.map(|(s, r)| mk(s, r, true)),
+                best: mk(best.unwrap_or(whole)),
+                best_stable: best_stable.map(mk),
             });
         }
         Ok(PartialMatch::from_categories(
             categories,
-            search.cache.len(),
+            search.verdicts.len(),
         ))
     }
 
@@ -400,6 +628,7 @@ impl KnowledgeBase {
                 raw: raws[c],
                 normalised: model.normalise_raw(raws[c]),
                 stable: *stable,
+                obstructed: false,
             };
             let by_raw = |a: &&(Vec<usize>, Vec<f64>, bool), b: &&(Vec<usize>, Vec<f64>, bool)| {
                 a.1[c].total_cmp(&b.1[c])

@@ -3,6 +3,7 @@
 mod determinism;
 mod library;
 mod partial;
+mod partial_props;
 mod reference;
 mod units;
 

@@ -1,0 +1,317 @@
+//! Functional-space obstruction: the free box a sitter, a placed object or a hand needs.
+//!
+//! The paper (section "Functionality score of partial shapes", constraint iii) requires that
+//! "the space needed to perform the function associated to the label is free", using the
+//! functional spaces of Hu et al.'s model. Those are not published, so FAME-rs defines one
+//! axis-aligned box per labelled part from the part's bounding box `b` and the diagonal `D` of
+//! the whole shape (+Z up), which keeps the test invariant to translation and uniform scaling:
+//!
+//! | label | box | why |
+//! |---|---|---|
+//! | `sitting` | the central 60 % of `b` in x and y, from `b.max.z + 0.01 D` to `b.max.z + 0.25 D` | a sitter's thighs and torso rest above the seat; the back rest and arms stand at its edges, outside the central part |
+//! | `placement` | the central 80 % in x and y, from `b.max.z + 0.01 D` to `b.max.z + 0.05 D` | an object placed on a top or a shelf needs a little height; the plank above a shelf is farther away |
+//!
+//! Other labels get no box: `holding` (a hand grips a drawer pull from the front and a
+//! handlebar from above; the part's box does not say which), `leaning` (its free side depends
+//! on where the sitter is, not on the back's box), `storage` (the free space is inside the part itself), `hanging` (what
+//! hangs below a rail may be another rail of the same rack), and the ground labels
+//! (`support`, `rolling`, `rocking`).
+//!
+//! **Obstruction.** A box is obstructed in a subset when the other parts of the subset,
+//! except those with the same label (a cushion on a seat is the same surface), cover more
+//! than [`OBSTRUCTED_FRACTION`] of its footprint: the footprint is a 16 x 16 grid, and a cell
+//! is covered when a triangle of such a part, clipped to the box and projected down, holds
+//! its centre or a vertex of the clipped triangle falls in it. This catches a lid or a plank
+//! over the patch and lets a thin wall through it pass, like the authors' test (a fitted
+//! cuboid filling more than half of the box). Coverage is computed once per (box, part), so
+//! a subset's verdict is a union of bit masks.
+
+use fame_geom::math::Vector;
+use fame_geom::{Aabb, Label, Shape};
+use fame_graph::PartSet;
+
+/// Footprint cells per axis.
+const CELLS: usize = 16;
+/// Words of a footprint mask.
+const WORDS: usize = CELLS * CELLS / 64;
+/// A box is obstructed when more than this fraction of its footprint is covered.
+pub const OBSTRUCTED_FRACTION: f64 = 0.5;
+
+/// The box rule of a label: `(label, central fraction of x and y kept, gap above the part,
+/// height of the box)`, the last two as fractions of the shape diagonal.
+const RULES: [(&str, f32, f32, f32); 2] =
+    [("sitting", 0.6, 0.01, 0.25), ("placement", 0.8, 0.01, 0.05)];
+
+/// The functional space of a part with `label` and bounding box `part_box` in a shape of
+/// diagonal `diagonal` (see the module docs), or `None` for a label without one.
+pub fn functional_space(label: &Label, part_box: &Aabb, diagonal: f32) -> Option<Aabb> {
+    let &(_, keep, gap, height) = RULES.iter().find(|r| r.0 == label.as_str())?;
+    if part_box.is_empty() || !(diagonal > 0.0) {
+        return None;
+    }
+    let c = part_box.center();
+    let half = part_box.extent() * (0.5 * keep);
+    let z0 = part_box.max.z + gap * diagonal;
+    Some(Aabb::new(
+        Vector::new(c.x - half.x, c.y - half.y, z0),
+        Vector::new(c.x + half.x, c.y + half.y, z0 + (height - gap) * diagonal),
+    ))
+}
+
+/// One functional space and the footprint cells each other part covers.
+#[derive(Clone, Debug)]
+struct Space {
+    part: usize,
+    label: usize,
+    region: Aabb,
+    /// `(part, covered cells)` for the parts that cover any.
+    covers: Vec<(usize, [u64; WORDS])>,
+}
+
+/// The functional spaces of a shape's labelled parts and their coverage by the other parts.
+#[derive(Clone, Debug)]
+pub struct FunctionalSpaces {
+    labels: Vec<Label>,
+    spaces: Vec<Space>,
+}
+
+impl FunctionalSpaces {
+    /// The spaces of every labelled part of `shape` with a box rule.
+    pub fn new(shape: &Shape) -> Self {
+        let boxes: Vec<Aabb> = shape.parts.iter().map(|p| p.aabb()).collect();
+        let whole = boxes
+            .iter()
+            .filter(|b| b.min.is_finite() && b.max.is_finite())
+            .fold(Aabb::EMPTY, |a, b| a.union(*b));
+        let diagonal = whole.diagonal();
+        let mut labels: Vec<Label> = Vec::new();
+        let mut spaces = Vec::new();
+        for (a, part) in shape.parts.iter().enumerate() {
+            let Some(label) = &part.label else { continue };
+            let Some(region) = functional_space(label, &boxes[a], diagonal) else {
+                continue;
+            };
+            let li = match labels.iter().position(|l| l == label) {
+                Some(i) => i,
+                None => {
+                    labels.push(label.clone());
+                    labels.len() - 1
+                }
+            };
+            let mut covers = Vec::new();
+            for (b, other) in shape.parts.iter().enumerate() {
+                if b == a || other.label.as_ref() == Some(label) || !overlaps(&boxes[b], &region) {
+                    continue;
+                }
+                let mut mask = [0u64; WORDS];
+                for tri in other.mesh.triangle_corners() {
+                    cover_triangle(&region, tri, &mut mask);
+                }
+                if mask.iter().any(|w| *w != 0) {
+                    covers.push((b, mask));
+                }
+            }
+            spaces.push(Space {
+                part: a,
+                label: li,
+                region,
+                covers,
+            });
+        }
+        FunctionalSpaces { labels, spaces }
+    }
+
+    /// The spaces: `(part index, label, box)`.
+    pub fn spaces(&self) -> impl Iterator<Item = (usize, &Label, Aabb)> + '_ {
+        self.spaces
+            .iter()
+            .map(|s| (s.part, &self.labels[s.label], s.region))
+    }
+
+    /// The fraction of the footprint of space `space` (in [`Self::spaces`] order) covered by
+    /// the parts of `set` (`0` when the space's own part is not in `set`).
+    pub fn coverage(&self, space: usize, set: PartSet) -> f64 {
+        let s = &self.spaces[space];
+        if !set.contains(s.part) {
+            return 0.0;
+        }
+        let mut mask = [0u64; WORDS];
+        for (b, m) in &s.covers {
+            if set.contains(*b) {
+                for (x, y) in mask.iter_mut().zip(m) {
+                    *x |= y;
+                }
+            }
+        }
+        mask.iter().map(|w| w.count_ones()).sum::<u32>() as f64 / (CELLS * CELLS) as f64
+    }
+
+    /// Bit `i` set when a space of label `i` (an internal index) is obstructed in `set`.
+    pub(crate) fn obstructed_label_bits(&self, set: PartSet) -> u64 {
+        let mut bits = 0u64;
+        for (k, s) in self.spaces.iter().enumerate() {
+            if s.label < 64 && self.coverage(k, set) > OBSTRUCTED_FRACTION {
+                bits |= 1 << s.label;
+            }
+        }
+        bits
+    }
+
+    /// The bits of [`Self::obstructed_label_bits`] that belong to `labels`.
+    pub(crate) fn label_bits(&self, labels: &[String]) -> u64 {
+        let mut bits = 0u64;
+        for (i, l) in self.labels.iter().enumerate().take(64) {
+            if labels.iter().any(|x| x == l.as_str()) {
+                bits |= 1 << i;
+            }
+        }
+        bits
+    }
+
+    /// Whether a space of a label in `labels` (every label when `None`) is obstructed in
+    /// `set`.
+    pub fn is_obstructed(&self, set: PartSet, labels: Option<&[String]>) -> bool {
+        let bits = self.obstructed_label_bits(set);
+        match labels {
+            None => bits != 0,
+            Some(l) => bits & self.label_bits(l) != 0,
+        }
+    }
+}
+
+fn overlaps(a: &Aabb, b: &Aabb) -> bool {
+    !a.is_empty() && a.min.cmple(b.max).all() && b.min.cmple(a.max).all()
+}
+
+/// Marks the footprint cells of `region` covered by triangle `tri` clipped to it.
+fn cover_triangle(region: &Aabb, tri: [Vector; 3], mask: &mut [u64; WORDS]) {
+    let tb = Aabb::from_points(tri.iter());
+    if !overlaps(&tb, region) {
+        return;
+    }
+    let mut poly: Vec<Vector> = tri.to_vec();
+    for axis in 0..3 {
+        poly = clip(&poly, axis, region.min[axis], true);
+        poly = clip(&poly, axis, region.max[axis], false);
+        if poly.is_empty() {
+            return;
+        }
+    }
+    let ext = region.extent();
+    if !(ext.x > 0.0 && ext.y > 0.0) {
+        return;
+    }
+    let to_cell = |v: f32, axis: usize| -> usize {
+        let t = (v - region.min[axis]) / ext[axis] * CELLS as f32;
+        if t >= 0.0 {
+            (t as usize).min(CELLS - 1)
+        } else {
+            0
+        }
+    };
+    let mut set = |x: usize, y: usize| {
+        let k = y * CELLS + x;
+        mask[k / 64] |= 1 << (k % 64);
+    };
+    for v in &poly {
+        set(to_cell(v.x, 0), to_cell(v.y, 1));
+    }
+    if poly.len() < 3 {
+        return;
+    }
+    let (mut x0, mut x1, mut y0, mut y1) = (CELLS, 0, CELLS, 0);
+    for v in &poly {
+        let (cx, cy) = (to_cell(v.x, 0), to_cell(v.y, 1));
+        x0 = x0.min(cx);
+        x1 = x1.max(cx);
+        y0 = y0.min(cy);
+        y1 = y1.max(cy);
+    }
+    for cy in y0..=y1 {
+        for cx in x0..=x1 {
+            let px = region.min.x + (cx as f32 + 0.5) / CELLS as f32 * ext.x;
+            let py = region.min.y + (cy as f32 + 0.5) / CELLS as f32 * ext.y;
+            if inside_convex(&poly, px, py) {
+                set(cx, cy);
+            }
+        }
+    }
+}
+
+/// Sutherland-Hodgman: the part of convex polygon `poly` with `v[axis] >= at` (`keep_above`)
+/// or `<= at`.
+fn clip(poly: &[Vector], axis: usize, at: f32, keep_above: bool) -> Vec<Vector> {
+    let inside = |v: &Vector| {
+        if keep_above {
+            v[axis] >= at
+        } else {
+            v[axis] <= at
+        }
+    };
+    let mut out = Vec::with_capacity(poly.len() + 2);
+    for (k, a) in poly.iter().enumerate() {
+        let b = &poly[(k + 1) % poly.len()];
+        let (ia, ib) = (inside(a), inside(b));
+        if ia {
+            out.push(*a);
+        }
+        if ia != ib {
+            let t = (at - a[axis]) / (b[axis] - a[axis]);
+            let mut p = *a + (*b - *a) * t;
+            p[axis] = at;
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// Whether `(px, py)` is inside the xy projection of convex polygon `poly` (either winding;
+/// a degenerate projection holds nothing).
+fn inside_convex(poly: &[Vector], px: f32, py: f32) -> bool {
+    let (mut pos, mut neg) = (false, false);
+    for (k, a) in poly.iter().enumerate() {
+        let b = &poly[(k + 1) % poly.len()];
+        let cross = (b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x);
+        if cross > 0.0 {
+            pos = true;
+        } else if cross < 0.0 {
+            neg = true;
+        }
+        if pos && neg {
+            return false;
+        }
+    }
+    pos || neg
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clipping_a_large_triangle_covers_the_footprint() {
+        let region = Aabb::new(Vector::ZERO, Vector::new(1.0, 1.0, 1.0));
+        let tri = [
+            Vector::new(-5.0, -5.0, 0.5),
+            Vector::new(10.0, -5.0, 0.5),
+            Vector::new(-5.0, 10.0, 0.5),
+        ];
+        let mut mask = [0u64; WORDS];
+        cover_triangle(&region, tri, &mut mask);
+        assert!(mask.iter().all(|w| *w == u64::MAX));
+    }
+
+    #[test]
+    fn a_vertical_wall_covers_one_line_of_cells_at_most() {
+        let region = Aabb::new(Vector::ZERO, Vector::new(1.0, 1.0, 1.0));
+        let tri = [
+            Vector::new(0.5, -1.0, -1.0),
+            Vector::new(0.5, 3.0, -1.0),
+            Vector::new(0.5, -1.0, 3.0),
+        ];
+        let mut mask = [0u64; WORDS];
+        cover_triangle(&region, tri, &mut mask);
+        let n: u32 = mask.iter().map(|w| w.count_ones()).sum();
+        assert!(n <= CELLS as u32, "{n}");
+    }
+}

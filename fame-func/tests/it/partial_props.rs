@@ -1,0 +1,363 @@
+//! Partial matching: the fast path against the baseline, the properties of check 3 of the
+//! issue, and the functional-space obstruction test.
+
+use fame_func::descriptor::{ShapePoints, point_descriptors, point_descriptors_all_pairs};
+use fame_func::obstruction::FunctionalSpaces;
+use fame_func::{KnowledgeBase, PartialParams, SubsetScorer, TrainParams, baseline};
+use fame_geom::math::Vector;
+use fame_geom::testutil::{box_chair, box_part, box_table};
+use fame_geom::{Contact, Label, PartId, PartSupportCache, PartTransform, Shape, sample_surface};
+use fame_graph::{PartSet, RelationGraph};
+use proptest::prelude::*;
+
+use crate::library::{library, trained};
+
+#[test]
+fn grid_descriptors_equal_all_pairs_bit_for_bit() {
+    let Some(lib) = library() else { return };
+    for shape in lib.iter().step_by(9) {
+        let points = ShapePoints::from_shape(shape, None);
+        let a = point_descriptors(&points);
+        let b = point_descriptors_all_pairs(&points);
+        assert_eq!(a.len(), b.len());
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert!(
+                x.iter().zip(y).all(|(u, v)| u.to_bits() == v.to_bits()),
+                "{} point {i}: {x:?} vs {y:?}",
+                shape.name
+            );
+        }
+    }
+}
+
+#[test]
+fn partial_match_equals_the_baseline_on_the_library() {
+    let Some((kb, _)) = trained() else { return };
+    let Some(lib) = library() else { return };
+    let params = PartialParams {
+        functional_space: false,
+        ..PartialParams::default()
+    };
+    let mut worst = 0.0f64;
+    for shape in lib.iter().step_by(11) {
+        let fast = kb.partial_match(shape, &params).expect("fast");
+        let slow = baseline::partial_match(kb, shape, &params).expect("baseline");
+        for (f, s) in fast.categories.iter().zip(&slow.categories) {
+            assert_eq!(f.category, s.category);
+            let d = (f.best.raw - s.best.raw).abs();
+            worst = worst.max(d);
+            assert!(
+                d < 1e-4,
+                "{} {}: {} vs {}",
+                shape.name,
+                f.category,
+                f.best.raw,
+                s.best.raw
+            );
+            assert_eq!(f.best_stable.is_some(), s.best_stable.is_some());
+            if let (Some(a), Some(b)) = (&f.best_stable, &s.best_stable) {
+                assert!(
+                    (a.raw - b.raw).abs() < 1e-4,
+                    "{} {}",
+                    shape.name,
+                    f.category
+                );
+            }
+        }
+        assert!((fast.plausibility - slow.plausibility).abs() < 1e-4);
+        assert_eq!(fast.multi_functionality, slow.multi_functionality);
+    }
+    println!("largest best-subset raw-score difference to the baseline: {worst:e}");
+}
+
+/// The best subset by brute force over every connected subset (and the whole shape), with the
+/// validity rules of `partial_match`: `(best raw, best stable raw)`, unobstructed only.
+fn exhaustive(
+    kb: &KnowledgeBase,
+    shape: &Shape,
+    params: &PartialParams,
+) -> Vec<(Option<f64>, Option<f64>)> {
+    let graph = RelationGraph::from_shape(shape).expect("graph");
+    let scorer = SubsetScorer::new(kb, shape);
+    let support = PartSupportCache::new(shape, &params.stability);
+    let spaces = FunctionalSpaces::new(shape);
+    let ids: Vec<PartId> = shape.part_ids().collect();
+    let n = shape.parts.len();
+    let mut out = vec![(None::<f64>, None::<f64>); kb.models.len()];
+    for mask in 1u32..(1 << n) {
+        let set = PartSet::from_indices((0..n).filter(|i| mask >> i & 1 == 1));
+        let whole = set.len() == n;
+        if !whole && (set.len() < params.min_parts || !graph.is_connected(&set)) {
+            continue;
+        }
+        let parts: Vec<usize> = set.iter().collect();
+        let sid: Vec<PartId> = parts.iter().map(|&i| ids[i]).collect();
+        let stable = support.stability_of(&sid).stable;
+        for (c, (o, m)) in out.iter_mut().zip(&kb.models).enumerate() {
+            if params.functional_space && spaces.is_obstructed(set, Some(&m.patch_labels)) {
+                continue;
+            }
+            let r = scorer.raw_score(c, &parts);
+            o.0 = Some(o.0.map_or(r, |b: f64| b.max(r)));
+            if stable {
+                o.1 = Some(o.1.map_or(r, |b: f64| b.max(r)));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn wide_beam_equals_exhaustive_search_up_to_10_parts() {
+    let Some((kb, _)) = trained() else { return };
+    let Some(lib) = library() else { return };
+    let mut checked = 0;
+    let mut largest = 0;
+    for shape in lib.iter().filter(|s| s.parts.len() <= 10).step_by(5) {
+        let graph = RelationGraph::from_shape(shape).expect("graph");
+        if !graph.is_connected(&graph.parts()) {
+            // The reverse search cannot reach the connected subsets of a split shape.
+            continue;
+        }
+        let n = shape.parts.len();
+        let params = PartialParams {
+            beam_width: 1 << n,
+            ..PartialParams::default()
+        };
+        let m = kb.partial_match(shape, &params).expect("partial match");
+        let brute = exhaustive(kb, shape, &params);
+        for (c, (best, best_stable)) in m.categories.iter().zip(&brute) {
+            if let Some(b) = best {
+                assert!(!c.best.obstructed);
+                assert!(
+                    (c.best.raw - b).abs() < 1e-12,
+                    "{} {}",
+                    shape.name,
+                    c.category
+                );
+            } else {
+                assert!(c.best.obstructed, "{} {}", shape.name, c.category);
+            }
+            let fast = c.best_stable.as_ref().map(|s| s.raw);
+            assert_eq!(
+                fast.is_some(),
+                best_stable.is_some(),
+                "{} {}",
+                shape.name,
+                c.category
+            );
+            if let (Some(a), Some(b)) = (fast, best_stable) {
+                assert!((a - b).abs() < 1e-12, "{} {}", shape.name, c.category);
+            }
+        }
+        checked += 1;
+        largest = largest.max(n);
+    }
+    println!("{checked} shapes checked, up to {largest} parts");
+    assert!(checked >= 5);
+}
+
+#[test]
+fn removing_a_part_from_the_best_subset_never_scores_above_it() {
+    let Some((kb, _)) = trained() else { return };
+    let Some(lib) = library() else { return };
+    // Without the functional-space rule the best subset is the best of its level, so the
+    // beam expands it and every child is scored.
+    let params = PartialParams {
+        functional_space: false,
+        ..PartialParams::default()
+    };
+    let mut checked = 0;
+    for shape in lib.iter().step_by(7) {
+        let graph = RelationGraph::from_shape(shape).expect("graph");
+        let scorer = SubsetScorer::new(kb, shape);
+        let m = kb.partial_match(shape, &params).expect("partial match");
+        for (c, cat) in m.categories.iter().enumerate() {
+            let best = PartSet::from_indices(cat.best.parts.iter().copied());
+            for a in best.iter() {
+                let mut child = best;
+                child.remove(a);
+                if child.len() < params.min_parts || !graph.is_connected(&child) {
+                    continue;
+                }
+                let parts: Vec<usize> = child.iter().collect();
+                let r = scorer.raw_score(c, &parts);
+                assert!(
+                    r <= cat.best.raw + 1e-12,
+                    "{} {}: removing {a} gives {r} > {}",
+                    shape.name,
+                    cat.category,
+                    cat.best.raw
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 0);
+}
+
+/// Translation and uniform scale: the descriptors live in a unit frame, so scores move only
+/// by float rounding (a rounding can move a point across a histogram bin edge: 1e-3).
+fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t: [f32; 3]) {
+    let mut moved = shape.clone();
+    moved.transform(&PartTransform {
+        scale: Vector::splat(scale),
+        translation: Vector::from_array(t),
+    });
+    let a = kb.scores(shape, None);
+    let b = kb.scores(&moved, None);
+    for (x, y) in a.iter().zip(&b) {
+        assert!(
+            (x.raw - y.raw).abs() < 1e-3,
+            "{} {} scale {scale} t {t:?}: {} vs {}",
+            shape.name,
+            x.category,
+            x.raw,
+            y.raw
+        );
+    }
+    let params = PartialParams::default();
+    let pa = kb.partial_match(shape, &params).expect("partial");
+    let pb = kb.partial_match(&moved, &params).expect("partial");
+    for (x, y) in pa.categories.iter().zip(&pb.categories) {
+        assert!(
+            (x.best.raw - y.best.raw).abs() < 1e-3,
+            "{} {} scale {scale} t {t:?}: best {} vs {}",
+            shape.name,
+            x.category,
+            x.best.raw,
+            y.best.raw
+        );
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+
+    #[test]
+    fn scores_are_invariant_to_translation_and_uniform_scale(
+        pick in 0usize..1000,
+        scale in 0.25f32..4.0,
+        tx in -3.0f32..3.0,
+        ty in -3.0f32..3.0,
+        tz in 0.0f32..2.0,
+    ) {
+        let Some((kb, _)) = trained() else { return Ok(()) };
+        let Some(lib) = library() else { return Ok(()) };
+        let small: Vec<&Shape> = lib.iter().filter(|s| s.parts.len() <= 8).collect();
+        let shape = small[pick % small.len()];
+        check_invariance(kb, shape, scale, [tx, ty, tz]);
+    }
+}
+
+/// A box chair with a plank lying on its seat, under the back rest.
+fn covered_chair() -> Shape {
+    let mut shape = box_chair();
+    let lid = box_part(9, "lid", [0.0, 0.0, 0.55], [0.5, 0.44, 0.6], None);
+    shape.parts.push(lid);
+    shape.contacts.push(Contact::new(
+        Vector::new(0.25, 0.45, 0.575),
+        PartId(1),
+        PartId(9),
+    ));
+    shape
+}
+
+#[test]
+fn a_plank_over_the_seat_obstructs_the_sitting_space() {
+    let open = box_chair();
+    let spaces = FunctionalSpaces::new(&open);
+    let all = PartSet::first_n(open.parts.len());
+    assert_eq!(spaces.spaces().count(), 1, "one sitting space");
+    assert!(!spaces.is_obstructed(all, None));
+    let covered = covered_chair();
+    let spaces = FunctionalSpaces::new(&covered);
+    let all = PartSet::first_n(covered.parts.len());
+    assert!(spaces.coverage(0, all) > 0.9);
+    assert!(spaces.is_obstructed(all, Some(&["sitting".to_string()])));
+    // Only the labels of the category count; without the lid or the seat nothing is covered.
+    assert!(!spaces.is_obstructed(all, Some(&["placement".to_string()])));
+    let mut no_lid = all;
+    no_lid.remove(covered.parts.len() - 1);
+    assert!(!spaces.is_obstructed(no_lid, None));
+    let mut no_seat = all;
+    no_seat.remove(0);
+    assert!(!spaces.is_obstructed(no_seat, None));
+    // A table's top is free; the box scales with the shape.
+    let table = box_table();
+    let spaces = FunctionalSpaces::new(&table);
+    let (_, label, region) = spaces.spaces().next().expect("placement space");
+    assert_eq!(label, &Label::PLACEMENT);
+    assert!(region.min.z > 0.7 && region.max.z < 0.9);
+}
+
+#[test]
+fn partial_match_refuses_subsets_with_an_obstructed_seat() {
+    let mut shapes = Vec::new();
+    for (i, base) in [box_chair(), box_chair(), box_table(), box_table()]
+        .into_iter()
+        .enumerate()
+    {
+        let mut s = base;
+        if i % 2 == 1 {
+            s.transform(&PartTransform {
+                scale: Vector::new(1.2, 0.9, 1.1),
+                translation: Vector::ZERO,
+            });
+        }
+        sample_surface(&mut s, 400, i as u64);
+        shapes.push(s);
+    }
+    let (kb, _) = KnowledgeBase::train(&shapes, &TrainParams::default()).expect("train");
+    let mut covered = covered_chair();
+    sample_surface(&mut covered, 440, 7);
+    let lid = covered.parts.len() - 1;
+    let m = kb
+        .partial_match(&covered, &PartialParams::default())
+        .expect("partial");
+    let chair = m
+        .categories
+        .iter()
+        .find(|c| c.category == "chair")
+        .expect("chair");
+    for s in std::iter::once(&chair.best).chain(&chair.best_stable) {
+        assert!(!s.obstructed);
+        assert!(
+            !(s.parts.contains(&0) && s.parts.contains(&lid)),
+            "seat and lid together: {:?}",
+            s.parts
+        );
+    }
+    let off = kb
+        .partial_match(
+            &covered,
+            &PartialParams {
+                functional_space: false,
+                ..PartialParams::default()
+            },
+        )
+        .expect("partial");
+    let chair_off = off
+        .categories
+        .iter()
+        .find(|c| c.category == "chair")
+        .expect("chair");
+    assert!(chair_off.best.raw >= chair.best.raw);
+}
+
+#[test]
+fn no_shipped_shape_has_an_obstructed_functional_space() {
+    let Some(lib) = library() else { return };
+    let mut bad = Vec::new();
+    for shape in lib {
+        let spaces = FunctionalSpaces::new(shape);
+        let all = PartSet::first_n(shape.parts.len());
+        for (k, (part, label, _)) in spaces.spaces().enumerate() {
+            let c = spaces.coverage(k, all);
+            if c > fame_func::obstruction::OBSTRUCTED_FRACTION {
+                bad.push(format!("{} part {part} ({label}): {c:.2}", shape.name));
+            }
+        }
+    }
+    assert!(bad.is_empty(), "obstructed: {bad:#?}");
+}
