@@ -201,7 +201,8 @@ impl Grid {
     }
 
     fn coord(&self, v: f32, axis: usize) -> usize {
-        let c = (v / self.cell).floor();
+        // Truncation is the floor here (`c >= 0`), without a libm call; NaN goes to 0.
+        let c = v / self.cell;
         if c >= 0.0 {
             (c as usize).min(self.dims[axis] - 1)
         } else {
@@ -432,19 +433,28 @@ fn describe(points: &ShapePoints, use_grid: bool) -> Vec<[f32; POINT_FEATURE_DIM
     // a pass over all pairs, on a superset of the candidates, so the same values).
     let r2 = LOCAL_RADIUS * LOCAL_RADIUS;
     let (neigh, ray) = if use_grid {
+        // Neighbourhoods are symmetric: point `i` finds its neighbours `j > i` and hands
+        // itself to them. Lists stay ascending, as the all-pairs pass builds them (the PCA
+        // sums are order dependent): `i` reaches `neigh[j]` after every smaller neighbour.
         let mut neigh: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut upper: Vec<u32> = Vec::new();
         for i in 0..n {
-            let nb = &mut neigh[i];
+            upper.clear();
             grid.for_cells(grid.range(pos[i], LOCAL_RADIUS * (1.0 + 1e-4)), |c| {
-                nb.extend(
-                    grid.points(c)
-                        .iter()
-                        .copied()
-                        .filter(|&j| pos[i].distance_squared(pos[j as usize]) <= r2),
-                );
+                for &j in grid.points(c) {
+                    if j as usize > i && pos[i].distance_squared(pos[j as usize]) <= r2 {
+                        upper.push(j);
+                    }
+                }
             });
-            // Ascending, as the all-pairs pass visits them (the PCA sums are order dependent).
-            nb.sort_unstable();
+            upper.sort_unstable();
+            if pos[i].distance_squared(pos[i]) <= r2 {
+                neigh[i].push(i as u32);
+            }
+            neigh[i].extend_from_slice(&upper);
+            for &j in &upper {
+                neigh[j as usize].push(i as u32);
+            }
         }
         let ray_grid = Grid::new(&pos, hi, RAY_CELL);
         let mut stamp = vec![u32::MAX; ray_grid.start.len() - 1];

@@ -102,7 +102,9 @@ impl DescribedShape {
 
 fn bin(v: f32, width: f32) -> usize {
     if v.is_finite() {
-        ((v / width).floor().max(0.0) as usize).min(BINS - 1)
+        // `as` truncates toward zero and saturates negatives to 0: `floor(max(x, 0))` for
+        // every finite `x`, without a libm `floorf` call.
+        ((v / width) as usize).min(BINS - 1)
     } else {
         0
     }
@@ -222,7 +224,49 @@ const FOLDED_EDGES: [f32; 9] = [
 /// `floor((acos(c)/pi) / 0.05)` for `c` in `[0, 1]`, clamped to `0..=9`, without the `acos`
 /// (NaN falls in bin 0).
 fn folded_angle_bin(c: f32) -> usize {
-    FOLDED_EDGES.iter().take_while(|&&e| c <= e).count()
+    // The edges descend, so the edges at or above `c` are a prefix: counting them all
+    // (branch-free) is the prefix length.
+    FOLDED_EDGES.iter().map(|&e| usize::from(c <= e)).sum()
+}
+
+/// [`accumulate_pairs`] of a support with itself, each unordered pair `i != j` visited once:
+/// `f(i, j, ...)` stands for both `(i, j)` and `(j, i)`, which have the same bins and mass.
+pub(crate) fn accumulate_pairs_within(
+    points: &ShapePoints,
+    frame: &PairFrame,
+    sp: &[(usize, f64)],
+    mut f: impl FnMut(usize, usize, usize, usize, f64),
+) {
+    for (k, &(i, wi)) in sp.iter().enumerate() {
+        let ni = points.normals[i];
+        for &(j, wj) in &sp[k + 1..] {
+            if i == j {
+                continue;
+            }
+            let (ba, bd) = pair_bins(points, frame, i, ni, j);
+            f(i, j, ba, bd, wi * wj);
+        }
+    }
+}
+
+/// The angle bin and the distance-direction index of the point pair `(i, j)`.
+#[inline]
+fn pair_bins(
+    points: &ShapePoints,
+    frame: &PairFrame,
+    i: usize,
+    ni: Vector,
+    j: usize,
+) -> (usize, usize) {
+    let ba = folded_angle_bin(ni.dot(points.normals[j]).abs());
+    let d = frame.pos[j] - frame.pos[i];
+    let len = d.length();
+    let dir = if len > 0.0 {
+        (d.dot(UP) / len).abs()
+    } else {
+        1.0
+    };
+    (ba, bin(len, frame.dist_bin) + BINS * folded_angle_bin(dir))
 }
 
 /// Calls `f(i, j, angle bin, distance-direction index, mass)` for every point pair `i != j`
@@ -240,15 +284,7 @@ pub(crate) fn accumulate_pairs(
             if i == j {
                 continue;
             }
-            let ba = folded_angle_bin(ni.dot(points.normals[j]).abs());
-            let d = frame.pos[j] - frame.pos[i];
-            let len = d.length();
-            let dir = if len > 0.0 {
-                (d.dot(UP) / len).abs()
-            } else {
-                1.0
-            };
-            let bd = bin(len, frame.dist_bin) + BINS * folded_angle_bin(dir);
+            let (ba, bd) = pair_bins(points, frame, i, ni, j);
             f(i, j, ba, bd, wi * wj);
         }
     }

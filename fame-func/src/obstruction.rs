@@ -46,7 +46,7 @@ const RULES: [(&str, f32, f32, f32); 2] =
 /// diagonal `diagonal` (see the module docs), or `None` for a label without one.
 pub fn functional_space(label: &Label, part_box: &Aabb, diagonal: f32) -> Option<Aabb> {
     let &(_, keep, gap, height) = RULES.iter().find(|r| r.0 == label.as_str())?;
-    if part_box.is_empty() || !(diagonal > 0.0) {
+    if part_box.is_empty() || diagonal.is_nan() || diagonal <= 0.0 {
         return None;
     }
     let c = part_box.center();
@@ -198,7 +198,7 @@ fn cover_triangle(region: &Aabb, tri: [Vector; 3], mask: &mut [u64; WORDS]) {
         }
     }
     let ext = region.extent();
-    if !(ext.x > 0.0 && ext.y > 0.0) {
+    if ext.x.is_nan() || ext.y.is_nan() || ext.x <= 0.0 || ext.y <= 0.0 {
         return;
     }
     let to_cell = |v: f32, axis: usize| -> usize {

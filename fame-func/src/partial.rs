@@ -41,7 +41,8 @@ use crate::hist::{
 };
 use crate::kb::KnowledgeBase;
 use crate::model::{
-    DescribedShape, PairFrame, accumulate_pairs, add_point_unary, subsample_support,
+    DescribedShape, PairFrame, accumulate_pairs, accumulate_pairs_within, add_point_unary,
+    subsample_support,
 };
 use crate::obstruction::FunctionalSpaces;
 
@@ -289,17 +290,25 @@ fn field_pair_histograms(
     keys.iter()
         .map(|&(a, b)| {
             let mut binary = vec![0.0; n * n * BINARY_LEN];
-            accumulate_pairs(
-                &described.points,
-                &frame,
-                &supports[a],
-                &supports[b],
-                |i, j, ba, bd, m| {
-                    let cell = (part_of[i] * n + part_of[j]) * BINARY_LEN;
-                    binary[cell + ba] += m;
-                    binary[cell + BINS + bd] += m;
-                },
-            );
+            let mut add = |i: usize, j: usize, ba: usize, bd: usize, m: f64| {
+                let cell = (part_of[i] * n + part_of[j]) * BINARY_LEN;
+                binary[cell + ba] += m;
+                binary[cell + BINS + bd] += m;
+            };
+            if a == b {
+                // A field with itself: each unordered pair once, for both orders.
+                accumulate_pairs_within(
+                    &described.points,
+                    &frame,
+                    &supports[a],
+                    |i, j, ba, bd, m| {
+                        add(i, j, ba, bd, m);
+                        add(j, i, ba, bd, m);
+                    },
+                );
+            } else {
+                accumulate_pairs(&described.points, &frame, &supports[a], &supports[b], add);
+            }
             FieldPair { binary }
         })
         .collect()
@@ -598,7 +607,8 @@ impl KnowledgeBase {
     }
 
     /// Simplified partial matching: scores the whole shape and, for each distinct
-    /// `Part::origin`, the group of parts that came from it; per category, the best of these.
+    /// `Part::origin`, the group of parts that came from it; per category, the best of these
+    /// whose functional space is free (the same rule as [`Self::partial_match`]).
     pub fn simplified_match(&self, shape: &Shape, params: &PartialParams) -> Result<PartialMatch> {
         let scorer = SubsetScorer::new(self, shape);
         let support = PartSupportCache::new(shape, &params.stability);
@@ -612,31 +622,47 @@ impl KnowledgeBase {
         let mut subsets: Vec<Vec<usize>> = vec![(0..shape.parts.len()).collect()];
         subsets.extend(groups.into_values().filter(|g| g.len() < shape.parts.len()));
         let mut scratch = Vec::new();
-        let scored: Vec<(Vec<usize>, Vec<f64>, bool)> = subsets
+        let spaces = params
+            .functional_space
+            .then(|| FunctionalSpaces::new(shape));
+        // (parts, raw per model, stable, obstructed label bits)
+        type Candidate = (Vec<usize>, Vec<f64>, bool, u64);
+        let scored: Vec<Candidate> = subsets
             .into_iter()
             .map(|s| {
                 let raws = scorer.raw_scores(&s);
                 let sid: Vec<PartId> = s.iter().map(|&i| ids[i]).collect();
                 let stable = support.is_stable_with(&sid, &mut scratch);
-                (s, raws, stable)
+                let set = PartSet::from_indices(s.iter().copied());
+                let obstructed = spaces
+                    .as_ref()
+                    .map_or(0, |sp| sp.obstructed_label_bits(set));
+                (s, raws, stable, obstructed)
             })
             .collect();
         let mut categories = Vec::new();
         for (c, model) in self.models.iter().enumerate() {
-            let mk = |(s, raws, stable): &(Vec<usize>, Vec<f64>, bool)| SubsetScore {
-                parts: s.clone(),
-                raw: raws[c],
-                normalised: model.normalise_raw(raws[c]),
-                stable: *stable,
-                obstructed: false,
+            let mask = spaces
+                .as_ref()
+                .map_or(0, |sp| sp.label_bits(&model.patch_labels));
+            let blocked = |s: &Candidate| s.3 & mask != 0;
+            let mk = |s: &Candidate| SubsetScore {
+                parts: s.0.clone(),
+                raw: s.1[c],
+                normalised: if blocked(s) {
+                    0.0
+                } else {
+                    model.normalise_raw(s.1[c])
+                },
+                stable: s.2,
+                obstructed: blocked(s),
             };
-            let by_raw = |a: &&(Vec<usize>, Vec<f64>, bool), b: &&(Vec<usize>, Vec<f64>, bool)| {
-                a.1[c].total_cmp(&b.1[c])
-            };
-            let Some(best) = scored.iter().max_by(by_raw) else {
+            let by_raw = |a: &&Candidate, b: &&Candidate| a.1[c].total_cmp(&b.1[c]);
+            let free = || scored.iter().filter(|s| !blocked(s));
+            let Some(best) = free().max_by(by_raw).or(scored.first()) else {
                 continue;
             };
-            let best_stable = scored.iter().filter(|s| s.2).max_by(by_raw).map(mk);
+            let best_stable = free().filter(|s| s.2).max_by(by_raw).map(mk);
             categories.push(CategoryMatch {
                 category: model.category.clone(),
                 best: mk(best),
