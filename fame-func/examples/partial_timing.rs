@@ -2,7 +2,8 @@
 //! (loaded) machine where criterion's wall-clock figures are inflated by other processes.
 //! Linux only (reads `/proc/self/stat`).
 //!
-//! `cargo run --release -p fame-func --example partial_timing [-- <shape name> [iterations]]`
+//! `cargo run --release -p fame-func --example partial_timing [-- <shape name | all> [iterations]]`
+//! (`SKIP_BASELINE=1` leaves the slow baseline out, `ONLY_MATCH=1` the breakdown too).
 
 use std::path::Path;
 use std::time::Instant;
@@ -43,12 +44,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let kb = KnowledgeBase::load(&root.join("data/models/default-kb.json"))?;
     let files = fame_geom::io::find_glb_files(&root.join("data/library"))?;
-    let shape = files
+    let shapes: Vec<_> = files
         .iter()
         .filter_map(|p| fame_geom::io::read_glb(p).ok())
+        .collect();
+    let params = PartialParams::default();
+    if name == "all" {
+        // The mean over the whole library, each shape `iters` times.
+        let parts: usize = shapes.iter().map(|s| s.parts.len()).sum();
+        println!(
+            "{} library shapes, {:.1} parts on average; per shape:",
+            shapes.len(),
+            parts as f64 / shapes.len() as f64
+        );
+        let mut k = 0;
+        time("partial_match (library mean)", iters * shapes.len(), || {
+            k += 1;
+            kb.partial_match(&shapes[k % shapes.len()], &params)
+        });
+        return Ok(());
+    }
+    let shape = shapes
+        .into_iter()
         .find(|s| s.name == name)
         .ok_or_else(|| format!("no library shape named {name}"))?;
-    let params = PartialParams::default();
     println!(
         "{}: {} parts, {} models, {iters} iterations",
         shape.name,
@@ -56,6 +75,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         kb.models.len()
     );
     time("partial_match", iters, || kb.partial_match(&shape, &params));
+    if std::env::var_os("ONLY_MATCH").is_some() {
+        return Ok(());
+    }
     time("  SubsetScorer::new", iters, || {
         SubsetScorer::new(&kb, &shape)
     });

@@ -217,7 +217,14 @@ fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t: [f32; 3]) 
             y.raw
         );
     }
-    let params = PartialParams::default();
+    // A beam of width 2 can take another path at a near tie, so the search result is compared
+    // with a beam wide enough to visit every reachable subset: a maximum of invariant scores.
+    // The functional-space rule is off: a rounding may move a box edge across a triangle.
+    let params = PartialParams {
+        beam_width: 1 << shape.parts.len(),
+        functional_space: false,
+        ..PartialParams::default()
+    };
     let pa = kb.partial_match(shape, &params).expect("partial");
     let pb = kb.partial_match(&moved, &params).expect("partial");
     for (x, y) in pa.categories.iter().zip(&pb.categories) {
@@ -228,6 +235,20 @@ fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t: [f32; 3]) 
             x.category,
             x.best.raw,
             y.best.raw
+        );
+    }
+    // And the subset the default search picks scores the same on the moved shape.
+    let m = kb
+        .partial_match(shape, &PartialParams::default())
+        .expect("partial");
+    let scorer = SubsetScorer::new(kb, &moved);
+    for (c, cat) in m.categories.iter().enumerate() {
+        let r = scorer.raw_score(c, &cat.best.parts);
+        assert!(
+            (r - cat.best.raw).abs() < 5e-3,
+            "{} {}",
+            shape.name,
+            cat.category
         );
     }
 }
