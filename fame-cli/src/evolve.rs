@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use clap::Args;
 use fame_evolve::run::{RankingName, Run, RunConfig};
-use fame_evolve::{Explicit, FunctionalFitness, LfdDiversity, Matcher, ParentSelector, TopK};
+use fame_evolve::{FunctionalFitness, LfdDiversity, Matcher, TopK};
 use fame_func::{KnowledgeBase, TrainParams};
 use fame_geom::{Label, Shape, io};
 
@@ -42,11 +42,13 @@ pub(crate) struct EvolveArgs {
     /// Labels every offspring must carry, comma-separated (`sitting,rolling`).
     #[arg(long, value_delimiter = ',', value_name = "LABELS")]
     labels: Vec<String>,
-    /// Generations to evolve.
-    #[arg(long, default_value_t = 3)]
-    generations: usize,
-    /// Parents of each next generation: `auto` (the best-ranked ones, see `--keep`) or a
-    /// selection file written by the gallery.
+    /// Generations the run should have in all (default: 3 for a new run; with `--resume`,
+    /// one more than it has when it is complete).
+    #[arg(long, value_name = "N")]
+    generations: Option<usize>,
+    /// Parents of the next generation: `auto` (the best-ranked ones, see `--keep`) or a
+    /// selection file written by the gallery (picks from the newest generation; generation 0
+    /// picks from a new run's population). Later generations use `auto`.
     #[arg(long, default_value = "auto", value_name = "auto|FILE")]
     parents: String,
     /// With `--parents auto`, how many offspring become the next parents.
@@ -87,7 +89,7 @@ impl EvolveArgs {
             out: Some(out),
             resume: None,
             labels: Vec::new(),
-            generations,
+            generations: Some(generations),
             parents: "auto".to_owned(),
             keep: 4,
             seed,
@@ -180,48 +182,158 @@ fn population(args: &EvolveArgs, data: &DataDir) -> anyhow::Result<Vec<Shape>> {
     }
 }
 
-/// Reads a gallery selection file (`fame-selection/1`): the ranks picked in a generation.
-fn selection_file(path: &Path) -> anyhow::Result<Vec<usize>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("{}: cannot read", path.display()))?;
-    let value: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not valid JSON", path.display()))?;
-    if value.get("format").and_then(|f| f.as_str()) != Some("fame-selection/1") {
-        bail!("{}: format: expected \"fame-selection/1\"", path.display());
-    }
-    let Some(selected) = value.get("selected").and_then(|s| s.as_array()) else {
-        bail!(
-            "{}: selected: missing, or not a list of ranks",
-            path.display()
-        );
-    };
-    selected
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            v.as_u64()
-                .map(|r| r as usize)
-                .with_context(|| format!("{}: selected[{i}]: not a rank", path.display()))
+/// A gallery selection file (`fame-selection/1`): the ranks picked in one generation.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Selection {
+    /// The run directory's name, when given (a check, not a path).
+    pub(crate) run: Option<String>,
+    /// The generation the picks come from (0 = the initial population).
+    pub(crate) generation: usize,
+    /// The picked ranks.
+    pub(crate) selected: Vec<usize>,
+}
+
+impl Selection {
+    /// Parses a selection from JSON text; `source` names it in errors.
+    pub(crate) fn parse(text: &str, source: &str) -> anyhow::Result<Selection> {
+        let value: serde_json::Value =
+            serde_json::from_str(text).with_context(|| format!("{source}: not valid JSON"))?;
+        if value.get("format").and_then(|f| f.as_str()) != Some("fame-selection/1") {
+            bail!("{source}: format: expected \"fame-selection/1\"");
+        }
+        let run = match value.get("run") {
+            None | Some(serde_json::Value::Null) => None,
+            Some(serde_json::Value::String(name)) => Some(name.clone()),
+            Some(_) => bail!("{source}: run: not a string"),
+        };
+        let Some(generation) = value.get("generation").and_then(|g| g.as_u64()) else {
+            bail!("{source}: generation: missing, or not a generation number");
+        };
+        let Some(selected) = value.get("selected").and_then(|s| s.as_array()) else {
+            bail!("{source}: selected: missing, or not a list of ranks");
+        };
+        let selected = selected
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                v.as_u64()
+                    .map(|r| r as usize)
+                    .with_context(|| format!("{source}: selected[{i}]: not a rank"))
+            })
+            .collect::<anyhow::Result<Vec<usize>>>()?;
+        Ok(Selection {
+            run,
+            generation: generation as usize,
+            selected,
         })
-        .collect()
+    }
+
+    /// Reads a selection file.
+    pub(crate) fn read(path: &Path) -> anyhow::Result<Selection> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("{}: cannot read", path.display()))?;
+        Selection::parse(&text, &path.display().to_string())
+    }
+
+    /// Makes the picks the parents of the run's next generation: they must come from its
+    /// newest generation.
+    pub(crate) fn apply(&self, run: &mut Run, source: &str) -> anyhow::Result<()> {
+        let newest = run.record().generations.len();
+        if self.generation != newest {
+            bail!(
+                "{source}: generation: the picks come from generation {}, but the run's newest generation is {newest}; pick parents there",
+                self.generation
+            );
+        }
+        run.select_parents(&self.selected)
+            .with_context(|| format!("{source}: selected"))?;
+        Ok(())
+    }
+}
+
+/// What `fame evolve --json` prints: one line per generation evolved by this command.
+#[derive(serde::Serialize, Debug)]
+struct EvolveSummary {
+    run: PathBuf,
+    gallery: Option<PathBuf>,
+    seconds: f64,
+    generations: Vec<GenerationSummary>,
+}
+
+/// One evolved generation in [`EvolveSummary`].
+#[derive(serde::Serialize, Debug)]
+pub(crate) struct GenerationSummary {
+    pub(crate) index: usize,
+    pub(crate) crossovers: usize,
+    pub(crate) valid: usize,
+    pub(crate) kept_after_diversity: usize,
+    pub(crate) offspring: usize,
+    pub(crate) best: Option<BestSummary>,
+    pub(crate) selected: Vec<usize>,
+}
+
+/// The best offspring of a generation.
+#[derive(serde::Serialize, Debug)]
+pub(crate) struct BestSummary {
+    name: String,
+    file: String,
+    plausibility: f32,
+    multi_functionality: u32,
 }
 
 /// Runs `fame evolve` (also the engine of `fame demo`). Returns the run directory.
 pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult<PathBuf> {
     let model = args.model.clone().unwrap_or_else(|| default_model(data));
+    let selection = match args.parents.as_str() {
+        "auto" => None,
+        file => Some(Selection::read(Path::new(file))?),
+    };
     let kb = KnowledgeBase::load(&model)?;
     let started = Instant::now();
     let mut run = match &args.resume {
         Some(dir) => {
             let mut run = Run::open(dir)?;
-            if args.generations > run.record().config.generations {
-                run.extend_to(args.generations);
+            let have = run.record().generations.len();
+            let target = args.generations.unwrap_or(if run.is_complete() {
+                have + 1
+            } else {
+                run.record().config.generations
+            });
+            if let Some(selection) = &selection {
+                selection.apply(&mut run, &args.parents)?;
+                // Picks ask for a next generation.
+                run.extend_to(target.max(have + 1));
+            } else {
+                run.extend_to(target);
             }
             run
         }
         None => {
             let out = args.out.clone().context("--out is required")?;
-            let parents = population(args, data)?;
+            let mut parents = population(args, data)?;
+            if let Some(selection) = &selection {
+                if selection.generation != 0 {
+                    return Err(anyhow::anyhow!(
+                        "{}: generation: a new run picks from its population (generation 0), not generation {}; use --resume RUN",
+                        args.parents,
+                        selection.generation
+                    )
+                    .into());
+                }
+                let mut picked = Vec::new();
+                for &rank in &selection.selected {
+                    let Some(shape) = parents.get(rank) else {
+                        return Err(anyhow::anyhow!(
+                            "{}: selected: rank {rank} is not in the population ({} shapes)",
+                            args.parents,
+                            parents.len()
+                        )
+                        .into());
+                    };
+                    picked.push(shape.clone());
+                }
+                parents = picked;
+            }
             let user_labels: BTreeSet<Label> = args
                 .labels
                 .iter()
@@ -237,7 +349,7 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
             }
             let config = RunConfig {
                 seed: args.seed,
-                generations: args.generations,
+                generations: args.generations.unwrap_or(3),
                 user_labels,
                 ranking: if args.multi_functionality {
                     RankingName::MultiFunctionality
@@ -249,81 +361,130 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
             Run::create(&out, &parents, config)?
         }
     };
-    let mut fitness = FunctionalFitness::new(&kb);
-    if args.simplified {
-        fitness.matcher = Matcher::Simplified;
-    }
-    let diversity = LfdDiversity::default();
-    let mut selector: Box<dyn ParentSelector> = if args.parents == "auto" {
-        Box::new(TopK(args.keep))
-    } else {
-        Box::new(Explicit(selection_file(Path::new(&args.parents))?))
+    let options = StepOptions {
+        simplified: args.simplified,
+        keep: args.keep,
     };
-    while let Some(generation) = run.step(&fitness, &diversity, selector.as_mut())? {
-        let (c, kept_after_diversity) = (
-            &generation.counts.crossovers,
-            generation.counts.kept_after_diversity,
-        );
-        if !json {
-            println!(
-                "generation {}: {} crossovers{}, {} made; removed: {} intersecting, {} detached, {} unstable, {} missing a label, {} duplicates, {} failed; {} valid, {} kept after diversity",
-                generation.index,
-                c.candidates,
-                if c.capped { " (capped)" } else { "" },
-                c.generated,
-                c.intersecting,
-                c.disconnected,
-                c.unstable,
-                c.missing_label,
-                c.duplicate,
-                c.failed,
-                c.kept,
-                kept_after_diversity
-            );
-            for o in generation.offspring.iter().take(5) {
-                let best: Vec<String> = o
-                    .per_category
-                    .iter()
-                    .take(2)
-                    .map(|(c, s)| format!("{c} {s:.2}"))
-                    .collect();
-                println!(
-                    "  {} plausibility {:.3} multi-functionality {} ({}) {} of {} with {}",
-                    o.name,
-                    o.plausibility,
-                    o.multi_functionality,
-                    best.join(", "),
-                    o.operation,
-                    o.target,
-                    o.donor
-                );
-            }
-        }
-        // An explicit selection applies to one generation; then the run goes on automatically.
-        selector = Box::new(TopK(args.keep));
+    let mut summaries = Vec::new();
+    while !run.is_complete() {
+        let summary = step(&mut run, &kb, &options, json)?;
+        summaries.push(summary);
     }
     let dir = run.dir().to_path_buf();
-    if !args.no_gallery {
-        let summary = crate::gallery::write_gallery(&dir, &crate::render::View::default(), false)?;
-        let _ = summary;
-    }
+    let gallery = if args.no_gallery {
+        None
+    } else {
+        Some(
+            crate::gallery::write_gallery(&dir, &crate::render::View::default(), false, json)?
+                .index,
+        )
+    };
     if json {
+        let summary = EvolveSummary {
+            run: dir.clone(),
+            gallery,
+            seconds: started.elapsed().as_secs_f64(),
+            generations: summaries,
+        };
         println!(
             "{}",
-            serde_json::to_string_pretty(run.record()).map_err(|e| CliError::Internal(e.into()))?
+            serde_json::to_string_pretty(&summary).map_err(|e| CliError::Internal(e.into()))?
         );
     } else {
         println!(
-            "{} generations in {:.1} s; run in {}{}",
-            run.record().generations.len(),
+            "{} generations evolved in {:.1} s; the run has {}; run in {}{}",
+            summaries.len(),
             started.elapsed().as_secs_f64(),
+            run.record().generations.len(),
             dir.display(),
-            if args.no_gallery {
-                String::new()
-            } else {
-                format!(", gallery: {}", dir.join("index.html").display())
-            }
+            gallery.map_or(String::new(), |g| format!(", gallery: {}", g.display()))
         );
     }
     Ok(dir)
+}
+
+/// How [`step`] evolves a generation.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct StepOptions {
+    /// The simplified partial matching.
+    pub(crate) simplified: bool,
+    /// How many offspring become the next parents.
+    pub(crate) keep: usize,
+}
+
+/// Evolves the run's next generation with the knowledge base's functional fitness and the
+/// LFD diversity; the best `keep` become the next parents. Prints a line unless `json`.
+pub(crate) fn step(
+    run: &mut Run,
+    kb: &KnowledgeBase,
+    options: &StepOptions,
+    json: bool,
+) -> CliResult<GenerationSummary> {
+    let mut fitness = FunctionalFitness::new(kb);
+    if options.simplified {
+        fitness.matcher = Matcher::Simplified;
+    }
+    let diversity = LfdDiversity::default();
+    let index = run.record().generations.len() + 1;
+    let spinner = crate::progress::spinner(
+        &format!("generation {index}: crossing, filtering, scoring"),
+        json,
+    );
+    let outcome = run.step(&fitness, &diversity, &mut TopK(options.keep));
+    spinner.finish_and_clear();
+    let Some(generation) = outcome? else {
+        return Err(CliError::Internal(anyhow::anyhow!(
+            "the run is complete; nothing to evolve"
+        )));
+    };
+    let c = &generation.counts.crossovers;
+    if !json {
+        println!(
+            "generation {}: {} crossovers{}, {} made; removed: {} intersecting, {} detached, {} unstable, {} missing a label, {} duplicates, {} failed; {} valid, {} kept after diversity",
+            generation.index,
+            c.candidates,
+            if c.capped { " (capped)" } else { "" },
+            c.generated,
+            c.intersecting,
+            c.disconnected,
+            c.unstable,
+            c.missing_label,
+            c.duplicate,
+            c.failed,
+            c.kept,
+            generation.counts.kept_after_diversity
+        );
+        for o in generation.offspring.iter().take(5) {
+            let best: Vec<String> = o
+                .per_category
+                .iter()
+                .take(2)
+                .map(|(c, s)| format!("{c} {s:.2}"))
+                .collect();
+            println!(
+                "  {} plausibility {:.3} multi-functionality {} ({}) {} of {} with {}",
+                o.name,
+                o.plausibility,
+                o.multi_functionality,
+                best.join(", "),
+                o.operation,
+                o.target,
+                o.donor
+            );
+        }
+    }
+    Ok(GenerationSummary {
+        index: generation.index,
+        crossovers: c.candidates,
+        valid: c.kept,
+        kept_after_diversity: generation.counts.kept_after_diversity,
+        offspring: generation.offspring.len(),
+        best: generation.offspring.first().map(|o| BestSummary {
+            name: o.name.clone(),
+            file: o.file.clone(),
+            plausibility: o.plausibility,
+            multi_functionality: o.multi_functionality,
+        }),
+        selected: generation.selected.clone(),
+    })
 }

@@ -22,6 +22,7 @@ use anyhow::{Context, anyhow};
 use clap::Args;
 use fame_evolve::run::{RUN_FORMAT, RunRecord};
 use fame_geom::{Label, Shape, io};
+use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::{Value, json};
@@ -93,7 +94,7 @@ struct Item {
 }
 
 /// `gen-001/0003.glb` → `gen-001/0003`, refusing paths that leave the run directory.
-fn stem_path(file: &str, run_json: &Path) -> anyhow::Result<String> {
+pub(crate) fn stem_path(file: &str, run_json: &Path) -> anyhow::Result<String> {
     let path = Path::new(file);
     let safe = path
         .components()
@@ -109,7 +110,7 @@ fn stem_path(file: &str, run_json: &Path) -> anyhow::Result<String> {
 }
 
 /// Reads and checks `run.json` (without touching the run, unlike `Run::open`).
-fn read_record(dir: &Path) -> anyhow::Result<RunRecord> {
+pub(crate) fn read_record(dir: &Path) -> anyhow::Result<RunRecord> {
     let path = dir.join("run.json");
     let bytes = std::fs::read(&path).with_context(|| {
         format!(
@@ -235,7 +236,12 @@ fn prepare(dir: &Path, item: &Item, view: &View, force: bool) -> CliResult<(bool
 }
 
 /// Writes the gallery of run directory `dir`.
-pub(crate) fn write_gallery(dir: &Path, view: &View, force: bool) -> CliResult<GallerySummary> {
+pub(crate) fn write_gallery(
+    dir: &Path,
+    view: &View,
+    force: bool,
+    json: bool,
+) -> CliResult<GallerySummary> {
     let started = std::time::Instant::now();
     let record = read_record(dir)?;
     let run_json = dir.join("run.json");
@@ -271,10 +277,13 @@ pub(crate) fn write_gallery(dir: &Path, view: &View, force: bool) -> CliResult<G
         );
     }
     let flat: Vec<&Item> = rows.iter().flatten().collect();
+    let bar = crate::progress::bar(flat.len(), "thumbnails", json);
     let prepared: Vec<(bool, Value)> = flat
         .par_iter()
+        .progress_with(bar.clone())
         .map(|item| prepare(dir, item, view, force))
         .collect::<CliResult<_>>()?;
+    bar.finish_and_clear();
     let rendered = prepared.iter().filter(|(r, _)| *r).count();
     let mut facts = prepared.into_iter().map(|(_, f)| f);
     let mut next_fact = || facts.next().unwrap_or(Value::Null);
@@ -386,7 +395,7 @@ pub(crate) fn run(args: &GalleryArgs, json: bool) -> CliResult {
         size: args.thumb_size,
         ..View::default()
     };
-    let summary = write_gallery(&args.run, &view, args.force)?;
+    let summary = write_gallery(&args.run, &view, args.force, json)?;
     if json {
         println!(
             "{}",

@@ -6,10 +6,14 @@
 mod data;
 mod demo;
 mod evolve;
+mod export;
 mod gallery;
 mod inspect;
 mod library;
+mod progress;
 mod render;
+mod score;
+mod serve;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -51,6 +55,15 @@ enum Command {
     Import(inspect::ImportArgs),
     /// Build the shipped shape library from its sources and annotations.
     Library(library::LibraryArgs),
+    /// Score shapes with a knowledge base: plausibility, multi-functionality, per-category
+    /// scores and the best partial match (the part subset that scores best).
+    Score(score::ScoreArgs),
+    /// Export a run's offspring (or shape files) as GLB, OBJ or labelled point clouds (one
+    /// label per point) for data augmentation.
+    Export(export::ExportArgs),
+    /// Serve a run's gallery on 127.0.0.1; picking parents and pressing "Evolve" in the page
+    /// evolves the next generation.
+    Serve(serve::ServeArgs),
     /// Render shaded PNG thumbnails of shape files, parts coloured by label.
     Render(render::RenderArgs),
 }
@@ -73,8 +86,41 @@ impl<E: Into<anyhow::Error>> From<E> for CliError {
 /// The result type of the subcommands.
 pub(crate) type CliResult<T = ()> = Result<T, CliError>;
 
+/// Prints `--help` and `--version` (exit 0), or a bad command line as one line (exit 1).
+fn usage_error(error: &clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match error.kind() {
+        ErrorKind::DisplayHelp
+        | ErrorKind::DisplayVersion
+        | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            let _ = error.print();
+            if error.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                ExitCode::from(1)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        _ => {
+            // clap's message up to its first blank line, on one line.
+            let text = error.to_string();
+            let message: Vec<&str> = text
+                .lines()
+                .take_while(|l| !l.trim().is_empty())
+                .map(str::trim)
+                .collect();
+            let message = message.join(" ");
+            let message = message.strip_prefix("error: ").unwrap_or(&message);
+            eprintln!("error: {message} (see --help)");
+            ExitCode::from(1)
+        }
+    }
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(error) => return usage_error(&error),
+    };
     let data = data::DataDir::locate(cli.data.as_deref());
     let outcome = std::panic::catch_unwind(|| match &cli.command {
         Command::Demo(args) => demo::run(args, &data, cli.json),
@@ -85,6 +131,9 @@ fn main() -> ExitCode {
         Command::Import(args) => inspect::import(args, cli.json),
         Command::Library(args) => library::run(args, &data, cli.json),
         Command::Render(args) => render::run(args),
+        Command::Score(args) => score::run(args, &data, cli.json),
+        Command::Export(args) => export::run(args, cli.json),
+        Command::Serve(args) => serve::run(args, &data, cli.json),
     });
     match outcome {
         Ok(Ok(())) => ExitCode::SUCCESS,

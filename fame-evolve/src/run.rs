@@ -256,6 +256,48 @@ impl Run {
         self.record.config.generations = self.record.config.generations.max(generations);
     }
 
+    /// Replaces the parents the newest generation selected for the next one with `ranks`
+    /// (the user's picks, e.g. from the design gallery), and saves `run.json`. Errors, leaving
+    /// the run unchanged, when the run has no generation yet, when a rank is out of range or
+    /// repeated, or when fewer than two ranks are given.
+    pub fn select_parents(&mut self, ranks: &[usize]) -> Result<()> {
+        let Some(last) = self.record.generations.last_mut() else {
+            return Err(EvolveError::Invalid {
+                message: "the run has no generation to pick parents from yet".to_owned(),
+            });
+        };
+        let mut seen = BTreeSet::new();
+        for &rank in ranks {
+            if rank >= last.offspring.len() {
+                return Err(EvolveError::Invalid {
+                    message: format!(
+                        "rank {rank} is not in generation {} ({} offspring)",
+                        last.index,
+                        last.offspring.len()
+                    ),
+                });
+            }
+            if !seen.insert(rank) {
+                return Err(EvolveError::Invalid {
+                    message: format!("rank {rank} is picked twice"),
+                });
+            }
+        }
+        if ranks.len() < 2 {
+            return Err(EvolveError::Invalid {
+                message: format!("pick at least two parents, got {}", ranks.len()),
+            });
+        }
+        let previous = std::mem::replace(&mut last.selected, ranks.to_vec());
+        if let Err(error) = self.save() {
+            if let Some(last) = self.record.generations.last_mut() {
+                last.selected = previous;
+            }
+            return Err(error);
+        }
+        Ok(())
+    }
+
     /// Whether every configured generation is done.
     pub fn is_complete(&self) -> bool {
         self.record.generations.len() >= self.record.config.generations

@@ -13,6 +13,7 @@
     expanded: new Set(),
     picks: { generation: null, ranks: new Set() },
     open: null, // [generation, rank]
+    fresh: null, // the generation "Evolve" just made
   };
   const $ = (id) => document.getElementById(id);
   const generations = data.generations.slice().reverse(); // newest first
@@ -240,6 +241,7 @@
       const g = gen.index;
       const section = el("section", "generation");
       section.id = `generation-${g}`;
+      if (g === state.fresh) section.classList.add("fresh");
       const head = el("div", "gen-head");
       head.append(el("h2", null, g === 0 ? "Initial population" : `Generation ${g}`));
       const visible = sorted(gen.cards.filter(passes));
@@ -370,6 +372,16 @@
     const s = selection();
     evolve.disabled = true;
     evolve.textContent = "Evolving…";
+    const next = data.generations.length;
+    const started = Date.now();
+    const busy = $("busy");
+    const tick = () => {
+      $("busy-text").textContent =
+        `Evolving generation ${next} from ${s.selected.length} parents… ${Math.round((Date.now() - started) / 1000)} s`;
+    };
+    tick();
+    busy.hidden = false;
+    const timer = setInterval(tick, 500);
     try {
       const response = await fetch("/api/evolve", {
         method: "POST",
@@ -377,8 +389,14 @@
         body: JSON.stringify(s),
       });
       if (!response.ok) throw new Error((await response.text()) || response.statusText);
+      const made = await response.json();
+      try {
+        sessionStorage.setItem("fame-new-generation", JSON.stringify({ run: data.run, index: made.index, offspring: made.offspring }));
+      } catch (_) { /* private mode: no highlight */ }
       location.reload();
     } catch (error) {
+      clearInterval(timer);
+      busy.hidden = true;
       toast(`Evolve failed: ${error.message}`, true);
       evolve.textContent = "Evolve ▸";
       updatePicks();
@@ -518,6 +536,17 @@
 
   updatePicks();
   renderAll();
+  // After "Evolve", greet the new generation.
+  try {
+    const fresh = JSON.parse(sessionStorage.getItem("fame-new-generation") || "null");
+    sessionStorage.removeItem("fame-new-generation");
+    const section = fresh && fresh.run === data.run && $(`generation-${fresh.index}`);
+    if (section) {
+      state.fresh = fresh.index;
+      section.classList.add("fresh");
+      toast(`Generation ${fresh.index}: ${fresh.offspring} new offspring`);
+    }
+  } catch (_) { /* no storage */ }
   // #open=G-R opens a card (a link to one shape), e.g. index.html#open=2-0.
   const m = /open=(\d+)-(\d+)/.exec(location.hash);
   if (m) reveal(Number(m[1]), Number(m[2]), false);

@@ -1,7 +1,9 @@
 //! Integration tests of the `fame` command and of the shipped data.
 
 mod bad_inputs;
+mod browser;
 mod cli;
+mod commands;
 mod gallery;
 mod library;
 

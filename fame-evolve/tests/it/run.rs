@@ -165,3 +165,33 @@ fn a_run_refuses_a_non_empty_folder_and_a_bad_run_json() {
     let err = Run::open(dir.path()).unwrap_err().to_string();
     assert!(err.contains("run.json"), "{err}");
 }
+
+#[test]
+fn picked_parents_replace_the_selection_and_become_the_next_parents() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut run = Run::create(dir.path(), &parents(), config()).unwrap();
+    let err = run.select_parents(&[0, 1]).unwrap_err().to_string();
+    assert!(err.contains("no generation"), "{err}");
+    run.step(&Margin, &BoxDiversity { fraction: 0.5 }, &mut TopK(3))
+        .unwrap();
+    let n = run.record().generations[0].offspring.len();
+    assert!(n >= 3, "{n} offspring");
+    for bad in [vec![0], vec![0, 0], vec![0, n]] {
+        assert!(run.select_parents(&bad).is_err(), "{bad:?}");
+    }
+    assert_eq!(run.record().generations[0].selected, vec![0, 1, 2]);
+    run.select_parents(&[2, 0]).unwrap();
+    let reopened = Run::open(dir.path()).unwrap();
+    assert_eq!(reopened.record().generations[0].selected, vec![2, 0]);
+    let names: Vec<String> = reopened
+        .next_parents()
+        .unwrap()
+        .into_iter()
+        .map(|s| s.name)
+        .collect();
+    let offspring = &reopened.record().generations[0].offspring;
+    assert_eq!(
+        names,
+        vec![offspring[2].name.clone(), offspring[0].name.clone()]
+    );
+}

@@ -1,0 +1,258 @@
+//! `fame score`: how functionally plausible shapes are under a knowledge base.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use fame_func::{KnowledgeBase, MULTI_FUNCTIONALITY_THRESHOLD, PartialMatch, PartialParams};
+use fame_geom::Shape;
+use indicatif::ParallelProgressIterator;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::data::DataDir;
+use crate::{CliError, CliResult};
+
+/// Arguments of `fame score`.
+#[derive(Args, Debug)]
+pub(crate) struct ScoreArgs {
+    /// Shape files (canonical `.glb`, or anything `fame import` reads; those are given
+    /// detected contacts and surface samples first).
+    #[arg(required = true, value_name = "SHAPE")]
+    shapes: Vec<PathBuf>,
+    /// The knowledge base (default: the data folder's `models/default-kb.json`).
+    #[arg(long, value_name = "MODEL")]
+    model: Option<PathBuf>,
+    /// Use the simplified partial matching (the whole shape and each origin's parts) instead
+    /// of the reverse beam search.
+    #[arg(long)]
+    simplified: bool,
+    /// Categories listed per shape in the text output (all with `--json`).
+    #[arg(long, default_value_t = 5, value_name = "N")]
+    top: usize,
+}
+
+/// One category's score of a shape.
+#[derive(Serialize, Debug)]
+struct CategoryReport {
+    /// The category.
+    category: String,
+    /// The normalised score of the judged subset, in `[0, 1]`.
+    score: f64,
+    /// Its raw score.
+    raw: f64,
+    /// The normalised score of the whole shape.
+    whole_shape: f64,
+    /// The judged subset's parts (names), the best stable subset when there is one.
+    parts: Vec<String>,
+    /// Whether the judged subset is statically stable.
+    stable: bool,
+}
+
+/// The best partial match of a shape.
+#[derive(Serialize, Debug)]
+struct BestMatch {
+    /// Its category.
+    category: String,
+    /// Its normalised score (= the plausibility).
+    score: f64,
+    /// The parts of the subset (names).
+    parts: Vec<String>,
+    /// The shape's parts not in the subset.
+    left_out: Vec<String>,
+}
+
+/// What `fame score` reports about one shape.
+#[derive(Serialize, Debug)]
+struct ShapeScore {
+    /// The file.
+    file: PathBuf,
+    /// The shape's name.
+    name: String,
+    /// Its declared categories.
+    declared: Vec<String>,
+    /// Plausibility: the best judged normalised score over categories.
+    plausibility: f64,
+    /// Multi-functionality: categories scoring above the threshold.
+    multi_functionality: usize,
+    /// The threshold.
+    threshold: f64,
+    /// The best partial match.
+    best: Option<BestMatch>,
+    /// Every category, best first.
+    categories: Vec<CategoryReport>,
+}
+
+/// Reads a shape for scoring: canonical GLBs as they are, other formats finished as
+/// `fame import` finishes them.
+fn load(path: &Path) -> anyhow::Result<Shape> {
+    let (mut shape, _) = crate::inspect::load_any(path)?;
+    let canonical = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    if !canonical || shape.parts.iter().all(|p| p.samples.is_empty()) {
+        crate::inspect::finish_shape(&mut shape, fame_geom::DEFAULT_SAMPLES_PER_SHAPE, 0)
+            .map_err(|e| anyhow::anyhow!("{}: {e:#}", path.display()))?;
+    }
+    Ok(shape)
+}
+
+/// Scores one shape.
+fn score(
+    path: &Path,
+    shape: &Shape,
+    kb: &KnowledgeBase,
+    simplified: bool,
+) -> anyhow::Result<ShapeScore> {
+    let params = PartialParams::default();
+    let matched: PartialMatch = if simplified {
+        kb.simplified_match(shape, &params)
+    } else {
+        kb.partial_match(shape, &params)
+    }
+    .map_err(|e| anyhow::anyhow!("{}: partial matching: {e}", path.display()))?;
+    let whole = kb.scores(shape, None);
+    let names = |parts: &[usize]| -> Vec<String> {
+        parts
+            .iter()
+            .filter_map(|&i| shape.parts.get(i).map(|p| p.name.clone()))
+            .collect()
+    };
+    let mut categories: Vec<CategoryReport> = matched
+        .categories
+        .iter()
+        .map(|c| {
+            let judged = c.judged();
+            CategoryReport {
+                category: c.category.clone(),
+                score: judged.normalised,
+                raw: judged.raw,
+                whole_shape: whole
+                    .iter()
+                    .find(|w| w.category == c.category)
+                    .map_or(0.0, |w| w.normalised),
+                parts: names(&judged.parts),
+                stable: judged.stable,
+            }
+        })
+        .collect();
+    categories.sort_by(|a, b| {
+        b.score
+            .total_cmp(&a.score)
+            .then_with(|| a.category.cmp(&b.category))
+    });
+    let best = matched
+        .categories
+        .iter()
+        .max_by(|a, b| {
+            a.judged()
+                .normalised
+                .total_cmp(&b.judged().normalised)
+                .then_with(|| b.category.cmp(&a.category))
+        })
+        .map(|c| {
+            let judged = c.judged();
+            BestMatch {
+                category: c.category.clone(),
+                score: judged.normalised,
+                parts: names(&judged.parts),
+                left_out: shape
+                    .parts
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| !judged.parts.contains(i))
+                    .map(|(_, p)| p.name.clone())
+                    .collect(),
+            }
+        });
+    Ok(ShapeScore {
+        file: path.to_path_buf(),
+        name: shape.name.clone(),
+        declared: shape.categories.iter().map(|c| c.to_string()).collect(),
+        plausibility: matched.plausibility,
+        multi_functionality: matched.multi_functionality,
+        threshold: MULTI_FUNCTIONALITY_THRESHOLD,
+        best,
+        categories,
+    })
+}
+
+/// Runs `fame score`.
+pub(crate) fn run(args: &ScoreArgs, data: &DataDir, json: bool) -> CliResult {
+    let model = args
+        .model
+        .clone()
+        .unwrap_or_else(|| crate::evolve::default_model(data));
+    // Read everything first: a bad file fails before any work.
+    let shapes: Vec<Shape> = args
+        .shapes
+        .iter()
+        .map(|p| load(p))
+        .collect::<anyhow::Result<_>>()?;
+    let kb = KnowledgeBase::load(&model)?;
+    if kb.models.is_empty() {
+        return Err(
+            anyhow::anyhow!("{}: models: the knowledge base is empty", model.display()).into(),
+        );
+    }
+    let bar = crate::progress::bar(shapes.len(), "scoring", json);
+    let reports: Vec<ShapeScore> = args
+        .shapes
+        .par_iter()
+        .zip(shapes.par_iter())
+        .progress_with(bar.clone())
+        .map(|(path, shape)| score(path, shape, &kb, args.simplified))
+        .collect::<anyhow::Result<_>>()?;
+    bar.finish_and_clear();
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&reports).map_err(|e| CliError::Internal(e.into()))?
+        );
+        return Ok(());
+    }
+    for r in &reports {
+        println!(
+            "{} ({}): plausibility {:.3}, multi-functionality {} (categories above {})",
+            r.name,
+            if r.declared.is_empty() {
+                "no declared category".to_owned()
+            } else {
+                r.declared.join(", ")
+            },
+            r.plausibility,
+            r.multi_functionality,
+            r.threshold
+        );
+        if let Some(best) = &r.best {
+            println!(
+                "  best match: {} {:.3} on {} of {} parts ({}){}",
+                best.category,
+                best.score,
+                best.parts.len(),
+                best.parts.len() + best.left_out.len(),
+                best.parts.join(", "),
+                if best.left_out.is_empty() {
+                    String::new()
+                } else {
+                    format!("; leaves out {}", best.left_out.join(", "))
+                }
+            );
+        }
+        println!(
+            "  {:<14} {:>6} {:>6} {:>6}  subset",
+            "category", "score", "whole", "stable"
+        );
+        for c in r.categories.iter().take(args.top) {
+            println!(
+                "  {:<14} {:>6.3} {:>6.3} {:>6}  {} parts",
+                c.category,
+                c.score,
+                c.whole_shape,
+                if c.stable { "yes" } else { "no" },
+                c.parts.len()
+            );
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,210 @@
+//! `fame serve`: the design gallery of a run over HTTP on 127.0.0.1, with `POST
+//! /api/evolve`, which records the user's picks as the next parents, evolves the next
+//! generation and rewrites the gallery (the page then reloads and shows it).
+//!
+//! The server binds the loopback interface only. `/api/evolve` accepts only
+//! `Content-Type: application/json` (which a page of another site cannot send without the
+//! browser asking first) and refuses requests whose `Origin` is not this server.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+use anyhow::Context;
+use axum::Router;
+use axum::extract::State;
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use axum::routing::post;
+use clap::Args;
+use fame_evolve::run::Run;
+use fame_func::KnowledgeBase;
+use tower_http::services::ServeDir;
+
+use crate::data::DataDir;
+use crate::evolve::{Selection, StepOptions};
+use crate::render::View;
+use crate::{CliError, CliResult};
+
+/// Arguments of `fame serve`.
+#[derive(Args, Debug)]
+pub(crate) struct ServeArgs {
+    /// The run directory (holding `run.json`).
+    #[arg(value_name = "RUN")]
+    run: PathBuf,
+    /// The port on 127.0.0.1 (0: any free port; the address is printed).
+    #[arg(long, default_value_t = 8765)]
+    port: u16,
+    /// The knowledge base (default: the data folder's `models/default-kb.json`).
+    #[arg(long, value_name = "MODEL")]
+    model: Option<PathBuf>,
+    /// Score with the simplified partial matching (faster).
+    #[arg(long)]
+    simplified: bool,
+}
+
+/// What the handlers share.
+struct Served {
+    run: PathBuf,
+    kb: KnowledgeBase,
+    options: StepOptions,
+    /// Held while a generation evolves: one at a time.
+    busy: Mutex<()>,
+    /// `http://127.0.0.1:<port>`, the only origin allowed to POST.
+    origin: String,
+}
+
+/// A plain-text response.
+fn text(status: StatusCode, message: String) -> Response {
+    (
+        status,
+        [(header::CONTENT_TYPE, "text/plain; charset=utf-8")],
+        message,
+    )
+        .into_response()
+}
+
+/// `POST /api/evolve`: the body is a `fame-selection/1` JSON object.
+async fn evolve(State(served): State<Arc<Served>>, headers: HeaderMap, body: String) -> Response {
+    let json_body = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.starts_with("application/json"));
+    if !json_body {
+        return text(
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "send the selection as Content-Type: application/json".to_owned(),
+        );
+    }
+    if let Some(origin) = headers.get(header::ORIGIN).and_then(|v| v.to_str().ok()) {
+        let local =
+            origin == served.origin || origin == served.origin.replace("127.0.0.1", "localhost");
+        if !local {
+            return text(
+                StatusCode::FORBIDDEN,
+                format!("requests from {origin} are not accepted"),
+            );
+        }
+    }
+    let worker = Arc::clone(&served);
+    let outcome = tokio::task::spawn_blocking(move || evolve_next(&worker, &body)).await;
+    match outcome {
+        Ok(Ok(summary)) => (
+            StatusCode::OK,
+            [(header::CONTENT_TYPE, "application/json")],
+            summary,
+        )
+            .into_response(),
+        Ok(Err((status, message))) => text(status, message),
+        Err(_) => text(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            "internal error: the evolution panicked (please report this)".to_owned(),
+        ),
+    }
+}
+
+/// Records the picks, evolves one generation and rewrites the gallery. Returns the
+/// generation's summary as JSON.
+fn evolve_next(served: &Served, body: &str) -> Result<String, (StatusCode, String)> {
+    let Ok(_guard) = served.busy.try_lock() else {
+        return Err((
+            StatusCode::CONFLICT,
+            "a generation is already evolving; wait for it".to_owned(),
+        ));
+    };
+    let bad = |e: anyhow::Error| (StatusCode::BAD_REQUEST, format!("{e:#}"));
+    let selection = Selection::parse(body, "the selection").map_err(bad)?;
+    let mut run = Run::open(&served.run).map_err(|e| bad(e.into()))?;
+    if let Some(name) = &selection.run {
+        let actual = std::fs::canonicalize(&served.run)
+            .ok()
+            .and_then(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()));
+        if actual.as_deref().is_some_and(|a| a != name) {
+            return Err(bad(anyhow::anyhow!(
+                "the selection: run: picks for {name:?}, but this server shows {:?}",
+                actual.unwrap_or_default()
+            )));
+        }
+    }
+    selection.apply(&mut run, "the selection").map_err(bad)?;
+    let next = run.record().generations.len() + 1;
+    run.extend_to(next);
+    eprintln!(
+        "evolving generation {next} from picks {:?}",
+        selection.selected
+    );
+    let summary =
+        crate::evolve::step(&mut run, &served.kb, &served.options, true).map_err(|e| match e {
+            CliError::User(e) => bad(e),
+            CliError::Internal(e) => (StatusCode::INTERNAL_SERVER_ERROR, format!("{e:#}")),
+        })?;
+    crate::gallery::write_gallery(&served.run, &View::default(), false, true).map_err(|e| {
+        let (CliError::User(e) | CliError::Internal(e)) = e;
+        (StatusCode::INTERNAL_SERVER_ERROR, format!("{e:#}"))
+    })?;
+    eprintln!(
+        "generation {next}: {} offspring; the page shows it",
+        summary.offspring
+    );
+    serde_json::to_string(&summary).map_err(|e| (StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))
+}
+
+/// Runs `fame serve` (until the process is stopped).
+pub(crate) fn run(args: &ServeArgs, data: &DataDir, json: bool) -> CliResult {
+    let model = args
+        .model
+        .clone()
+        .unwrap_or_else(|| crate::evolve::default_model(data));
+    // Check the run and the model, and bring the gallery up to date, before listening.
+    Run::open(&args.run)?;
+    let kb = KnowledgeBase::load(&model)?;
+    crate::gallery::write_gallery(&args.run, &View::default(), false, json)?;
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_io()
+        .build()
+        .map_err(|e| CliError::Internal(e.into()))?;
+    runtime.block_on(async {
+        let listener = tokio::net::TcpListener::bind(("127.0.0.1", args.port))
+            .await
+            .with_context(|| format!("--port: cannot listen on 127.0.0.1:{}", args.port))?;
+        let address = listener
+            .local_addr()
+            .map_err(|e| CliError::Internal(e.into()))?;
+        let origin = format!("http://{address}");
+        let served = Arc::new(Served {
+            run: args.run.clone(),
+            kb,
+            options: StepOptions {
+                simplified: args.simplified,
+                keep: 4,
+            },
+            busy: Mutex::new(()),
+            origin: origin.clone(),
+        });
+        let app = Router::new()
+            .route("/api/evolve", post(evolve))
+            .fallback_service(ServeDir::new(&args.run))
+            .layer(axum::middleware::map_response(
+                |mut response: Response| async move {
+                    // The page changes after each generation: always revalidate.
+                    response
+                        .headers_mut()
+                        .insert(header::CACHE_CONTROL, HeaderValue::from_static("no-cache"));
+                    response
+                },
+            ))
+            .with_state(served);
+        if json {
+            println!("{}", serde_json::json!({ "url": format!("{origin}/") }));
+        } else {
+            println!(
+                "serving {} at {origin}/ (open it in a browser; Ctrl-C stops)",
+                args.run.display()
+            );
+        }
+        let _ = std::io::stdout().flush();
+        axum::serve(listener, app)
+            .await
+            .map_err(|e| CliError::Internal(e.into()))
+    })
+}

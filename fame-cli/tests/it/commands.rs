@@ -1,0 +1,405 @@
+//! `fame score`, `fame export`, `fame serve` and `fame evolve --parents FILE` on the shipped
+//! data: outputs, exit codes, one-line errors and no partial output.
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Command, Stdio};
+
+use serde_json::{Value, json};
+
+const CHAIR: &str = "data/library/chair/chair_agne_0007.glb";
+const TABLE: &str = "data/library/table/table_lack_0825.glb";
+
+/// Asserts a user error: exit code 1, one line on stderr starting `error:`, nothing on
+/// stdout, no panic.
+fn assert_user_error(outcome: (i32, String, String), needle: &str) {
+    let (code, stdout, stderr) = outcome;
+    assert_eq!(code, 1, "stdout: {stdout}\nstderr: {stderr}");
+    assert!(stdout.is_empty(), "stdout: {stdout}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
+    assert!(stderr.starts_with("error: "), "{stderr}");
+    assert!(!stderr.contains("panick"), "{stderr}");
+    assert!(stderr.contains(needle), "{needle:?} in {stderr}");
+}
+
+#[test]
+fn score_reports_plausibility_categories_and_the_best_subset() {
+    let (code, stdout, stderr) = crate::fame(&["score", CHAIR, TABLE, "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let reports: Vec<Value> = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(reports.len(), 2);
+    let kb: Value = serde_json::from_str(
+        &std::fs::read_to_string(crate::root().join("data/models/default-kb.json")).unwrap(),
+    )
+    .unwrap();
+    let n_models = kb["models"].as_array().unwrap().len();
+    for (report, file) in reports.iter().zip([CHAIR, TABLE]) {
+        let shape = fame_geom::io::read_glb(&crate::root().join(file)).unwrap();
+        let names: Vec<&str> = shape.parts.iter().map(|p| p.name.as_str()).collect();
+        let plausibility = report["plausibility"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&plausibility), "{report}");
+        let categories = report["categories"].as_array().unwrap();
+        assert_eq!(categories.len(), n_models);
+        let scores: Vec<f64> = categories
+            .iter()
+            .map(|c| c["score"].as_f64().unwrap())
+            .collect();
+        assert!(
+            scores.windows(2).all(|w| w[0] >= w[1]),
+            "best first: {scores:?}"
+        );
+        assert_eq!(
+            scores[0], plausibility,
+            "plausibility is the best category score"
+        );
+        let above = scores.iter().filter(|&&s| s > 0.9).count() as u64;
+        assert_eq!(report["multi_functionality"], above);
+        let best = &report["best"];
+        assert_eq!(best["category"], categories[0]["category"]);
+        let parts: Vec<&str> = best["parts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p.as_str().unwrap())
+            .collect();
+        assert!(parts.len() >= 2, "{best}");
+        assert!(
+            parts.iter().all(|p| names.contains(p)),
+            "{parts:?} of {names:?}"
+        );
+        assert_eq!(
+            parts.len() + best["left_out"].as_array().unwrap().len(),
+            names.len()
+        );
+    }
+    // The text output names the best match.
+    let (code, stdout, stderr) = crate::fame(&["score", CHAIR]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("best match:"), "{stdout}");
+    assert!(stdout.contains("plausibility"), "{stdout}");
+}
+
+#[test]
+fn score_refuses_bad_files_and_models_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("missing.glb");
+    assert_user_error(
+        crate::fame(&["score", CHAIR, missing.to_str().unwrap()]),
+        "missing.glb",
+    );
+    let model = dir.path().join("kb.json");
+    std::fs::write(&model, b"{\"models\": 3}").unwrap();
+    assert_user_error(
+        crate::fame(&["score", CHAIR, "--model", model.to_str().unwrap()]),
+        "kb.json",
+    );
+    let bad = crate::root().join("fame-cli/tests/data/bad-inputs/glb-truncated.glb");
+    assert_user_error(
+        crate::fame(&["score", bad.to_str().unwrap()]),
+        "glb-truncated.glb",
+    );
+    assert_user_error(crate::fame(&["score"]), "SHAPE");
+    assert_user_error(crate::fame(&["score", CHAIR, "--top", "many"]), "--top");
+}
+
+/// The vertex count and label ids of a binary PLY written by `fame export`.
+fn ply_labels(path: &Path) -> (usize, Vec<i32>) {
+    let bytes = std::fs::read(path).unwrap();
+    let end = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .expect("a PLY header")
+        + 11;
+    let header = std::str::from_utf8(&bytes[..end]).unwrap();
+    let count: usize = header
+        .lines()
+        .find_map(|l| l.strip_prefix("element vertex "))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(bytes.len() - end, count * 32, "{}", path.display());
+    let labels = bytes[end..]
+        .chunks(32)
+        .map(|r| i32::from_le_bytes(r[28..32].try_into().unwrap()))
+        .collect();
+    (count, labels)
+}
+
+#[test]
+fn export_writes_labelled_point_clouds_of_a_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    crate::gallery::small_run(&run, 2, 12);
+    let out = dir.path().join("points");
+    let (code, stdout, stderr) = crate::fame(&[
+        "export",
+        run.to_str().unwrap(),
+        "--format",
+        "points",
+        "--points",
+        "512",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    let manifest: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("export.json")).unwrap()).unwrap();
+    let record: Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    let offspring: usize = record["generations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["offspring"].as_array().unwrap().len())
+        .sum();
+    let shapes = manifest["shapes"].as_array().unwrap();
+    assert_eq!(shapes.len(), offspring);
+    let known = fame_geom::Label::KNOWN.len() as i32;
+    for entry in shapes {
+        let file = out.join(entry["file"].as_str().unwrap());
+        let (count, labels) = ply_labels(&file);
+        assert_eq!(count, 512, "{}", file.display());
+        assert!(labels.iter().all(|&l| (-1..known + 8).contains(&l)));
+        assert!(labels.iter().any(|&l| l >= 0), "labelled points");
+        assert!(entry["scores"]["plausibility"].is_number(), "{entry}");
+    }
+    // One generation, as OBJ.
+    let obj = dir.path().join("obj");
+    let (code, _, stderr) = crate::fame(&[
+        "export",
+        run.to_str().unwrap(),
+        "--format",
+        "obj",
+        "--generation",
+        "2",
+        "-o",
+        obj.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let n2 = record["generations"][1]["offspring"]
+        .as_array()
+        .unwrap()
+        .len();
+    let files = std::fs::read_dir(&obj).unwrap().count();
+    assert_eq!(files, n2 + 1, "the OBJ files and export.json");
+    assert!(obj.join("gen-002-0000.obj").is_file());
+}
+
+#[test]
+fn export_of_shapes_and_bad_exports_leave_nothing_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("glb");
+    let (code, _, stderr) = crate::fame(&[
+        "export",
+        CHAIR,
+        TABLE,
+        "--format",
+        "glb",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let chair = fame_geom::io::read_glb(&out.join("chair_agne_0007.glb")).unwrap();
+    assert_eq!(
+        chair,
+        fame_geom::io::read_glb(&crate::root().join(CHAIR)).unwrap()
+    );
+    // The folder now exists and is not empty: refused, untouched.
+    assert_user_error(
+        crate::fame(&[
+            "export",
+            CHAIR,
+            "--format",
+            "glb",
+            "-o",
+            out.to_str().unwrap(),
+        ]),
+        "not an empty folder",
+    );
+    // A bad file among good ones: nothing is written, no staging folder is left.
+    let fresh = dir.path().join("fresh");
+    let bad = crate::root().join("fame-cli/tests/data/bad-inputs/glb-nan-vertex.glb");
+    assert_user_error(
+        crate::fame(&[
+            "export",
+            CHAIR,
+            bad.to_str().unwrap(),
+            "--format",
+            "points",
+            "-o",
+            fresh.to_str().unwrap(),
+        ]),
+        "glb-nan-vertex.glb",
+    );
+    let left: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, vec!["glb".to_owned()], "nothing else left behind");
+    assert_user_error(
+        crate::fame(&[
+            "export",
+            CHAIR,
+            "--format",
+            "points",
+            "--points",
+            "0",
+            "-o",
+            fresh.to_str().unwrap(),
+        ]),
+        "--points",
+    );
+    assert_user_error(
+        crate::fame(&[
+            "export",
+            dir.path().to_str().unwrap(),
+            "--format",
+            "glb",
+            "-o",
+            fresh.to_str().unwrap(),
+        ]),
+        "run.json",
+    );
+    assert_user_error(
+        crate::fame(&["export", CHAIR, "--format", "fbx", "-o", "x"]),
+        "fbx",
+    );
+    assert!(!fresh.exists());
+}
+
+/// Writes a selection file.
+fn selection(dir: &Path, generation: usize, ranks: &[usize]) -> String {
+    let path = dir.join(format!("selection-{generation}.json"));
+    let text = json!({"format": "fame-selection/1", "generation": generation, "selected": ranks});
+    std::fs::write(&path, text.to_string()).unwrap();
+    path.to_str().unwrap().to_owned()
+}
+
+#[test]
+fn evolve_resumes_from_picked_parents() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    crate::gallery::small_run(&run, 2, 12);
+    let run_arg = run.to_str().unwrap();
+    // Picks from an older generation are refused, the run untouched.
+    let before = std::fs::read(run.join("run.json")).unwrap();
+    assert_user_error(
+        crate::fame(&[
+            "evolve",
+            "--resume",
+            run_arg,
+            "--parents",
+            &selection(dir.path(), 1, &[0, 1]),
+            "--simplified",
+        ]),
+        "newest generation is 2",
+    );
+    assert_user_error(
+        crate::fame(&[
+            "evolve",
+            "--resume",
+            run_arg,
+            "--parents",
+            &selection(dir.path(), 2, &[0, 999]),
+            "--simplified",
+        ]),
+        "rank 999",
+    );
+    assert_eq!(std::fs::read(run.join("run.json")).unwrap(), before);
+    let (code, stdout, stderr) = crate::fame(&[
+        "evolve",
+        "--resume",
+        run_arg,
+        "--parents",
+        &selection(dir.path(), 2, &[1, 0]),
+        "--simplified",
+        "--no-gallery",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let summary: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(summary["generations"][0]["index"], 3, "{summary}");
+    let record: Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    assert_eq!(record["generations"][1]["selected"], json!([1, 0]));
+    assert_eq!(record["generations"].as_array().unwrap().len(), 3);
+    let g2 = &record["generations"][1]["offspring"];
+    let names = [g2[0]["name"].clone(), g2[1]["name"].clone()];
+    for o in record["generations"][2]["offspring"].as_array().unwrap() {
+        assert!(names.contains(&o["target"]), "{o}: parents are the picks");
+        assert!(names.contains(&o["donor"]), "{o}: parents are the picks");
+    }
+}
+
+#[test]
+fn serve_evolves_the_picks_and_refuses_bad_requests() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    crate::gallery::small_run(&run, 1, 12);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fame"))
+        .args([
+            "serve",
+            run.to_str().unwrap(),
+            "--port",
+            "0",
+            "--simplified",
+        ])
+        .current_dir(crate::root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let server = crate::browser::Reaper(child);
+    let port: u16 = line
+        .split("http://127.0.0.1:")
+        .nth(1)
+        .and_then(|r| r.split('/').next())
+        .and_then(|p| p.parse().ok())
+        .unwrap_or_else(|| panic!("an address in {line:?}"));
+    let http = |method: &str, path: &str, body: Option<&Value>| {
+        crate::browser::http(port, method, path, body).unwrap()
+    };
+    let (status, page) = http("GET", "/", None);
+    assert_eq!(status, 200);
+    assert!(page.contains("fame-data"), "the gallery page");
+    let (status, _) = http("GET", "/gen-001/0000.glb", None);
+    assert_eq!(status, 200);
+    let (status, _) = http("GET", "/../run.json", None);
+    assert_ne!(status, 200, "nothing outside the run");
+    let (status, message) = http(
+        "POST",
+        "/api/evolve",
+        Some(&json!({"format": "fame-selection/1", "generation": 1, "selected": [0]})),
+    );
+    assert_eq!(status, 400, "{message}");
+    assert!(message.contains("at least two"), "{message}");
+    let (status, message) = http("POST", "/api/evolve", Some(&json!({"format": "nope"})));
+    assert_eq!(status, 400, "{message}");
+    assert!(message.contains("fame-selection/1"), "{message}");
+    let (status, message) = http(
+        "POST",
+        "/api/evolve",
+        Some(
+            &json!({"format": "fame-selection/1", "run": "run", "generation": 1, "selected": [0, 1]}),
+        ),
+    );
+    assert_eq!(status, 200, "{message}");
+    let summary: Value = serde_json::from_str(&message).unwrap();
+    assert_eq!(summary["index"], 2);
+    let record: Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    assert_eq!(record["generations"][0]["selected"], json!([0, 1]));
+    assert_eq!(record["generations"].as_array().unwrap().len(), 2);
+    let (_, page) = http("GET", "/index.html", None);
+    assert!(page.contains("gen-002/0000"), "the page shows generation 2");
+    drop(server);
+    // A bad run directory is refused before listening.
+    assert_user_error(
+        crate::fame(&["serve", dir.path().to_str().unwrap(), "--port", "0"]),
+        "run.json",
+    );
+}
