@@ -83,8 +83,15 @@
     o.value = name;
     $("category").append(o);
   }
+  const categorySort = document.querySelector('#sort option[value="category"]');
   $("category").addEventListener("change", (e) => {
     state.category = e.target.value;
+    categorySort.disabled = !state.category;
+    categorySort.textContent = state.category ? `Score as ${state.category}` : "Score in the category";
+    if (!state.category && state.sort === "category") {
+      state.sort = "rank";
+      $("sort").value = "rank";
+    }
     renderAll();
   });
   $("sort").addEventListener("change", (e) => {
@@ -110,15 +117,28 @@
       return false;
     }
     if (state.category) {
-      const top = (c.categories || [])[0];
-      if (!top || top[0] !== state.category) return false;
+      // Serves the category: its best one, a declared one, or above the multi-functionality threshold.
+      const cats = c.categories || [];
+      const top = cats[0];
+      const hit = cats.find(([n]) => n === state.category);
+      const serves = (top && top[0] === state.category) ||
+        (hit && (hit[1] === null || (typeof hit[1] === "number" && hit[1] > 0.9)));
+      if (!serves) return false;
     }
     for (const l of state.labels) if (!(c.labels || []).includes(l)) return false;
     return true;
   }
+  function categoryScore(c, name) {
+    const hit = (c.categories || []).find(([n]) => n === name);
+    return hit && typeof hit[1] === "number" ? hit[1] : -Infinity;
+  }
   function sorted(cards) {
     const key = state.sort;
     if (key === "rank") return cards;
+    if (key === "category") {
+      return cards.slice().sort((a, b) =>
+        categoryScore(b, state.category) - categoryScore(a, state.category) || a.rank - b.rank);
+    }
     return cards.slice().sort((a, b) => {
       const x = typeof a[key] === "number" ? a[key] : -Infinity;
       const y = typeof b[key] === "number" ? b[key] : -Infinity;
