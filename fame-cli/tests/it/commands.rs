@@ -403,3 +403,57 @@ fn serve_evolves_the_picks_and_refuses_bad_requests() {
         "run.json",
     );
 }
+
+#[test]
+fn a_new_run_keeps_the_picked_shapes_of_its_population() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let run_arg = run.to_str().unwrap();
+    assert_user_error(
+        crate::fame(&[
+            "evolve",
+            "mixed4",
+            "-o",
+            run_arg,
+            "--parents",
+            &selection(dir.path(), 1, &[0, 1]),
+        ]),
+        "generation 0",
+    );
+    assert!(!run.exists(), "nothing written");
+    let (code, stdout, stderr) = crate::fame(&[
+        "evolve",
+        "mixed4",
+        "-o",
+        run_arg,
+        "--parents",
+        &selection(dir.path(), 0, &[0, 2]),
+        "--generations",
+        "1",
+        "--max-offspring",
+        "10",
+        "--simplified",
+        "--no-gallery",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let summary: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(summary["generations"].as_array().unwrap().len(), 1);
+    let record: Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    let population: Value = serde_json::from_str(
+        &std::fs::read_to_string(crate::root().join("data/populations/mixed4.json")).unwrap(),
+    )
+    .unwrap();
+    let initial: Vec<String> = record["initial"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap().to_owned())
+        .collect();
+    let expected: Vec<String> = [0, 2]
+        .iter()
+        .map(|&i| format!("gen-000/{}.glb", population["shapes"][i].as_str().unwrap()))
+        .collect();
+    assert_eq!(initial, expected);
+}
