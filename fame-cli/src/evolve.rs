@@ -117,7 +117,10 @@ pub(crate) fn train(args: &TrainArgs, data: &DataDir, json: bool) -> CliResult {
         .map(|f| io::read_glb(f))
         .collect::<Result<_, _>>()?;
     let started = Instant::now();
-    let (kb, report) = KnowledgeBase::train(&shapes, &TrainParams::default())?;
+    let spinner = crate::progress::spinner(&format!("training on {} shapes", shapes.len()), json);
+    let trained = KnowledgeBase::train(&shapes, &TrainParams::default());
+    spinner.finish_and_clear();
+    let (kb, report) = trained?;
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("{}: cannot create", dir.display()))?;

@@ -187,9 +187,8 @@ pub(crate) fn finish_shape(shape: &mut Shape, samples: usize, seed: u64) -> anyh
 
 /// Runs `fame import`.
 pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("{}: cannot create", args.out.display()))?;
-    let mut infos = Vec::new();
+    // Read and check everything before writing anything: a bad source leaves no output.
+    let mut prepared = Vec::new();
     for path in &args.sources {
         let (mut shape, mut notes) = load_any(path)?;
         let added = finish_shape(&mut shape, args.samples, args.seed)?;
@@ -212,6 +211,23 @@ pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
                 anyhow::anyhow!("{}: exists; pass --force to replace it", out.display()).into(),
             );
         }
+        if prepared
+            .iter()
+            .any(|(o, _, _): &(PathBuf, Shape, Vec<String>)| *o == out)
+        {
+            return Err(anyhow::anyhow!(
+                "{}: two sources are both named {:?}; import them separately",
+                path.display(),
+                shape.name
+            )
+            .into());
+        }
+        prepared.push((out, shape, notes));
+    }
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create", args.out.display()))?;
+    let mut infos = Vec::new();
+    for (out, shape, notes) in prepared {
         io::write_glb(&shape, &out)?;
         infos.push(describe(&out, &shape, notes));
     }

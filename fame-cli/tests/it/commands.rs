@@ -457,3 +457,21 @@ fn a_new_run_keeps_the_picked_shapes_of_its_population() {
         .collect();
     assert_eq!(initial, expected);
 }
+
+#[test]
+fn import_with_one_bad_source_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("imported");
+    let bad = crate::root().join("fame-cli/tests/data/bad-inputs/glb-truncated.glb");
+    assert_user_error(
+        crate::fame(&[
+            "import",
+            CHAIR,
+            bad.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]),
+        "glb-truncated.glb",
+    );
+    assert!(!out.exists(), "no output folder, no partial output");
+}
