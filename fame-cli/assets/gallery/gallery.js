@@ -13,6 +13,7 @@
     expanded: new Set(),
     picks: { generation: null, ranks: new Set() },
     open: null, // [generation, rank]
+    fresh: null, // the generation "Evolve" just made
   };
   const $ = (id) => document.getElementById(id);
   const generations = data.generations.slice().reverse(); // newest first
@@ -82,8 +83,15 @@
     o.value = name;
     $("category").append(o);
   }
+  const categorySort = document.querySelector('#sort option[value="category"]');
   $("category").addEventListener("change", (e) => {
     state.category = e.target.value;
+    categorySort.disabled = !state.category;
+    categorySort.textContent = state.category ? `Score as ${state.category}` : "Score in the category";
+    if (!state.category && state.sort === "category") {
+      state.sort = "rank";
+      $("sort").value = "rank";
+    }
     renderAll();
   });
   $("sort").addEventListener("change", (e) => {
@@ -109,15 +117,28 @@
       return false;
     }
     if (state.category) {
-      const top = (c.categories || [])[0];
-      if (!top || top[0] !== state.category) return false;
+      // Serves the category: its best one, a declared one, or above the multi-functionality threshold.
+      const cats = c.categories || [];
+      const top = cats[0];
+      const hit = cats.find(([n]) => n === state.category);
+      const serves = (top && top[0] === state.category) ||
+        (hit && (hit[1] === null || (typeof hit[1] === "number" && hit[1] > 0.9)));
+      if (!serves) return false;
     }
     for (const l of state.labels) if (!(c.labels || []).includes(l)) return false;
     return true;
   }
+  function categoryScore(c, name) {
+    const hit = (c.categories || []).find(([n]) => n === name);
+    return hit && typeof hit[1] === "number" ? hit[1] : -Infinity;
+  }
   function sorted(cards) {
     const key = state.sort;
     if (key === "rank") return cards;
+    if (key === "category") {
+      return cards.slice().sort((a, b) =>
+        categoryScore(b, state.category) - categoryScore(a, state.category) || a.rank - b.rank);
+    }
     return cards.slice().sort((a, b) => {
       const x = typeof a[key] === "number" ? a[key] : -Infinity;
       const y = typeof b[key] === "number" ? b[key] : -Infinity;
@@ -240,6 +261,7 @@
       const g = gen.index;
       const section = el("section", "generation");
       section.id = `generation-${g}`;
+      if (g === state.fresh) section.classList.add("fresh");
       const head = el("div", "gen-head");
       head.append(el("h2", null, g === 0 ? "Initial population" : `Generation ${g}`));
       const visible = sorted(gen.cards.filter(passes));
@@ -370,6 +392,16 @@
     const s = selection();
     evolve.disabled = true;
     evolve.textContent = "Evolving…";
+    const next = data.generations.length;
+    const started = Date.now();
+    const busy = $("busy");
+    const tick = () => {
+      $("busy-text").textContent =
+        `Evolving generation ${next} from ${s.selected.length} parents… ${Math.round((Date.now() - started) / 1000)} s`;
+    };
+    tick();
+    busy.hidden = false;
+    const timer = setInterval(tick, 500);
     try {
       const response = await fetch("/api/evolve", {
         method: "POST",
@@ -377,8 +409,14 @@
         body: JSON.stringify(s),
       });
       if (!response.ok) throw new Error((await response.text()) || response.statusText);
+      const made = await response.json();
+      try {
+        sessionStorage.setItem("fame-new-generation", JSON.stringify({ run: data.run, index: made.index, offspring: made.offspring }));
+      } catch (_) { /* private mode: no highlight */ }
       location.reload();
     } catch (error) {
+      clearInterval(timer);
+      busy.hidden = true;
       toast(`Evolve failed: ${error.message}`, true);
       evolve.textContent = "Evolve ▸";
       updatePicks();
@@ -518,6 +556,17 @@
 
   updatePicks();
   renderAll();
+  // After "Evolve", greet the new generation.
+  try {
+    const fresh = JSON.parse(sessionStorage.getItem("fame-new-generation") || "null");
+    sessionStorage.removeItem("fame-new-generation");
+    const section = fresh && fresh.run === data.run && $(`generation-${fresh.index}`);
+    if (section) {
+      state.fresh = fresh.index;
+      section.classList.add("fresh");
+      toast(`Generation ${fresh.index}: ${fresh.offspring} new offspring`);
+    }
+  } catch (_) { /* no storage */ }
   // #open=G-R opens a card (a link to one shape), e.g. index.html#open=2-0.
   const m = /open=(\d+)-(\d+)/.exec(location.hash);
   if (m) reveal(Number(m[1]), Number(m[2]), false);
