@@ -12,7 +12,7 @@ use parry3d::query::{PointQuery, Ray, RayCast};
 use parry3d::shape::TriMesh;
 
 use crate::error::{EvolveError, Result};
-use crate::generation::map_in_order;
+use crate::generation::{EvolveConfig, map_in_order};
 
 /// How an offspring was made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -35,6 +35,36 @@ impl Operation {
             Operation::InsertionAsExchange => "insertion-as-exchange",
         }
     }
+
+    /// The operation named by [`Operation::as_str`], if any.
+    pub fn parse(name: &str) -> Option<Operation> {
+        [
+            Operation::Exchange,
+            Operation::Insertion,
+            Operation::InsertionAsExchange,
+        ]
+        .into_iter()
+        .find(|o| o.as_str() == name)
+    }
+}
+
+/// One further insertion, made when an offspring still missed a user label after its first
+/// operation (paper, "User-in-the-loop modeling": "for each missing functionality in S_A, we
+/// randomly select a part group g that possesses the missing functionality, from the pool of
+/// all part groups derived from the parent shapes").
+#[derive(Clone, Debug, PartialEq)]
+pub struct Step {
+    /// The parent the group came from.
+    pub donor: String,
+    /// [`Operation::Insertion`] or [`Operation::InsertionAsExchange`].
+    pub operation: Operation,
+    /// Names of the parts (of the offspring so far) that were removed (empty for an
+    /// insertion).
+    pub removed: Vec<String>,
+    /// Names of the donor's parts that came in.
+    pub incoming: Vec<String>,
+    /// How the exchanged group was placed (`None` for a plain insertion).
+    pub placement: Option<PlacementMode>,
 }
 
 /// Where an offspring came from.
@@ -54,6 +84,13 @@ pub struct Lineage {
     pub incoming_ids: Vec<PartId>,
     /// How the exchanged group was placed (`None` for a plain insertion).
     pub placement: Option<PlacementMode>,
+    /// Further insertions, in order, for user labels still missing after the first
+    /// operation (empty unless two or more labels were missing).
+    pub further: Vec<Step>,
+    /// Whether the offspring breaks a symmetry group (the paper's structure breaking): a
+    /// removed set takes some but not all parts of one of the receiving shape's symmetry
+    /// groups, or an incoming set some but not all parts of one of the donor's.
+    pub breaks_symmetry: bool,
 }
 
 /// An offspring and its lineage.
@@ -133,6 +170,12 @@ pub struct CrossoverCounts {
     pub unstable: usize,
     /// Kept.
     pub kept: usize,
+    /// Kept offspring that break a symmetry group ([`Lineage::breaks_symmetry`]).
+    #[serde(default)]
+    pub symmetry_breaking: usize,
+    /// Kept offspring made with more than one insertion ([`Lineage::further`]).
+    #[serde(default)]
+    pub multi_insertion: usize,
 }
 
 impl CrossoverCounts {
@@ -151,6 +194,8 @@ impl CrossoverCounts {
 /// One crossover to perform.
 #[derive(Clone, Copy, Debug)]
 struct Candidate {
+    /// Position in the full enumeration (seeds the random picks of further insertions).
+    index: usize,
     target: usize,
     donor: usize,
     /// Index of the target's group to replace; `None` for an insertion.
@@ -166,6 +211,7 @@ pub(crate) struct CrossoverSettings<'a> {
     pub(crate) insert: &'a InsertParams,
     pub(crate) validity: &'a ValidityParams,
     pub(crate) max_offspring: usize,
+    pub(crate) seed: u64,
 }
 
 fn has_user_label(group: &PartGroup, user: &BTreeSet<Label>) -> bool {
@@ -192,6 +238,7 @@ fn candidates(parents: &[Shape], groups: &[Enumeration], user: &BTreeSet<Label>)
                     for (gb, group_b) in groups[b].groups.iter().enumerate() {
                         if !group_b.is_null() {
                             out.push(Candidate {
+                                index: out.len(),
                                 target: a,
                                 donor: b,
                                 removed: Some(ga),
@@ -205,6 +252,7 @@ fn candidates(parents: &[Shape], groups: &[Enumeration], user: &BTreeSet<Label>)
                 for (gb, group_b) in groups[b].groups.iter().enumerate() {
                     if group_b.labels.iter().any(|l| missing.contains(l)) {
                         out.push(Candidate {
+                            index: out.len(),
                             target: a,
                             donor: b,
                             removed: None,
@@ -225,65 +273,262 @@ fn names(shape: &Shape, ids: &[PartId]) -> Vec<String> {
         .collect()
 }
 
-/// Performs one crossover; `None` when the placement operator refuses it.
+/// Whether `ids` take some but not all parts of one of `shape`'s symmetry groups.
+fn splits_symmetry(shape: &Shape, ids: &[PartId]) -> bool {
+    shape.symmetry.iter().any(|group| {
+        let taken = group.parts.iter().filter(|p| ids.contains(p)).count();
+        taken > 0 && taken < group.parts.len()
+    })
+}
+
+/// An operation applied to resolved parts.
+struct Applied {
+    shape: Shape,
+    incoming_ids: Vec<PartId>,
+    placement: Option<PlacementMode>,
+}
+
+/// Applies `operation`: an exchange of `removed` (of `target`) for `incoming` (of `donor`),
+/// or an insertion of `incoming`.
+fn apply(
+    target: &Shape,
+    donor: &Shape,
+    operation: Operation,
+    removed: &[PartId],
+    incoming: &[PartId],
+    exchange: &ExchangeParams,
+    insert: &InsertParams,
+) -> fame_geom::Result<Applied> {
+    match operation {
+        Operation::Exchange | Operation::InsertionAsExchange => {
+            let made = fame_geom::exchange(target, removed, donor, incoming, exchange)?;
+            Ok(Applied {
+                shape: made.shape,
+                incoming_ids: made.new_ids.iter().map(|(_, new)| *new).collect(),
+                placement: Some(made.placement.mode),
+            })
+        }
+        Operation::Insertion => {
+            let made = fame_geom::insert(target, donor, incoming, insert)?;
+            Ok(Applied {
+                shape: made.shape,
+                incoming_ids: made.new_ids.iter().map(|(_, new)| *new).collect(),
+                placement: None,
+            })
+        }
+    }
+}
+
+/// How a group with a missing label goes into `target`: inserted, or exchanged for the
+/// target parts its site occupies when none of them carries a user label (paper, "Part
+/// group insertion"). `None` when no site is found.
+fn insertion_operation(
+    target: &Shape,
+    donor: &Shape,
+    incoming: &[PartId],
+    settings: &CrossoverSettings<'_>,
+) -> Option<(Operation, Vec<PartId>)> {
+    let site = fame_geom::insertion_site(target, donor, incoming, settings.insert).ok()?;
+    let occupied_free = !site.occupied.is_empty()
+        && site.occupied.iter().all(|id| {
+            target.part(*id).is_none_or(|p| {
+                p.label
+                    .as_ref()
+                    .is_none_or(|l| !settings.user_labels.contains(l))
+            })
+        });
+    Some(if occupied_free {
+        (Operation::InsertionAsExchange, site.occupied)
+    } else {
+        (Operation::Insertion, Vec::new())
+    })
+}
+
+/// A stable 64-bit mix of the generation seed, a candidate and a label (SplitMix64 over
+/// FNV-1a of the label), for the random picks of further insertions.
+fn pick_seed(seed: u64, index: usize, label: &Label) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in label.as_str().bytes() {
+        h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    let mut z = seed ^ h ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// Performs one crossover, then one further insertion per user label still missing.
 fn perform(
     candidate: &Candidate,
     parents: &[Shape],
     groups: &[Enumeration],
     settings: &CrossoverSettings<'_>,
-) -> Option<Offspring> {
+) -> std::result::Result<Offspring, Rejection> {
     let target = &parents[candidate.target];
     let donor = &parents[candidate.donor];
     let incoming = &groups[candidate.donor].groups[candidate.incoming].part_ids;
-    let exchange_with = |removed: &[PartId], operation: Operation| {
-        let made = fame_geom::exchange(target, removed, donor, incoming, settings.exchange).ok()?;
-        Some(Offspring {
-            lineage: Lineage {
-                target: target.name.clone(),
+    let (operation, removed) = match candidate.removed {
+        Some(ga) => (
+            Operation::Exchange,
+            groups[candidate.target].groups[ga].part_ids.clone(),
+        ),
+        None => insertion_operation(target, donor, incoming, settings).ok_or(Rejection::Failed)?,
+    };
+    let applied = apply(
+        target,
+        donor,
+        operation,
+        &removed,
+        incoming,
+        settings.exchange,
+        settings.insert,
+    )
+    .map_err(|_| Rejection::Failed)?;
+    let mut lineage = Lineage {
+        target: target.name.clone(),
+        donor: donor.name.clone(),
+        operation,
+        removed: names(target, &removed),
+        incoming: names(donor, incoming),
+        incoming_ids: applied.incoming_ids,
+        placement: applied.placement,
+        further: Vec::new(),
+        breaks_symmetry: splits_symmetry(target, &removed) || splits_symmetry(donor, incoming),
+    };
+    let mut shape = applied.shape;
+    if operation != Operation::Exchange {
+        for label in settings.user_labels {
+            if shape.parts.iter().any(|p| p.has_label(label)) {
+                continue;
+            }
+            let pool: Vec<(usize, usize)> = groups
+                .iter()
+                .enumerate()
+                .filter(|(p, _)| *p != candidate.target)
+                .flat_map(|(p, e)| {
+                    e.groups
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, g)| g.labels.contains(label))
+                        .map(move |(g, _)| (p, g))
+                })
+                .collect();
+            if pool.is_empty() {
+                return Err(Rejection::MissingLabel);
+            }
+            let pick = pick_seed(settings.seed, candidate.index, label) % pool.len() as u64;
+            let (p, g) = pool[pick as usize];
+            let donor = &parents[p];
+            let incoming = &groups[p].groups[g].part_ids;
+            let (operation, removed) =
+                insertion_operation(&shape, donor, incoming, settings).ok_or(Rejection::Failed)?;
+            let applied = apply(
+                &shape,
+                donor,
+                operation,
+                &removed,
+                incoming,
+                settings.exchange,
+                settings.insert,
+            )
+            .map_err(|_| Rejection::Failed)?;
+            lineage.breaks_symmetry |=
+                splits_symmetry(&shape, &removed) || splits_symmetry(donor, incoming);
+            lineage.further.push(Step {
                 donor: donor.name.clone(),
                 operation,
-                removed: names(target, removed),
+                removed: names(&shape, &removed),
                 incoming: names(donor, incoming),
-                incoming_ids: made.new_ids.iter().map(|(_, new)| *new).collect(),
-                placement: Some(made.placement.mode),
-            },
-            shape: made.shape,
-        })
-    };
-    match candidate.removed {
-        Some(ga) => exchange_with(
-            &groups[candidate.target].groups[ga].part_ids,
-            Operation::Exchange,
-        ),
-        None => {
-            let site = fame_geom::insertion_site(target, donor, incoming, settings.insert).ok()?;
-            let occupied_free = !site.occupied.is_empty()
-                && site.occupied.iter().all(|id| {
-                    target.part(*id).is_none_or(|p| {
-                        p.label
-                            .as_ref()
-                            .is_none_or(|l| !settings.user_labels.contains(l))
-                    })
-                });
-            if occupied_free {
-                exchange_with(&site.occupied, Operation::InsertionAsExchange)
-            } else {
-                let made = fame_geom::insert(target, donor, incoming, settings.insert).ok()?;
-                Some(Offspring {
-                    lineage: Lineage {
-                        target: target.name.clone(),
-                        donor: donor.name.clone(),
-                        operation: Operation::Insertion,
-                        removed: Vec::new(),
-                        incoming: names(donor, incoming),
-                        incoming_ids: made.new_ids.iter().map(|(_, new)| *new).collect(),
-                        placement: None,
-                    },
-                    shape: made.shape,
-                })
-            }
+                placement: applied.placement,
+            });
+            lineage.incoming_ids.extend(applied.incoming_ids);
+            shape = applied.shape;
         }
     }
+    lineage.incoming_ids.retain(|id| shape.part(*id).is_some());
+    Ok(Offspring { shape, lineage })
+}
+
+/// Resolves part names of `shape` to ids; an unknown name is an error naming it.
+fn resolve(shape: &Shape, names: &[String], what: &str) -> Result<Vec<PartId>> {
+    names
+        .iter()
+        .map(|name| {
+            shape
+                .part_by_name(name)
+                .map(|p| p.id)
+                .ok_or_else(|| EvolveError::Invalid {
+                    message: format!("{what}: {:?} has no part named {name:?}", shape.name),
+                })
+        })
+        .collect()
+}
+
+/// Re-applies an offspring's recorded lineage to its parents and returns the offspring it
+/// gives: the same operations on the same parts, by name (the part groups exchanged or
+/// inserted, in order), with the placement recomputed. For an offspring of
+/// [`crate::evolve_generation`] on `parents` with `config`, the result equals the offspring
+/// (shape and lineage); a lineage whose recorded placement mode differs from the one
+/// recomputed is an error, as is a parent or part name that is not found.
+pub fn replay(lineage: &Lineage, parents: &[Shape], config: &EvolveConfig) -> Result<Offspring> {
+    let parent = |name: &str| {
+        parents
+            .iter()
+            .find(|p| p.name == name)
+            .ok_or_else(|| EvolveError::Invalid {
+                message: format!("lineage: no parent is named {name:?}"),
+            })
+    };
+    let target = parent(&lineage.target)?;
+    let first = Step {
+        donor: lineage.donor.clone(),
+        operation: lineage.operation,
+        removed: lineage.removed.clone(),
+        incoming: lineage.incoming.clone(),
+        placement: lineage.placement,
+    };
+    let mut shape = target.clone();
+    let mut incoming_ids = Vec::new();
+    let mut breaks_symmetry = false;
+    for (k, step) in std::iter::once(&first).chain(&lineage.further).enumerate() {
+        let donor = parent(&step.donor)?;
+        let removed = resolve(&shape, &step.removed, "lineage removed")?;
+        let incoming = resolve(donor, &step.incoming, "lineage incoming")?;
+        if k > 0 && step.operation == Operation::Exchange {
+            return Err(EvolveError::Invalid {
+                message: "lineage: a further step must be an insertion".to_owned(),
+            });
+        }
+        let applied = apply(
+            &shape,
+            donor,
+            step.operation,
+            &removed,
+            &incoming,
+            &config.exchange,
+            &config.insert,
+        )?;
+        if applied.placement != step.placement {
+            return Err(EvolveError::Invalid {
+                message: format!(
+                    "lineage: step {k} recorded placement {:?}, replay gives {:?}",
+                    step.placement, applied.placement
+                ),
+            });
+        }
+        breaks_symmetry |= splits_symmetry(&shape, &removed) || splits_symmetry(donor, &incoming);
+        incoming_ids.extend(applied.incoming_ids);
+        shape = applied.shape;
+    }
+    incoming_ids.retain(|id| shape.part(*id).is_some());
+    Ok(Offspring {
+        shape,
+        lineage: Lineage {
+            incoming_ids,
+            breaks_symmetry,
+            ..lineage.clone()
+        },
+    })
 }
 
 /// Whether `point` is inside the closed surface `mesh`, by the parity of ray crossings,
@@ -316,28 +561,59 @@ fn inside(mesh: &TriMesh, point: Vector, max_length: f32) -> bool {
     votes >= 2
 }
 
-/// The share of `part`'s samples that lie inside `other` (a closed mesh) farther than
-/// `margin` from its surface.
-fn deep_share(
+/// Whether at least `share` of `part`'s samples lie inside `other` (a closed mesh) farther
+/// than `margin` from its surface. Stops as soon as the answer is known.
+fn deep_enough(
     part: &fame_geom::Part,
     other: &TriMesh,
     other_box: &fame_geom::Aabb,
     margin: f32,
     scale: f32,
-) -> f32 {
-    if part.samples.is_empty() {
-        return 0.0;
+    share: f32,
+) -> bool {
+    let total = part.samples.len();
+    if total == 0 {
+        return false;
     }
-    let deep = part
+    let needed = (share * total as f32).ceil() as usize;
+    if needed == 0 {
+        return true;
+    }
+    let inner = other_box.expanded(-margin);
+    // Samples outside the shrunken box cannot count: only those inside are tested.
+    let candidates: Vec<Vector> = part
         .samples
         .iter()
-        .filter(|s| other_box.expanded(-margin).contains(s.position))
-        .filter(|s| {
-            inside(other, s.position, scale)
-                && other.distance_to_local_point(s.position, false) > margin
-        })
-        .count();
-    deep as f32 / part.samples.len() as f32
+        .map(|s| s.position)
+        .filter(|p| inner.contains(*p))
+        .collect();
+    if candidates.len() < needed {
+        return false;
+    }
+    let mut deep = 0;
+    for (k, p) in candidates.iter().enumerate() {
+        if inside(other, *p, scale) && other.distance_to_local_point(*p, false) > margin {
+            deep += 1;
+            if deep >= needed {
+                return true;
+            }
+        }
+        if deep + (candidates.len() - k - 1) < needed {
+            return false;
+        }
+    }
+    false
+}
+
+/// The triangle mesh of part `i`, built on first use.
+fn mesh_of<'a>(
+    shape: &Shape,
+    meshes: &'a [std::cell::OnceCell<Option<TriMesh>>],
+    i: usize,
+) -> Option<&'a TriMesh> {
+    meshes[i]
+        .get_or_init(|| shape.parts[i].mesh.to_trimesh())
+        .as_ref()
 }
 
 /// Whether two parts of `shape` intersect beyond the tolerance: at least
@@ -346,7 +622,7 @@ fn deep_share(
 /// at a joint, or nest slightly, pass.
 fn deep_overlap(
     shape: &Shape,
-    meshes: &[Option<TriMesh>],
+    meshes: &[std::cell::OnceCell<Option<TriMesh>>],
     a: usize,
     b: usize,
     params: &ValidityParams,
@@ -361,12 +637,14 @@ fn deep_overlap(
     {
         return false;
     }
-    let (Some(mesh_a), Some(mesh_b)) = (&meshes[a], &meshes[b]) else {
+    let scale = 2.0 * diagonal;
+    let share = params.overlap_share;
+    let (Some(mesh_a), Some(mesh_b)) = (mesh_of(shape, meshes, a), mesh_of(shape, meshes, b))
+    else {
         return false;
     };
-    let scale = 2.0 * diagonal;
-    deep_share(pa, mesh_b, &box_b, margin, scale) >= params.overlap_share
-        || deep_share(pb, mesh_a, &box_a, margin, scale) >= params.overlap_share
+    deep_enough(pa, mesh_b, &box_b, margin, scale, share)
+        || deep_enough(pb, mesh_a, &box_a, margin, scale, share)
 }
 
 /// The validity verdict of an offspring (paper: connected, stable; plus no intersecting
@@ -379,7 +657,11 @@ pub fn check_validity(offspring: &Offspring, params: &ValidityParams) -> Option<
         .iter()
         .filter_map(|id| shape.part_index(*id))
         .collect();
-    let meshes: Vec<Option<TriMesh>> = shape.parts.iter().map(|p| p.mesh.to_trimesh()).collect();
+    let meshes: Vec<std::cell::OnceCell<Option<TriMesh>>> = shape
+        .parts
+        .iter()
+        .map(|_| std::cell::OnceCell::new())
+        .collect();
     for &i in &incoming {
         for j in 0..shape.parts.len() {
             if !incoming.contains(&j) && deep_overlap(shape, &meshes, i, j, params) {
@@ -440,17 +722,25 @@ fn attached_and_connected(shape: &Shape, params: &ValidityParams) -> bool {
 
 /// The key by which duplicates are recognised: the parents and the sorted names of the
 /// parts that came in and went out (the authors reject duplicates by part-name set).
-fn duplicate_key(offspring: &Offspring) -> (String, String, Vec<String>, Vec<String>) {
-    let mut removed = offspring.lineage.removed.clone();
-    removed.sort();
-    let mut incoming = offspring.lineage.incoming.clone();
-    incoming.sort();
-    (
-        offspring.lineage.target.clone(),
-        offspring.lineage.donor.clone(),
-        removed,
-        incoming,
-    )
+fn duplicate_key(offspring: &Offspring) -> (String, Vec<(String, Vec<String>, Vec<String>)>) {
+    let lineage = &offspring.lineage;
+    let sorted = |names: &[String]| {
+        let mut names = names.to_vec();
+        names.sort();
+        names
+    };
+    let mut steps = vec![(
+        lineage.donor.clone(),
+        sorted(&lineage.removed),
+        sorted(&lineage.incoming),
+    )];
+    steps.extend(
+        lineage
+            .further
+            .iter()
+            .map(|s| (s.donor.clone(), sorted(&s.removed), sorted(&s.incoming))),
+    );
+    (lineage.target.clone(), steps)
 }
 
 /// Runs every crossover of one generation and the validity filters; returns the kept
@@ -490,7 +780,7 @@ pub(crate) fn crossovers(
     }
     counts.generated = all.len();
     let made: Vec<std::result::Result<Offspring, Rejection>> = map_in_order(&all, |candidate| {
-        let offspring = perform(candidate, parents, &groups, settings).ok_or(Rejection::Failed)?;
+        let offspring = perform(candidate, parents, &groups, settings)?;
         let labels = offspring.shape.labels();
         if settings.user_labels.iter().any(|l| !labels.contains(l)) {
             return Err(Rejection::MissingLabel);
@@ -506,6 +796,8 @@ pub(crate) fn crossovers(
         match result {
             Ok(offspring) => {
                 if seen.insert(duplicate_key(&offspring)) {
+                    counts.symmetry_breaking += usize::from(offspring.lineage.breaks_symmetry);
+                    counts.multi_insertion += usize::from(!offspring.lineage.further.is_empty());
                     kept.push(offspring);
                 } else {
                     counts.count(Rejection::Duplicate);

@@ -92,8 +92,10 @@ pub(crate) fn map_in_order<T: Sync, U: Send>(
 /// Runs one generation of Algorithm 1 on `parents`: every ordered pair of distinct parents
 /// is crossed (exchange when no user label is missing, insertion of groups with a missing
 /// label otherwise), offspring that miss a user label or fail a validity filter are dropped,
-/// `diversity` thins the rest, `fitness` scores them and they are ranked. The result is
-/// the same for any number of threads.
+/// `diversity` thins the rest, `fitness` scores them and they are ranked. An offspring that
+/// still misses user labels after its insertion gets one further insertion per missing
+/// label, of a group drawn (seeded by `seed`) from all parents' groups carrying it
+/// ([`crate::Lineage::further`]). The result is the same for any number of threads.
 pub fn evolve_generation(
     parents: &[Shape],
     config: &EvolveConfig,
@@ -108,6 +110,7 @@ pub fn evolve_generation(
         insert: &config.insert,
         validity: &config.validity,
         max_offspring: config.max_offspring,
+        seed,
     };
     let (valid, counts) = crossovers(parents, &settings)?;
     let shapes: Vec<&Shape> = valid.iter().map(|o| &o.shape).collect();

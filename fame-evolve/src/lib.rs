@@ -5,7 +5,8 @@
 //!
 //! Runs ([`run::Run`]) persist every generation as it completes and resume after an
 //! interruption. [`FunctionalFitness`] scores offspring with fame-func's knowledge base.
-//! **Status:** the paper's scenario examples are not written yet (see the fame-evolve issue).
+//! [`replay`] re-applies an offspring's recorded lineage to its parents. The paper's
+//! scenarios are runnable examples of the `fame-examples` package (`examples/`).
 //!
 //! # Overview
 //!
@@ -46,7 +47,8 @@ pub mod run;
 mod traits;
 
 pub use crate::crossover::{
-    CrossoverCounts, Lineage, Offspring, Operation, Rejection, ValidityParams, check_validity,
+    CrossoverCounts, Lineage, Offspring, Operation, Rejection, Step, ValidityParams,
+    check_validity, replay,
 };
 pub use crate::error::{EvolveError, Result};
 pub use crate::fitness::{FunctionalFitness, Matcher};

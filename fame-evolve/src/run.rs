@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use fame_geom::{Label, PlacementMode, Shape, io};
 use serde::{Deserialize, Serialize};
 
-use crate::crossover::CrossoverCounts;
+use crate::crossover::{CrossoverCounts, Lineage, Operation, Step};
 use crate::error::{EvolveError, Result};
 use crate::generation::{EvolveConfig, Ranking, evolve_generation};
 use crate::traits::{Diversity, Fitness, ParentSelector};
@@ -95,6 +95,89 @@ pub struct OffspringRecord {
     pub multi_functionality: u32,
     /// The normalised score per category.
     pub per_category: Vec<(String, f32)>,
+    /// Further insertions for labels still missing after the first operation, in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub further: Vec<StepRecord>,
+    /// Whether the offspring breaks a symmetry group (structure breaking).
+    #[serde(default)]
+    pub breaks_symmetry: bool,
+}
+
+/// A further insertion ([`crate::Step`]) as `run.json` records it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StepRecord {
+    /// The parent the group came from.
+    pub donor: String,
+    /// `insertion` or `insertion-as-exchange`.
+    pub operation: String,
+    /// Names of the parts removed.
+    pub removed: Vec<String>,
+    /// Names of the donor's parts that came in.
+    pub incoming: Vec<String>,
+    /// `refined`, `initial`, or `null` for a plain insertion.
+    pub placement: Option<String>,
+}
+
+fn placement_name(mode: Option<PlacementMode>) -> Option<String> {
+    mode.map(|m| match m {
+        PlacementMode::Refined => "refined".to_owned(),
+        PlacementMode::Initial => "initial".to_owned(),
+    })
+}
+
+fn parse_operation(name: &str, field: &str) -> Result<Operation> {
+    Operation::parse(name).ok_or_else(|| EvolveError::Invalid {
+        message: format!("{field}: unknown operation {name:?}"),
+    })
+}
+
+fn parse_placement(name: Option<&str>, field: &str) -> Result<Option<PlacementMode>> {
+    match name {
+        None => Ok(None),
+        Some("refined") => Ok(Some(PlacementMode::Refined)),
+        Some("initial") => Ok(Some(PlacementMode::Initial)),
+        Some(other) => Err(EvolveError::Invalid {
+            message: format!("{field}: unknown placement {other:?}"),
+        }),
+    }
+}
+
+impl OffspringRecord {
+    /// The recorded lineage, for [`crate::replay`] (the ids of the incoming parts are not
+    /// recorded: replay recomputes them). Errors name the field of `run.json` that is bad.
+    pub fn lineage(&self) -> Result<Lineage> {
+        let field = |f: &str| format!("offspring {}: {f}", self.name);
+        Ok(Lineage {
+            target: self.target.clone(),
+            donor: self.donor.clone(),
+            operation: parse_operation(&self.operation, &field("operation"))?,
+            removed: self.removed.clone(),
+            incoming: self.incoming.clone(),
+            incoming_ids: Vec::new(),
+            placement: parse_placement(self.placement.as_deref(), &field("placement"))?,
+            further: self
+                .further
+                .iter()
+                .enumerate()
+                .map(|(k, step)| {
+                    Ok(Step {
+                        donor: step.donor.clone(),
+                        operation: parse_operation(
+                            &step.operation,
+                            &field(&format!("further[{k}].operation")),
+                        )?,
+                        removed: step.removed.clone(),
+                        incoming: step.incoming.clone(),
+                        placement: parse_placement(
+                            step.placement.as_deref(),
+                            &field(&format!("further[{k}].placement")),
+                        )?,
+                    })
+                })
+                .collect::<Result<_>>()?,
+            breaks_symmetry: self.breaks_symmetry,
+        })
+    }
 }
 
 /// A generation's counts as `run.json` records them: the crossover and filter counts, and
@@ -360,10 +443,7 @@ impl Run {
                 operation: lineage.operation.as_str().to_owned(),
                 removed: lineage.removed.clone(),
                 incoming: lineage.incoming.clone(),
-                placement: lineage.placement.map(|m| match m {
-                    PlacementMode::Refined => "refined".to_owned(),
-                    PlacementMode::Initial => "initial".to_owned(),
-                }),
+                placement: placement_name(lineage.placement),
                 plausibility: ranked.scores.plausibility,
                 multi_functionality: ranked.scores.multi_functionality,
                 per_category: ranked
@@ -372,6 +452,18 @@ impl Run {
                     .iter()
                     .map(|(c, s)| (c.to_string(), *s))
                     .collect(),
+                further: lineage
+                    .further
+                    .iter()
+                    .map(|step| StepRecord {
+                        donor: step.donor.clone(),
+                        operation: step.operation.as_str().to_owned(),
+                        removed: step.removed.clone(),
+                        incoming: step.incoming.clone(),
+                        placement: placement_name(step.placement),
+                    })
+                    .collect(),
+                breaks_symmetry: lineage.breaks_symmetry,
             });
         }
         io::write_atomic(&self.dir.join(&folder).join("scores.csv"), csv.as_bytes())?;

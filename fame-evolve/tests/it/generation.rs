@@ -272,6 +272,8 @@ fn a_part_sunk_into_another_is_rejected_as_intersecting() {
             incoming: vec!["seat_copy".into()],
             incoming_ids: vec![fame_geom::PartId(9)],
             placement: None,
+            further: vec![],
+            breaks_symmetry: false,
         },
         shape,
     };
@@ -305,6 +307,8 @@ fn a_part_left_floating_is_rejected_as_detached() {
             incoming: vec!["back".into()],
             incoming_ids: vec![fame_geom::PartId(1)],
             placement: None,
+            further: vec![],
+            breaks_symmetry: false,
         },
         shape,
     };

@@ -1,4 +1,5 @@
 //! Integration tests of fame-evolve.
 
 mod generation;
+mod lineage;
 mod run;

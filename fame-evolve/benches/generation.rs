@@ -1,0 +1,134 @@
+//! Speed of one generation (the fame-evolve issue's speed checks): the mixed set of four,
+//! unconstrained, with beam-search partial matching and LFD diversity; and the 17-shape set
+//! with two required labels. Also the evolve-side stages alone (crossovers and filters, LFD
+//! diversity) so that their share is visible.
+//!
+//! `cargo bench -p fame-evolve --bench generation`. Needs the shipped data (skips without).
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use fame_evolve::{
+    BoxDiversity, Diversity, EvolveConfig, Fitness, FunctionalFitness, LfdDiversity, Offspring,
+    Scores, evolve_generation,
+};
+use fame_func::KnowledgeBase;
+use fame_geom::{Label, Shape};
+
+fn data() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../data")
+}
+
+fn population(name: &str) -> Option<Vec<Shape>> {
+    let text = std::fs::read_to_string(data().join(format!("populations/{name}.json"))).ok()?;
+    let value: serde_json::Value = serde_json::from_str(&text).ok()?;
+    let files = fame_geom::io::find_glb_files(&data().join("library")).ok()?;
+    value["shapes"]
+        .as_array()?
+        .iter()
+        .map(|n| {
+            let n = n.as_str()?;
+            let file = files
+                .iter()
+                .find(|f| f.file_stem().and_then(|s| s.to_str()) == Some(n))?;
+            fame_geom::io::read_glb(file).ok()
+        })
+        .collect()
+}
+
+/// Scores nothing: isolates the crossovers and filters.
+struct Zero;
+
+impl Fitness for Zero {
+    fn score(&self, _: &Offspring) -> Scores {
+        Scores {
+            plausibility: 0.0,
+            multi_functionality: 0,
+            per_category: Vec::new(),
+        }
+    }
+}
+
+fn report(
+    name: &str,
+    parents: &[Shape],
+    config: &EvolveConfig,
+    fitness: &dyn Fitness,
+    diversity: &dyn Diversity,
+) {
+    let t = std::time::Instant::now();
+    let g = evolve_generation(parents, config, fitness, diversity, 1).expect("generation");
+    eprintln!(
+        "{name}: {:.2?}; {} crossovers, {} generated, {} valid, {} after diversity",
+        t.elapsed(),
+        g.counts.candidates,
+        g.counts.generated,
+        g.counts.kept,
+        g.kept_after_diversity
+    );
+}
+
+fn bench(c: &mut Criterion) {
+    let (Some(mixed4), Some(large17)) = (population("mixed4"), population("large17")) else {
+        eprintln!("skipping: the shipped populations are missing");
+        return;
+    };
+    let Ok(kb) = KnowledgeBase::load(&data().join("models/default-kb.json")) else {
+        eprintln!("skipping: the default knowledge base is missing");
+        return;
+    };
+    let fitness = FunctionalFitness::new(&kb);
+    let lfd = LfdDiversity::default();
+    let unconstrained = EvolveConfig::default();
+    let two_labels = EvolveConfig {
+        user_labels: BTreeSet::from([Label::SITTING, Label::LEANING]),
+        ..EvolveConfig::default()
+    };
+    report(
+        "mixed4 crossovers+filters",
+        &mixed4,
+        &unconstrained,
+        &Zero,
+        &BoxDiversity { fraction: 1.0 },
+    );
+    report("mixed4 full", &mixed4, &unconstrained, &fitness, &lfd);
+    report(
+        "large17 sitting+leaning crossovers+filters",
+        &large17,
+        &two_labels,
+        &Zero,
+        &BoxDiversity { fraction: 1.0 },
+    );
+    report(
+        "large17 sitting+leaning full",
+        &large17,
+        &two_labels,
+        &fitness,
+        &lfd,
+    );
+
+    let mut g = c.benchmark_group("generation");
+    g.sample_size(10);
+    g.bench_function("mixed4_crossovers_and_filters", |b| {
+        b.iter(|| {
+            evolve_generation(
+                &mixed4,
+                &unconstrained,
+                &Zero,
+                &BoxDiversity { fraction: 1.0 },
+                1,
+            )
+        })
+    });
+    g.bench_function("mixed4_beam_search_lfd", |b| {
+        b.iter(|| evolve_generation(&mixed4, &unconstrained, &fitness, &lfd, 1))
+    });
+    g.bench_function("large17_two_labels_beam_search_lfd", |b| {
+        b.iter(|| evolve_generation(&large17, &two_labels, &fitness, &lfd, 1))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
