@@ -1,7 +1,8 @@
 //! Speed of one generation (the fame-evolve issue's speed checks): the mixed set of four,
-//! unconstrained, with beam-search partial matching and LFD diversity; and the 17-shape set
-//! with two required labels. Also the evolve-side stages alone (crossovers and filters, LFD
-//! diversity) so that their share is visible.
+//! unconstrained, with beam-search partial matching and LFD diversity, and its crossovers
+//! and filters alone; the 17-shape set with two required labels, crossovers and filters
+//! (its full generation is timed by `cargo run --release -p fame-examples --example
+//! large17`, which prints each generation's wall time).
 //!
 //! `cargo bench -p fame-evolve --bench generation`. Needs the shipped data (skips without).
 
@@ -80,52 +81,50 @@ fn bench(c: &mut Criterion) {
     };
     let fitness = FunctionalFitness::new(&kb);
     let lfd = LfdDiversity::default();
-    let unconstrained = EvolveConfig::default();
-    let two_labels = EvolveConfig {
-        user_labels: BTreeSet::from([Label::SITTING, Label::LEANING]),
+    // The shipped mixed set enumerates about 3000 crossovers (the paper's pool of 17 groups
+    // gave 31): the bench caps a generation at 40 crossovers, an evenly spread subset.
+    let mixed = EvolveConfig {
+        max_offspring: 40,
         ..EvolveConfig::default()
     };
+    let two_labels = EvolveConfig {
+        user_labels: BTreeSet::from([Label::SITTING, Label::LEANING]),
+        max_offspring: 100,
+        ..EvolveConfig::default()
+    };
+    let all = BoxDiversity { fraction: 1.0 };
     report(
-        "mixed4 crossovers+filters",
+        "mixed4 (cap 40) crossovers+filters",
         &mixed4,
-        &unconstrained,
+        &mixed,
         &Zero,
-        &BoxDiversity { fraction: 1.0 },
-    );
-    report("mixed4 full", &mixed4, &unconstrained, &fitness, &lfd);
-    report(
-        "large17 sitting+leaning crossovers+filters",
-        &large17,
-        &two_labels,
-        &Zero,
-        &BoxDiversity { fraction: 1.0 },
+        &all,
     );
     report(
-        "large17 sitting+leaning full",
-        &large17,
-        &two_labels,
+        "mixed4 (cap 40) beam search + LFD",
+        &mixed4,
+        &mixed,
         &fitness,
         &lfd,
+    );
+    report(
+        "large17 sitting+leaning (cap 100) crossovers+filters",
+        &large17,
+        &two_labels,
+        &Zero,
+        &all,
     );
 
     let mut g = c.benchmark_group("generation");
     g.sample_size(10);
-    g.bench_function("mixed4_crossovers_and_filters", |b| {
-        b.iter(|| {
-            evolve_generation(
-                &mixed4,
-                &unconstrained,
-                &Zero,
-                &BoxDiversity { fraction: 1.0 },
-                1,
-            )
-        })
+    g.bench_function("mixed4_cap40_crossovers_and_filters", |b| {
+        b.iter(|| evolve_generation(&mixed4, &mixed, &Zero, &all, 1))
     });
-    g.bench_function("mixed4_beam_search_lfd", |b| {
-        b.iter(|| evolve_generation(&mixed4, &unconstrained, &fitness, &lfd, 1))
+    g.bench_function("mixed4_cap40_beam_search_lfd", |b| {
+        b.iter(|| evolve_generation(&mixed4, &mixed, &fitness, &lfd, 1))
     });
-    g.bench_function("large17_two_labels_beam_search_lfd", |b| {
-        b.iter(|| evolve_generation(&large17, &two_labels, &fitness, &lfd, 1))
+    g.bench_function("large17_two_labels_cap100_crossovers_and_filters", |b| {
+        b.iter(|| evolve_generation(&large17, &two_labels, &Zero, &all, 1))
     });
     g.finish();
 }

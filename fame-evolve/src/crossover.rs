@@ -722,7 +722,10 @@ fn attached_and_connected(shape: &Shape, params: &ValidityParams) -> bool {
 
 /// The key by which duplicates are recognised: the parents and the sorted names of the
 /// parts that came in and went out (the authors reject duplicates by part-name set).
-fn duplicate_key(offspring: &Offspring) -> (String, Vec<(String, Vec<String>, Vec<String>)>) {
+/// One step of a duplicate key: the donor, the sorted names removed and brought in.
+type StepKey = (String, Vec<String>, Vec<String>);
+
+fn duplicate_key(offspring: &Offspring) -> (String, Vec<StepKey>) {
     let lineage = &offspring.lineage;
     let sorted = |names: &[String]| {
         let mut names = names.to_vec();
