@@ -18,7 +18,7 @@ use fame_examples::{Options, evolve_one, labels, load_kb, load_population, top_p
 const POINTS: usize = 2048;
 
 fn main() -> anyhow::Result<()> {
-    let mut defaults = Options::new("augment16", 1, 400);
+    let mut defaults = Options::new("augment16", 1, 200);
     defaults.out = Some(Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/augment16"));
     let options = Options::from_args(
         "Hybrid chairs from 7 chairs and 9 other shapes, exported as labelled point clouds.",

@@ -20,7 +20,7 @@ use fame_examples::{
 fn main() -> anyhow::Result<()> {
     let options = Options::from_args(
         "Constrained evolution: placement + grasping for G1 and G2, then storage + rolling added for G3.",
-        Options::new("mixed4", 3, 300),
+        Options::new("mixed4", 3, 120),
     )?;
     let kb = load_kb()?;
     let parents = load_population(&options.population)?;

@@ -15,7 +15,7 @@ use fame_examples::{Options, evolve_schedule, labels, load_kb, load_population, 
 fn main() -> anyhow::Result<()> {
     let options = Options::from_args(
         "The 17-shape population with three pairs of required labels.",
-        Options::new("large17", 1, 400),
+        Options::new("large17", 1, 200),
     )?;
     let kb = load_kb()?;
     let parents = load_population(&options.population)?;

@@ -19,7 +19,7 @@ use fame_examples::{Options, evolve_schedule, load_kb, load_population, print_to
 fn main() -> anyhow::Result<()> {
     let options = Options::from_args(
         "Unconstrained evolution of a mixed set of four over three generations.",
-        Options::new("mixed4", 3, 150),
+        Options::new("mixed4", 3, 100),
     )?;
     let kb = load_kb()?;
     let parents = load_population(&options.population)?;
