@@ -1,16 +1,19 @@
 //! The knowledge base: one [`CategoryModel`] per category, trained from labelled shapes.
 
-use std::collections::BTreeSet;
+use std::cell::RefCell;
+use std::collections::{BTreeSet, HashMap};
 use std::path::Path;
 
-use fame_geom::Shape;
+use fame_geom::{Label, Shape};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{FuncError, Result};
-use crate::hist::{BLOCKS, KNN_K, block_distances, raw_score};
+use crate::hist::{BLOCKS, KNN_K, PatchHistograms, block_distances, raw_score};
 use crate::model::{
-    CategoryModel, DescribedShape, Normalisation, check_training, learn_block_weights, pairwise_auc,
+    CategoryModel, DescribedShape, FunctionalityModel, Normalisation, check_training,
+    learn_block_weights, pairwise_auc, weight_field_key,
 };
+use crate::predict::PatchPredictor;
 
 /// Options of [`KnowledgeBase::train`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -45,6 +48,158 @@ pub struct CategoryTrainReport {
     pub auc_uniform: f64,
 }
 
+/// Labelled shapes prepared for training: their descriptors are computed once, and their
+/// patch histograms once per category, so that many knowledge bases can be trained from
+/// subsets of them (leave-one-shape-out evaluation) at the cost of the kNN distances alone.
+#[derive(Debug)]
+pub struct TrainingSet<'a> {
+    shapes: &'a [Shape],
+    described: Vec<DescribedShape>,
+    cat_of: Vec<Option<String>>,
+    hists: RefCell<HistCache>,
+}
+
+/// Histograms per (shape, category, patch labels).
+type HistCache = HashMap<(usize, String, Vec<String>), PatchHistograms>;
+
+impl<'a> TrainingSet<'a> {
+    /// Describes every shape (the expensive step, about 10 ms a shape).
+    pub fn new(shapes: &'a [Shape]) -> Self {
+        Self {
+            shapes,
+            described: shapes
+                .iter()
+                .map(|s| DescribedShape::new(s, None))
+                .collect(),
+            cat_of: shapes
+                .iter()
+                .map(|s| s.categories.first().map(|c| c.as_str().to_string()))
+                .collect(),
+            hists: RefCell::new(HashMap::new()),
+        }
+    }
+
+    /// The shapes.
+    pub fn shapes(&self) -> &'a [Shape] {
+        self.shapes
+    }
+
+    /// The described form of shape `i`.
+    pub fn described(&self, i: usize) -> &DescribedShape {
+        &self.described[i]
+    }
+
+    fn histograms(&self, i: usize, cat: &str, patch_labels: &[String]) -> PatchHistograms {
+        let key = (i, cat.to_string(), patch_labels.to_vec());
+        if let Some(h) = self.hists.borrow().get(&key) {
+            return h.clone();
+        }
+        let w = self.described[i].weights(&self.shapes[i], cat, patch_labels);
+        let h = self.described[i].histograms(&w);
+        self.hists.borrow_mut().insert(key, h.clone());
+        h
+    }
+
+    /// Trains a knowledge base as [`KnowledgeBase::train`] does, on every shape but
+    /// `leave_out` (which then takes no part at all: neither as a training shape of its
+    /// category nor as an out-of-category example).
+    pub fn train(
+        &self,
+        params: &TrainParams,
+        leave_out: Option<usize>,
+    ) -> Result<(KnowledgeBase, Vec<CategoryTrainReport>)> {
+        if params.min_shapes < 2 {
+            return Err(FuncError::InvalidArgument(
+                "min_shapes must be at least 2".into(),
+            ));
+        }
+        let shapes = self.shapes;
+        let active: Vec<usize> = (0..shapes.len())
+            .filter(|&i| Some(i) != leave_out)
+            .collect();
+        let names: BTreeSet<&str> = active
+            .iter()
+            .filter_map(|&i| self.cat_of[i].as_deref())
+            .collect();
+        let mut models = Vec::new();
+        let mut reports = Vec::new();
+        for cat in names {
+            let members: Vec<usize> = active
+                .iter()
+                .copied()
+                .filter(|&i| self.cat_of[i].as_deref() == Some(cat))
+                .collect();
+            if members.len() < params.min_shapes {
+                continue;
+            }
+            check_training(cat, members.len())?;
+            let labels: BTreeSet<String> = members
+                .iter()
+                .flat_map(|&i| shapes[i].parts.iter())
+                .filter_map(|p| p.label.as_ref().map(|l| l.as_str().to_string()))
+                .collect();
+            let patch_labels: Vec<String> = labels.into_iter().collect();
+            if patch_labels.is_empty() {
+                continue;
+            }
+            let training: Vec<PatchHistograms> = members
+                .iter()
+                .map(|&i| self.histograms(i, cat, &patch_labels))
+                .collect();
+            let d_in: Vec<[f64; BLOCKS]> = (0..members.len())
+                .map(|j| block_distances(&training[j], &training, Some(j), KNN_K))
+                .collect();
+            let d_out: Vec<[f64; BLOCKS]> = active
+                .iter()
+                .filter(|i| !members.contains(i))
+                .map(|&i| {
+                    block_distances(
+                        &self.histograms(i, cat, &patch_labels),
+                        &training,
+                        None,
+                        KNN_K,
+                    )
+                })
+                .collect();
+            let weights = learn_block_weights(&d_in, &d_out);
+            let uniform = [1.0 / BLOCKS as f64; BLOCKS];
+            reports.push(CategoryTrainReport {
+                category: cat.to_string(),
+                n_in: d_in.len(),
+                n_out: d_out.len(),
+                auc_learned: pairwise_auc(&weights, &d_in, &d_out),
+                auc_uniform: pairwise_auc(&uniform, &d_in, &d_out),
+            });
+            let mut in_scores: Vec<f64> = d_in.iter().map(|d| raw_score(&weights, d)).collect();
+            let mut out_scores: Vec<f64> = d_out.iter().map(|d| raw_score(&weights, d)).collect();
+            in_scores.sort_by(f64::total_cmp);
+            out_scores.sort_by(f64::total_cmp);
+            let mut predictor = PatchPredictor::new(patch_labels.len());
+            for &i in &members {
+                let w = self.described[i].weights(&shapes[i], cat, &patch_labels);
+                predictor.add_shape(&self.described[i].descriptors, &w);
+            }
+            models.push(CategoryModel {
+                category: cat.to_string(),
+                patch_labels,
+                training_names: members.iter().map(|&i| shapes[i].name.clone()).collect(),
+                training,
+                weights,
+                in_scores,
+                out_scores,
+                normalisation: params.normalisation,
+                predictor,
+            });
+        }
+        if models.is_empty() {
+            return Err(FuncError::Training(
+                "no category has enough labelled shapes".into(),
+            ));
+        }
+        Ok((KnowledgeBase { models }, reports))
+    }
+}
+
 /// One category's score of a shape or part subset.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CategoryScore {
@@ -66,88 +221,13 @@ pub struct KnowledgeBase {
 impl KnowledgeBase {
     /// Trains one model per category of `shapes` (the first entry of `Shape::categories`;
     /// shapes without a category only serve as out-of-category examples) with at least
-    /// `params.min_shapes` shapes. Deterministic.
+    /// `params.min_shapes` shapes. Deterministic. The same as
+    /// `TrainingSet::new(shapes).train(params, None)`.
     pub fn train(
         shapes: &[Shape],
         params: &TrainParams,
     ) -> Result<(Self, Vec<CategoryTrainReport>)> {
-        if params.min_shapes < 2 {
-            return Err(FuncError::InvalidArgument(
-                "min_shapes must be at least 2".into(),
-            ));
-        }
-        let cat_of: Vec<Option<String>> = shapes
-            .iter()
-            .map(|s| s.categories.first().map(|c| c.as_str().to_string()))
-            .collect();
-        let names: BTreeSet<&str> = cat_of.iter().flatten().map(String::as_str).collect();
-        let described: Vec<DescribedShape> = shapes
-            .iter()
-            .map(|s| DescribedShape::new(s, None))
-            .collect();
-        let mut models = Vec::new();
-        let mut reports = Vec::new();
-        for cat in names {
-            let members: Vec<usize> = (0..shapes.len())
-                .filter(|&i| cat_of[i].as_deref() == Some(cat))
-                .collect();
-            if members.len() < params.min_shapes {
-                continue;
-            }
-            check_training(cat, members.len())?;
-            let labels: BTreeSet<String> = members
-                .iter()
-                .flat_map(|&i| shapes[i].parts.iter())
-                .filter_map(|p| p.label.as_ref().map(|l| l.as_str().to_string()))
-                .collect();
-            let patch_labels: Vec<String> = labels.into_iter().collect();
-            if patch_labels.is_empty() {
-                continue;
-            }
-            let hists: Vec<_> = (0..shapes.len())
-                .map(|i| {
-                    let w = described[i].weights(&shapes[i], cat, &patch_labels);
-                    described[i].histograms(&w)
-                })
-                .collect();
-            let training: Vec<_> = members.iter().map(|&i| hists[i].clone()).collect();
-            let d_in: Vec<[f64; BLOCKS]> = (0..members.len())
-                .map(|j| block_distances(&training[j], &training, Some(j), KNN_K))
-                .collect();
-            let d_out: Vec<[f64; BLOCKS]> = (0..shapes.len())
-                .filter(|i| !members.contains(i))
-                .map(|i| block_distances(&hists[i], &training, None, KNN_K))
-                .collect();
-            let weights = learn_block_weights(&d_in, &d_out);
-            let uniform = [1.0 / BLOCKS as f64; BLOCKS];
-            reports.push(CategoryTrainReport {
-                category: cat.to_string(),
-                n_in: d_in.len(),
-                n_out: d_out.len(),
-                auc_learned: pairwise_auc(&weights, &d_in, &d_out),
-                auc_uniform: pairwise_auc(&uniform, &d_in, &d_out),
-            });
-            let mut in_scores: Vec<f64> = d_in.iter().map(|d| raw_score(&weights, d)).collect();
-            let mut out_scores: Vec<f64> = d_out.iter().map(|d| raw_score(&weights, d)).collect();
-            in_scores.sort_by(f64::total_cmp);
-            out_scores.sort_by(f64::total_cmp);
-            models.push(CategoryModel {
-                category: cat.to_string(),
-                patch_labels,
-                training_names: members.iter().map(|&i| shapes[i].name.clone()).collect(),
-                training,
-                weights,
-                in_scores,
-                out_scores,
-                normalisation: params.normalisation,
-            });
-        }
-        if models.is_empty() {
-            return Err(FuncError::Training(
-                "no category has enough labelled shapes".into(),
-            ));
-        }
-        Ok((Self { models }, reports))
+        TrainingSet::new(shapes).train(params, None)
     }
 
     /// The model of `category`, if any.
@@ -170,6 +250,39 @@ impl KnowledgeBase {
                 }
             })
             .collect()
+    }
+
+    /// Predicts every model's weight fields on `shape` from its descriptors (ignoring its
+    /// labels and any stored fields) and stores them on its parts as the sample fields named
+    /// [`weight_field_key`], which the scorer then uses in place of the label rule: how an
+    /// unlabelled shape is scored, and how its fields travel into offspring.
+    pub fn predict_fields(&self, shape: &mut Shape) {
+        let described = DescribedShape::new(shape, None);
+        for m in &self.models {
+            let fields = m.predictor.predict(&described.descriptors);
+            for (p, f) in fields.into_iter().enumerate() {
+                let key = weight_field_key(&m.category, p);
+                let mut start = 0;
+                for part in &mut shape.parts {
+                    let n = part.samples.len();
+                    part.sample_fields
+                        .insert(key.clone(), f[start..start + n].to_vec());
+                    start += n;
+                }
+            }
+        }
+    }
+
+    /// Part labels of `shape` predicted by the model of `category` (see
+    /// [`FunctionalityModel::predict_part_labels`]), one per part. Errors when the knowledge
+    /// base has no model of that category.
+    pub fn predict_part_labels(&self, shape: &Shape, category: &str) -> Result<Vec<Option<Label>>> {
+        let m = self.model(category).ok_or_else(|| {
+            FuncError::InvalidArgument(format!(
+                "the knowledge base has no model of category {category:?}"
+            ))
+        })?;
+        Ok(m.predict_part_labels(shape))
     }
 
     /// Serialises to JSON.

@@ -12,6 +12,8 @@
 //!   test suite reproduces their stored scores with it.
 //! * [`CategoryModel`] (a [`FunctionalityModel`]): proto-patches derived from part labels,
 //!   training histograms, 17 learned block weights, normalisation ([`Normalisation`]).
+//! * [`predict`]: the per-point patch predictor for unlabelled shapes (k nearest neighbours
+//!   over the descriptors) and part labels by the paper's rule.
 //! * [`KnowledgeBase`]: one model per category, [`KnowledgeBase::train`], JSON
 //!   [`save`](KnowledgeBase::save) / [`load`](KnowledgeBase::load),
 //!   [`scores`](KnowledgeBase::scores), reverse beam-search
@@ -63,6 +65,7 @@ pub mod hist;
 mod kb;
 mod model;
 mod partial;
+pub mod predict;
 pub mod reference;
 
 pub use crate::error::{FuncError, Result};

@@ -10,8 +10,8 @@
 //! travel with parts into offspring. A patch with no weight on a shape gives all-zero
 //! histograms (so a shape without a chair's seat is far from every chair).
 
-use fame_geom::Shape;
 use fame_geom::math::{UP, Vector};
+use fame_geom::{Label, Shape};
 use serde::{Deserialize, Serialize};
 
 use crate::descriptor::{POINT_FEATURE_DIM, ShapePoints, point_descriptors, unit_frame};
@@ -20,6 +20,7 @@ use crate::hist::{
     BINARY_LEN, BINS, BLOCKS, KNN_K, PatchHistograms, UNARY_LEN, block_distances, pair_count,
     pair_index, raw_score,
 };
+use crate::predict::{LabelRule, PatchPredictor, part_labels};
 
 /// At most this many points of a patch enter the pair histograms (a fixed stride, weights
 /// rescaled to keep the patch mass), which bounds their cost at `256^2` per pair.
@@ -278,9 +279,26 @@ pub trait FunctionalityModel {
     fn raw_score(&self, shape: &Shape, parts: Option<&[usize]>) -> f64;
     /// The normalised score in `[0, 1]` of a raw score.
     fn normalise(&self, raw: f64) -> f64;
-    /// The per-patch, per-sample weight fields of `shape` under this model (see the module
-    /// docs: stored fields, else the label rule; there is no learned predictor yet).
+    /// The normalised score of the parts `parts` of `shape` (all parts when `None`).
+    fn score(&self, shape: &Shape, parts: Option<&[usize]>) -> f64 {
+        self.normalise(self.raw_score(shape, parts))
+    }
+    /// The labels of the proto-patches, in patch order.
+    fn patch_labels(&self) -> &[String];
+    /// The per-patch, per-sample weight fields the scorer uses for `shape` (see the module
+    /// docs: stored fields, else the label rule), each normalised to sum 1.
     fn weight_fields(&self, shape: &Shape) -> Vec<Vec<f32>>;
+    /// Weight fields predicted from the descriptors alone, ignoring labels and stored fields
+    /// (for an unlabelled shape): per patch, per sample of `shape` in part order, a weight in
+    /// `[0, 1]` (see [`crate::predict`]). They are what [`crate::KnowledgeBase::predict_fields`]
+    /// stores on the parts; the scorer normalises them.
+    fn predict_weight_fields(&self, shape: &Shape) -> Vec<Vec<f32>>;
+    /// Part labels predicted by the paper's rule from [`Self::predict_weight_fields`] (see
+    /// [`crate::predict::part_labels`]), one per part.
+    fn predict_part_labels(&self, shape: &Shape) -> Vec<Option<Label>> {
+        let fields = self.predict_weight_fields(shape);
+        part_labels(shape, &fields, self.patch_labels(), LabelRule::default())
+    }
 }
 
 /// A category model learned from labelled shapes.
@@ -302,6 +320,10 @@ pub struct CategoryModel {
     pub out_scores: Vec<f64>,
     /// The normalisation in use.
     pub normalisation: Normalisation,
+    /// The per-point patch predictor for unlabelled shapes (empty in knowledge bases saved
+    /// before it existed: it then predicts no patch).
+    #[serde(default)]
+    pub predictor: PatchPredictor,
 }
 
 impl CategoryModel {
@@ -415,9 +437,18 @@ impl FunctionalityModel for CategoryModel {
         self.normalise_raw(raw)
     }
 
+    fn patch_labels(&self) -> &[String] {
+        &self.patch_labels
+    }
+
     fn weight_fields(&self, shape: &Shape) -> Vec<Vec<f32>> {
         let d = DescribedShape::new(shape, None);
         d.weights(shape, &self.category, &self.patch_labels)
+    }
+
+    fn predict_weight_fields(&self, shape: &Shape) -> Vec<Vec<f32>> {
+        let d = DescribedShape::new(shape, None);
+        self.predictor.predict(&d.descriptors)
     }
 }
 

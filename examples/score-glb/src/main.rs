@@ -1,0 +1,123 @@
+//! `fame-score`: scores a GLB shape with the default FAME knowledge base, as a program that
+//! depends on fame-func and fame-geom alone would.
+//!
+//! ```text
+//! cargo run --release -p fame-score-example -- <shape.glb> [--kb <kb.json>] [--simplified]
+//! ```
+//!
+//! It prints the plausibility (the best normalised partial-matching score over the
+//! categories), the multi-functionality (the number of categories above 0.9), and per
+//! category the whole-shape score and the best part subset with its score. A shape without
+//! surface samples is sampled (2000 points, seed 0); a shape with no labelled part gets the
+//! knowledge base's predicted weight fields, so that unlabelled shapes are scored too.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use fame_func::{KnowledgeBase, PartialParams};
+use fame_geom::{DEFAULT_SAMPLES_PER_SHAPE, sample_surface};
+
+/// The command line.
+struct Args {
+    shape: PathBuf,
+    kb: PathBuf,
+    simplified: bool,
+}
+
+const USAGE: &str = "usage: fame-score <shape.glb> [--kb <kb.json>] [--simplified]";
+
+fn parse_args() -> Result<Args, String> {
+    let mut shape = None;
+    let mut kb =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/models/default-kb.json");
+    let mut simplified = false;
+    let mut it = std::env::args().skip(1);
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--kb" => kb = it.next().ok_or("--kb needs a path")?.into(),
+            "--simplified" => simplified = true,
+            "-h" | "--help" => return Err(USAGE.into()),
+            s if s.starts_with("--") => return Err(format!("unknown option {s}\n{USAGE}")),
+            s if shape.is_none() => shape = Some(PathBuf::from(s)),
+            s => return Err(format!("unexpected argument {s}\n{USAGE}")),
+        }
+    }
+    Ok(Args {
+        shape: shape.ok_or(USAGE)?,
+        kb,
+        simplified,
+    })
+}
+
+fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let kb = KnowledgeBase::load(&args.kb)?;
+    let mut shape = fame_geom::io::read_glb(&args.shape)?;
+    if shape.parts.iter().all(|p| p.samples.is_empty()) {
+        sample_surface(&mut shape, DEFAULT_SAMPLES_PER_SHAPE, 0);
+        println!("(sampled {DEFAULT_SAMPLES_PER_SHAPE} surface points)");
+    }
+    if shape.parts.iter().all(|p| p.label.is_none()) {
+        kb.predict_fields(&mut shape);
+        println!("(no labelled part: using the predicted proto-patch weight fields)");
+    }
+    let params = PartialParams::default();
+    let m = if args.simplified {
+        kb.simplified_match(&shape, &params)?
+    } else {
+        kb.partial_match(&shape, &params)?
+    };
+    let whole = kb.scores(&shape, None);
+    println!(
+        "{}: {} parts, categories {:?}",
+        args.shape.display(),
+        shape.parts.len(),
+        shape
+            .categories
+            .iter()
+            .map(|c| c.as_str())
+            .collect::<Vec<_>>()
+    );
+    println!("plausibility        {:.3}", m.plausibility);
+    println!("multi-functionality {}", m.multi_functionality);
+    println!(
+        "{:<14} {:>9} {:>9} {:>9} {:>7}  best subset",
+        "category", "raw", "whole", "subset", "stable"
+    );
+    let mut rows: Vec<_> = m.categories.iter().zip(&whole).collect();
+    rows.sort_by(|a, b| b.0.judged().normalised.total_cmp(&a.0.judged().normalised));
+    for (c, w) in rows {
+        let j = c.judged();
+        let names: Vec<&str> = j
+            .parts
+            .iter()
+            .filter_map(|&i| shape.parts.get(i).map(|p| p.name.as_str()))
+            .collect();
+        let subset = if j.parts.len() == shape.parts.len() {
+            "all parts".to_string()
+        } else {
+            names.join(", ")
+        };
+        println!(
+            "{:<14} {:>9.4} {:>9.3} {:>9.3} {:>7}  {}",
+            c.category, w.raw, w.normalised, j.normalised, j.stable, subset
+        );
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args = match parse_args() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("fame-score: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
