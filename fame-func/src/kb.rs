@@ -8,27 +8,40 @@ use fame_geom::{Label, Shape};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{FuncError, Result};
-use crate::hist::{BLOCKS, KNN_K, PatchHistograms, block_distances, raw_score};
+use crate::hist::{BLOCKS, KNN_K, PatchHistograms, block_distances, pair_index, raw_score};
 use crate::model::{
-    CategoryModel, DescribedShape, FunctionalityModel, Normalisation, check_training,
+    CategoryModel, DescribedShape, FunctionalityModel, Normalisation, check_training, fit_logistic,
     learn_block_weights, pairwise_auc, weight_field_key,
 };
 use crate::predict::PatchPredictor;
 
 /// Options of [`KnowledgeBase::train`].
+///
+/// The defaults follow the authors' code where it differs from the paper, because that
+/// measured better on the shipped library (leave-one-shape-out, `fame-func` example
+/// `quality`; the figures are in `docs/algorithms.md`): the Beta-product normalisation and
+/// absent training patches as missing columns.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrainParams {
     /// Categories with fewer training shapes get no model (at least 2).
     pub min_shapes: usize,
-    /// The normalisation of every model.
+    /// The normalisation of every model ([`Normalisation::BetaProduct`], the authors' code).
     pub normalisation: Normalisation,
+    /// Neighbours of the kNN block distance (the authors' 5).
+    pub k: usize,
+    /// Store a training shape's patch that has no weight as absent (`None`, the authors' NaN
+    /// columns), so that it drops out of that patch's kNN, instead of as all-zero
+    /// histograms. Queries keep their all-zero histograms either way.
+    pub absent_as_missing: bool,
 }
 
 impl Default for TrainParams {
     fn default() -> Self {
         Self {
             min_shapes: 2,
-            normalisation: Normalisation::Paper,
+            normalisation: Normalisation::BetaProduct,
+            k: KNN_K,
+            absent_as_missing: true,
         }
     }
 }
@@ -113,6 +126,10 @@ impl<'a> TrainingSet<'a> {
                 "min_shapes must be at least 2".into(),
             ));
         }
+        if params.k == 0 {
+            return Err(FuncError::InvalidArgument("k must be at least 1".into()));
+        }
+        let k = params.k;
         let shapes = self.shapes;
         let active: Vec<usize> = (0..shapes.len())
             .filter(|&i| Some(i) != leave_out)
@@ -142,23 +159,23 @@ impl<'a> TrainingSet<'a> {
             if patch_labels.is_empty() {
                 continue;
             }
-            let training: Vec<PatchHistograms> = members
+            let queries: Vec<PatchHistograms> = members
                 .iter()
                 .map(|&i| self.histograms(i, cat, &patch_labels))
                 .collect();
+            let training: Vec<PatchHistograms> = if params.absent_as_missing {
+                queries.iter().map(mark_absent).collect()
+            } else {
+                queries.clone()
+            };
             let d_in: Vec<[f64; BLOCKS]> = (0..members.len())
-                .map(|j| block_distances(&training[j], &training, Some(j), KNN_K))
+                .map(|j| block_distances(&queries[j], &training, Some(j), k))
                 .collect();
             let d_out: Vec<[f64; BLOCKS]> = active
                 .iter()
                 .filter(|i| !members.contains(i))
                 .map(|&i| {
-                    block_distances(
-                        &self.histograms(i, cat, &patch_labels),
-                        &training,
-                        None,
-                        KNN_K,
-                    )
+                    block_distances(&self.histograms(i, cat, &patch_labels), &training, None, k)
                 })
                 .collect();
             let weights = learn_block_weights(&d_in, &d_out);
@@ -174,6 +191,7 @@ impl<'a> TrainingSet<'a> {
             let mut out_scores: Vec<f64> = d_out.iter().map(|d| raw_score(&weights, d)).collect();
             in_scores.sort_by(f64::total_cmp);
             out_scores.sort_by(f64::total_cmp);
+            let calibration = fit_logistic(&in_scores, &out_scores);
             let mut predictor = PatchPredictor::new(patch_labels.len());
             for &i in &members {
                 let w = self.described[i].weights(&shapes[i], cat, &patch_labels);
@@ -188,6 +206,8 @@ impl<'a> TrainingSet<'a> {
                 in_scores,
                 out_scores,
                 normalisation: params.normalisation,
+                k,
+                calibration,
                 predictor,
             });
         }
@@ -198,6 +218,28 @@ impl<'a> TrainingSet<'a> {
         }
         Ok((KnowledgeBase { models }, reports))
     }
+}
+
+/// `h` with every patch of zero mass, and every pair involving one, marked absent.
+fn mark_absent(h: &PatchHistograms) -> PatchHistograms {
+    let n = h.patches();
+    let absent: Vec<bool> = h
+        .unary
+        .iter()
+        .map(|u| u.as_ref().is_none_or(|v| v.iter().all(|&x| x == 0.0)))
+        .collect();
+    let mut out = h.clone();
+    for p in 0..n {
+        if absent[p] {
+            out.unary[p] = None;
+        }
+        for q in p..n {
+            if absent[p] || absent[q] {
+                out.binary[pair_index(p, q, n)] = None;
+            }
+        }
+    }
+    out
 }
 
 /// One category's score of a shape or part subset.

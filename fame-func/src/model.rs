@@ -256,19 +256,45 @@ pub(crate) fn accumulate_pairs(
 }
 
 /// How raw scores are mapped to `[0, 1]`.
+///
+/// [`KnowledgeBase::train`](crate::KnowledgeBase::train) uses
+/// [`BetaProduct`](Self::BetaProduct) by default (see [`crate::TrainParams`]);
+/// `Normalisation::default()` is the paper's.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Normalisation {
     /// The paper: `w1 p1 + w2 p2`, with `p1`, `p2` the empirical cumulative distributions of
     /// the leave-one-out in-category and the out-of-category training scores at the query
-    /// score and `w1`, `w2` their class frequencies.
+    /// score and `w1`, `w2` their class frequencies. The empirical distributions make every
+    /// score above all training scores exactly 1, which ties the best shapes.
     #[default]
     Paper,
     /// The authors' code: Beta distributions fitted by the method of moments to the two score
-    /// sets, `p_in x p_out`, an exact 0 replaced by 0.01.
+    /// sets, `p_in x p_out`, an exact 0 replaced by 0.01. Smooth, so shapes beyond the
+    /// training range stay ranked; the default of training.
     BetaProduct,
     /// `p1` alone, the empirical in-category cumulative distribution (what the authors' code
     /// uses for selection, there with a Beta fit).
     InCategoryCdf,
+    /// The paper's `w1 p1 + w2 p2` with the authors' smooth distributions: `p1`, `p2` are the
+    /// cumulative distributions of Beta fits (method of moments) rather than empirical ones,
+    /// so scores beyond the training range do not all saturate at exactly 1.
+    PaperBeta,
+    /// The probability that a shape with this raw score belongs to the category: a logistic
+    /// curve `1 / (1 + exp(-(a + b s)))`, `b >= 0`, fitted by penalised maximum likelihood to
+    /// the leave-one-out in-category (label 1) and out-of-category (label 0) training scores
+    /// at their class frequencies (see [`CategoryModel::calibration`]).
+    Logistic,
+}
+
+impl Normalisation {
+    /// Every normalisation, in declaration order.
+    pub const ALL: [Normalisation; 5] = [
+        Normalisation::Paper,
+        Normalisation::BetaProduct,
+        Normalisation::InCategoryCdf,
+        Normalisation::PaperBeta,
+        Normalisation::Logistic,
+    ];
 }
 
 /// Scores functionality under one category.
@@ -320,10 +346,21 @@ pub struct CategoryModel {
     pub out_scores: Vec<f64>,
     /// The normalisation in use.
     pub normalisation: Normalisation,
+    /// Neighbours of the kNN block distance (the authors' 5; see [`crate::TrainParams::k`]).
+    #[serde(default = "default_k")]
+    pub k: usize,
+    /// The logistic calibration `(a, b)` of [`Normalisation::Logistic`], fitted at training.
+    #[serde(default)]
+    pub calibration: [f64; 2],
     /// The per-point patch predictor for unlabelled shapes (empty in knowledge bases saved
     /// before it existed: it then predicts no patch).
     #[serde(default)]
     pub predictor: PatchPredictor,
+}
+
+/// The authors' kNN size, the default of [`CategoryModel::k`].
+pub(crate) fn default_k() -> usize {
+    KNN_K
 }
 
 impl CategoryModel {
@@ -331,7 +368,7 @@ impl CategoryModel {
     pub fn score_histograms(&self, h: &PatchHistograms, exclude: Option<usize>) -> f64 {
         raw_score(
             &self.weights,
-            &block_distances(h, &self.training, exclude, KNN_K),
+            &block_distances(h, &self.training, exclude, self.k),
         )
     }
 
@@ -420,6 +457,18 @@ impl CategoryModel {
                 if p == 0.0 { 0.01 } else { p }
             }
             Normalisation::InCategoryCdf => ecdf(&self.in_scores, raw),
+            Normalisation::PaperBeta => {
+                let (ni, no) = (self.in_scores.len() as f64, self.out_scores.len() as f64);
+                if ni + no == 0.0 {
+                    return 0.0;
+                }
+                (ni * beta_cdf_mom(&self.in_scores, raw) + no * beta_cdf_mom(&self.out_scores, raw))
+                    / (ni + no)
+            }
+            Normalisation::Logistic => {
+                let [a, b] = self.calibration;
+                1.0 / (1.0 + (-(a + b * raw)).exp())
+            }
         }
     }
 }
@@ -451,6 +500,64 @@ impl FunctionalityModel for CategoryModel {
         self.predictor.predict(&d.descriptors)
     }
 }
+
+/// Fits the logistic calibration `(a, b)` of [`Normalisation::Logistic`]: maximum
+/// likelihood of `P(in | s) = 1 / (1 + exp(-(a + b s)))` over the in-category scores (label 1)
+/// and the out-of-category scores (label 0), each score counting once (so the class
+/// frequencies are the prior, as the paper's `w1`, `w2`), with a ridge penalty
+/// `LOGISTIC_RIDGE * b'^2` on the slope in standardised units `b' = b * sd(s)` (the classes are
+/// often separable, where the unpenalised fit diverges), and `b >= 0` so the curve is
+/// monotone. 50 deterministic Newton steps from `(logit(prior), 0)`. Returns `(0, 0)` (a
+/// constant 0.5) when a set is empty.
+pub fn fit_logistic(in_scores: &[f64], out_scores: &[f64]) -> [f64; 2] {
+    if in_scores.is_empty() || out_scores.is_empty() {
+        return [0.0, 0.0];
+    }
+    let all: Vec<(f64, f64)> = in_scores
+        .iter()
+        .map(|&s| (s, 1.0))
+        .chain(out_scores.iter().map(|&s| (s, 0.0)))
+        .collect();
+    let n = all.len() as f64;
+    let mean = all.iter().map(|v| v.0).sum::<f64>() / n;
+    let sd = (all.iter().map(|v| (v.0 - mean).powi(2)).sum::<f64>() / n)
+        .sqrt()
+        .max(1e-9);
+    let prior = in_scores.len() as f64 / n;
+    // Parameters in standardised units x = (s - mean) / sd.
+    let (mut a, mut b) = ((prior / (1.0 - prior)).ln(), 0.0f64);
+    for _ in 0..50 {
+        let (mut ga, mut gb, mut haa, mut hab, mut hbb) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for &(s, y) in &all {
+            let x = (s - mean) / sd;
+            let p = 1.0 / (1.0 + (-(a + b * x)).exp());
+            let w = (p * (1.0 - p)).max(1e-12);
+            ga += y - p;
+            gb += (y - p) * x;
+            haa += w;
+            hab += w * x;
+            hbb += w * x * x;
+        }
+        gb -= 2.0 * LOGISTIC_RIDGE * b;
+        hbb += 2.0 * LOGISTIC_RIDGE;
+        let det = haa * hbb - hab * hab;
+        if !(det.is_finite() && det > 0.0) {
+            break;
+        }
+        let da = (hbb * ga - hab * gb) / det;
+        let db = (haa * gb - hab * ga) / det;
+        a += da;
+        b = (b + db).max(0.0);
+        if da.abs() + db.abs() < 1e-12 {
+            break;
+        }
+    }
+    // Back to raw units: a + b (s - mean) / sd.
+    [a - b * mean / sd, b / sd]
+}
+
+/// The ridge penalty of [`fit_logistic`].
+pub const LOGISTIC_RIDGE: f64 = 1.0;
 
 /// Steps of the block-weight learning.
 const LEARN_STEPS: usize = 60;

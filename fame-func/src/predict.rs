@@ -39,14 +39,14 @@ use serde::{Deserialize, Serialize};
 use crate::descriptor::POINT_FEATURE_DIM;
 
 /// Neighbours voting for a query point's patch weights.
-pub const PREDICTOR_K: usize = 7;
+pub const PREDICTOR_K: usize = 15;
 /// Stored points per training shape (a fixed stride over its samples).
 pub const PREDICTOR_POINTS_PER_SHAPE: usize = 128;
 /// The part-label threshold of the paper.
 pub const LABEL_THRESHOLD: f32 = 0.5;
 
 /// The k-nearest-neighbour patch predictor of one category (see the module docs).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PatchPredictor {
     /// Number of proto-patches; class `patches` means "no patch".
     pub patches: usize,
@@ -54,6 +54,13 @@ pub struct PatchPredictor {
     pub descriptors: Vec<u8>,
     /// Each stored point's class (`0..patches`, or `patches` for no patch).
     pub classes: Vec<u8>,
+    /// Neighbours voting ([`PREDICTOR_K`] by default).
+    #[serde(default = "default_predictor_k")]
+    pub k: usize,
+}
+
+fn default_predictor_k() -> usize {
+    PREDICTOR_K
 }
 
 fn quantise(v: f32) -> u8 {
@@ -64,6 +71,12 @@ fn quantise(v: f32) -> u8 {
     }
 }
 
+impl Default for PatchPredictor {
+    fn default() -> Self {
+        Self::new(0)
+    }
+}
+
 impl PatchPredictor {
     /// An empty predictor for `patches` patches (it predicts no patch anywhere).
     pub fn new(patches: usize) -> Self {
@@ -71,6 +84,7 @@ impl PatchPredictor {
             patches,
             descriptors: Vec::new(),
             classes: Vec::new(),
+            k: PREDICTOR_K,
         }
     }
 
@@ -89,8 +103,18 @@ impl PatchPredictor {
     /// largest positive weight, or no patch. At most [`PREDICTOR_POINTS_PER_SHAPE`] points are
     /// kept, by a fixed stride.
     pub fn add_shape(&mut self, desc: &[[f32; POINT_FEATURE_DIM]], weights: &[Vec<f32>]) {
+        self.add_shape_points(desc, weights, PREDICTOR_POINTS_PER_SHAPE);
+    }
+
+    /// [`Self::add_shape`] keeping at most `max_points` points.
+    pub fn add_shape_points(
+        &mut self,
+        desc: &[[f32; POINT_FEATURE_DIM]],
+        weights: &[Vec<f32>],
+        max_points: usize,
+    ) {
         let n = desc.len();
-        let step = n.div_ceil(PREDICTOR_POINTS_PER_SHAPE).max(1);
+        let step = n.div_ceil(max_points.max(1)).max(1);
         for i in (0..n).step_by(step) {
             let mut class = self.patches;
             let mut best = 0.0f32;
@@ -108,7 +132,7 @@ impl PatchPredictor {
         }
     }
 
-    /// Per patch, per query point, the fraction of the point's [`PREDICTOR_K`] nearest stored
+    /// Per patch, per query point, the fraction of the point's [`Self::k`] nearest stored
     /// points in that patch (in `[0, 1]`; zero everywhere when nothing is stored). Ties in
     /// distance go to the earlier stored point, so the result is deterministic.
     pub fn predict(&self, desc: &[[f32; POINT_FEATURE_DIM]]) -> Vec<Vec<f32>> {
@@ -128,7 +152,7 @@ impl PatchPredictor {
                 a
             })
             .collect();
-        let k = PREDICTOR_K.min(m);
+        let k = self.k.clamp(1, m);
         let mut best: Vec<(f32, usize)> = Vec::with_capacity(k + 1);
         for (i, q) in desc.iter().enumerate() {
             best.clear();
@@ -164,6 +188,10 @@ pub enum LabelRule {
     PartMean,
     /// The part's share of the patch's weight over the whole shape (the literal reading).
     ShapeSum,
+    /// The mean per-point weight, as [`Self::PartMean`], but the threshold is the mean weight
+    /// of "no patch" (one minus the patches' total) instead of 0.5: the part takes its most
+    /// likely class, patch or none.
+    PartArgmax,
 }
 
 /// Part labels from per-patch, per-sample weight fields over all samples of `shape` in part
@@ -186,23 +214,29 @@ pub fn part_labels(
     for part in &shape.parts {
         let n = part.samples.len();
         let mut best: Option<(usize, f64)> = None;
+        let mut patch_total = 0.0;
         for (p, f) in fields.iter().enumerate() {
             let Some(slice) = f.get(start..start + n) else {
                 continue;
             };
             let sum: f64 = slice.iter().map(|&v| f64::from(v.max(0.0))).sum();
             let s = match rule {
-                LabelRule::PartMean if n > 0 => sum / n as f64,
+                LabelRule::PartMean | LabelRule::PartArgmax if n > 0 => sum / n as f64,
                 LabelRule::ShapeSum if totals[p] > 0.0 => sum / totals[p],
                 _ => 0.0,
             };
+            patch_total += s;
             if best.is_none_or(|(_, b)| s > b) {
                 best = Some((p, s));
             }
         }
         start += n;
+        let threshold = match rule {
+            LabelRule::PartArgmax => (1.0 - patch_total).max(f64::MIN_POSITIVE),
+            _ => f64::from(LABEL_THRESHOLD),
+        };
         out.push(
-            best.filter(|&(_, s)| s >= f64::from(LABEL_THRESHOLD))
+            best.filter(|&(_, s)| s >= threshold)
                 .and_then(|(p, _)| patch_labels.get(p))
                 .and_then(|l| l.parse::<Label>().ok()),
         );
@@ -217,6 +251,7 @@ mod tests {
     #[test]
     fn nearest_neighbours_vote_for_their_patch() {
         let mut pred = PatchPredictor::new(2);
+        pred.k = 5;
         let desc: Vec<[f32; POINT_FEATURE_DIM]> = (0..30)
             .map(|i| {
                 [if i < 10 {

@@ -3,6 +3,7 @@
 mod determinism;
 mod library;
 mod partial;
+mod predict;
 mod reference;
 mod units;
 

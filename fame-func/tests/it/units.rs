@@ -67,6 +67,8 @@ fn toy_model(norm: Normalisation) -> CategoryModel {
         in_scores: vec![0.90, 0.92, 0.93, 0.95, 0.97],
         out_scores: vec![0.60, 0.70, 0.75, 0.80, 0.85, 0.88, 0.91],
         normalisation: norm,
+        k: 5,
+        calibration: [0.0, 0.0],
         predictor: Default::default(),
     }
 }
