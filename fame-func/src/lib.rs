@@ -15,6 +15,8 @@
 //! * [`obstruction`]: the functional-space boxes per label and the obstruction test of partial
 //!   matching.
 //! * [`baseline`]: the partial matching before its caches, kept as the benches' baseline.
+//! * [`predict`]: the per-point patch predictor for unlabelled shapes (k nearest neighbours
+//!   over the descriptors) and part labels by the paper's rule.
 //! * [`KnowledgeBase`]: one model per category, [`KnowledgeBase::train`], JSON
 //!   [`save`](KnowledgeBase::save) / [`load`](KnowledgeBase::load),
 //!   [`scores`](KnowledgeBase::scores), reverse beam-search
@@ -68,6 +70,7 @@ mod kb;
 mod model;
 pub mod obstruction;
 mod partial;
+pub mod predict;
 pub mod reference;
 
 pub use crate::error::{FuncError, Result};

@@ -4,6 +4,7 @@ mod determinism;
 mod library;
 mod partial;
 mod partial_props;
+mod predict;
 mod reference;
 mod units;
 
