@@ -36,7 +36,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{FuncError, Result};
 use crate::hist::{
-    BINARY_BLOCKS, BINARY_LEN, BINS, BLOCKS, KNN_K, PatchHistograms, UNARY_BLOCKS, UNARY_LEN,
+    BINARY_BLOCKS, BINARY_LEN, BINS, BLOCKS, PatchHistograms, UNARY_BLOCKS, UNARY_LEN,
     binary_pair_knn, block_distances, pair_count, raw_score, unary_patch_knn,
 };
 use crate::kb::KnowledgeBase;
@@ -262,7 +262,7 @@ impl<'a> SubsetScorer<'a> {
     pub fn raw_score(&self, model: usize, parts: &[usize]) -> f64 {
         let h = self.histograms(model, parts);
         let m = &self.kb.models[model];
-        raw_score(&m.weights, &block_distances(&h, &m.training, None, KNN_K))
+        raw_score(&m.weights, &block_distances(&h, &m.training, None, m.k))
     }
 
     /// The raw score of subset `parts` under every model, in `kb.models` order.
@@ -338,7 +338,7 @@ impl ScoreCache<'_, '_> {
             let key = s.unary_key(model, p, set);
             let d = *self.unary.entry((model, p, key)).or_insert_with(|| {
                 let q = s.unary_vector(cat.fields[p], key);
-                unary_patch_knn(&q, &m.training, p, None, KNN_K)
+                unary_patch_knn(&q, &m.training, p, None, m.k)
             });
             for (r, v) in res.iter_mut().zip(d) {
                 if let Some(v) = v {
@@ -353,7 +353,7 @@ impl ScoreCache<'_, '_> {
                 let key = s.pair_key(model, p, q, set);
                 let d = *self.binary.entry((model, idx, key)).or_insert_with(|| {
                     let h = s.binary_vector(model, idx, p, q, key);
-                    binary_pair_knn(&h, &m.training, idx, None, KNN_K)
+                    binary_pair_knn(&h, &m.training, idx, None, m.k)
                 });
                 let mult = if p == q { 1.0 } else { 2.0 };
                 for (b, v) in d.into_iter().enumerate() {
