@@ -175,7 +175,7 @@ impl Run {
                 message: format!("a run needs at least two parents, got {}", parents.len()),
             });
         }
-        if dir.exists() {
+        if dir.exists() && !Self::is_interrupted_create(dir, parents)? {
             let mut entries = std::fs::read_dir(dir).map_err(|e| io_error(dir, e))?;
             if entries.next().is_some() {
                 return Err(EvolveError::Invalid {
@@ -211,6 +211,39 @@ impl Run {
         };
         run.save()?;
         Ok(run)
+    }
+
+    /// Whether `dir` is what a [`Run::create`] of `parents` killed before it wrote `run.json`
+    /// leaves: no `run.json`, only `gen-000/`, holding only these parents' files and write
+    /// temporaries. Such a folder is taken over (its temporaries removed) instead of refused.
+    fn is_interrupted_create(dir: &Path, parents: &[Shape]) -> Result<bool> {
+        let gen0 = dir.join("gen-000");
+        if dir.join("run.json").exists() || !gen0.is_dir() {
+            return Ok(false);
+        }
+        for entry in std::fs::read_dir(dir).map_err(|e| io_error(dir, e))? {
+            if entry.map_err(|e| io_error(dir, e))?.file_name() != "gen-000" {
+                return Ok(false);
+            }
+        }
+        let expected: BTreeSet<String> = parents
+            .iter()
+            .map(|p| format!("{}.glb", file_safe(&p.name)))
+            .collect();
+        let mut temporaries = Vec::new();
+        for entry in std::fs::read_dir(&gen0).map_err(|e| io_error(&gen0, e))? {
+            let entry = entry.map_err(|e| io_error(&gen0, e))?;
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if name.starts_with('.') && name.contains(".tmp-") {
+                temporaries.push(entry.path());
+            } else if !expected.contains(&name) {
+                return Ok(false);
+            }
+        }
+        for path in temporaries {
+            std::fs::remove_file(&path).map_err(|e| io_error(&path, e))?;
+        }
+        Ok(true)
     }
 
     /// Opens an existing run (to inspect or resume it). Leftover temporary files of an

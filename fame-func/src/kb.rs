@@ -7,7 +7,7 @@ use fame_geom::Shape;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{FuncError, Result};
-use crate::hist::{BLOCKS, KNN_K, block_distances, raw_score};
+use crate::hist::{BINARY_LEN, BLOCKS, KNN_K, UNARY_LEN, block_distances, pair_count, raw_score};
 use crate::model::{
     CategoryModel, DescribedShape, Normalisation, check_training, learn_block_weights, pairwise_auc,
 };
@@ -177,13 +177,45 @@ impl KnowledgeBase {
         serde_json::to_string(self).map_err(|e| FuncError::InvalidArgument(e.to_string()))
     }
 
-    /// Parses JSON written by [`Self::to_json`]; `path` names the source in errors.
+    /// Parses JSON written by [`Self::to_json`]; `path` names the source in errors. The
+    /// histograms must have the sizes scoring indexes them with (one unary histogram per
+    /// proto-patch, one binary histogram per pair).
     pub fn from_json(text: &str, path: &Path) -> Result<Self> {
-        serde_json::from_str(text).map_err(|e| FuncError::Parse {
+        let kb: Self = serde_json::from_str(text).map_err(|e| FuncError::Parse {
             path: path.to_path_buf(),
             field: format!("line {} column {}", e.line(), e.column()),
             message: e.to_string(),
-        })
+        })?;
+        for (m, model) in kb.models.iter().enumerate() {
+            let patches = model.patch_labels.len();
+            for (t, training) in model.training.iter().enumerate() {
+                let field = format!("models[{m}].training[{t}]");
+                let lists = [
+                    ("unary", &training.unary, patches, UNARY_LEN),
+                    ("binary", &training.binary, pair_count(patches), BINARY_LEN),
+                ];
+                for (name, list, count, len) in lists {
+                    let bad = |message: String| FuncError::Parse {
+                        path: path.to_path_buf(),
+                        field: format!("{field}.{name}"),
+                        message,
+                    };
+                    if list.len() != count {
+                        return Err(bad(format!(
+                            "has {} histograms; {patches} proto-patches need {count}",
+                            list.len()
+                        )));
+                    }
+                    if let Some(k) = list
+                        .iter()
+                        .position(|h| h.as_ref().is_some_and(|h| h.len() != len))
+                    {
+                        return Err(bad(format!("histogram {k} does not have {len} bins")));
+                    }
+                }
+            }
+        }
+        Ok(kb)
     }
 
     /// Writes the knowledge base as JSON to `path`.

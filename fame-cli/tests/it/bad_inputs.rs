@@ -109,6 +109,42 @@ const REFUSED: &[(&str, &str, &[&str])] = &[
         &["integer", "\"seat\""],
     ),
     ("off-short.off", "off-short.off", &["faces"]),
+    ("truncated.obj", "truncated.obj", &["invalid polygon"]),
+    (
+        "empty-part.obj",
+        "empty-part.fame.json",
+        &["parts[1].groups", "at least one group"],
+    ),
+    (
+        "all-dropped.obj",
+        "all-dropped.fame.json",
+        &["drop", "every group is dropped"],
+    ),
+    (
+        "stl-nan-vertex.xml",
+        "nan.stl",
+        &["triangle 0", "non-finite"],
+    ),
+    (
+        "off-nan-vertex.off",
+        "off-nan-vertex.off",
+        &["line 4", "bad coordinate \"nan\""],
+    ),
+    (
+        "off-inf-vertex.off",
+        "off-inf-vertex.off",
+        &["line 4", "bad coordinate \"1e39\""],
+    ),
+    (
+        "glb-ten-million-triangles.glb",
+        "glb-ten-million-triangles.glb",
+        &["accessors[1].count", "exceeds the limit"],
+    ),
+    (
+        "glb-duplicate-part-names.glb",
+        "glb-duplicate-part-names.glb",
+        &["two parts are named \"seat\""],
+    ),
     (
         "unknown-extension.xyz",
         "unknown-extension.xyz",
@@ -118,12 +154,15 @@ const REFUSED: &[(&str, &str, &[&str])] = &[
 
 /// Files read tolerantly: inside-out and non-manifold meshes and zero-area triangles are
 /// fine for FAME (it never needs watertight meshes), a shape that is not upright is moved to
-/// the canonical frame, and a minimal valid GLB loads.
+/// the canonical frame, an OBJ group without faces is skipped, a canonical GLB part without
+/// triangles is one the format allows (written as points), and a minimal valid GLB loads.
 const ACCEPTED: &[&str] = &[
     "inside-out.obj",
     "non-manifold.obj",
     "not-upright.obj",
     "zero-area.obj",
+    "empty-group.obj",
+    "glb-empty-part.glb",
     "glb-ok-single-triangle.glb",
 ];
 
@@ -193,5 +232,76 @@ fn a_population_of_one_shape_is_a_user_error() {
     assert!(
         stderr.contains("one.json") && stderr.contains("at least two shapes"),
         "{stderr}"
+    );
+}
+
+/// Broken knowledge bases given to `fame evolve --model`: (file, words the message must
+/// contain besides the file name).
+const BAD_MODELS: &[(&str, &[&str])] = &[
+    (
+        "kb-short-histogram.kb.json",
+        &[
+            "models[0].training[0].unary",
+            "histogram 0 does not have 420 bins",
+        ],
+    ),
+    (
+        "kb-missing-patch.kb.json",
+        &["models[0].training[0].unary", "has 0 histograms"],
+    ),
+    ("kb-truncated.kb.json", &["line 1", "EOF"]),
+];
+
+#[test]
+fn a_broken_knowledge_base_is_refused_before_the_run_starts() {
+    let scratch = tempfile::tempdir().unwrap();
+    for (file, words) in BAD_MODELS {
+        let model = corpus().join(file);
+        let out = scratch.path().join(file);
+        let (code, _, stderr) = crate::fame(&[
+            "evolve",
+            "mixed4",
+            "--model",
+            model.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--no-gallery",
+        ]);
+        assert_eq!(code, 1, "{file}: {stderr}");
+        assert!(
+            stderr.contains(file) && words.iter().all(|w| stderr.contains(w)),
+            "{file}: {stderr}"
+        );
+        assert!(!out.exists(), "{file}: a run folder was made");
+    }
+}
+
+#[test]
+fn every_file_of_the_corpus_is_checked() {
+    // Companion files are read through the file they belong to.
+    let companion =
+        |name: &str| name == "make.py" || name.ends_with(".fame.json") || name.ends_with(".seg");
+    let checked: Vec<&str> = REFUSED
+        .iter()
+        .map(|(file, _, _)| *file)
+        .chain(ACCEPTED.iter().copied())
+        .chain(BAD_MODELS.iter().map(|(file, _)| *file))
+        .collect();
+    let mut unchecked = Vec::new();
+    for entry in std::fs::read_dir(corpus()).unwrap() {
+        let entry = entry.unwrap();
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if entry.path().is_file() && !companion(&name) && !checked.contains(&name.as_str()) {
+            unchecked.push(name);
+        }
+    }
+    assert!(
+        unchecked.is_empty(),
+        "not in REFUSED or ACCEPTED: {unchecked:?}"
+    );
+    let mjcf_meshes = std::fs::read_dir(corpus().join("mjcf")).unwrap().count();
+    assert_eq!(
+        mjcf_meshes, 3,
+        "mjcf/ holds the STL files the .xml files name"
     );
 }

@@ -2,6 +2,7 @@
 
 mod bad_inputs;
 mod cli;
+mod crash;
 mod gallery;
 mod library;
 

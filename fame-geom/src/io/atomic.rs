@@ -1,6 +1,6 @@
 //! Crash-safe writing and bounded reading, shared by every loader and writer.
 
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use crate::error::{GeomError, Result};
@@ -61,7 +61,20 @@ pub fn read_file_limited(path: &Path, limits: &Limits) -> Result<Vec<u8>> {
         metadata.len(),
         limits.max_file_bytes,
     )?;
-    std::fs::read(path).map_err(|e| GeomError::io(path, e))
+    // The size on disk is only a hint (a device, a pipe or a growing file reports another
+    // one), so the read itself stops one byte past the limit as well.
+    let file = std::fs::File::open(path).map_err(|e| GeomError::io(path, e))?;
+    let mut bytes = Vec::with_capacity(metadata.len() as usize);
+    file.take(limits.max_file_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| GeomError::io(path, e))?;
+    Limits::check(
+        path,
+        "file size in bytes",
+        bytes.len() as u64,
+        limits.max_file_bytes,
+    )?;
+    Ok(bytes)
 }
 
 /// Writes `bytes` to `path` crash-safely: the data goes to a temporary file in the same

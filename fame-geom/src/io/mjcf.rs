@@ -14,7 +14,7 @@ use crate::contact::Contact;
 use crate::error::{GeomError, Result};
 use crate::io::atomic::{Limits, read_file_limited};
 use crate::io::off::canonicalize_placement;
-use crate::io::stl::read_stl;
+use crate::io::stl::parse_stl;
 use crate::label::Category;
 use crate::math::{Real, Vector};
 use crate::mesh::Mesh;
@@ -141,11 +141,31 @@ pub fn read_mjcf(path: &Path) -> Result<MjcfImport> {
 /// and attribute (`worldbody/body[3]/geom[0]@quat`) or the mesh file.
 pub fn read_mjcf_with_limits(path: &Path, limits: &Limits) -> Result<MjcfImport> {
     let bytes = read_file_limited(path, limits)?;
-    let text = std::str::from_utf8(&bytes)
+    read_mjcf_slice(&bytes, path, limits, &mut |file: &Path| {
+        read_file_limited(file, limits)
+    })
+}
+
+/// Parses MJCF bytes as [`read_mjcf_with_limits`] does, taking the bytes of each mesh file
+/// from `mesh_bytes` (called once per mesh asset a body uses, with the resolved path) instead
+/// of from disk. `path` names the XML in errors and is what mesh paths are resolved against.
+pub fn read_mjcf_slice(
+    bytes: &[u8],
+    path: &Path,
+    limits: &Limits,
+    mesh_bytes: &mut dyn FnMut(&Path) -> Result<Vec<u8>>,
+) -> Result<MjcfImport> {
+    Limits::check(
+        path,
+        "file size in bytes",
+        bytes.len() as u64,
+        limits.max_file_bytes,
+    )?;
+    let text = std::str::from_utf8(bytes)
         .map_err(|e| GeomError::parse(path, "text", format!("MJCF file is not UTF-8: {e}")))?;
     let document = roxmltree::Document::parse(text)
         .map_err(|e| GeomError::parse(path, "xml", e.to_string()))?;
-    Importer::new(path, limits).run(&document)
+    Importer::new(path, limits, mesh_bytes).run(&document)
 }
 
 /// The category named by a model name's prefix (`chair_agam_0005` → chair), if known.
@@ -221,6 +241,7 @@ struct BodyPart {
 struct Importer<'a> {
     path: &'a Path,
     limits: &'a Limits,
+    mesh_bytes: &'a mut dyn FnMut(&Path) -> Result<Vec<u8>>,
     warnings: Vec<String>,
     assets: Vec<MeshAsset>,
     asset_index: HashMap<String, usize>,
@@ -229,10 +250,15 @@ struct Importer<'a> {
 }
 
 impl<'a> Importer<'a> {
-    fn new(path: &'a Path, limits: &'a Limits) -> Self {
+    fn new(
+        path: &'a Path,
+        limits: &'a Limits,
+        mesh_bytes: &'a mut dyn FnMut(&Path) -> Result<Vec<u8>>,
+    ) -> Self {
         Importer {
             path,
             limits,
+            mesh_bytes,
             warnings: Vec::new(),
             assets: Vec::new(),
             asset_index: HashMap::new(),
@@ -565,12 +591,14 @@ impl<'a> Importer<'a> {
                     ),
                 ));
             }
-            let mesh = read_stl(&asset.file, self.limits).map_err(|e| {
-                self.error(
-                    format!("{}@file", asset.field),
-                    format!("mesh {:?}: {e}", asset.name),
-                )
-            })?;
+            let mesh = (self.mesh_bytes)(&asset.file)
+                .and_then(|bytes| parse_stl(&bytes, &asset.file, self.limits))
+                .map_err(|e| {
+                    self.error(
+                        format!("{}@file", asset.field),
+                        format!("mesh {:?}: {e}", asset.name),
+                    )
+                })?;
             self.loaded[asset_idx] = Some(mesh);
         }
         let asset = &self.assets[asset_idx];

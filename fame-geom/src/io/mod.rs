@@ -22,12 +22,12 @@ pub use self::glb::{
 };
 pub use self::mjcf::{
     MjcfImport, MjcfPart, MjcfReport, NameSource, SITE_CONTACT_TOLERANCE, SiteContact,
-    category_from_model_name, read_mjcf, read_mjcf_with_limits,
+    category_from_model_name, read_mjcf, read_mjcf_slice, read_mjcf_with_limits,
 };
 pub use self::obj::{
-    ObjImport, ObjReport, obj_to_string, read_obj, read_obj_with_limits, write_obj,
+    ObjImport, ObjReport, obj_to_string, read_obj, read_obj_slice, read_obj_with_limits, write_obj,
 };
-pub use self::off::read_off;
+pub use self::off::{read_off, read_off_slice};
 pub use self::ply::{
     LabelledPoint, PLY_POINT_BYTES, points_ply_to_vec, shape_points, write_points_ply,
 };

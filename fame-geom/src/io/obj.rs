@@ -140,7 +140,35 @@ pub fn read_obj_with_limits(
         }
     };
     let bytes = read_file_limited(path, limits)?;
-    let (groups, material_names) = parse_groups(&bytes, path, limits)?;
+    read_obj_slice(
+        &bytes,
+        path,
+        sidecar_path.as_deref().map(|p| (&sidecar, p)),
+        limits,
+    )
+}
+
+/// Parses OBJ bytes as [`read_obj_with_limits`] does, with an already parsed sidecar and the
+/// path it came from (or none: every group becomes an unlabelled part). Nothing is read from
+/// disk; `path` and the sidecar's path only name the sources in errors and the report.
+pub fn read_obj_slice(
+    bytes: &[u8],
+    path: &Path,
+    sidecar: Option<(&Sidecar, &Path)>,
+    limits: &Limits,
+) -> Result<ObjImport> {
+    Limits::check(
+        path,
+        "file size in bytes",
+        bytes.len() as u64,
+        limits.max_file_bytes,
+    )?;
+    let default_sidecar = Sidecar::default();
+    let (sidecar, sidecar_path) = match sidecar {
+        Some((s, p)) => (s, Some(p.to_path_buf())),
+        None => (&default_sidecar, None),
+    };
+    let (groups, material_names) = parse_groups(bytes, path, limits)?;
     let mut report = ObjReport {
         sidecar: sidecar_path.clone(),
         groups: groups.iter().map(|g| g.name.clone()).collect(),
@@ -150,7 +178,7 @@ pub fn read_obj_with_limits(
     let shape = build_shape(
         path,
         &sidecar_file,
-        &sidecar,
+        sidecar,
         groups,
         &material_names,
         &mut report,

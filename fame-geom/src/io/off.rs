@@ -31,11 +31,39 @@ use crate::transform::PartTransform;
 /// are (no up-axis conversion); the shape is then centred at x = y = 0 and dropped to z = 0.
 pub fn read_off(path: &Path, seg: Option<&Path>, limits: &Limits) -> Result<Shape> {
     let bytes = read_file_limited(path, limits)?;
-    let text = std::str::from_utf8(&bytes)
+    let seg_bytes = match seg {
+        Some(seg_path) => Some((read_file_limited(seg_path, limits)?, seg_path)),
+        None => None,
+    };
+    read_off_slice(
+        &bytes,
+        path,
+        seg_bytes.as_ref().map(|(b, p)| (b.as_slice(), *p)),
+        limits,
+    )
+}
+
+/// Parses OFF bytes (and the bytes of a seg file with its path) as [`read_off`] does; nothing
+/// is read from disk, and the paths only name the sources in errors and the shape's name.
+pub fn read_off_slice(
+    bytes: &[u8],
+    path: &Path,
+    seg: Option<(&[u8], &Path)>,
+    limits: &Limits,
+) -> Result<Shape> {
+    Limits::check(
+        path,
+        "file size in bytes",
+        bytes.len() as u64,
+        limits.max_file_bytes,
+    )?;
+    let text = std::str::from_utf8(bytes)
         .map_err(|e| GeomError::parse(path, "text", format!("OFF file is not UTF-8: {e}")))?;
     let off = parse_off(text, path, limits)?;
     let labels = match seg {
-        Some(seg_path) => Some(read_seg(seg_path, off.face_count, limits)?),
+        Some((seg_bytes, seg_path)) => {
+            Some(parse_seg(seg_bytes, seg_path, off.face_count, limits)?)
+        }
         None => None,
     };
     let name = path
@@ -182,7 +210,9 @@ fn parse_off(text: &str, path: &Path, limits: &Limits) -> Result<Off> {
     Limits::check(path, "vertices", n_vertices, limits.max_vertices)?;
     Limits::check(path, "faces", n_faces, limits.max_triangles)?;
 
-    let mut vertices = Vec::with_capacity(n_vertices as usize);
+    // A claimed count within the limits still reserves no more than the text can hold
+    // (a vertex line takes at least 6 bytes, a face line at least 8).
+    let mut vertices = Vec::with_capacity(n_vertices.min(text.len() as u64 / 6) as usize);
     for vertex_idx in 0..n_vertices {
         let (line_no, line) = lines.next().ok_or_else(|| {
             GeomError::parse(
@@ -206,7 +236,7 @@ fn parse_off(text: &str, path: &Path, limits: &Limits) -> Result<Off> {
         vertices.push(Vector::from_array(xyz));
     }
 
-    let mut triangles = Vec::with_capacity(n_faces as usize);
+    let mut triangles = Vec::with_capacity(n_faces.min(text.len() as u64 / 8) as usize);
     let mut corners: Vec<u32> = Vec::new();
     for face_idx in 0..n_faces {
         let (line_no, line) = lines.next().ok_or_else(|| {
@@ -264,12 +294,17 @@ fn parse_off(text: &str, path: &Path, limits: &Limits) -> Result<Off> {
     })
 }
 
-/// Reads one integer label per face from a seg file.
-fn read_seg(path: &Path, face_count: usize, limits: &Limits) -> Result<Vec<i64>> {
-    let bytes = read_file_limited(path, limits)?;
-    let text = std::str::from_utf8(&bytes)
+/// Parses one integer label per face from the bytes of a seg file.
+fn parse_seg(bytes: &[u8], path: &Path, face_count: usize, limits: &Limits) -> Result<Vec<i64>> {
+    Limits::check(
+        path,
+        "file size in bytes",
+        bytes.len() as u64,
+        limits.max_file_bytes,
+    )?;
+    let text = std::str::from_utf8(bytes)
         .map_err(|e| GeomError::parse(path, "text", format!("seg file is not UTF-8: {e}")))?;
-    let mut labels = Vec::with_capacity(face_count);
+    let mut labels = Vec::with_capacity(face_count.min(bytes.len() / 2 + 1));
     for (line_idx, line) in text.lines().enumerate() {
         let token = line.trim();
         if token.is_empty() {

@@ -55,6 +55,12 @@ write('bad-up-axis.obj', cube_obj('seat'))
 write('bad-up-axis.fame.json', sidecar(up='x'))
 write('negative-size.obj', cube_obj('seat'))
 write('negative-size.fame.json', sidecar(size=[1, -2, 1]))
+write('truncated.obj', cube_obj('box')[:-9])
+write('empty-part.obj', cube_obj('seat'))
+write('empty-part.fame.json', sidecar(parts=[{'name': 'seat', 'groups': ['seat']}, {'name': 'back', 'groups': []}]))
+write('empty-group.obj', 'o nothing\nv 5 5 5\n' + cube_obj('box', offset=1))
+write('all-dropped.obj', cube_obj('seat'))
+write('all-dropped.fame.json', sidecar(drop=['seat']))
 
 # STL via MJCF
 def stl_binary(triangles, claimed=None):
@@ -68,6 +74,7 @@ TRI = [((0, 0, 0), (1, 0, 0), (0, 1, 0))]
 os.makedirs(os.path.join(here, 'mjcf'), exist_ok=True)
 write('mjcf/huge-claim.stl', stl_binary(TRI, claimed=10_000_000))
 write('mjcf/truncated.stl', stl_binary(TRI * 4)[:150])
+write('mjcf/nan.stl', stl_binary([((0, 0, 0), (float('nan'), 0, 0), (0, 1, 0))]))
 
 def mjcf(mesh_file, quat='1 0 0 0'):
     return f'''<mujoco model="m"><asset><mesh file="{mesh_file}" name="p0" scale="1 1 1"/></asset>
@@ -76,6 +83,7 @@ def mjcf(mesh_file, quat='1 0 0 0'):
 write('stl-ten-million-triangles.xml', mjcf('mjcf/huge-claim.stl'))
 write('stl-truncated.xml', mjcf('mjcf/truncated.stl'))
 write('mjcf-missing-mesh.xml', mjcf('mjcf/nowhere.stl'))
+write('stl-nan-vertex.xml', mjcf('mjcf/nan.stl'))
 write('mjcf-bad-quat.xml', mjcf('mjcf/truncated.stl', quat='one 0 0 0'))
 write('mjcf-not-xml.xml', '<mujoco><worldbody><body name="a"></worldbody>')
 
@@ -87,6 +95,8 @@ write('off-seg-count.off', 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n')
 write('off-seg-count.seg', '1\n2\n')
 write('off-seg-text.off', 'OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n')
 write('off-seg-text.seg', 'seat\n')
+write('off-nan-vertex.off', 'OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n')
+write('off-inf-vertex.off', 'OFF\n3 1 0\n0 0 0\n1e39 0 0\n0 1 0\n3 0 1 2\n')
 
 # GLB variants of a hand-made canonical GLB (one triangle part with FAME extras).
 def glb(doc, bin_chunk):
@@ -96,7 +106,7 @@ def glb(doc, bin_chunk):
     body = struct.pack('<II', len(js), 0x4E4F534A) + js + struct.pack('<II', len(bin_chunk), 0x004E4942) + bin_chunk
     return struct.pack('<III', 0x46546C67, 2, 12 + len(body)) + body
 
-def fame_doc(label='sitting', contacts=None, positions=None, buffer_length=None):
+def fame_doc(label='sitting', contacts=None, positions=None, buffer_length=None, index_count=3):
     positions = positions or [0, 0, 0, 1, 0, 0, 0, 1, 0]
     pos = struct.pack('<9f', *positions)
     idx = struct.pack('<3I', 0, 1, 2)
@@ -112,7 +122,7 @@ def fame_doc(label='sitting', contacts=None, positions=None, buffer_length=None)
         'meshes': [{'primitives': [{'attributes': {'POSITION': 0}, 'indices': 1}]}],
         'accessors': [
             {'bufferView': 0, 'componentType': 5126, 'count': 3, 'type': 'VEC3', 'min': [0, 0, 0], 'max': [1, 1, 0]},
-            {'bufferView': 1, 'componentType': 5125, 'count': 3, 'type': 'SCALAR'}],
+            {'bufferView': 1, 'componentType': 5125, 'count': index_count, 'type': 'SCALAR'}],
         'bufferViews': [{'buffer': 0, 'byteOffset': 0, 'byteLength': 36}, {'buffer': 0, 'byteOffset': 36, 'byteLength': 12}],
         'buffers': [{'byteLength': buffer_length or len(bin_chunk)}],
     }
@@ -132,4 +142,24 @@ write('glb-contact-missing-part.glb', glb(doc, b))
 doc, b = fame_doc(positions=[0, 0, 0, float('nan'), 0, 0, 0, 1, 0])
 write('glb-nan-vertex.glb', glb(doc, b))
 write('glb-bad-json.glb', struct.pack('<III', 0x46546C67, 2, 12 + 8 + 8) + struct.pack('<II', 8, 0x4E4F534A) + b'{"a": [ ')
+doc, b = fame_doc(index_count=30_000_000)
+doc['bufferViews'][1]['byteLength'] = 120_000_000
+write('glb-ten-million-triangles.glb', glb(doc, b))
+doc, b = fame_doc(index_count=0)
+doc['bufferViews'][1]['byteLength'] = 0
+write('glb-empty-part.glb', glb(doc, b))
+doc, b = fame_doc()
+doc['nodes'][0]['children'] = [1, 2]
+doc['nodes'].append({'name': 'seat', 'mesh': 0, 'extras': {'fame': {'id': 1, 'label': 'sitting', 'origin': None, 'samples': None}}})
+write('glb-duplicate-part-names.glb', glb(doc, b))
 write('unknown-extension.xyz', 'o a\n')
+
+# Knowledge bases (given to `fame evolve --model`).
+def kb(unary):
+    model = {'category': 'chair', 'patch_labels': ['sitting'], 'training_names': ['a', 'b'],
+             'training': [{'unary': unary, 'binary': [None]}, {'unary': [None], 'binary': [None]}],
+             'weights': [1 / 17] * 17, 'in_scores': [0.1, 0.2], 'out_scores': [0.0], 'normalisation': 'Paper'}
+    return json.dumps({'models': [model]})
+write('kb-short-histogram.kb.json', kb([[0.1, 0.2, 0.3]]))
+write('kb-missing-patch.kb.json', kb([]))
+write('kb-truncated.kb.json', kb([None])[:150])
