@@ -123,6 +123,23 @@ mod tests {
         assert_eq!(names.len(), 1, "{names:?}");
     }
 
+    #[cfg(unix)]
+    #[test]
+    fn limited_read_stops_when_the_size_on_disk_lies() {
+        // A device reports size 0 and never ends.
+        let limits = Limits {
+            max_file_bytes: 1000,
+            ..Limits::default()
+        };
+        let err = read_file_limited(Path::new("/dev/zero"), &limits)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("/dev/zero") && err.contains("exceeds"),
+            "{err}"
+        );
+    }
+
     #[test]
     fn limited_read_refuses_large_files() {
         let dir = tempfile::tempdir().unwrap();

@@ -835,6 +835,40 @@ mod tests {
     use super::*;
 
     #[test]
+    fn mesh_bytes_come_from_the_callback() {
+        let xml = r#"<mujoco model="chair_x"><asset><mesh file="m/a.stl" name="seat"/></asset>
+            <worldbody><body name="0_part0"><geom type="mesh" mesh="seat"/></body></worldbody></mujoco>"#;
+        let stl = b"solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+        let mut asked = Vec::new();
+        let import = read_mjcf_slice(
+            xml.as_bytes(),
+            Path::new("dir/chair_x.xml"),
+            &Limits::default(),
+            &mut |file: &Path| {
+                asked.push(file.to_path_buf());
+                Ok(stl.to_vec())
+            },
+        )
+        .unwrap();
+        assert_eq!(asked, [PathBuf::from("dir/m/a.stl")]);
+        assert_eq!(import.shape.parts.len(), 1);
+        assert_eq!(import.shape.parts[0].name, "seat");
+        // A truncated mesh: the error names the XML and the mesh file.
+        let err = read_mjcf_slice(
+            xml.as_bytes(),
+            Path::new("dir/chair_x.xml"),
+            &Limits::default(),
+            &mut |_: &Path| Ok(stl[..40].to_vec()),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("chair_x.xml") && err.contains("a.stl"),
+            "{err}"
+        );
+    }
+
+    #[test]
     fn generic_names() {
         let bodies: BTreeSet<String> = ["0_part0".to_owned()].into();
         for name in ["", "7", "part3", "12_part12", "0_part0", "Part2"] {

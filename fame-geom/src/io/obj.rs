@@ -592,6 +592,31 @@ mod tests {
     }
 
     #[test]
+    fn the_slice_reader_equals_the_file_reader() {
+        let sidecar =
+            r#"{"format": "fame-sidecar/1", "parts": [{"name": "b", "groups": ["Block"]}]}"#;
+        let from_file = import(TWO_CUBES, Some(sidecar)).unwrap();
+        let parsed = Sidecar::from_json_str(sidecar, Path::new("thing.fame.json")).unwrap();
+        let from_bytes = read_obj_slice(
+            TWO_CUBES.as_bytes(),
+            Path::new("thing.obj"),
+            Some((&parsed, Path::new("thing.fame.json"))),
+            &Limits::default(),
+        )
+        .unwrap();
+        assert_eq!(from_bytes.shape, from_file.shape);
+        assert_eq!(from_bytes.report.groups, from_file.report.groups);
+        let small = Limits {
+            max_file_bytes: 10,
+            ..Limits::default()
+        };
+        let err = read_obj_slice(TWO_CUBES.as_bytes(), Path::new("big.obj"), None, &small)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("big.obj") && err.contains("exceeds"), "{err}");
+    }
+
+    #[test]
     fn groups_become_parts_and_material_splits_merge_back() {
         let import = import(TWO_CUBES, None).unwrap();
         assert_eq!(import.report.groups, ["Block", "Other"]);

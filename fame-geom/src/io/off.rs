@@ -342,6 +342,33 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_slice_reader_splits_by_seg_labels() {
+        let off = b"OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n";
+        let shape = read_off_slice(
+            off,
+            Path::new("s.off"),
+            Some((b"7\n3\n", Path::new("s.seg"))),
+            &Limits::default(),
+        )
+        .unwrap();
+        let names: Vec<&str> = shape.parts.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["seg3", "seg7"]);
+        assert_eq!(shape.name, "s");
+        let err = read_off_slice(
+            off,
+            Path::new("s.off"),
+            Some((b"7\n", Path::new("s.seg"))),
+            &Limits::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("s.seg") && err.contains("1 face labels"),
+            "{err}"
+        );
+    }
+
+    #[test]
     fn glued_header_and_variants() {
         let text = "COFF4 2 0\n0 0 0 255 0 0\n1 0 0 1 2 3\n1 1 0 0 0 0\n0 1 0 0 0 0\n\
                     3 0 1 2\n3 0 2 3 255 0 0\n";
