@@ -426,7 +426,10 @@ fn load_buffers(
                         .parent()
                         .unwrap_or(Path::new("."))
                         .join(uri.replace("%20", " "));
-                    read_file_limited(&file, limits)?
+                    // Name the glTF and its field as well as the buffer file.
+                    read_file_limited(&file, limits).map_err(|e| {
+                        GeomError::parse(path, format!("{field}.uri"), e.to_string())
+                    })?
                 }
             }
         };
@@ -1029,5 +1032,24 @@ impl Reader<'_> {
             Vector::new(-center.x, -center.y, -aabb.min.z),
         ));
         Ok(shape)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_missing_external_buffer_names_the_gltf_and_the_field() {
+        let gltf = br#"{"asset": {"version": "2.0"}, "buffers": [{"byteLength": 12, "uri": "missing.bin"}]}"#;
+        let err = read_glb_slice(gltf, Path::new("/nonexistent-fame/scene.gltf"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("scene.gltf")
+                && err.contains("buffers[0].uri")
+                && err.contains("missing.bin"),
+            "{err}"
+        );
     }
 }
