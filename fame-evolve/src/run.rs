@@ -214,15 +214,22 @@ impl Run {
     }
 
     /// Whether `dir` is what a [`Run::create`] of `parents` killed before it wrote `run.json`
-    /// leaves: no `run.json`, only `gen-000/`, holding only these parents' files and write
+    /// leaves: no `run.json`, only `gen-000/` (holding only these parents' files) and write
     /// temporaries. Such a folder is taken over (its temporaries removed) instead of refused.
     fn is_interrupted_create(dir: &Path, parents: &[Shape]) -> Result<bool> {
         let gen0 = dir.join("gen-000");
         if dir.join("run.json").exists() || !gen0.is_dir() {
             return Ok(false);
         }
+        let is_temporary = |name: &str| name.starts_with('.') && name.contains(".tmp-");
+        let mut temporaries = Vec::new();
         for entry in std::fs::read_dir(dir).map_err(|e| io_error(dir, e))? {
-            if entry.map_err(|e| io_error(dir, e))?.file_name() != "gen-000" {
+            let entry = entry.map_err(|e| io_error(dir, e))?;
+            let name = entry.file_name().to_string_lossy().into_owned();
+            // A temporary here is the run.json being written when the run was killed.
+            if is_temporary(&name) {
+                temporaries.push(entry.path());
+            } else if name != "gen-000" {
                 return Ok(false);
             }
         }
@@ -230,11 +237,10 @@ impl Run {
             .iter()
             .map(|p| format!("{}.glb", file_safe(&p.name)))
             .collect();
-        let mut temporaries = Vec::new();
         for entry in std::fs::read_dir(&gen0).map_err(|e| io_error(&gen0, e))? {
             let entry = entry.map_err(|e| io_error(&gen0, e))?;
             let name = entry.file_name().to_string_lossy().into_owned();
-            if name.starts_with('.') && name.contains(".tmp-") {
+            if is_temporary(&name) {
                 temporaries.push(entry.path());
             } else if !expected.contains(&name) {
                 return Ok(false);

@@ -117,11 +117,19 @@ fn visible_files(dir: &Path) -> usize {
 /// Starts `command` on the run folder `dir`, kills it (SIGKILL) at `point` unless it
 /// finished first; returns whether it was killed.
 fn kill_at(mut command: Command, dir: &Path, point: KillPoint) -> bool {
-    let mut child: Child = command.stderr(Stdio::null()).spawn().expect("fame starts");
+    let mut child: Child = command.spawn().expect("fame starts");
     let started = Instant::now();
     loop {
         if let Some(status) = child.try_wait().unwrap() {
-            assert!(status.success(), "fame failed before the kill: {status:?}");
+            let mut stderr = String::new();
+            if let Some(mut pipe) = child.stderr.take() {
+                let _ = std::io::Read::read_to_string(&mut pipe, &mut stderr);
+            }
+            assert!(
+                status.success(),
+                "fame {:?} failed before the kill: {status:?}: {stderr}",
+                command.get_args().collect::<Vec<_>>()
+            );
             return false;
         }
         let now = match point {
@@ -246,6 +254,24 @@ fn killed_and_resumed_runs_equal_an_uninterrupted_run() {
         reference
             .keys()
             .all(|f| !is_temporary(f.rsplit('/').next().unwrap()))
+    );
+
+    // The narrowest window, hit on purpose: killed while Run::create wrote run.json.
+    let partial = scratch.path().join("partial");
+    std::fs::create_dir_all(partial.join("gen-000")).unwrap();
+    for (name, bytes) in reference.iter().filter(|(n, _)| n.starts_with("gen-000/")) {
+        std::fs::write(partial.join(name), bytes).unwrap();
+    }
+    std::fs::write(
+        partial.join(".run.json.tmp-1"),
+        &reference["run.json"][..100],
+    )
+    .unwrap();
+    std::fs::write(partial.join("gen-000/.shelf_shelves.glb.tmp-1"), b"glTF").unwrap();
+    run_to_end(create_command(&partial, 2));
+    assert!(
+        snapshot(&partial) == reference,
+        "a run killed in Run::create does not recover"
     );
 
     let mut rng = SplitMix(0x5eed);
