@@ -8,7 +8,10 @@ use fame_geom::{Label, Shape};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{FuncError, Result};
-use crate::hist::{BLOCKS, KNN_K, PatchHistograms, block_distances, pair_index, raw_score};
+use crate::hist::{
+    BINARY_LEN, BLOCKS, KNN_K, PatchHistograms, UNARY_LEN, block_distances, pair_count, pair_index,
+    raw_score,
+};
 use crate::model::{
     CategoryModel, DescribedShape, FunctionalityModel, Normalisation, check_training, fit_logistic,
     learn_block_weights, pairwise_auc, weight_field_key,
@@ -332,28 +335,63 @@ impl KnowledgeBase {
         serde_json::to_string(self).map_err(|e| FuncError::InvalidArgument(e.to_string()))
     }
 
-    /// Parses JSON written by [`Self::to_json`]; `path` names the source in errors.
+    /// Parses JSON written by [`Self::to_json`]; `path` names the source in errors. The
+    /// histograms must have the sizes scoring indexes them with (one unary histogram per
+    /// proto-patch, one binary histogram per pair).
     pub fn from_json(text: &str, path: &Path) -> Result<Self> {
-        serde_json::from_str(text).map_err(|e| FuncError::Parse {
+        let kb: Self = serde_json::from_str(text).map_err(|e| FuncError::Parse {
             path: path.to_path_buf(),
             field: format!("line {} column {}", e.line(), e.column()),
             message: e.to_string(),
-        })
+        })?;
+        for (m, model) in kb.models.iter().enumerate() {
+            let patches = model.patch_labels.len();
+            for (t, training) in model.training.iter().enumerate() {
+                let field = format!("models[{m}].training[{t}]");
+                let lists = [
+                    ("unary", &training.unary, patches, UNARY_LEN),
+                    ("binary", &training.binary, pair_count(patches), BINARY_LEN),
+                ];
+                for (name, list, count, len) in lists {
+                    let bad = |message: String| FuncError::Parse {
+                        path: path.to_path_buf(),
+                        field: format!("{field}.{name}"),
+                        message,
+                    };
+                    if list.len() != count {
+                        return Err(bad(format!(
+                            "has {} histograms; {patches} proto-patches need {count}",
+                            list.len()
+                        )));
+                    }
+                    if let Some(k) = list
+                        .iter()
+                        .position(|h| h.as_ref().is_some_and(|h| h.len() != len))
+                    {
+                        return Err(bad(format!("histogram {k} does not have {len} bins")));
+                    }
+                }
+            }
+        }
+        Ok(kb)
     }
 
-    /// Writes the knowledge base as JSON to `path`.
+    /// Writes the knowledge base as JSON to `path`, atomically (a temporary file in the same
+    /// folder, then a rename), so an existing file is never left half-written.
     pub fn save(&self, path: &Path) -> Result<()> {
-        std::fs::write(path, self.to_json()?).map_err(|source| FuncError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
+        fame_geom::io::write_atomic(path, self.to_json()?.as_bytes())?;
+        Ok(())
     }
 
-    /// Reads a knowledge base written by [`Self::save`].
+    /// Reads a knowledge base written by [`Self::save`]; files larger than
+    /// [`fame_geom::io::Limits::default`]'s `max_file_bytes` are refused.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| FuncError::Io {
+        // The loaders' file-size limit (512 MiB by default) bounds what is read into memory.
+        let bytes = fame_geom::io::read_file_limited(path, &fame_geom::io::Limits::default())?;
+        let text = String::from_utf8(bytes).map_err(|e| FuncError::Parse {
             path: path.to_path_buf(),
-            source,
+            field: "(file)".into(),
+            message: format!("not UTF-8 text: {e}"),
         })?;
         Self::from_json(&text, path)
     }

@@ -4,6 +4,7 @@ mod bad_inputs;
 mod browser;
 mod cli;
 mod commands;
+mod crash;
 mod gallery;
 mod library;
 
