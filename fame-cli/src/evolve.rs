@@ -51,9 +51,10 @@ pub(crate) struct EvolveArgs {
     /// picks from a new run's population). Later generations use `auto`.
     #[arg(long, default_value = "auto", value_name = "auto|FILE")]
     parents: String,
-    /// With `--parents auto`, how many offspring become the next parents.
-    #[arg(long, default_value_t = 4)]
-    keep: usize,
+    /// With `--parents auto`, how many offspring become the next parents (default 4; a
+    /// resume keeps the run's own value).
+    #[arg(long, value_name = "N")]
+    keep: Option<usize>,
     /// The run's seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -91,7 +92,7 @@ impl EvolveArgs {
             labels: Vec::new(),
             generations: Some(generations),
             parents: "auto".to_owned(),
-            keep: 4,
+            keep: Some(4),
             seed,
             simplified: false,
             multi_functionality: false,
@@ -296,6 +297,7 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
     let mut run = match &args.resume {
         Some(dir) => {
             let mut run = Run::open(dir)?;
+            check_resume_flags(args, &run, dir)?;
             let have = run.record().generations.len();
             let target = args.generations.unwrap_or(if run.is_complete() {
                 have + 1
@@ -360,14 +362,13 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
                     RankingName::Plausibility
                 },
                 max_offspring: args.max_offspring,
+                simplified: args.simplified,
+                keep: args.keep.unwrap_or(4),
             };
             Run::create(&out, &parents, config)?
         }
     };
-    let options = StepOptions {
-        simplified: args.simplified,
-        keep: args.keep,
-    };
+    let options = StepOptions::of(&run);
     let mut summaries = Vec::new();
     while !run.is_complete() {
         let summary = step(&mut run, &kb, &options, json)?;
@@ -413,6 +414,48 @@ pub(crate) struct StepOptions {
     pub(crate) simplified: bool,
     /// How many offspring become the next parents.
     pub(crate) keep: usize,
+}
+
+impl StepOptions {
+    /// The options recorded in the run's `run.json`, so every generation of a run, resumed or
+    /// served, is made the same way.
+    pub(crate) fn of(run: &Run) -> Self {
+        let config = &run.record().config;
+        StepOptions {
+            simplified: config.simplified,
+            keep: config.keep,
+        }
+    }
+}
+
+/// A resume continues the run as it was created: flags that would change how its
+/// generations are made are refused when they differ from what `run.json` records.
+fn check_resume_flags(args: &EvolveArgs, run: &Run, dir: &Path) -> CliResult<()> {
+    let config = &run.record().config;
+    let file = dir.join("run.json");
+    if args.simplified && !config.simplified {
+        return Err(anyhow::anyhow!(
+            "--simplified: {} was created with the reverse beam search; a resume continues with the run's own matching (drop --simplified)",
+            file.display()
+        )
+        .into());
+    }
+    if let Some(keep) = args.keep.filter(|&k| k != config.keep) {
+        return Err(anyhow::anyhow!(
+            "--keep: {} keeps {} parents per generation, not {keep}; a resume continues with the run's own value (drop --keep)",
+            file.display(),
+            config.keep
+        )
+        .into());
+    }
+    if args.multi_functionality && config.ranking != RankingName::MultiFunctionality {
+        return Err(anyhow::anyhow!(
+            "--multi-functionality: {} ranks by plausibility; a resume continues with the run's own ranking",
+            file.display()
+        )
+        .into());
+    }
+    Ok(())
 }
 
 /// Evolves the run's next generation with the knowledge base's functional fitness and the

@@ -5,9 +5,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 use clap::Args;
 use fame_geom::{ContactParams, Shape, StabilityParams, io};
+use fame_func::KnowledgeBase;
 use serde::Serialize;
 
 use crate::CliResult;
+use crate::data::DataDir;
 
 /// Arguments of `fame info`.
 #[derive(Args, Debug)]
@@ -36,6 +38,17 @@ pub(crate) struct ImportArgs {
     /// Replace existing output files (otherwise an existing file is an error).
     #[arg(long)]
     force: bool,
+    /// The knowledge base whose patch predictor labels unlabelled parts (default: the data
+    /// folder's `models/default-kb.json`).
+    #[arg(long, value_name = "MODEL")]
+    model: Option<PathBuf>,
+    /// The category whose model predicts the labels (default: the shape's own category when
+    /// the knowledge base has it, else the category that scores the shape best).
+    #[arg(long, value_name = "CATEGORY")]
+    category: Option<String>,
+    /// Leave unlabelled parts unlabelled instead of predicting their labels.
+    #[arg(long)]
+    no_predict: bool,
 }
 
 /// Reads a shape from any supported file, by extension, with the loader's notes.
@@ -185,14 +198,96 @@ pub(crate) fn finish_shape(shape: &mut Shape, samples: usize, seed: u64) -> anyh
     Ok(added)
 }
 
+/// Labels the unlabelled parts of `shape` with the patch predictor of the knowledge base
+/// (fame-func's per-point predictor, then the paper's part rule) and says which labels it
+/// gave, so the user can check them and fix them in the sidecar. The category is `category`,
+/// else the shape's first category the knowledge base models, else the best-scoring one with
+/// predicted weight fields. Returns `None` when every part already has a label.
+fn predict_labels(
+    shape: &mut Shape,
+    kb: &KnowledgeBase,
+    category: Option<&str>,
+) -> anyhow::Result<Option<String>> {
+    if shape.parts.iter().all(|p| p.label.is_some()) {
+        return Ok(None);
+    }
+    let own = shape
+        .categories
+        .iter()
+        .map(|c| c.as_str().to_owned())
+        .find(|c| kb.model(c).is_some());
+    let (category, how) = match (category, own) {
+        (Some(c), _) => (c.to_owned(), "given"),
+        (None, Some(c)) => (c, "the shape's category"),
+        (None, None) => {
+            // Score with predicted fields, then drop them: the labels decide the fields.
+            let mut probe = shape.clone();
+            kb.predict_fields(&mut probe);
+            let best = kb
+                .scores(&probe, None)
+                .into_iter()
+                .max_by(|a, b| a.normalised.total_cmp(&b.normalised))
+                .context("the knowledge base has no category models")?;
+            (best.category, "best-scoring category")
+        }
+    };
+    let labels = kb.predict_part_labels(shape, &category)?;
+    let mut given = Vec::new();
+    for (part, label) in shape.parts.iter_mut().zip(labels) {
+        if part.label.is_none()
+            && let Some(label) = label
+        {
+            given.push(format!("{} = {}", part.name, label));
+            part.label = Some(label);
+        }
+    }
+    Ok(Some(if given.is_empty() {
+        format!("no label predicted ({category} model, {how})")
+    } else {
+        format!(
+            "predicted labels ({category} model, {how}; check them and fix them in the sidecar): {}",
+            given.join(", ")
+        )
+    }))
+}
+
 /// Runs `fame import`.
-pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
+pub(crate) fn import(args: &ImportArgs, data: &DataDir, json: bool) -> CliResult {
     // Read and check everything before writing anything: a bad source leaves no output.
+    let kb = if args.no_predict {
+        None
+    } else {
+        let model = args
+            .model
+            .clone()
+            .unwrap_or_else(|| crate::evolve::default_model(data));
+        let kb = KnowledgeBase::load(&model)?;
+        if let Some(category) = &args.category
+            && kb.model(category).is_none()
+        {
+            return Err(anyhow::anyhow!(
+                "--category: {} has no model of {category:?}; it has {}",
+                model.display(),
+                kb.models
+                    .iter()
+                    .map(|m| m.category.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+            .into());
+        }
+        Some(kb)
+    };
     let mut prepared = Vec::new();
     for path in &args.sources {
         let (mut shape, mut notes) = load_any(path)?;
         let added = finish_shape(&mut shape, args.samples, args.seed)?;
         notes.push(format!("{added} contacts detected"));
+        if let Some(kb) = &kb
+            && let Some(note) = predict_labels(&mut shape, kb, args.category.as_deref())?
+        {
+            notes.push(note);
+        }
         let unlabelled: Vec<&str> = shape
             .parts
             .iter()

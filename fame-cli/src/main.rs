@@ -128,7 +128,7 @@ fn main() -> ExitCode {
         Command::Info(args) => inspect::info(args, cli.json),
         Command::Evolve(args) => evolve::evolve(args, &data, cli.json).map(|_| ()),
         Command::Train(args) => evolve::train(args, &data, cli.json),
-        Command::Import(args) => inspect::import(args, cli.json),
+        Command::Import(args) => inspect::import(args, &data, cli.json),
         Command::Library(args) => library::run(args, &data, cli.json),
         Command::Render(args) => render::run(args),
         Command::Score(args) => score::run(args, &data, cli.json),

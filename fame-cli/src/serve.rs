@@ -38,7 +38,8 @@ pub(crate) struct ServeArgs {
     /// The knowledge base (default: the data folder's `models/default-kb.json`).
     #[arg(long, value_name = "MODEL")]
     model: Option<PathBuf>,
-    /// Score with the simplified partial matching (faster).
+    /// Accepted when the run was created with `fame evolve --simplified`: a served run keeps
+    /// the matching its `run.json` records, and this flag is refused for a beam-search run.
     #[arg(long)]
     simplified: bool,
 }
@@ -156,7 +157,17 @@ pub(crate) fn run(args: &ServeArgs, data: &DataDir, json: bool) -> CliResult {
         .clone()
         .unwrap_or_else(|| crate::evolve::default_model(data));
     // Check the run and the model, and bring the gallery up to date, before listening.
-    Run::open(&args.run)?;
+    let options = {
+        let run = Run::open(&args.run)?;
+        if args.simplified && !run.record().config.simplified {
+            return Err(anyhow::anyhow!(
+                "--simplified: {} was created with the reverse beam search, and a served run keeps its own matching (drop --simplified)",
+                args.run.join("run.json").display()
+            )
+            .into());
+        }
+        StepOptions::of(&run)
+    };
     let kb = KnowledgeBase::load(&model)?;
     crate::gallery::write_gallery(&args.run, &View::default(), false, json)?;
     let runtime = tokio::runtime::Builder::new_current_thread()
@@ -174,10 +185,7 @@ pub(crate) fn run(args: &ServeArgs, data: &DataDir, json: bool) -> CliResult {
         let served = Arc::new(Served {
             run: args.run.clone(),
             kb,
-            options: StepOptions {
-                simplified: args.simplified,
-                keep: 4,
-            },
+            options,
             busy: Mutex::new(()),
             origin: origin.clone(),
         });

@@ -43,6 +43,20 @@ pub struct RunConfig {
     pub ranking: RankingName,
     /// The cap on crossovers per generation.
     pub max_offspring: usize,
+    /// Whether offspring are scored by the simplified partial matching instead of the reverse
+    /// beam search (the CLI's `--simplified`). Recorded so that a resume scores as the run
+    /// began; `false` in files written before it was recorded.
+    #[serde(default)]
+    pub simplified: bool,
+    /// How many best-ranked offspring become the next parents when no picks are given (the
+    /// CLI's `--keep`); 4 in files written before it was recorded.
+    #[serde(default = "default_keep")]
+    pub keep: usize,
+}
+
+/// [`RunConfig::keep`] of a `run.json` that does not record it.
+fn default_keep() -> usize {
+    4
 }
 
 /// [`Ranking`] as it is written in `run.json`.

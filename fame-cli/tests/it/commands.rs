@@ -475,3 +475,74 @@ fn import_with_one_bad_source_writes_nothing() {
     );
     assert!(!out.exists(), "no output folder, no partial output");
 }
+
+/// `fame import` labels unlabelled parts with the knowledge base's patch predictor, reports
+/// the labels it gave, and `--no-predict` leaves them unlabelled.
+#[test]
+fn import_predicts_labels_of_unlabelled_parts() {
+    let dir = tempfile::tempdir().unwrap();
+    let library = crate::root().join("data/library/chair/chair_agne_0007.glb");
+    let original = fame_geom::io::read_glb(&library).unwrap();
+    let mut bare = original.clone();
+    for part in &mut bare.parts {
+        part.label = None;
+        part.sample_fields.clear();
+    }
+    let src = dir.path().join("bare.glb");
+    fame_geom::io::write_glb(&bare, &src).unwrap();
+
+    let out = dir.path().join("out");
+    let (code, stdout, stderr) = crate::fame(&[
+        "import",
+        src.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("predicted labels (chair model"), "{stdout}");
+    let imported = fame_geom::io::read_glb(&out.join(format!("{}.glb", bare.name))).unwrap();
+    let kb = fame_func::KnowledgeBase::load(&crate::root().join("data/models/default-kb.json"))
+        .unwrap();
+    let chair = kb.model("chair").unwrap();
+    let mut agree = 0;
+    for (got, want) in imported.parts.iter().zip(&original.parts) {
+        if let Some(label) = &got.label {
+            assert!(
+                chair.patch_labels.iter().any(|l| l == label.as_str()),
+                "{label} is not a chair patch"
+            );
+        }
+        agree += usize::from(got.label == want.label);
+    }
+    assert!(
+        2 * agree >= original.parts.len(),
+        "only {agree} of {} predicted labels match the annotation",
+        original.parts.len()
+    );
+
+    let plain = dir.path().join("plain");
+    let (code, _, stderr) = crate::fame(&[
+        "import",
+        src.to_str().unwrap(),
+        "-o",
+        plain.to_str().unwrap(),
+        "--no-predict",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let kept = fame_geom::io::read_glb(&plain.join(format!("{}.glb", bare.name))).unwrap();
+    assert!(kept.parts.iter().all(|p| p.label.is_none()));
+
+    assert_user_error(
+        crate::fame(&[
+            "import",
+            src.to_str().unwrap(),
+            "-o",
+            dir.path().join("x").to_str().unwrap(),
+            "--category",
+            "spaceship",
+        ]),
+        "--category",
+    );
+    assert!(!dir.path().join("x").exists());
+}

@@ -49,6 +49,8 @@ pub(crate) fn small_run(dir: &Path, generations: usize, max_offspring: usize) {
         user_labels: BTreeSet::new(),
         ranking: RankingName::Plausibility,
         max_offspring,
+        simplified: false,
+        keep: 3,
     };
     let mut run = Run::create(dir, &parents(), config).expect("a run");
     run.run_to_end(&Margin, &BoxDiversity { fraction: 0.7 }, &mut TopK(3))

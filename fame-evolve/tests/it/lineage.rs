@@ -199,6 +199,8 @@ fn a_run_records_structure_breaking_and_replays_from_run_json() {
         user_labels: labels(&[Label::ROLLING, Label::SITTING]),
         ranking: RankingName::Plausibility,
         max_offspring: 80,
+        simplified: false,
+        keep: 4,
     };
     let mut run = Run::create(dir.path(), &fixtures(), config).unwrap();
     let evolve = run.record().config.evolve_config();

@@ -39,6 +39,8 @@ fn config() -> RunConfig {
         user_labels: BTreeSet::new(),
         ranking: RankingName::Plausibility,
         max_offspring: 60,
+        simplified: false,
+        keep: 4,
     }
 }
 
