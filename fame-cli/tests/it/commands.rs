@@ -546,3 +546,35 @@ fn import_predicts_labels_of_unlabelled_parts() {
     );
     assert!(!dir.path().join("x").exists());
 }
+
+/// A resume continues with the settings `run.json` records: a contradicting `--keep` is
+/// refused and leaves the run untouched.
+#[test]
+fn resume_refuses_flags_that_contradict_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    crate::gallery::small_run(&run, 1, 12);
+    let before = std::fs::read(run.join("run.json")).unwrap();
+    assert_user_error(
+        crate::fame(&[
+            "evolve",
+            "--resume",
+            run.to_str().unwrap(),
+            "--keep",
+            "5",
+            "--no-gallery",
+        ]),
+        "--keep",
+    );
+    assert_user_error(
+        crate::fame(&[
+            "evolve",
+            "--resume",
+            run.to_str().unwrap(),
+            "--multi-functionality",
+            "--no-gallery",
+        ]),
+        "--multi-functionality",
+    );
+    assert_eq!(std::fs::read(run.join("run.json")).unwrap(), before);
+}

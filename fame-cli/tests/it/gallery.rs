@@ -49,7 +49,7 @@ pub(crate) fn small_run(dir: &Path, generations: usize, max_offspring: usize) {
         user_labels: BTreeSet::new(),
         ranking: RankingName::Plausibility,
         max_offspring,
-        simplified: false,
+        simplified: true,
         keep: 3,
     };
     let mut run = Run::create(dir, &parents(), config).expect("a run");
