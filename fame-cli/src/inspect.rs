@@ -4,8 +4,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use clap::Args;
-use fame_geom::{ContactParams, Shape, StabilityParams, io};
 use fame_func::KnowledgeBase;
+use fame_geom::{ContactParams, Shape, StabilityParams, io};
 use serde::Serialize;
 
 use crate::CliResult;

@@ -502,8 +502,8 @@ fn import_predicts_labels_of_unlabelled_parts() {
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("predicted labels (chair model"), "{stdout}");
     let imported = fame_geom::io::read_glb(&out.join(format!("{}.glb", bare.name))).unwrap();
-    let kb = fame_func::KnowledgeBase::load(&crate::root().join("data/models/default-kb.json"))
-        .unwrap();
+    let kb =
+        fame_func::KnowledgeBase::load(&crate::root().join("data/models/default-kb.json")).unwrap();
     let chair = kb.model("chair").unwrap();
     let mut agree = 0;
     for (got, want) in imported.parts.iter().zip(&original.parts) {
