@@ -7,6 +7,7 @@ use std::path::Path;
 use fame_geom::{Label, Shape};
 use serde::{Deserialize, Serialize};
 
+use crate::descriptor::POINT_FEATURE_DIM;
 use crate::error::{FuncError, Result};
 use crate::hist::{
     BINARY_LEN, BLOCKS, KNN_K, PatchHistograms, UNARY_LEN, block_distances, pair_count, pair_index,
@@ -256,6 +257,51 @@ pub struct CategoryScore {
     pub normalised: f64,
 }
 
+/// Checks that a stored patch predictor is one that [`PatchPredictor::predict`] can use
+/// with a model of `patches` proto-patches: one class per stored point, each within
+/// `0..=patches`, [`POINT_FEATURE_DIM`] descriptor bytes per point. An empty predictor (a
+/// knowledge base written before predictors existed) predicts nothing and is accepted.
+fn check_predictor(p: &PatchPredictor, patches: usize, path: &Path, m: usize) -> Result<()> {
+    let bad = |field: &str, message: String| FuncError::Parse {
+        path: path.to_path_buf(),
+        field: format!("models[{m}].predictor.{field}"),
+        message,
+    };
+    if p.is_empty() && p.descriptors.is_empty() {
+        return Ok(());
+    }
+    if p.patches != patches {
+        return Err(bad(
+            "patches",
+            format!(
+                "is {}, but the model has {patches} proto-patches",
+                p.patches
+            ),
+        ));
+    }
+    if p.descriptors.len() != p.classes.len() * POINT_FEATURE_DIM {
+        return Err(bad(
+            "descriptors",
+            format!(
+                "has {} bytes; {} stored points need {}",
+                p.descriptors.len(),
+                p.classes.len(),
+                p.classes.len() * POINT_FEATURE_DIM
+            ),
+        ));
+    }
+    if let Some(i) = p.classes.iter().position(|&c| usize::from(c) > patches) {
+        return Err(bad(
+            "classes",
+            format!(
+                "class {} of point {i} is past the {patches} proto-patches",
+                p.classes[i]
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The category models of a knowledge base.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct KnowledgeBase {
@@ -346,6 +392,7 @@ impl KnowledgeBase {
         })?;
         for (m, model) in kb.models.iter().enumerate() {
             let patches = model.patch_labels.len();
+            check_predictor(&model.predictor, patches, path, m)?;
             for (t, training) in model.training.iter().enumerate() {
                 let field = format!("models[{m}].training[{t}]");
                 let lists = [

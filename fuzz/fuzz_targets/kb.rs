@@ -22,6 +22,13 @@ fuzz_target!(|data: &[u8]| {
         Ok(kb) => {
             let _ = kb.scores(shape(), None);
             let _ = kb.scores(shape(), Some(&[0]));
+            // The patch predictor, as `fame import` and unlabelled shapes use it.
+            let mut unlabelled = shape().clone();
+            kb.predict_fields(&mut unlabelled);
+            let _ = kb.scores(&unlabelled, None);
+            if let Some(m) = kb.models.first() {
+                let _ = kb.predict_part_labels(shape(), &m.category);
+            }
         }
         Err(e) => assert!(e.to_string().contains("fuzz-kb.json"), "{e}"),
     }

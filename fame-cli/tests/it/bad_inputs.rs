@@ -250,6 +250,10 @@ const BAD_MODELS: &[(&str, &[&str])] = &[
         &["models[0].training[0].unary", "has 0 histograms"],
     ),
     ("kb-truncated.kb.json", &["line 1", "EOF"]),
+    (
+        "kb-bad-predictor.kb.json",
+        &["models[0].predictor.descriptors", "2 stored points need 36"],
+    ),
 ];
 
 #[test]

@@ -155,11 +155,15 @@ write('glb-duplicate-part-names.glb', glb(doc, b))
 write('unknown-extension.xyz', 'o a\n')
 
 # Knowledge bases (given to `fame evolve --model`).
-def kb(unary):
+def kb(unary, predictor=None):
     model = {'category': 'chair', 'patch_labels': ['sitting'], 'training_names': ['a', 'b'],
              'training': [{'unary': unary, 'binary': [None]}, {'unary': [None], 'binary': [None]}],
              'weights': [1 / 17] * 17, 'in_scores': [0.1, 0.2], 'out_scores': [0.0], 'normalisation': 'Paper'}
+    if predictor is not None:
+        model['predictor'] = predictor
     return json.dumps({'models': [model]})
 write('kb-short-histogram.kb.json', kb([[0.1, 0.2, 0.3]]))
 write('kb-missing-patch.kb.json', kb([]))
 write('kb-truncated.kb.json', kb([None])[:150])
+# A patch predictor whose stored descriptors do not match its points (18 bytes each).
+write('kb-bad-predictor.kb.json', kb([None], {'patches': 1, 'descriptors': [0] * 17, 'classes': [0, 1]}))
