@@ -4,6 +4,7 @@ mod descriptor;
 mod distance;
 mod reference;
 mod select;
+mod snapshot;
 
 use fame_geom::Shape;
 use fame_geom::testutil::{box_chair, box_part, box_table};
