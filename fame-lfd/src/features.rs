@@ -411,7 +411,11 @@ fn is_multi_part(
     queue: &mut Vec<u32>,
 ) -> bool {
     const OUT: u8 = 128;
-    let total = img.iter().filter(|&&v| v < BG).count();
+    // Counted per row in u16 lanes, which vectorise (a usize count per byte does not).
+    let total: usize = img
+        .chunks_exact(W)
+        .map(|row| usize::from(row.iter().map(|&v| u16::from(v < BG)).sum::<u16>()))
+        .sum();
     let mut inside = 0usize;
     if let (Some(x0), Some(x1), Some(y0), Some(y1)) = (
         contour.iter().map(|p| p.0).min(),
@@ -462,11 +466,13 @@ fn is_multi_part(
         }
         for y in wy0..=wy1 {
             let row = y * W + wx0..=y * W + wx1;
-            inside += mask[row.clone()]
-                .iter()
-                .zip(&img[row])
-                .filter(|&(&m, &v)| v < BG && m != OUT)
-                .count();
+            inside += usize::from(
+                mask[row.clone()]
+                    .iter()
+                    .zip(&img[row])
+                    .map(|(&m, &v)| u16::from(v < BG && m != OUT))
+                    .sum::<u16>(),
+            );
         }
     }
     let outside = total - inside;
