@@ -4,25 +4,12 @@ use std::collections::BTreeSet;
 use std::path::Path;
 
 use fame_evolve::{
-    BoxDiversity, CrossoverCounts, EvolveConfig, Fitness, Generation, LfdDiversity, Offspring,
-    Operation, Ranking, Scores, ValidityParams, check_validity, evolve_generation,
+    BoxDiversity, CrossoverCounts, EvolveConfig, Generation, LfdDiversity, Offspring, Operation,
+    Ranking, ValidityParams, check_validity, evolve_generation,
 };
 use fame_geom::{Label, Shape, testutil};
 
-/// A geometric stand-in for a functionality model (tests only): the stability margin
-/// relative to the diagonal, and the number of distinct labels as "multi-functionality".
-struct Margin;
-
-impl Fitness for Margin {
-    fn score(&self, o: &Offspring) -> Scores {
-        let verdict = fame_geom::stability(&o.shape, &Default::default());
-        Scores {
-            plausibility: (verdict.margin / o.shape.diagonal()).max(0.0),
-            multi_functionality: o.shape.labels().len() as u32,
-            per_category: Vec::new(),
-        }
-    }
-}
+use crate::Margin;
 
 fn sampled(mut shapes: Vec<Shape>) -> Vec<Shape> {
     for (i, shape) in shapes.iter_mut().enumerate() {

@@ -4,24 +4,11 @@ use std::collections::BTreeSet;
 
 use fame_evolve::run::{RankingName, Run, RunConfig};
 use fame_evolve::{
-    BoxDiversity, EvolveConfig, Fitness, Generation, Offspring, Operation, Scores, TopK,
-    evolve_generation, replay,
+    BoxDiversity, EvolveConfig, Generation, Offspring, Operation, TopK, evolve_generation, replay,
 };
 use fame_geom::{Label, Shape, testutil};
 
-/// A geometric stand-in for a functionality model (tests only).
-struct Margin;
-
-impl Fitness for Margin {
-    fn score(&self, o: &Offspring) -> Scores {
-        let verdict = fame_geom::stability(&o.shape, &Default::default());
-        Scores {
-            plausibility: (verdict.margin / o.shape.diagonal()).max(0.0),
-            multi_functionality: o.shape.labels().len() as u32,
-            per_category: Vec::new(),
-        }
-    }
-}
+use crate::Margin;
 
 fn fixtures() -> Vec<Shape> {
     let mut shapes = vec![

@@ -3,3 +3,20 @@
 mod generation;
 mod lineage;
 mod run;
+
+use fame_evolve::{Fitness, Offspring, Scores};
+
+/// A geometric stand-in for a functionality model (tests only): the stability margin
+/// relative to the diagonal, and the number of distinct labels as "multi-functionality".
+pub(crate) struct Margin;
+
+impl Fitness for Margin {
+    fn score(&self, o: &Offspring) -> Scores {
+        let verdict = fame_geom::stability(&o.shape, &Default::default());
+        Scores {
+            plausibility: (verdict.margin / o.shape.diagonal()).max(0.0),
+            multi_functionality: o.shape.labels().len() as u32,
+            per_category: Vec::new(),
+        }
+    }
+}

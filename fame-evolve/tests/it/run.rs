@@ -4,21 +4,10 @@ use std::collections::BTreeSet;
 use std::path::Path;
 
 use fame_evolve::run::{RankingName, Run, RunConfig};
-use fame_evolve::{BoxDiversity, Fitness, Offspring, Scores, TopK};
+use fame_evolve::{BoxDiversity, TopK};
 use fame_geom::{Shape, testutil};
 
-struct Margin;
-
-impl Fitness for Margin {
-    fn score(&self, o: &Offspring) -> Scores {
-        let verdict = fame_geom::stability(&o.shape, &Default::default());
-        Scores {
-            plausibility: (verdict.margin / o.shape.diagonal()).max(0.0),
-            multi_functionality: o.shape.labels().len() as u32,
-            per_category: Vec::new(),
-        }
-    }
-}
+use crate::Margin;
 
 fn parents() -> Vec<Shape> {
     let mut shapes = vec![

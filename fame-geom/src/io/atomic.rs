@@ -45,6 +45,24 @@ impl Limits {
     }
 }
 
+/// The in-memory file `bytes` as UTF-8 text, refusing it past `limits.max_file_bytes` or when it
+/// is not UTF-8; `format` names the file kind in the message ("MJCF", "OFF").
+pub(crate) fn limited_text<'a>(
+    bytes: &'a [u8],
+    path: &Path,
+    limits: &Limits,
+    format: &str,
+) -> Result<&'a str> {
+    Limits::check(
+        path,
+        "file size in bytes",
+        bytes.len() as u64,
+        limits.max_file_bytes,
+    )?;
+    std::str::from_utf8(bytes)
+        .map_err(|e| GeomError::parse(path, "text", format!("{format} file is not UTF-8: {e}")))
+}
+
 /// Reads a whole file, refusing files larger than `limits.max_file_bytes`.
 pub fn read_file_limited(path: &Path, limits: &Limits) -> Result<Vec<u8>> {
     let metadata = std::fs::metadata(path).map_err(|e| GeomError::io(path, e))?;

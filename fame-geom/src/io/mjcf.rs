@@ -155,14 +155,7 @@ pub fn read_mjcf_slice(
     limits: &Limits,
     mesh_bytes: &mut dyn FnMut(&Path) -> Result<Vec<u8>>,
 ) -> Result<MjcfImport> {
-    Limits::check(
-        path,
-        "file size in bytes",
-        bytes.len() as u64,
-        limits.max_file_bytes,
-    )?;
-    let text = std::str::from_utf8(bytes)
-        .map_err(|e| GeomError::parse(path, "text", format!("MJCF file is not UTF-8: {e}")))?;
+    let text = super::atomic::limited_text(bytes, path, limits, "MJCF")?;
     let document = roxmltree::Document::parse(text)
         .map_err(|e| GeomError::parse(path, "xml", e.to_string()))?;
     Importer::new(path, limits, mesh_bytes).run(&document)

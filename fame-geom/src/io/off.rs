@@ -51,14 +51,7 @@ pub fn read_off_slice(
     seg: Option<(&[u8], &Path)>,
     limits: &Limits,
 ) -> Result<Shape> {
-    Limits::check(
-        path,
-        "file size in bytes",
-        bytes.len() as u64,
-        limits.max_file_bytes,
-    )?;
-    let text = std::str::from_utf8(bytes)
-        .map_err(|e| GeomError::parse(path, "text", format!("OFF file is not UTF-8: {e}")))?;
+    let text = super::atomic::limited_text(bytes, path, limits, "OFF")?;
     let off = parse_off(text, path, limits)?;
     let labels = match seg {
         Some((seg_bytes, seg_path)) => {
