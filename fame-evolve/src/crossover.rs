@@ -669,7 +669,7 @@ pub fn check_validity(offspring: &Offspring, params: &ValidityParams) -> Option<
             }
         }
     }
-    if !attached_and_connected(shape, params) {
+    if !attached_and_connected(shape, &meshes, params) {
         return Some(Rejection::Disconnected);
     }
     if !fame_geom::stability(shape, &params.stability).stable {
@@ -683,7 +683,11 @@ pub fn check_validity(offspring: &Offspring, params: &ValidityParams) -> Option<
 /// diagonal of each other). Placement re-attaches the target's old contacts to the nearest
 /// incoming part, which may be far away: such a contact records an intent, not a joint (the
 /// authors' `hasDetachedParts` makes the same check with 0.04 of the unit frame).
-fn attached_and_connected(shape: &Shape, params: &ValidityParams) -> bool {
+fn attached_and_connected(
+    shape: &Shape,
+    meshes: &[std::cell::OnceCell<Option<TriMesh>>],
+    params: &ValidityParams,
+) -> bool {
     let n = shape.parts.len();
     if n <= 1 {
         return n == 1;
@@ -710,14 +714,47 @@ fn attached_and_connected(shape: &Shape, params: &ValidityParams) -> bool {
         if ra == rb || !checked.insert((a.min(b), a.max(b))) {
             continue;
         }
-        let touching = boxes[a].distance(&boxes[b]) <= tolerance
-            && fame_geom::part_distance(&shape.parts[a], &shape.parts[b]) <= tolerance;
-        if touching {
+        if boxes[a].distance(&boxes[b]) <= tolerance
+            && within(shape, meshes, &boxes, a, b, tolerance)
+        {
             parent[ra] = rb;
         }
     }
     let root = find(&mut parent, 0);
     (1..n).all(|i| find(&mut parent, i) == root)
+}
+
+/// Whether the meshes of parts `a` and `b` come within `tolerance` of each other (the exact
+/// mesh distance of [`fame_geom::part_distance`], with the part meshes built once per
+/// offspring). A sample of one part within `tolerance` of the other's surface proves it
+/// quickly, since samples lie on their part's surface; only pairs without such a sample pay
+/// for the full mesh-to-mesh distance.
+fn within(
+    shape: &Shape,
+    meshes: &[std::cell::OnceCell<Option<TriMesh>>],
+    boxes: &[fame_geom::Aabb],
+    a: usize,
+    b: usize,
+    tolerance: f32,
+) -> bool {
+    let (Some(mesh_a), Some(mesh_b)) = (mesh_of(shape, meshes, a), mesh_of(shape, meshes, b))
+    else {
+        return false;
+    };
+    for (from, onto, onto_box) in [(a, mesh_b, &boxes[b]), (b, mesh_a, &boxes[a])] {
+        let near = onto_box.expanded(tolerance);
+        let proven = shape.parts[from]
+            .samples
+            .iter()
+            .map(|s| s.position)
+            .filter(|p| near.contains(*p))
+            .any(|p| onto.distance_to_local_point(p, false) <= tolerance);
+        if proven {
+            return true;
+        }
+    }
+    let id = fame_geom::math::Pose::IDENTITY;
+    parry3d::query::distance(&id, mesh_a, &id, mesh_b).is_ok_and(|d| d.distance <= tolerance)
 }
 
 /// The key by which duplicates are recognised: the parents and the sorted names of the
@@ -811,4 +848,86 @@ pub(crate) fn crossovers(
     }
     counts.kept = kept.len();
     Ok((kept, counts))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fame_geom::PartTransform;
+    use fame_geom::math::Vector;
+
+    fn library_shape(category: &str, name: &str) -> Option<Shape> {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../data/library")
+            .join(category)
+            .join(format!("{name}.glb"));
+        fame_geom::io::read_glb(&path).ok()
+    }
+
+    /// The sample shortcut of [`within`] agrees with the exact mesh distance, on the mixed
+    /// set's contact pairs with one part moved away by 0 to 6 % of the diagonal.
+    #[test]
+    fn within_agrees_with_the_exact_mesh_distance() {
+        let shapes: Vec<Shape> = [
+            ("chair", "chair_agne_0007"),
+            ("shelf", "shelf_shelves"),
+            ("handcart", "handcart_wheelbarrow"),
+            ("table", "table_lack_0825"),
+        ]
+        .iter()
+        .filter_map(|(c, n)| library_shape(c, n))
+        .collect();
+        assert_eq!(
+            shapes.len(),
+            4,
+            "the mixed set's shapes load from data/library"
+        );
+        let mut compared = 0;
+        let mut near = 0;
+        for shape in &shapes {
+            let diagonal = shape.diagonal();
+            let tolerance = 0.02 * diagonal;
+            for contact in shape.contacts.iter().take(12) {
+                let (Some(a), Some(b)) = (
+                    shape.part_index(contact.parts[0]),
+                    shape.part_index(contact.parts[1]),
+                ) else {
+                    continue;
+                };
+                for (k, offset) in [0.0, 0.01, 0.015, 0.019, 0.021, 0.03, 0.06]
+                    .iter()
+                    .enumerate()
+                {
+                    let mut moved = shape.clone();
+                    let direction = [Vector::X, Vector::Y, Vector::Z, Vector::NEG_Z][k % 4];
+                    moved.parts[b].transform(&PartTransform {
+                        scale: Vector::ONE,
+                        translation: direction * (offset * diagonal),
+                    });
+                    let exact = fame_geom::part_distance(&moved.parts[a], &moved.parts[b]);
+                    if (exact - tolerance).abs() < 1e-4 * diagonal {
+                        continue;
+                    }
+                    let meshes: Vec<std::cell::OnceCell<Option<TriMesh>>> =
+                        moved.parts.iter().map(|_| Default::default()).collect();
+                    let boxes: Vec<fame_geom::Aabb> =
+                        moved.parts.iter().map(|p| p.aabb()).collect();
+                    let fast = within(&moved, &meshes, &boxes, a, b, tolerance);
+                    assert_eq!(
+                        fast,
+                        exact <= tolerance,
+                        "{} parts {a} and {b} moved by {offset}: distance {exact}, tolerance {tolerance}",
+                        shape.name
+                    );
+                    compared += 1;
+                    near += usize::from(fast);
+                }
+            }
+        }
+        // Both answers occur, so the comparison covers the shortcut and the fallback.
+        assert!(
+            compared > 100 && near > 20 && near < compared,
+            "{near} of {compared}"
+        );
+    }
 }
