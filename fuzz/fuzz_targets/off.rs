@@ -1,31 +1,8 @@
 //! OFF + seg: the OFF text, optionally a NUL and the seg file.
 #![no_main]
 
-use std::path::Path;
+#[path = "checks.rs"]
+#[allow(dead_code)] // each target runs one of the checks
+mod checks;
 
-use fame_geom::io::{self, Limits};
-use libfuzzer_sys::fuzz_target;
-
-#[path = "common.rs"]
-mod common;
-
-fuzz_target!(|data: &[u8]| {
-    let (off, seg) = common::split(data);
-    let off_path = Path::new("fuzz.off");
-    let seg_path = Path::new("fuzz.seg");
-    match io::read_off_slice(
-        off,
-        off_path,
-        seg.map(|s| (s, seg_path)),
-        &Limits::default(),
-    ) {
-        Ok(shape) => common::check_loaded(&shape),
-        Err(e) => {
-            let message = e.to_string();
-            assert!(
-                message.contains("fuzz.off") || message.contains("fuzz.seg"),
-                "{message}"
-            );
-        }
-    }
-});
+libfuzzer_sys::fuzz_target!(|data: &[u8]| checks::off(data));

@@ -5,6 +5,7 @@ mod browser;
 mod cli;
 mod commands;
 mod crash;
+mod fuzz_corpora;
 mod gallery;
 mod library;
 
