@@ -21,7 +21,9 @@
 //! **Reverse beam search** ([`KnowledgeBase::partial_match`]): per category, start from all
 //! parts; expand every subset in the beam by removing one part (the first level is the whole
 //! set of single removals, since the beam starts with one subset); keep only connected subsets
-//! (fame-graph) of at least [`PartialParams::min_parts`] parts; the next beam is the
+//! (fame-graph) of at least [`PartialParams::min_parts`] parts — the whole shape too: a shape
+//! whose relation graph is split (a part floating free) is matched by its best connected
+//! subset, and by the whole only when no connected subset can be reached; the next beam is the
 //! `beam_width` best by raw score, stable or not, while the best *stable* subset (fame-geom's
 //! stability test) is kept beside the beam, as the paper does. A subset whose functional space
 //! is obstructed ([`crate::obstruction`]) stays in the beam (removing the obstacle may free
@@ -546,6 +548,7 @@ impl KnowledgeBase {
                 }
             };
             let whole = score(&mut search, full);
+            let whole_connected = graph.is_connected(&full);
             let mut best: Option<Scored> = None;
             let mut best_stable: Option<Scored> = None;
             let mut consider = |s: Scored| {
@@ -559,7 +562,9 @@ impl KnowledgeBase {
                     best_stable = Some(s);
                 }
             };
-            consider(whole);
+            if whole_connected {
+                consider(whole);
+            }
             let mut beam = vec![full];
             let mut seen: HashSet<PartSet> = HashSet::new();
             while !beam.is_empty() {

@@ -28,8 +28,11 @@
     if (text !== undefined && text !== null) e.textContent = text;
     return e;
   }
+  // Two decimals, three near the top of the scale, where the best offspring crowd (0.996 and
+  // 0.999 would both read 1.00).
   function fmt(x) {
-    return typeof x === "number" ? x.toFixed(2) : "–";
+    if (typeof x !== "number") return "–";
+    return x.toFixed(x >= 0.95 && x < 1 ? 3 : 2);
   }
   function toast(message, error) {
     const t = $("toast");

@@ -70,7 +70,7 @@ fn partial_match_equals_the_baseline_on_the_library() {
     println!("largest best-subset raw-score difference to the baseline: {worst:e}");
 }
 
-/// The best subset by brute force over every connected subset (and the whole shape), with the
+/// The best subset by brute force over every connected subset (the whole shape included), with the
 /// validity rules of `partial_match`: `(best raw, best stable raw)`, unobstructed only.
 fn exhaustive(
     kb: &KnowledgeBase,
@@ -87,7 +87,7 @@ fn exhaustive(
     for mask in 1u32..(1 << n) {
         let set = PartSet::from_indices((0..n).filter(|i| mask >> i & 1 == 1));
         let whole = set.len() == n;
-        if !whole && (set.len() < params.min_parts || !graph.is_connected(&set)) {
+        if !graph.is_connected(&set) || (!whole && set.len() < params.min_parts) {
             continue;
         }
         let parts: Vec<usize> = set.iter().collect();
@@ -194,6 +194,53 @@ fn removing_a_part_from_the_best_subset_never_scores_above_it() {
         }
     }
     assert!(checked > 0);
+}
+
+/// A part floated free (moved up by 20 % of the diagonal, its contacts gone, as a re-import
+/// would find them) splits the relation graph: no category's best match may then use it, since
+/// only connected subsets count and the rest of the shape is one removal away.
+#[test]
+fn a_floating_part_never_belongs_to_the_best_match() {
+    let Some((kb, _)) = trained() else { return };
+    let Some(lib) = library() else { return };
+    let mut checked = 0;
+    for shape in lib.iter().filter(|s| s.parts.len() >= 3).step_by(7) {
+        let Some(largest) = shape
+            .parts
+            .iter()
+            .max_by(|a, b| a.mesh.area().total_cmp(&b.mesh.area()))
+            .map(|p| p.id)
+        else {
+            continue;
+        };
+        let mut floated = shape.clone();
+        let lift = PartTransform::from_translation(Vector::new(0.0, 0.0, 0.2 * shape.diagonal()));
+        if let Some(p) = floated.part_mut(largest) {
+            p.transform(&lift);
+        }
+        floated.contacts.retain(|c| !c.parts.contains(&largest));
+        let graph = RelationGraph::from_shape(&floated).expect("graph");
+        let index = floated.part_index(largest).expect("the floated part");
+        let mut rest = graph.parts();
+        rest.remove(index);
+        if !graph.is_connected(&rest) {
+            continue; // the part held the shape together: nothing connected is one step away
+        }
+        let m = kb
+            .partial_match(&floated, &PartialParams::default())
+            .expect("partial match");
+        for c in &m.categories {
+            assert!(
+                !c.best.parts.contains(&index),
+                "{}: {} matched with the floating part",
+                shape.name,
+                c.category
+            );
+        }
+        checked += 1;
+    }
+    println!("{checked} shapes checked");
+    assert!(checked >= 5, "{checked}");
 }
 
 /// Translation and uniform scale: the descriptors live in a unit frame, so scores move only
