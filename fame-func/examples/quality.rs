@@ -13,7 +13,8 @@
 //!    shapes against broken variants of them: supports removed, the largest part floated up
 //!    by 20 % of the diagonal, the largest seat or top shrunk to a tenth. By default the
 //!    whole-shape score is used; `--partial` uses the reverse beam-search partial matching
-//!    (slower).
+//!    (slower), on shapes whose contacts are those that still touch (as an import would
+//!    detect them), so a part moved or shrunk away from the rest is detached.
 //!
 //! `cargo run --release -p fame-func --example quality -- [--partial | --partial-every N]
 //! [--label-grid] [--labels-only] [--k N] [--absent-as-zero] [--paper] [library dir]`
@@ -140,9 +141,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if partial && evaluated.len() % partial_every.max(1) == 1 % partial_every.max(1) {
             let pp = PartialParams::default();
             let e = plaus.entry("partial (kb default)".into()).or_default();
-            e.real.push(kb.partial_match(shape, &pp)?.plausibility);
+            e.real.push(
+                kb.partial_match(&touching_contacts(shape), &pp)?
+                    .plausibility,
+            );
             for (kind, v) in &variants {
-                let p = kb.partial_match(v, &pp)?.plausibility;
+                let p = kb.partial_match(&touching_contacts(v), &pp)?.plausibility;
                 e.broken.entry(kind).or_default().push(p);
             }
         }
@@ -377,6 +381,21 @@ impl Accuracy {
             .collect();
         println!("  most frequent confusions (raw): {}", list.join(", "));
     }
+}
+
+/// The shape with only the contacts whose two parts still touch, within the contact
+/// detector's tolerance (1 % of the diagonal), as importing the shape would find them: a part
+/// moved or shrunk away from its neighbours is then detached in the relation graph that
+/// partial matching walks (the real shapes keep all their contacts).
+fn touching_contacts(shape: &Shape) -> Shape {
+    let tolerance = fame_geom::ContactParams::default().tolerance_fraction * shape.diagonal();
+    let mut s = shape.clone();
+    s.contacts
+        .retain(|c| match (shape.part(c.parts[0]), shape.part(c.parts[1])) {
+            (Some(a), Some(b)) => fame_geom::part_distance(a, b) <= tolerance,
+            _ => false,
+        });
+    s
 }
 
 /// The broken variants of a shape that exist for it: supports removed (when it has support
