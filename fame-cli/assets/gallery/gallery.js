@@ -360,8 +360,37 @@
     updatePicks();
     renderAll();
   }
+  // The picks live in the address too (#picks=G-r1,r2), so a reload keeps them and the
+  // file:// page can hand them to the served page.
+  function picksFragment() {
+    const p = state.picks;
+    return p.ranks.size ? `picks=${p.generation}-${[...p.ranks].sort((a, b) => a - b).join(",")}` : "";
+  }
+  function writePicksHash() {
+    const parts = location.hash.replace(/^#/, "").split("&").filter((x) => x && !x.startsWith("picks="));
+    const picks = picksFragment();
+    if (picks) parts.push(picks);
+    const url = parts.length ? `#${parts.join("&")}` : location.pathname + location.search;
+    try {
+      history.replaceState(null, "", url);
+    } catch (_) { /* some file:// contexts refuse; picks then last until reload */ }
+  }
+  function readPicksHash() {
+    const m = /(?:^#|&)picks=(\d+)-([\d,]+)/.exec(location.hash);
+    if (!m) return;
+    const g = Number(m[1]);
+    const gen = data.generations.find((x) => x.index === g);
+    if (!gen) return;
+    const ranks = new Set(gen.cards.map((c) => c.rank));
+    const picked = m[2].split(",").filter(Boolean).map(Number).filter((r) => ranks.has(r));
+    if (picked.length) state.picks = { generation: g, ranks: new Set(picked) };
+  }
   function updatePicks() {
     const n = state.picks.ranks.size;
+    writePicksHash();
+    const link = $("serve-link");
+    link.hidden = !fromDisk || n < 2;
+    link.href = `http://127.0.0.1:8765/#${picksFragment()}`;
     const status = $("pick-status");
     status.classList.toggle("active", n > 0);
     status.textContent = n
@@ -413,6 +442,8 @@
       });
       if (!response.ok) throw new Error((await response.text()) || response.statusText);
       const made = await response.json();
+      state.picks = { generation: null, ranks: new Set() };
+      writePicksHash();
       try {
         sessionStorage.setItem("fame-new-generation", JSON.stringify({ run: data.run, index: made.index, offspring: made.offspring }));
       } catch (_) { /* private mode: no highlight */ }
@@ -557,6 +588,7 @@
   $("viewer-close").addEventListener("click", closeViewer);
   document.addEventListener("keydown", (e) => e.key === "Escape" && closeViewer());
 
+  readPicksHash();
   updatePicks();
   renderAll();
   // After "Evolve", greet the new generation.

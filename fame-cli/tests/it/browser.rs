@@ -395,9 +395,20 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
     );
     driver.click("#viewer-close");
 
-    // Two picks, then "Evolve" through fame serve: generation 2 appears.
+    // Two picks, then "Evolve" through fame serve: generation 2 appears. The first is ticked,
+    // the second comes from the address (#picks=G-r1,r2, as the file:// page's "Open in fame
+    // serve" link hands them over) after a reload.
     driver.click("#card-1-0 .pick input");
-    driver.click("#card-1-1 .pick input");
+    let hash = driver.js("return location.hash;");
+    assert_eq!(hash, json!("#picks=1-0"), "a pick is kept in the address");
+    driver.js("history.replaceState(null, '', '#picks=1-0,1'); setTimeout(() => location.reload(), 0); return true;");
+    driver.wait_for(
+        "two picks restored from the address",
+        "const a = document.querySelector('#card-1-0 .pick input');
+         const b = document.querySelector('#card-1-1 .pick input');
+         return !!a && !!b && a.checked && b.checked;",
+        Duration::from_secs(30),
+    );
     driver.wait_for(
         "the evolve button",
         "const b = document.getElementById('evolve'); return !b.hidden && !b.disabled;",
