@@ -118,8 +118,15 @@ fn the_gallery_references_every_shape_and_every_reference_exists() {
     assert!(page.contains("vendor/model-viewer-umd.min.js"));
     assert!(run_dir.join("vendor/LICENSE-model-viewer").is_file());
     assert!(run_dir.join("vendor/LICENSE-three.js").is_file());
-    // No CDN: nothing on the page or in its script points off the machine.
-    assert!(!page.contains("https://") && !page.contains("http://"));
+    // No CDN: nothing on the page or in its script points off the machine (the one http
+    // link is the "Open in fame serve" link to the loopback server).
+    assert!(!page.contains("https://"));
+    assert!(
+        page.match_indices("http://")
+            .all(|(at, _)| page[at..].starts_with("http://127.0.0.1:")),
+        "a link off the machine"
+    );
+    assert!(page.contains("http://127.0.0.1:8765/#"));
     // The selection format and the server endpoint are wired in.
     assert!(page.contains("fame-selection/1") && page.contains("/api/evolve"));
 
