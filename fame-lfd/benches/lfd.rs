@@ -1,5 +1,6 @@
-//! Benchmarks: the descriptor of a real IKEA mesh, one distance (single thread), and the
-//! distance matrix of 100 shapes of the shipped library.
+//! Benchmarks: the descriptor of a real IKEA mesh and of the 35k-triangle library chair
+//! `chair_agne_0007` (the size of an evolved offspring), one distance (single thread), and
+//! the distance matrix of 100 shapes of the shipped library.
 //!
 //! `FAME_SHARED` overrides the shared folder (default `../shared` from the workspace); the
 //! box-chair fixture stands in for the IKEA mesh when it is absent.
@@ -76,6 +77,16 @@ fn bench(c: &mut Criterion) {
     g.bench_function(&name, |b| {
         b.iter(|| LightFieldDescriptor::from_shape(black_box(&chair)))
     });
+    let agne =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data/library/chair/chair_agne_0007.glb");
+    match fame_geom::io::read_glb(&agne) {
+        Ok(shape) => {
+            g.bench_function("chair_agne_0007", |b| {
+                b.iter(|| LightFieldDescriptor::from_shape(black_box(&shape)))
+            });
+        }
+        Err(e) => eprintln!("{}: {e}; skipping its descriptor bench", agne.display()),
+    }
     g.finish();
 
     let a = LightFieldDescriptor::from_shape(&chair).expect("chair descriptor");

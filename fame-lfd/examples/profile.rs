@@ -8,7 +8,12 @@
 //!
 //! `desc N` times N descriptors of the IKEA chair `chair_agam_0005` (the box chair when the
 //! shared folder is absent; `FAME_SHARED` overrides it), `dist N` times 500 N distances
-//! between it and the box table; no mode does both.
+//! between it and the box table; no mode does both. A third argument names a `.glb` shape
+//! to use instead of the IKEA chair, for example the 35k-triangle library chair:
+//!
+//! ```sh
+//! target/release/examples/profile desc 20 data/library/chair/chair_agne_0007.glb
+//! ```
 
 use fame_geom::testutil::{box_chair, box_table};
 use fame_lfd::LightFieldDescriptor;
@@ -19,12 +24,23 @@ fn main() {
     let shared = std::env::var_os("FAME_SHARED")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared"));
-    let path = shared.join("data/ikea-furniture/objects/chair_agam_0005.xml");
-    let shape = match fame_geom::io::read_mjcf(&path) {
-        Ok(import) => import.shape,
-        Err(e) => {
-            eprintln!("{}: {e}; using the box chair", path.display());
-            box_chair()
+    let shape = match std::env::args().nth(3) {
+        Some(glb) => match fame_geom::io::read_glb(std::path::Path::new(&glb)) {
+            Ok(shape) => shape,
+            Err(e) => {
+                eprintln!("{glb}: {e}");
+                std::process::exit(1);
+            }
+        },
+        None => {
+            let path = shared.join("data/ikea-furniture/objects/chair_agam_0005.xml");
+            match fame_geom::io::read_mjcf(&path) {
+                Ok(import) => import.shape,
+                Err(e) => {
+                    eprintln!("{}: {e}; using the box chair", path.display());
+                    box_chair()
+                }
+            }
         }
     };
     let triangles: usize = shape.parts.iter().map(|p| p.mesh.triangles().len()).sum();

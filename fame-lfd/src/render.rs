@@ -22,10 +22,13 @@ pub(crate) const FG: u8 = 0;
 pub(crate) const BG: u8 = 255;
 
 /// Triangles normalised as v1.8 does: bounding-box centre at the origin, largest extent 1,
-/// then converted to `f32` as `glVertex3d` does.
+/// then converted to `f32` as `glVertex3d` does. The vertices are stored per coordinate, so
+/// that the per-view transform runs over whole lanes.
 #[derive(Clone, Debug)]
 pub(crate) struct NormalisedMesh {
-    pub(crate) vertices: Vec<[f32; 3]>,
+    pub(crate) xs: Vec<f32>,
+    pub(crate) ys: Vec<f32>,
+    pub(crate) zs: Vec<f32>,
     pub(crate) triangles: Vec<[u32; 3]>,
 }
 
@@ -52,12 +55,16 @@ impl NormalisedMesh {
             return Err(LfdError::DegenerateGeometry { extent });
         }
         let scale = 1.0 / extent;
-        let vertices = vertices
-            .iter()
-            .map(|v| [0, 1, 2].map(|k| ((v[k] + translate[k]) * scale) as f32))
-            .collect();
+        let coord = |k: usize| -> Vec<f32> {
+            vertices
+                .iter()
+                .map(|v| ((v[k] + translate[k]) * scale) as f32)
+                .collect()
+        };
         Ok(NormalisedMesh {
-            vertices,
+            xs: coord(0),
+            ys: coord(1),
+            zs: coord(2),
             triangles,
         })
     }
@@ -136,11 +143,19 @@ fn look_at_rows(eye: [f64; 3]) -> [[f32; 4]; 2] {
     [[side[0], side[1], side[2], tx], [up[0], up[1], up[2], ty]]
 }
 
-/// Reusable buffers for rendering.
+/// Reusable buffers for rendering: the snapped vertices of the current view.
 #[derive(Default)]
 pub(crate) struct Rasterizer {
-    snapped: Vec<[i64; 2]>,
+    xy: Vec<[i32; 2]>,
+    /// The snapped vertices when a view has coordinates beyond [`SNAP_LIMIT`].
+    far: Vec<[i64; 2]>,
 }
+
+/// Snapped coordinates below this magnitude (1/256 pixel, 2^14 pixels) are rasterised in
+/// the fast paths of [`fill_fast`]; a view with any vertex beyond it takes [`fill_triangle`]
+/// for all its triangles. (A normalised mesh stays within 0.87 of the origin, about 5 % of
+/// the image from its border, so this never happens for finite input.)
+const SNAP_LIMIT: f32 = 4_194_304.0;
 
 impl Rasterizer {
     /// Renders the silhouette seen from `eye` into `image` (row 0 at the bottom; [`FG`] for
@@ -155,24 +170,58 @@ impl Rasterizer {
         image.fill(BG);
         ext.fill((0, 0));
         let rows = look_at_rows(eye);
-        self.snapped.clear();
-        self.snapped.extend(mesh.vertices.iter().map(|v| {
-            let x = rows[0][0] * v[0] + rows[0][1] * v[1] + rows[0][2] * v[2] + rows[0][3];
-            let y = rows[1][0] * v[0] + rows[1][1] * v[1] + rows[1][2] * v[2] + rows[1][3];
-            // glOrtho(-1, 1, -1, 1, 0, 2) keeps x and y; the window framebuffer flips y.
-            let xw = x * 128.0 + 128.0;
-            let yw = y * -128.0 + 128.0;
-            [rint((xw - 0.5) * 256.0), rint((yw - 0.5) * 256.0)]
-        }));
-        for t in &mesh.triangles {
-            let p = [
-                self.snapped[t[0] as usize],
-                self.snapped[t[1] as usize],
-                self.snapped[t[2] as usize],
-            ];
-            fill_triangle(p, image, ext);
+        if self.snap(mesh, &rows) {
+            for t in &mesh.triangles {
+                fill_fast(t.map(|i| self.xy[i as usize]), image, ext);
+            }
+        } else {
+            self.far.clear();
+            self.far.extend(
+                (0..mesh.xs.len())
+                    .map(|i| snap_vertex(&rows, [mesh.xs[i], mesh.ys[i], mesh.zs[i]]))
+                    .map(|[x, y]| [rint(x), rint(y)]),
+            );
+            for t in &mesh.triangles {
+                let p = t.map(|i| self.far[i as usize]);
+                fill_triangle(p, image, ext);
+            }
         }
     }
+
+    /// Snaps every vertex into `xy`; false when some coordinate is not below
+    /// [`SNAP_LIMIT`] (or is NaN), in which case `xy` is not to be used.
+    fn snap(&mut self, mesh: &NormalisedMesh, rows: &[[f32; 4]; 2]) -> bool {
+        let n = mesh.xs.len();
+        self.xy.resize(n, [0; 2]);
+        let mut ok = true;
+        let input = mesh.xs.iter().zip(&mesh.ys).zip(&mesh.zs);
+        for (((&x, &y), &z), out) in input.zip(self.xy.iter_mut()) {
+            let [sx, sy] = snap_vertex(rows, [x, y, z]);
+            ok &= (sx.abs() < SNAP_LIMIT) & (sy.abs() < SNAP_LIMIT);
+            *out = [rint_small(sx), rint_small(sy)];
+        }
+        ok
+    }
+}
+
+/// A vertex in memory coordinates before snapping, 1/256 pixel units (y down).
+#[inline(always)]
+fn snap_vertex(rows: &[[f32; 4]; 2], v: [f32; 3]) -> [f32; 2] {
+    let x = rows[0][0] * v[0] + rows[0][1] * v[1] + rows[0][2] * v[2] + rows[0][3];
+    let y = rows[1][0] * v[0] + rows[1][1] * v[1] + rows[1][2] * v[2] + rows[1][3];
+    // glOrtho(-1, 1, -1, 1, 0, 2) keeps x and y; the window framebuffer flips y.
+    let xw = x * 128.0 + 128.0;
+    let yw = y * -128.0 + 128.0;
+    [(xw - 0.5) * 256.0, (yw - 0.5) * 256.0]
+}
+
+/// [`rint`] for |v| < 2^22 (any value otherwise), in integer arithmetic that vectorises:
+/// v + 1.5 × 2^23 rounds to an integer in [2^23, 2^24], where consecutive floats are
+/// consecutive integers, so its bits minus those of 1.5 × 2^23 are `(v + M) - M`.
+#[inline(always)]
+fn rint_small(v: f32) -> i32 {
+    const MAGIC: f32 = 12_582_912.0;
+    (v + MAGIC).to_bits() as i32 - MAGIC.to_bits() as i32
 }
 
 /// Round half to even, as `f32::round_ties_even` (which calls `rintf` without SSE4.1):
@@ -284,18 +333,267 @@ fn fill_triangle_with(mut p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents,
     }
 }
 
-/// Fills columns `lo..=hi` of memory row `mem_row` and widens its extent.
-#[inline]
-fn fill_span(image: &mut [u8], ext: &mut Extents, mem_row: usize, lo: i64, hi: i64) {
-    let start = mem_row * IMAGE_SIZE;
-    image[start + lo as usize..=start + hi as usize].fill(FG);
+/// Fills one triangle given in snapped memory coordinates of magnitude below
+/// [`SNAP_LIMIT`]: the same pixels as [`fill_triangle`], with cheap paths for the small
+/// triangles that dominate high-poly meshes. A triangle whose bounding box holds no pixel
+/// centre is dropped before anything else is computed, and so is one whose candidate
+/// pixels are all covered already (drawing it again changes neither pixels nor extents);
+/// a box at most eight columns wide tests its pixel centres row by row in `i32`; wider ones
+/// fill spans whose bounds step from row to row exactly.
+#[inline(always)]
+fn fill_fast(p: [[i32; 2]; 3], image: &mut [u8], ext: &mut Extents) {
+    const LAST: i32 = IMAGE_SIZE as i32 - 1;
+    let (xa, xb, xc) = (p[0][0], p[1][0], p[2][0]);
+    let (min_x, max_x) = (xa.min(xb).min(xc), xa.max(xb).max(xc));
+    // Pixel-centre columns in [min_x, max_x]: ceil(min_x / 256) ..= floor(max_x / 256).
+    let (c0, c1) = ((min_x + 255) >> 8, max_x >> 8);
+    if c0 > c1 {
+        return;
+    }
+    let (ya, yb, yc) = (p[0][1], p[1][1], p[2][1]);
+    let (min_y, max_y) = (ya.min(yb).min(yc), ya.max(yb).max(yc));
+    let (r0, r1) = ((min_y + 255) >> 8, max_y >> 8);
+    if r0 > r1 || c1 < 0 || c0 > LAST || r1 < 0 || r0 > LAST {
+        return;
+    }
+    let (col0, col1, row0, row1) = (c0.max(0), c1.min(LAST), r0.max(0), r1.min(LAST));
+    let (w, h) = (max_x - min_x, max_y - min_y);
+    if w < 4 * 256 && h < 65_536 {
+        fill_narrow::<4>(p, col0, col1, row0, row1, image, ext);
+    } else if w < 8 * 256 && h < 65_536 {
+        fill_narrow::<8>(p, col0, col1, row0, row1, image, ext);
+    } else {
+        let p = p.map(|q| q.map(i64::from));
+        let [col0, col1, row0, row1] = [col0, col1, row0, row1].map(i64::from);
+        fill_wide(p, col0, col1, row0, row1, image, ext);
+    }
+}
+
+/// The vertices in counter-clockwise order (positive area, y down), or `None` for a
+/// degenerate triangle; the products fit in `i32` for the triangles [`fill_fast`] passes
+/// here (width below 2^11 and height below 2^16).
+#[inline(always)]
+fn oriented(mut p: [[i32; 2]; 3]) -> Option<[[i32; 2]; 3]> {
+    let area =
+        (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
+    if area == 0 {
+        return None;
+    }
+    if area < 0 {
+        p.swap(1, 2);
+    }
+    Some(p)
+}
+
+/// Bytes `at..at + L` of `image` as the low bytes of a little-endian word whose other
+/// bytes are [`BG`].
+#[inline(always)]
+fn load<const L: usize>(image: &[u8], at: usize) -> u64 {
+    let mut w = [BG; 8];
+    w[..L].copy_from_slice(&image[at..at + L]);
+    u64::from_le_bytes(w)
+}
+
+/// A triangle whose bounding box is narrower than `L` pixels (so it holds at most `L`
+/// pixel-centre columns; `L` is 4 or 8) and lower than 256 pixels, clipped to columns
+/// `col0..=col1` and rows `row0..=row1` of the image.
+///
+/// Each row is read as `L` bytes from column `s = min(col0, 256 - L)`; rows whose candidate
+/// pixels are all covered are skipped, and the whole triangle when every row is. The edge
+/// functions are then evaluated at the `L` pixel centres from `s` of each remaining row, in
+/// `i32` (every value stays below 2^30): a pixel centre outside the bounding box is outside
+/// the triangle, so the lanes beyond `col0..=col1` need no mask. With `f = E + bias - 1`
+/// per edge, a pixel is inside when all three `f` are non-negative, that is when the sign
+/// bit of `f0 | f1 | f2` is clear.
+#[inline(always)]
+fn fill_narrow<const L: usize>(
+    p: [[i32; 2]; 3],
+    col0: i32,
+    col1: i32,
+    row0: i32,
+    row1: i32,
+    image: &mut [u8],
+    ext: &mut Extents,
+) {
+    const _: () = assert!(FG == 0 && BG == 255);
+    let s = col0.min((IMAGE_SIZE - L) as i32);
+    let (c0, c1, su) = (col0 as usize, col1 as usize, s as usize);
+    // Bytes col0..=col1 of the word at s (a covered run reads as zero bytes).
+    let span = u64::MAX >> (8 * (7 - (c1 - c0))) << (8 * (c0 - su));
+    let row_at = |row: i32| (IMAGE_SIZE - 1 - row as usize) * IMAGE_SIZE + su;
+    let mut first = row0;
+    while load::<L>(image, row_at(first)) & span == 0 {
+        if first == row1 {
+            return;
+        }
+        first += 1;
+    }
+    let Some(p) = oriented(p) else {
+        return;
+    };
+    let mut f = [[0i32; L]; 3];
+    let mut step_r = [0i32; 3];
+    for k in 0..3 {
+        let (a, b) = (p[k], p[(k + 1) % 3]);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let bias = i32::from(dy < 0 || (dy == 0 && dx < 0));
+        let f0 = dx * (first * 256 - a[1]) - dy * (s * 256 - a[0]) + bias - 1;
+        for (j, l) in f[k].iter_mut().enumerate() {
+            *l = f0 - 256 * dy * j as i32;
+        }
+        step_r[k] = 256 * dx;
+    }
+    for row in first..=row1 {
+        // 0xff for a pixel left as it is, 0 for a covered one.
+        let mut keep = [BG; 8];
+        for (j, byte) in keep.iter_mut().take(L).enumerate() {
+            *byte = ((f[0][j] | f[1][j] | f[2][j]) >> 31) as u8;
+        }
+        let keep = u64::from_le_bytes(keep);
+        if keep != u64::MAX {
+            let at = row_at(row);
+            let w = (load::<L>(image, at) & keep).to_le_bytes();
+            image[at..at + L].copy_from_slice(&w[..L]);
+            let inside = !keep;
+            let lo = su + (inside.trailing_zeros() / 8) as usize;
+            let hi = su + ((63 - inside.leading_zeros()) / 8) as usize;
+            widen(ext, IMAGE_SIZE - 1 - row as usize, lo as u16, hi as u16 + 1);
+        }
+        for (lanes, step) in f.iter_mut().zip(step_r) {
+            for l in lanes {
+                *l += step;
+            }
+        }
+    }
+}
+
+/// The column bound one edge puts on the spans of [`fill_wide`], stepped exactly from row to
+/// row: `q = floor(n / d)` and `r = n mod d` of a numerator `n` that grows by a fixed step
+/// per row (`step = qd d + rd`, `0 <= rd < d`).
+struct Stepper {
+    q: i64,
+    r: i64,
+    d: i64,
+    qd: i64,
+    rd: i64,
+}
+
+impl Stepper {
+    fn new(n: i64, d: i64, step: i64) -> Self {
+        Stepper {
+            q: n.div_euclid(d),
+            r: n.rem_euclid(d),
+            d,
+            qd: step.div_euclid(d),
+            rd: step.rem_euclid(d),
+        }
+    }
+
+    #[inline(always)]
+    fn next(&mut self) {
+        self.q += self.qd;
+        self.r += self.rd;
+        if self.r >= self.d {
+            self.r -= self.d;
+            self.q += 1;
+        }
+    }
+}
+
+/// How an edge bounds the spans of [`fill_wide`].
+#[derive(Clone, Copy, PartialEq)]
+enum Side {
+    /// The span starts at `q + 1` or later.
+    Lo,
+    /// The span ends at `q` or earlier.
+    Hi,
+    /// A horizontal edge: the row is empty when `q <= 0`.
+    Flat,
+}
+
+/// A wide triangle (any size) over the clipped box `col0..=col1 × row0..=row1`, as the span
+/// loop of [`fill_triangle_with`] computes it, with the per-row divisions replaced by exact
+/// integer stepping.
+fn fill_wide(
+    mut p: [[i64; 2]; 3],
+    col0: i64,
+    col1: i64,
+    row0: i64,
+    row1: i64,
+    image: &mut [u8],
+    ext: &mut Extents,
+) {
+    const ONE: i64 = 256;
+    let area =
+        (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
+    if area == 0 {
+        return;
+    }
+    if area < 0 {
+        p.swap(1, 2);
+    }
+    let mut bounds: [(Side, Stepper); 3] = std::array::from_fn(|k| {
+        let (a, b) = (p[k], p[(k + 1) % 3]);
+        let (dx, dy, x0, y0) = (b[0] - a[0], b[1] - a[1], a[0], a[1]);
+        let bias = i64::from(dy < 0 || (dy == 0 && dx < 0));
+        // Column c is inside the edge when A + B c > 0, with B = -256 dy and
+        // A = dx (256 row - y0) + dy x0 + bias growing by 256 dx per row.
+        let a0 = dx * (row0 * ONE - y0) + dy * x0 + bias;
+        let b0 = -ONE * dy;
+        if b0 > 0 {
+            // The smallest c with b c > -a: floor(-a / b) + 1.
+            (Side::Lo, Stepper::new(-a0, b0, -ONE * dx))
+        } else if b0 < 0 {
+            // The largest c with -b c < a: floor((a - 1) / -b).
+            (Side::Hi, Stepper::new(a0 - 1, -b0, ONE * dx))
+        } else {
+            let flat = Stepper {
+                q: a0,
+                r: 0,
+                d: i64::MAX,
+                qd: ONE * dx,
+                rd: 0,
+            };
+            (Side::Flat, flat)
+        }
+    });
+    for row in row0..=row1 {
+        let (mut lo, mut hi) = (col0, col1);
+        for (side, b) in &mut bounds {
+            match side {
+                Side::Lo => lo = lo.max(b.q + 1),
+                Side::Hi => hi = hi.min(b.q),
+                Side::Flat => {
+                    if b.q <= 0 {
+                        hi = lo - 1;
+                    }
+                }
+            }
+            b.next();
+        }
+        if lo <= hi {
+            fill_span(image, ext, IMAGE_SIZE - 1 - row as usize, lo, hi);
+        }
+    }
+}
+
+/// Widens the extent of memory row `mem_row` to cover columns `lo..end`.
+#[inline(always)]
+fn widen(ext: &mut Extents, mem_row: usize, lo: u16, end: u16) {
     let e = &mut ext[mem_row];
-    let (lo, end) = (lo as u16, hi as u16 + 1);
     *e = if e.0 < e.1 {
         (e.0.min(lo), e.1.max(end))
     } else {
         (lo, end)
     };
+}
+
+/// Fills columns `lo..=hi` of memory row `mem_row` and widens its extent.
+#[inline]
+fn fill_span(image: &mut [u8], ext: &mut Extents, mem_row: usize, lo: i64, hi: i64) {
+    let start = mem_row * IMAGE_SIZE;
+    image[start + lo as usize..=start + hi as usize].fill(FG);
+    widen(ext, mem_row, lo as u16, hi as u16 + 1);
 }
 
 #[cfg(test)]
@@ -456,6 +754,138 @@ mod tests {
                 let expect = (2..5).contains(&x) && (3..=5).contains(&y);
                 assert_eq!(covered(x, y), expect, "x={x} y={y}");
             }
+        }
+    }
+
+    #[test]
+    fn rint_small_equals_rint_below_the_limit() {
+        let mut v = -SNAP_LIMIT;
+        let mut checked = 0u64;
+        // Every float step near the limit, ties and their neighbours everywhere.
+        while v < SNAP_LIMIT {
+            let u = v.next_up();
+            if u.abs() < SNAP_LIMIT {
+                assert_eq!(i64::from(rint_small(u)), rint(u), "{u}");
+                checked += 1;
+            }
+            let a = v.abs();
+            v = if a > 4_194_000.0 {
+                u
+            } else if a < 4.0 {
+                v + 1.0 / 128.0
+            } else {
+                v + a / 997.0 + 0.5
+            };
+        }
+        for i in -5000..5000 {
+            for f in [0.0f32, 0.25, 0.5, 0.75, 0.499_999_97, 0.500_000_06] {
+                let v = i as f32 * 37.0 + f;
+                assert_eq!(i64::from(rint_small(v)), rint(v), "{v}");
+            }
+        }
+        assert!(checked > 10_000, "{checked}");
+    }
+
+    /// Triangles of every size class of [`fill_fast`] (sub-pixel, four and eight columns,
+    /// wide), anywhere from off-screen to the image corners, some on the pixel grid or with
+    /// nearly horizontal edges.
+    fn random_triangle(next: &mut impl FnMut(i64) -> i64, t: usize) -> [[i64; 2]; 3] {
+        let size = [200, 600, 1_000, 1_030, 1_500, 2_040, 2_100, 5_000, 30_000][t % 9];
+        let (ox, oy) = (next(72_000) - 4_000, next(72_000) - 4_000);
+        let mut p: [[i64; 2]; 3] = std::array::from_fn(|_| {
+            let mut q = [ox + next(size), oy + next(size)];
+            if next(4) == 0 {
+                q = q.map(|v| v.div_euclid(256) * 256);
+            }
+            q
+        });
+        if next(5) == 0 {
+            p[1] = [p[0][0] + next(size), p[0][1] + next(5) - 2];
+        }
+        p
+    }
+
+    #[test]
+    fn fast_paths_draw_what_the_span_path_draws() {
+        // Sequences of triangles drawn into one image, so that the skipping of covered rows
+        // and triangles is exercised: after each, the fast paths and `fill_triangle` agree
+        // on every pixel and every extent.
+        let mut seed = 0x51af_d7ed_558c_cd1du64;
+        let mut next = move |n: i64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % n as u64) as i64
+        };
+        let mut drawn = 0;
+        for _ in 0..30 {
+            let mut fast = vec![BG; PIXELS];
+            let mut span = vec![BG; PIXELS];
+            let mut ext_fast = [(0u16, 0u16); IMAGE_SIZE];
+            let mut ext_span = [(0u16, 0u16); IMAGE_SIZE];
+            for t in 0..300 {
+                let p = random_triangle(&mut next, t);
+                let q = p.map(|v| v.map(|c| i32::try_from(c).expect("small")));
+                fill_fast(q, &mut fast, &mut ext_fast);
+                fill_triangle(p, &mut span, &mut ext_span);
+                assert!(fast == span, "{p:?}");
+                assert_eq!(ext_fast, ext_span, "{p:?}");
+            }
+            assert_eq!(ext_fast, crate::features::row_extents(&fast));
+            drawn += fast.iter().filter(|&&v| v == FG).count();
+        }
+        assert!(drawn > 100_000, "{drawn}");
+    }
+
+    #[test]
+    fn fast_paths_follow_the_reference_rule() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move |n: i64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % n as u64) as i64
+        };
+        for t in 0..900 {
+            let p = random_triangle(&mut next, t);
+            let q = p.map(|v| v.map(|c| i32::try_from(c).expect("small")));
+            let mut img = vec![BG; PIXELS];
+            let mut ext = [(0u16, 0u16); IMAGE_SIZE];
+            fill_fast(q, &mut img, &mut ext);
+            for row in 0..IMAGE_SIZE as i64 {
+                for col in 0..IMAGE_SIZE as i64 {
+                    let mem = (IMAGE_SIZE - 1 - row as usize) * IMAGE_SIZE + col as usize;
+                    let want = covered_reference(p, col * 256, row * 256);
+                    assert_eq!(img[mem] == FG, want, "{t} {p:?} ({col}, {row})");
+                }
+            }
+            assert_eq!(ext, crate::features::row_extents(&img));
+        }
+    }
+
+    #[test]
+    fn a_far_vertex_switches_to_the_generic_path_with_the_same_pixels() {
+        let chair = fame_geom::testutil::box_chair();
+        let mesh = NormalisedMesh::from_shape(&chair).expect("mesh");
+        let mut far = mesh.clone();
+        // An unreferenced vertex beyond the snapping limit: every triangle of the view then
+        // takes `fill_triangle`.
+        far.xs.push(1.0e9);
+        far.ys.push(0.0);
+        far.zs.push(0.0);
+        let mut raster = Rasterizer::default();
+        let rows = look_at_rows(crate::camera::camera_sets()[0][0]);
+        assert!(raster.snap(&mesh, &rows));
+        assert!(!raster.snap(&far, &rows));
+        let (mut a, mut b) = (vec![0u8; PIXELS], vec![0u8; PIXELS]);
+        let mut ext_a = [(0u16, 0u16); IMAGE_SIZE];
+        let mut ext_b = [(0u16, 0u16); IMAGE_SIZE];
+        for eye in &crate::camera::camera_sets()[5][..10] {
+            raster.render(&mesh, *eye, &mut a, &mut ext_a);
+            raster.render(&far, *eye, &mut b, &mut ext_b);
+            assert!(a == b);
+            assert_eq!(ext_a, ext_b);
+            assert!(a.contains(&FG));
         }
     }
 }
