@@ -125,19 +125,26 @@ pub(crate) fn find_radius(extents: &[Extents], centers: &[(f64, f64)]) -> f64 {
 
 /// Scratch buffers for ART.
 pub(crate) struct ArtScratch {
-    weights: Vec<f64>,
-    marked: Vec<bool>,
+    weights: Box<[f64; LUT_PAD * LUT_PAD]>,
+    marked: Box<[bool; LUT_PAD * LUT_PAD]>,
     touched: Vec<u32>,
 }
 
 impl Default for ArtScratch {
     fn default() -> Self {
         ArtScratch {
-            weights: vec![0.0; LUT_PAD * LUT_PAD],
-            marked: vec![false; LUT_PAD * LUT_PAD],
+            weights: Box::new([0.0; LUT_PAD * LUT_PAD]),
+            marked: Box::new([false; LUT_PAD * LUT_PAD]),
             touched: Vec::new(),
         }
     }
+}
+
+/// C's `(int)` truncation of a LUT coordinate, capped at the last LUT index (negative
+/// values and NaN give 0, as `(t as usize).min(LUT_SIZE - 1)`).
+#[inline(always)]
+fn lut_index(t: f64) -> usize {
+    (t as i32).clamp(0, LUT_SIZE as i32 - 1) as usize
 }
 
 /// The 35 ART magnitudes in MPEG-7 order, unquantised.
@@ -160,44 +167,71 @@ pub(crate) fn art(
     let r_radius = LUT_RADIUS / radius;
     let lut = art_lut();
     let mut count = 0usize;
+    let ArtScratch {
+        weights,
+        marked,
+        touched,
+    } = scratch;
+    let (weights, marked) = (&mut **weights, &mut **marked);
     for (y, x0, x1) in rows(ext) {
+        // The row's LUT coordinate, its truncation and fraction: the same values for every
+        // pixel of the row.
+        let ty = (y as f64 - cy) * r_radius + LUT_RADIUS;
+        let iy = lut_index(ty);
+        let dy = ty - iy as f64;
         let row = &img[y * W + x0..y * W + x1];
+        // The cells of the last pixel's splat are marked already.
+        let mut last = usize::MAX;
         for (x, &v) in (x0..).zip(row) {
             if v == BG {
                 continue;
             }
             let tx = (x as f64 - cx) * r_radius + LUT_RADIUS;
-            let ty = (y as f64 - cy) * r_radius + LUT_RADIUS;
-            let (ix, iy) = (tx as usize, ty as usize); // truncation, as C's (int)
-            let (ix, iy) = (ix.min(LUT_SIZE - 1), iy.min(LUT_SIZE - 1));
-            let (dx, dy) = (tx - ix as f64, ty - iy as f64);
+            let ix = lut_index(tx);
+            let dx = tx - ix as f64;
             let base = ix * LUT_PAD + iy;
-            for (cell, w) in [
-                (base, (1.0 - dx) * (1.0 - dy)),
-                (base + LUT_PAD, dx * (1.0 - dy)),
-                (base + 1, (1.0 - dx) * dy),
-                (base + LUT_PAD + 1, dx * dy),
-            ] {
-                if !scratch.marked[cell] {
-                    scratch.marked[cell] = true;
-                    scratch.touched.push(cell as u32);
+            let cells = [base, base + LUT_PAD, base + 1, base + LUT_PAD + 1];
+            if base != last {
+                last = base;
+                for cell in cells {
+                    if !marked[cell] {
+                        marked[cell] = true;
+                        touched.push(cell as u32);
+                    }
                 }
-                scratch.weights[cell] += w;
+            }
+            let w = [
+                (1.0 - dx) * (1.0 - dy),
+                dx * (1.0 - dy),
+                (1.0 - dx) * dy,
+                dx * dy,
+            ];
+            for (cell, w) in cells.into_iter().zip(w) {
+                weights[cell] += w;
             }
             count += 1;
         }
     }
+    // Per basis lane, the sum over the touched cells in order; in blocks of lanes that stay
+    // in registers (each lane's order of additions is unchanged).
+    const BLOCK: usize = 24;
     let mut acc = [0.0f64; 2 * ART_BASIS];
-    for &cell in &scratch.touched {
-        let w = scratch.weights[cell as usize];
-        scratch.weights[cell as usize] = 0.0;
-        scratch.marked[cell as usize] = false;
-        let basis = &lut.cells[cell as usize];
-        for (a, b) in acc.iter_mut().zip(basis) {
-            *a += w * b;
+    for (b, acc) in acc.chunks_exact_mut(BLOCK).enumerate() {
+        let mut sum = [0.0f64; BLOCK];
+        for &cell in touched.iter() {
+            let w = weights[cell as usize];
+            let basis = &lut.cells[cell as usize][b * BLOCK..(b + 1) * BLOCK];
+            for (a, &v) in sum.iter_mut().zip(basis) {
+                *a += w * v;
+            }
         }
+        acc.copy_from_slice(&sum);
     }
-    scratch.touched.clear();
+    for &cell in touched.iter() {
+        weights[cell as usize] = 0.0;
+        marked[cell as usize] = false;
+    }
+    touched.clear();
     if count == 0 {
         return out;
     }
@@ -977,6 +1011,18 @@ mod tests {
         let fd = fourier_descriptor(&img, cx, cy, &mut s);
         // The bridged outline is elongated: a strong second harmonic.
         assert!(fd[1] > 0.05, "{fd:?}");
+    }
+
+    #[test]
+    fn lut_index_truncates_as_the_capped_usize_cast() {
+        let mut values = vec![f64::NAN, f64::INFINITY, -f64::INFINITY, 1e300, -1e300, -0.0];
+        for i in -3000..13000 {
+            let v = i as f64 / 100.0;
+            values.extend([v, v.next_up(), v.next_down()]);
+        }
+        for v in values {
+            assert_eq!(lut_index(v), (v as usize).min(LUT_SIZE - 1), "{v}");
+        }
     }
 
     #[test]
