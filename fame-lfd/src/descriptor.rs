@@ -351,8 +351,13 @@ fn raw_image(art: &[u8], fd: &[u8], cir: u8, ecc: u8) -> Raw {
 }
 
 /// Renders the 10 views of one camera set into `images`, with their row extents.
-fn render_set(mesh: &NormalisedMesh, set: usize, images: &mut [Vec<u8>], ext: &mut [Extents]) {
-    let mut raster = Rasterizer::default();
+fn render_set(
+    raster: &mut Rasterizer,
+    mesh: &NormalisedMesh,
+    set: usize,
+    images: &mut [Vec<u8>],
+    ext: &mut [Extents],
+) {
     for ((img, ext), eye) in images
         .iter_mut()
         .zip(ext.iter_mut())
@@ -362,19 +367,56 @@ fn render_set(mesh: &NormalisedMesh, set: usize, images: &mut [Vec<u8>], ext: &m
     }
 }
 
+/// The buffers of one camera set, kept per thread from one set (and descriptor) to the
+/// next: images, extents and the feature scratch, whose FFT planner caches its plans.
+struct SetScratch {
+    raster: Rasterizer,
+    images: Vec<Vec<u8>>,
+    extents: Vec<Extents>,
+    art: ArtScratch,
+    fd: FdScratch,
+}
+
+impl Default for SetScratch {
+    fn default() -> Self {
+        SetScratch {
+            raster: Rasterizer::default(),
+            images: vec![vec![0u8; PIXELS]; VIEWS],
+            extents: vec![[(0u16, 0u16); IMAGE_SIZE]; VIEWS],
+            art: ArtScratch::default(),
+            fd: FdScratch::default(),
+        }
+    }
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<SetScratch> = std::cell::RefCell::default();
+}
+
 fn camera_set_views(mesh: &NormalisedMesh, set: usize) -> [Raw; VIEWS] {
-    let mut images = vec![vec![0u8; PIXELS]; VIEWS];
-    let mut extents = vec![[(0u16, 0u16); IMAGE_SIZE]; VIEWS];
-    render_set(mesh, set, &mut images, &mut extents);
+    SCRATCH.with(|s| match s.try_borrow_mut() {
+        Ok(mut s) => camera_set_views_with(mesh, set, &mut s),
+        // Not reached (nothing here re-enters), but fresh buffers would do as well.
+        Err(_) => camera_set_views_with(mesh, set, &mut SetScratch::default()),
+    })
+}
+
+fn camera_set_views_with(mesh: &NormalisedMesh, set: usize, s: &mut SetScratch) -> [Raw; VIEWS] {
+    let SetScratch {
+        raster,
+        images,
+        extents,
+        art: art_scratch,
+        fd: fd_scratch,
+    } = s;
+    render_set(raster, mesh, set, images, extents);
     let centers: Vec<(f64, f64)> = extents.iter().map(find_center).collect();
-    let radius = find_radius(&extents, &centers);
-    let mut art_scratch = ArtScratch::default();
-    let mut fd_scratch = FdScratch::default();
+    let radius = find_radius(extents, &centers);
     std::array::from_fn(|i| {
         let (cx, cy) = centers[i];
         let (img, ext) = (&images[i], &extents[i]);
-        let a = art(img, cx, cy, radius, ext, &mut art_scratch);
-        let f = fourier_descriptor(img, cx, cy, &mut fd_scratch);
+        let a = art(img, cx, cy, radius, ext, art_scratch);
+        let f = fourier_descriptor(img, cx, cy, fd_scratch);
         let e = eccentricity(img, cx, cy, ext);
         let c = circularity(img, ext);
         let qa: [u8; ART_COEFFS] = a.map(|v| quantise(v, 256.0));
@@ -389,8 +431,9 @@ pub fn render_silhouettes(mesh: &Mesh) -> Result<Vec<Vec<u8>>, LfdError> {
     let m = NormalisedMesh::from_mesh(mesh)?;
     let mut images = vec![vec![0u8; PIXELS]; IMAGES];
     let mut extents = vec![[(0u16, 0u16); IMAGE_SIZE]; VIEWS];
+    let mut raster = Rasterizer::default();
     for (set, chunk) in images.chunks_mut(VIEWS).enumerate() {
-        render_set(&m, set, chunk, &mut extents);
+        render_set(&mut raster, &m, set, chunk, &mut extents);
     }
     Ok(images)
 }

@@ -511,6 +511,36 @@ enum Side {
     Flat,
 }
 
+/// The bound edge `k` of an oriented triangle puts on the spans of rows `row0..` (see
+/// [`fill_wide`]).
+#[inline(always)]
+fn edge_bound(p: &[[i64; 2]; 3], k: usize, row0: i64) -> (Side, Stepper) {
+    const ONE: i64 = 256;
+    let (a, b) = (p[k], p[(k + 1) % 3]);
+    let (dx, dy, x0, y0) = (b[0] - a[0], b[1] - a[1], a[0], a[1]);
+    let bias = i64::from(dy < 0 || (dy == 0 && dx < 0));
+    // Column c is inside the edge when A + B c > 0, with B = -256 dy and
+    // A = dx (256 row - y0) + dy x0 + bias growing by 256 dx per row.
+    let a0 = dx * (row0 * ONE - y0) + dy * x0 + bias;
+    let b0 = -ONE * dy;
+    if b0 > 0 {
+        // The smallest c with b c > -a: floor(-a / b) + 1.
+        (Side::Lo, Stepper::new(-a0, b0, -ONE * dx))
+    } else if b0 < 0 {
+        // The largest c with -b c < a: floor((a - 1) / -b).
+        (Side::Hi, Stepper::new(a0 - 1, -b0, ONE * dx))
+    } else {
+        let flat = Stepper {
+            q: a0,
+            r: 0,
+            d: i64::MAX,
+            qd: ONE * dx,
+            rd: 0,
+        };
+        (Side::Flat, flat)
+    }
+}
+
 /// A wide triangle (any size) over the clipped box `col0..=col1 × row0..=row1`, as the span
 /// loop of [`fill_triangle_with`] computes it, with the per-row divisions replaced by exact
 /// integer stepping.
@@ -523,7 +553,6 @@ fn fill_wide(
     image: &mut [u8],
     ext: &mut Extents,
 ) {
-    const ONE: i64 = 256;
     let area =
         (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
     if area == 0 {
@@ -532,31 +561,11 @@ fn fill_wide(
     if area < 0 {
         p.swap(1, 2);
     }
-    let mut bounds: [(Side, Stepper); 3] = std::array::from_fn(|k| {
-        let (a, b) = (p[k], p[(k + 1) % 3]);
-        let (dx, dy, x0, y0) = (b[0] - a[0], b[1] - a[1], a[0], a[1]);
-        let bias = i64::from(dy < 0 || (dy == 0 && dx < 0));
-        // Column c is inside the edge when A + B c > 0, with B = -256 dy and
-        // A = dx (256 row - y0) + dy x0 + bias growing by 256 dx per row.
-        let a0 = dx * (row0 * ONE - y0) + dy * x0 + bias;
-        let b0 = -ONE * dy;
-        if b0 > 0 {
-            // The smallest c with b c > -a: floor(-a / b) + 1.
-            (Side::Lo, Stepper::new(-a0, b0, -ONE * dx))
-        } else if b0 < 0 {
-            // The largest c with -b c < a: floor((a - 1) / -b).
-            (Side::Hi, Stepper::new(a0 - 1, -b0, ONE * dx))
-        } else {
-            let flat = Stepper {
-                q: a0,
-                r: 0,
-                d: i64::MAX,
-                qd: ONE * dx,
-                rd: 0,
-            };
-            (Side::Flat, flat)
-        }
-    });
+    let mut bounds = [
+        edge_bound(&p, 0, row0),
+        edge_bound(&p, 1, row0),
+        edge_bound(&p, 2, row0),
+    ];
     for row in row0..=row1 {
         let (mut lo, mut hi) = (col0, col1);
         for (side, b) in &mut bounds {
@@ -592,7 +601,16 @@ fn widen(ext: &mut Extents, mem_row: usize, lo: u16, end: u16) {
 #[inline]
 fn fill_span(image: &mut [u8], ext: &mut Extents, mem_row: usize, lo: i64, hi: i64) {
     let start = mem_row * IMAGE_SIZE;
-    image[start + lo as usize..=start + hi as usize].fill(FG);
+    let (l, h) = (lo as usize, hi as usize);
+    if h - l < 8 && l <= IMAGE_SIZE - 8 {
+        // A short span as one eight-byte write (a memset call costs more).
+        let at = start + l;
+        let keep = !(u64::MAX >> (8 * (7 - (h - l))));
+        let w = (load::<8>(image, at) & keep).to_le_bytes();
+        image[at..at + 8].copy_from_slice(&w);
+    } else {
+        image[start + l..=start + h].fill(FG);
+    }
     widen(ext, mem_row, lo as u16, hi as u16 + 1);
 }
 
