@@ -6,6 +6,11 @@
 //! functions with llvmpipe's fill convention for a window framebuffer (`y = 0` at the top of
 //! memory, bottom-left rule there: left edges and the edges at the bottom of memory are
 //! inside). The image is returned in `glReadPixels` order, row 0 at the bottom.
+//!
+//! High-poly meshes are mostly triangles of a pixel or less at 256 pixels, so the per-view
+//! work is kept per triangle small: vertices are snapped once per view into `i32`, boxes
+//! without a pixel centre and triangles over already covered pixels are dropped early, and
+//! narrow triangles test a few pixel centres per row in `i32` lanes (see [`fill_fast`]).
 
 use crate::error::LfdError;
 use crate::features::Extents;
@@ -244,7 +249,9 @@ fn last_below(a: i64, d: i64) -> i64 {
     (a - 1).div_euclid(d)
 }
 
-/// Fills one triangle given in snapped memory coordinates (1/256 pixel, y down).
+/// Fills one triangle given in snapped memory coordinates (1/256 pixel, y down), for any
+/// coordinates: the path of views with a vertex beyond [`SNAP_LIMIT`], and the reference
+/// the tests hold [`fill_fast`] to.
 fn fill_triangle(p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents) {
     fill_triangle_with(p, image, ext, SMALL);
 }
