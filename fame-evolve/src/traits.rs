@@ -1,7 +1,7 @@
 //! The extension points of the evolution: how offspring are scored, thinned and picked.
 
 use fame_geom::{Category, Shape};
-use fame_lfd::{LightFieldDescriptor, Selection, distance_matrix};
+use fame_lfd::{LightFieldDescriptor, Selection};
 
 use crate::crossover::Offspring;
 use crate::error::Result;
@@ -61,8 +61,7 @@ impl Diversity for LfdDiversity {
             crate::generation::map_in_order(shapes, |s| LightFieldDescriptor::from_shape(s))
                 .into_iter()
                 .collect::<std::result::Result<Vec<_>, _>>()?;
-        let matrix = distance_matrix(&descriptors);
-        Ok(self.selection.select(&matrix, seed)?)
+        Ok(self.selection.select_descriptors(&descriptors, seed)?)
     }
 }
 

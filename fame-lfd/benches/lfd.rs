@@ -1,6 +1,7 @@
 //! Benchmarks: the descriptor of a real IKEA mesh and of the 35k-triangle library chair
-//! `chair_agne_0007` (the size of an evolved offspring), one distance (single thread), and
-//! the distance matrix of 100 shapes of the shipped library.
+//! `chair_agne_0007` (the size of an evolved offspring), one distance (single thread), the
+//! distance matrix of 100 shapes of the shipped library, and farthest-point selection of
+//! half of them through the matrix and with capped distances.
 //!
 //! `FAME_SHARED` overrides the shared folder (default `../shared` from the workspace); the
 //! box-chair fixture stands in for the IKEA mesh when it is absent.
@@ -8,7 +9,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use fame_geom::Shape;
 use fame_geom::testutil::{box_chair, box_table};
-use fame_lfd::{LightFieldDescriptor, distance_matrix};
+use fame_lfd::{
+    LightFieldDescriptor, distance_matrix, farthest_point_selection, farthest_point_selection_of,
+};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
@@ -100,6 +103,18 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("100_library_shapes", |b| {
         b.iter(|| distance_matrix(black_box(&set)))
+    });
+    g.finish();
+
+    // Diversity selection keeping half: through the matrix (the baseline) and from the
+    // descriptors with capped distances; both pick the same shapes.
+    let mut g = c.benchmark_group("farthest_point_half");
+    g.sample_size(10);
+    g.bench_function("100_library_shapes_via_matrix", |b| {
+        b.iter(|| farthest_point_selection(&distance_matrix(black_box(&set)), 0.5, 1))
+    });
+    g.bench_function("100_library_shapes_capped", |b| {
+        b.iter(|| farthest_point_selection_of(black_box(&set), 0.5, 1))
     });
     g.finish();
 }

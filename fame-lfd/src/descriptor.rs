@@ -241,6 +241,14 @@ impl LightFieldDescriptor {
     ///
     /// `a.distance(b)` equals v1.8's `Distance a b`; it is symmetric and `d(a, a) = 0`.
     pub fn distance(&self, other: &Self) -> u32 {
+        self.distance_capped(other, u32::MAX)
+    }
+
+    /// `min(self.distance(other), cap)`, exactly, and faster the smaller `cap` is: the search
+    /// over camera-set pairs and rotations stops as soon as no pair can beat `cap`. For
+    /// questions such as "is `other` nearer than `cap`?" (farthest-point sampling asks it of
+    /// every candidate).
+    pub fn distance_capped(&self, other: &Self, cap: u32) -> u32 {
         let rots = rotation_indices();
         // cost[j][i]: view i of self against view j of other (camera set major), at most
         // 58 × 255 < 2^16.
@@ -263,7 +271,7 @@ impl LightFieldDescriptor {
         }
         order.sort_unstable();
         // Most promising camera-set pairs first, until the bound reaches the best found.
-        let mut best = u32::MAX;
+        let mut best = cap;
         let mut block: Block = [0; 128];
         for &(bound, sb, sa) in &order {
             if bound >= best {

@@ -90,5 +90,5 @@ pub use features::{ART_COEFFS, FD_COEFFS};
 pub use render::{IMAGE_SIZE, PIXELS};
 pub use select::{
     DEFAULT_KEEP_FRACTION, DistanceMatrix, Selection, distance_matrix, farthest_point_selection,
-    kmeans_selection,
+    farthest_point_selection_of, kmeans_selection,
 };

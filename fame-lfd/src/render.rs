@@ -639,6 +639,16 @@ mod tests {
         }
     }
 
+    /// A seeded xorshift stream of integers in `0..n` (tests only).
+    fn xorshift(mut seed: u64) -> impl FnMut(i64) -> i64 {
+        move |n: i64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % n as u64) as i64
+        }
+    }
+
     /// Pixel-by-pixel reference of the fill rule: all three edge functions positive, zero
     /// counting as inside on left and bottom-of-memory edges.
     fn covered_reference(mut p: [[i64; 2]; 3], x: i64, y: i64) -> bool {
@@ -660,13 +670,7 @@ mod tests {
 
     #[test]
     fn narrow_and_wide_triangles_follow_the_reference_rule() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move |n: i64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed % n as u64) as i64
-        };
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15u64);
         for case in 0..1000 {
             // Sizes from sub-pixel to most of the image; some vertices on the pixel grid.
             let size = [300, 2_000, 6_000, 40_000][case % 4];
@@ -835,13 +839,7 @@ mod tests {
         // Sequences of triangles drawn into one image, so that the skipping of covered rows
         // and triangles is exercised: after each, the fast paths and `fill_triangle` agree
         // on every pixel and every extent.
-        let mut seed = 0x51af_d7ed_558c_cd1du64;
-        let mut next = move |n: i64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed % n as u64) as i64
-        };
+        let mut next = xorshift(0x51af_d7ed_558c_cd1du64);
         let mut drawn = 0;
         for _ in 0..30 {
             let mut fast = vec![BG; PIXELS];
@@ -864,13 +862,7 @@ mod tests {
 
     #[test]
     fn fast_paths_follow_the_reference_rule() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move |n: i64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed % n as u64) as i64
-        };
+        let mut next = xorshift(0x2545_f491_4f6c_dd1du64);
         for t in 0..900 {
             let p = random_triangle(&mut next, t);
             let q = p.map(|v| v.map(|c| i32::try_from(c).expect("small")));

@@ -163,6 +163,63 @@ pub fn farthest_point_selection(
     Ok(picked)
 }
 
+/// [`farthest_point_selection`] computed from the descriptors, without the distance matrix:
+/// the same picks for the same seed, in the same order.
+///
+/// After each pick only the distances from the new pick to the shapes not yet picked are
+/// needed, and only whether they are below each shape's current nearest distance
+/// ([`LightFieldDescriptor::distance_capped`]), so this computes fewer distances than the
+/// matrix's `n (n - 1) / 2` and most of them stop early. With the `parallel` feature the
+/// candidates are updated in parallel; the result does not depend on threading.
+pub fn farthest_point_selection_of(
+    descriptors: &[LightFieldDescriptor],
+    fraction: f64,
+    seed: u64,
+) -> Result<Vec<usize>, LfdError> {
+    let n = descriptors.len();
+    let k = keep_count(n, fraction)?;
+    if k == 0 {
+        return Ok(Vec::new());
+    }
+    let mut rng = SplitMix64(seed);
+    let first = rng.below(n);
+    let mut picked = vec![first];
+    let mut taken = vec![false; n];
+    taken[first] = true;
+    let mut nearest = vec![u32::MAX; n];
+    nearest[first] = 0;
+    let update = |from: usize, nearest: &mut [u32], taken: &[bool]| {
+        let step = |(i, m): (usize, &mut u32)| {
+            if !taken[i] {
+                *m = descriptors[from].distance_capped(&descriptors[i], *m);
+            }
+        };
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            nearest.par_iter_mut().enumerate().for_each(step);
+        }
+        #[cfg(not(feature = "parallel"))]
+        nearest.iter_mut().enumerate().for_each(step);
+    };
+    update(first, &mut nearest, &taken);
+    while picked.len() < k {
+        let mut best: Option<(u32, usize)> = None;
+        for (i, &d) in nearest.iter().enumerate() {
+            if !taken[i] && best.is_none_or(|(bd, _)| d > bd) {
+                best = Some((d, i));
+            }
+        }
+        let Some((_, next)) = best else { break };
+        taken[next] = true;
+        picked.push(next);
+        if picked.len() < k {
+            update(next, &mut nearest, &taken);
+        }
+    }
+    Ok(picked)
+}
+
 /// The authors' variant (FAME's `GLViewer.LFD`, NOTES §4.4): k-means on the rows of the
 /// distance matrix, then at most `per_cluster` random members of each cluster.
 ///
@@ -286,6 +343,22 @@ impl Default for Selection {
 }
 
 impl Selection {
+    /// Runs this selection on descriptors: farthest-point sampling without the distance
+    /// matrix ([`farthest_point_selection_of`]), k-means on the full matrix. The same result
+    /// as [`Selection::select`] on their [`distance_matrix`].
+    pub fn select_descriptors(
+        &self,
+        descriptors: &[LightFieldDescriptor],
+        seed: u64,
+    ) -> Result<Vec<usize>, LfdError> {
+        match *self {
+            Selection::FarthestPoint { fraction } => {
+                farthest_point_selection_of(descriptors, fraction, seed)
+            }
+            Selection::KMeans { .. } => self.select(&distance_matrix(descriptors), seed),
+        }
+    }
+
     /// Runs this selection on a distance matrix.
     pub fn select(&self, matrix: &DistanceMatrix, seed: u64) -> Result<Vec<usize>, LfdError> {
         match *self {
