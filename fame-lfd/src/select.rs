@@ -135,7 +135,22 @@ pub fn farthest_point_selection(
     fraction: f64,
     seed: u64,
 ) -> Result<Vec<usize>, LfdError> {
-    let n = matrix.len();
+    farthest_points(matrix.len(), fraction, seed, |from, nearest, _| {
+        for (m, &d) in nearest.iter_mut().zip(matrix.row(from)) {
+            *m = (*m).min(d);
+        }
+    })
+}
+
+/// Farthest-point sampling over `n` shapes: `lower(from, nearest, taken)` must lower each
+/// not-taken shape's `nearest` distance to its distance from shape `from` when that is
+/// smaller. The first pick is drawn from the seed; ties go to the lowest index.
+fn farthest_points(
+    n: usize,
+    fraction: f64,
+    seed: u64,
+    mut lower: impl FnMut(usize, &mut [u32], &[bool]),
+) -> Result<Vec<usize>, LfdError> {
     let k = keep_count(n, fraction)?;
     if k == 0 {
         return Ok(Vec::new());
@@ -143,9 +158,10 @@ pub fn farthest_point_selection(
     let mut rng = SplitMix64(seed);
     let first = rng.below(n);
     let mut picked = vec![first];
-    let mut nearest: Vec<u32> = matrix.row(first).to_vec();
     let mut taken = vec![false; n];
     taken[first] = true;
+    let mut nearest = vec![u32::MAX; n];
+    lower(first, &mut nearest, &taken);
     while picked.len() < k {
         let mut best: Option<(u32, usize)> = None;
         for (i, &d) in nearest.iter().enumerate() {
@@ -156,8 +172,8 @@ pub fn farthest_point_selection(
         let Some((_, next)) = best else { break };
         taken[next] = true;
         picked.push(next);
-        for (m, &d) in nearest.iter_mut().zip(matrix.row(next)) {
-            *m = (*m).min(d);
+        if picked.len() < k {
+            lower(next, &mut nearest, &taken);
         }
     }
     Ok(picked)
@@ -176,19 +192,7 @@ pub fn farthest_point_selection_of(
     fraction: f64,
     seed: u64,
 ) -> Result<Vec<usize>, LfdError> {
-    let n = descriptors.len();
-    let k = keep_count(n, fraction)?;
-    if k == 0 {
-        return Ok(Vec::new());
-    }
-    let mut rng = SplitMix64(seed);
-    let first = rng.below(n);
-    let mut picked = vec![first];
-    let mut taken = vec![false; n];
-    taken[first] = true;
-    let mut nearest = vec![u32::MAX; n];
-    nearest[first] = 0;
-    let update = |from: usize, nearest: &mut [u32], taken: &[bool]| {
+    farthest_points(descriptors.len(), fraction, seed, |from, nearest, taken| {
         let step = |(i, m): (usize, &mut u32)| {
             if !taken[i] {
                 *m = descriptors[from].distance_capped(&descriptors[i], *m);
@@ -201,23 +205,7 @@ pub fn farthest_point_selection_of(
         }
         #[cfg(not(feature = "parallel"))]
         nearest.iter_mut().enumerate().for_each(step);
-    };
-    update(first, &mut nearest, &taken);
-    while picked.len() < k {
-        let mut best: Option<(u32, usize)> = None;
-        for (i, &d) in nearest.iter().enumerate() {
-            if !taken[i] && best.is_none_or(|(bd, _)| d > bd) {
-                best = Some((d, i));
-            }
-        }
-        let Some((_, next)) = best else { break };
-        taken[next] = true;
-        picked.push(next);
-        if picked.len() < k {
-            update(next, &mut nearest, &taken);
-        }
-    }
-    Ok(picked)
+    })
 }
 
 /// The authors' variant (FAME's `GLViewer.LFD`, NOTES §4.4): k-means on the rows of the
