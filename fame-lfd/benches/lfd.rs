@@ -13,7 +13,7 @@ use fame_lfd::{
     LightFieldDescriptor, distance_matrix, farthest_point_selection, farthest_point_selection_of,
 };
 use std::hint::black_box;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 fn shared() -> PathBuf {
     std::env::var_os("FAME_SHARED")
@@ -33,28 +33,10 @@ fn ikea_chair() -> (String, Shape) {
     }
 }
 
-fn glbs(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    paths.sort();
-    for p in paths {
-        if p.is_dir() {
-            glbs(&p, out);
-        } else if p.extension().is_some_and(|e| e == "glb") {
-            out.push(p);
-        }
-    }
-}
-
 /// Descriptors of the first 100 shapes of the shipped library (repeated if fewer).
 fn library_descriptors() -> Vec<LightFieldDescriptor> {
-    let mut paths = Vec::new();
-    glbs(
-        &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data/library"),
-        &mut paths,
-    );
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data/library");
+    let paths = fame_geom::io::find_glb_files(&root).unwrap_or_default();
     let mut ds: Vec<LightFieldDescriptor> = paths
         .iter()
         .take(100)

@@ -9,7 +9,7 @@
 //! ART, FD, circularity and eccentricity byte arrays (v1.8 layout).
 
 use fame_lfd::LightFieldDescriptor;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
@@ -17,25 +17,12 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
-fn glbs(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    paths.sort();
-    for p in paths {
-        if p.is_dir() {
-            glbs(&p, out);
-        } else if p.extension().is_some_and(|e| e == "glb") {
-            out.push(p);
-        }
-    }
-}
-
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data/library");
-    let mut paths = Vec::new();
-    glbs(&root, &mut paths);
+    let paths = fame_geom::io::find_glb_files(&root).unwrap_or_else(|e| {
+        eprintln!("{e}");
+        std::process::exit(1);
+    });
     for p in &paths {
         let rel = p.strip_prefix(&root).unwrap_or(p).display().to_string();
         let shape = match fame_geom::io::read_glb(p) {

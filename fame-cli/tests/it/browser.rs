@@ -243,8 +243,8 @@ fn decode_base64(text: &str) -> Vec<u8> {
     out
 }
 
-/// Starts `fame serve RUN --port 0` and returns it with its URL.
-fn serve(run: &Path) -> (Reaper, String) {
+/// Starts `fame serve RUN --port 0 --simplified` and returns it with its URL.
+pub(crate) fn serve(run: &Path) -> (Reaper, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_fame"))
         .args([
             "serve",

@@ -1,9 +1,7 @@
 //! `fame score`, `fame export`, `fame serve` and `fame evolve --parents FILE` on the shipped
 //! data: outputs, exit codes, one-line errors and no partial output.
 
-use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Command, Stdio};
 
 use serde_json::{Value, json};
 
@@ -336,30 +334,12 @@ fn serve_evolves_the_picks_and_refuses_bad_requests() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
     crate::gallery::small_run(&run, 1, 12);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_fame"))
-        .args([
-            "serve",
-            run.to_str().unwrap(),
-            "--port",
-            "0",
-            "--simplified",
-        ])
-        .current_dir(crate::root())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    let server = crate::browser::Reaper(child);
-    let port: u16 = line
-        .split("http://127.0.0.1:")
-        .nth(1)
+    let (server, url) = crate::browser::serve(&run);
+    let port: u16 = url
+        .strip_prefix("http://127.0.0.1:")
         .and_then(|r| r.split('/').next())
         .and_then(|p| p.parse().ok())
-        .unwrap_or_else(|| panic!("an address in {line:?}"));
+        .unwrap_or_else(|| panic!("a port in {url:?}"));
     let http = |method: &str, path: &str, body: Option<&Value>| {
         crate::browser::http(port, method, path, body).unwrap()
     };

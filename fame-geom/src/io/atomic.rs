@@ -43,6 +43,11 @@ impl Limits {
         }
         Ok(())
     }
+
+    /// Checks a file's size in bytes against [`Limits::max_file_bytes`], naming `path`.
+    pub(crate) fn check_file_size(&self, path: &Path, bytes: u64) -> Result<()> {
+        Self::check(path, "file size in bytes", bytes, self.max_file_bytes)
+    }
 }
 
 /// The in-memory file `bytes` as UTF-8 text, refusing it past `limits.max_file_bytes` or when it
@@ -53,12 +58,7 @@ pub(crate) fn limited_text<'a>(
     limits: &Limits,
     format: &str,
 ) -> Result<&'a str> {
-    Limits::check(
-        path,
-        "file size in bytes",
-        bytes.len() as u64,
-        limits.max_file_bytes,
-    )?;
+    limits.check_file_size(path, bytes.len() as u64)?;
     std::str::from_utf8(bytes)
         .map_err(|e| GeomError::parse(path, "text", format!("{format} file is not UTF-8: {e}")))
 }
@@ -73,12 +73,7 @@ pub fn read_file_limited(path: &Path, limits: &Limits) -> Result<Vec<u8>> {
             "is a directory, expected a file",
         ));
     }
-    Limits::check(
-        path,
-        "file size in bytes",
-        metadata.len(),
-        limits.max_file_bytes,
-    )?;
+    limits.check_file_size(path, metadata.len())?;
     // The size on disk is only a hint (a device, a pipe or a growing file reports another
     // one), so the read itself stops one byte past the limit as well.
     let file = std::fs::File::open(path).map_err(|e| GeomError::io(path, e))?;
@@ -86,12 +81,7 @@ pub fn read_file_limited(path: &Path, limits: &Limits) -> Result<Vec<u8>> {
     file.take(limits.max_file_bytes.saturating_add(1))
         .read_to_end(&mut bytes)
         .map_err(|e| GeomError::io(path, e))?;
-    Limits::check(
-        path,
-        "file size in bytes",
-        bytes.len() as u64,
-        limits.max_file_bytes,
-    )?;
+    limits.check_file_size(path, bytes.len() as u64)?;
     Ok(bytes)
 }
 

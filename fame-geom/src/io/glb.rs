@@ -277,12 +277,7 @@ pub fn read_glb_slice(bytes: &[u8], path: &Path) -> Result<Shape> {
 
 /// Parses GLB or glTF bytes, refusing inputs past `limits`.
 pub fn read_glb_slice_with_limits(bytes: &[u8], path: &Path, limits: &Limits) -> Result<Shape> {
-    Limits::check(
-        path,
-        "file size in bytes",
-        bytes.len() as u64,
-        limits.max_file_bytes,
-    )?;
+    limits.check_file_size(path, bytes.len() as u64)?;
     let bytes = check_glb_header(bytes, path)?;
     let gltf_error = |e: gltf::Error| GeomError::parse(path, "glTF", e.to_string());
     let gltf = gltf::Gltf::from_slice_without_validation(bytes).map_err(gltf_error)?;

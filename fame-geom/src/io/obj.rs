@@ -157,12 +157,7 @@ pub fn read_obj_slice(
     sidecar: Option<(&Sidecar, &Path)>,
     limits: &Limits,
 ) -> Result<ObjImport> {
-    Limits::check(
-        path,
-        "file size in bytes",
-        bytes.len() as u64,
-        limits.max_file_bytes,
-    )?;
+    limits.check_file_size(path, bytes.len() as u64)?;
     let default_sidecar = Sidecar::default();
     let (sidecar, sidecar_path) = match sidecar {
         Some((s, p)) => (s, Some(p.to_path_buf())),

@@ -289,14 +289,7 @@ fn parse_off(text: &str, path: &Path, limits: &Limits) -> Result<Off> {
 
 /// Parses one integer label per face from the bytes of a seg file.
 fn parse_seg(bytes: &[u8], path: &Path, face_count: usize, limits: &Limits) -> Result<Vec<i64>> {
-    Limits::check(
-        path,
-        "file size in bytes",
-        bytes.len() as u64,
-        limits.max_file_bytes,
-    )?;
-    let text = std::str::from_utf8(bytes)
-        .map_err(|e| GeomError::parse(path, "text", format!("seg file is not UTF-8: {e}")))?;
+    let text = super::atomic::limited_text(bytes, path, limits, "seg")?;
     let mut labels = Vec::with_capacity(face_count.min(bytes.len() / 2 + 1));
     for (line_idx, line) in text.lines().enumerate() {
         let token = line.trim();
