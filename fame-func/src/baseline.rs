@@ -10,9 +10,7 @@ use fame_graph::{PartSet, RelationGraph};
 
 use crate::descriptor::{ShapePoints, point_descriptors_all_pairs};
 use crate::error::{FuncError, Result};
-use crate::hist::{
-    BINARY_LEN, BINS, KNN_K, PatchHistograms, UNARY_LEN, block_distances, pair_count,
-};
+use crate::hist::{BINARY_LEN, KNN_K, PatchHistograms, UNARY_LEN, block_distances, pair_count};
 use crate::kb::KnowledgeBase;
 use crate::model::{
     DescribedShape, PairFrame, accumulate_pairs, add_point_unary, subsample_support,
@@ -162,11 +160,7 @@ fn pair_contributions(
                 &frame,
                 &supports[p],
                 &supports[q],
-                |i, j, ba, bd, m| {
-                    let h = &mut out[part_of[i] * n + part_of[j]];
-                    h[ba] += m;
-                    h[BINS + bd] += m;
-                },
+                |i, j, bins, m| bins.add(&mut out[part_of[i] * n + part_of[j]], m),
             );
             idx += 1;
         }

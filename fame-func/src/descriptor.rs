@@ -12,13 +12,21 @@
 //! | 2 | distance to the best reflection plane / its maximum; candidates are the planes through the box centre normal to x and to y, the best is the one with the smaller mean mirrored nearest-sample distance (on a fixed subsample of 256 points) |
 //! | 3 | surface variation `l0/(l0+l1+l2)` of the local PCA at radius 0.1, times 3 |
 //! | 4 | the neighbourhood average of column 3 |
-//! | 5, 6 | largest and smallest normal-curvature estimate `2 n.(q-p)/|q-p|^2` over the neighbours, mapped by `0.5 + atan(k r)/pi` |
+//! | 5, 6 | the principal curvatures `k1 >= k2` of the osculating quadric fitted to the neighbours over the sample's tangent plane, mapped by `0.5 + atan(k r)/pi` (the authors' k1, k2 from StyleSimilarity) |
 //! | 7-9 | linearity `(l2-l1)/l2`, planarity `(l1-l0)/l2`, scattering `l0/l2` |
 //! | 10, 11 | angles to up of the principal axis and of the normal axis of the local PCA, folded: `acos(|e.up|)/(pi/2)` |
-//! | 12 | ray distance: along the normal from `p + 0.01 n`, the distance to the first sample of the shape within a tube of radius 0.02, over the sample-box diagonal; 1 if none (the authors cast rays against the mesh; a sample tube keeps it per-part decomposable) |
-//! | 13 | the normal angle again (as theirs) |
+//! | 12 | ray distance: along the normal from `p + 0.01 n`, the distance to the first sample of the shape within a tube of radius 0.02 (softened at the tube's wall), over the sample-box diagonal; 1 if none (the authors cast rays against the mesh; a sample tube keeps it per-part decomposable) |
+//! | 13 | height over the largest extent, `(z - min) / max extent` (the authors repeat the normal angle here, which adds nothing to column 0; the height over the largest extent keeps the proportions that column 1's normalisation by the height loses: a stool's seat is at 1, a table's top at about 0.6) |
 //! | 14, 15 | distance to the sample centroid over its maximum, and the angle of `p - centroid` to up over pi (the authors use the mean of the convex-hull vertices; the centroid is our approximation) |
 //! | 16, 17 | the same pair relative to the sample box centre |
+//!
+//! **Continuity.** Every column is a continuous function of the sample positions wherever
+//! that is cheap, so that float rounding (a shape moved or scaled) moves descriptors by
+//! rounding-sized amounts: the local PCA and the curvature fit weight their neighbours by a
+//! kernel that vanishes at the radius, the ray tube's wall is soft, and the curvature fit
+//! gives near-duplicate samples (whose heights are rounding noise) little leverage. Together
+//! with linear histogram binning this makes scores invariant to translation and uniform scale
+//! up to rounding (see `tests/it/partial_props.rs`).
 //!
 //! A neighbourhood with fewer than 4 points gives 0 for columns 3-11.
 
@@ -94,49 +102,130 @@ fn finite01(v: f32) -> f32 {
     }
 }
 
-/// Eigen-decomposition of a symmetric 3x3 matrix by cyclic Jacobi rotations: eigenvalues in
-/// ascending order and the matching unit eigenvectors.
-fn sym_eigen(m: [[f32; 3]; 3]) -> ([f32; 3], [Vector; 3]) {
-    let mut a = m.map(|r| r.map(f64::from));
-    let mut v = [[1.0f64, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    for _ in 0..32 {
-        let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
-        if off < 1e-15 {
-            break;
-        }
-        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
-            if a[p][q].abs() < 1e-18 {
-                continue;
-            }
-            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-            let t = if theta == 0.0 { 1.0 } else { t };
-            let c = 1.0 / (t * t + 1.0).sqrt();
-            let s = t * c;
-            for row in &mut a {
-                let akp = row[p];
-                let akq = row[q];
-                row[p] = c * akp - s * akq;
-                row[q] = s * akp + c * akq;
-            }
-            let (rp, rq) = (a[p], a[q]);
-            for k in 0..3 {
-                a[p][k] = c * rp[k] - s * rq[k];
-                a[q][k] = s * rp[k] + c * rq[k];
-            }
-            for row in &mut v {
-                let vp = row[p];
-                let vq = row[q];
-                row[p] = c * vp - s * vq;
-                row[q] = s * vp + c * vq;
+/// The weight of a neighbour at squared distance `d2` in a local neighbourhood: 1 within
+/// [`KERNEL_FLAT`] of the radius [`LOCAL_RADIUS`], then falling linearly in `d2` to 0 at
+/// the radius. It vanishes at the radius, so a neighbour that float rounding moves across it
+/// changes nothing abruptly, and it keeps most neighbours at full weight, so neighbourhoods
+/// stay as large (and their principal axes as steady) as unweighted ones.
+#[inline]
+fn kernel(d2: f32) -> f32 {
+    const R2: f32 = LOCAL_RADIUS * LOCAL_RADIUS;
+    const RAMP: f32 = R2 * (1.0 - KERNEL_FLAT * KERNEL_FLAT);
+    ((R2 - d2) / RAMP).clamp(0.0, 1.0)
+}
+
+/// The fraction of [`LOCAL_RADIUS`] within which [`kernel`] is 1.
+const KERNEL_FLAT: f32 = 0.8;
+
+/// What a point's neighbourhood says about the surface there.
+struct LocalShape {
+    /// Eigenvalues of the kernel-weighted covariance, ascending.
+    eigenvalues: [f32; 3],
+    /// The matching unit eigenvectors (`axes[0]` is the normal axis of the neighbourhood).
+    axes: [Vector; 3],
+    /// The principal curvatures `k1 >= k2` of the osculating quadric.
+    curvatures: [f32; 2],
+}
+
+/// The local shape of point `i` from its neighbours `nb` (itself included):
+/// * the kernel-weighted covariance ([`kernel`]) and its eigen-decomposition (glamx's
+///   closed-form solver for symmetric 3 x 3 matrices, in f64);
+/// * the principal curvatures of the quadric `h = (a u^2 + 2 b u v + c v^2) / 2` fitted by
+///   kernel-weighted least squares to the neighbours' heights `h = n.e` over the tangent
+///   plane of the sample normal `n` (`e = p_j - p_i`, `(u, v)` its tangent coordinates): the
+///   eigenvalues of `[[a, b], [b, c]]`. A neighbour's leverage grows with `|e|^2`, so
+///   near-duplicate samples, whose heights are rounding noise, do not decide the curvature
+///   (the extreme of `2 n.e / |e|^2` over the neighbours, used before, did).
+fn local_shape(pos: &[Vector], normal: Vector, i: usize, nb: &[u32]) -> LocalShape {
+    let p = pos[i];
+    let mut total = 0.0f64;
+    let mut mean = glamx::DVec3::ZERO;
+    for &j in nb {
+        let q = pos[j as usize];
+        let w = f64::from(kernel(p.distance_squared(q)));
+        total += w;
+        mean += q.as_dvec3() * w;
+    }
+    let mean = mean / total.max(f64::MIN_POSITIVE);
+    let mut cov = glamx::DMat3::ZERO;
+    // Normal equations of the quadric fit, for (a, b, c).
+    let (t1, t2) = normal.any_orthonormal_pair();
+    let mut m = [[0.0f64; 3]; 3];
+    let mut rhs = [0.0f64; 3];
+    for &j in nb {
+        let q = pos[j as usize];
+        let w = f64::from(kernel(p.distance_squared(q)));
+        let d = q.as_dvec3() - mean;
+        cov += glamx::DMat3::from_cols(d * d.x, d * d.y, d * d.z) * w;
+        let e = q - p;
+        let (u, v, h) = (
+            f64::from(e.dot(t1)),
+            f64::from(e.dot(t2)),
+            f64::from(e.dot(normal)),
+        );
+        let phi = [0.5 * u * u, u * v, 0.5 * v * v];
+        for r in 0..3 {
+            rhs[r] += w * phi[r] * h;
+            for c in 0..3 {
+                m[r][c] += w * phi[r] * phi[c];
             }
         }
     }
-    let mut idx = [0usize, 1, 2];
-    idx.sort_by(|&i, &j| a[i][i].total_cmp(&a[j][j]));
-    let vals = idx.map(|i| a[i][i].max(0.0) as f32);
-    let vecs = idx.map(|i| Vector::new(v[0][i] as f32, v[1][i] as f32, v[2][i] as f32));
-    (vals, vecs)
+    let eigen = glamx::DSymmetricEigen3::new(cov);
+    let values = eigen.eigenvalues.to_array().map(|v| v.max(0.0) as f32);
+    let cols = [
+        eigen.eigenvectors.x_axis,
+        eigen.eigenvectors.y_axis,
+        eigen.eigenvectors.z_axis,
+    ];
+    let axes = cols.map(|c| c.as_vec3().normalize_or_zero());
+    let [a, b, c] = solve_ridge3(m, rhs);
+    let (half_sum, half_diff) = (0.5 * (a + c), (0.25 * (a - c) * (a - c) + b * b).sqrt());
+    let curvatures = [half_sum + half_diff, half_sum - half_diff]
+        .map(|k| if k.is_finite() { k as f32 } else { 0.0 });
+    LocalShape {
+        eigenvalues: values,
+        axes,
+        curvatures,
+    }
+}
+
+/// Solves the symmetric positive semi-definite 3 x 3 system `m x = rhs` with a small ridge
+/// (`1e-9` of the trace) by Cholesky factorisation; zero when `m` vanishes (all neighbours
+/// at the point itself).
+fn solve_ridge3(mut m: [[f64; 3]; 3], rhs: [f64; 3]) -> [f64; 3] {
+    let trace = m[0][0] + m[1][1] + m[2][2];
+    if !(trace > 0.0 && trace.is_finite()) {
+        return [0.0; 3];
+    }
+    for (k, row) in m.iter_mut().enumerate() {
+        row[k] += 1e-9 * trace;
+    }
+    // Cholesky: m = L L^T.
+    let mut l = [[0.0f64; 3]; 3];
+    for r in 0..3 {
+        for c in 0..=r {
+            let s: f64 = (0..c).map(|k| l[r][k] * l[c][k]).sum();
+            if r == c {
+                let d = m[r][r] - s;
+                if d <= 0.0 {
+                    return [0.0; 3];
+                }
+                l[r][r] = d.sqrt();
+            } else {
+                l[r][c] = (m[r][c] - s) / l[c][c];
+            }
+        }
+    }
+    let mut y = [0.0f64; 3];
+    for r in 0..3 {
+        y[r] = (rhs[r] - (0..r).map(|k| l[r][k] * y[k]).sum::<f64>()) / l[r][r];
+    }
+    let mut x = [0.0f64; 3];
+    for r in (0..3).rev() {
+        x[r] = (y[r] - (r + 1..3).map(|k| l[k][r] * x[k]).sum::<f64>()) / l[r][r];
+    }
+    x
 }
 
 /// The unit frame of a point set: `(min corner, 1 / largest extent)`.
@@ -275,8 +364,22 @@ impl Grid {
     }
 }
 
-/// Column 12's ray hit of point `i` (the smallest `t > 0` of a sample `j != i` with
-/// `|(p_j - o) - t n| < RAY_TUBE`, `o = p_i + RAY_OFFSET n`), or infinity. The tube is
+/// The effective distance at which the ray from `o` along the unit normal `n` meets a sample
+/// at `o + v`, or `None`: a sample ahead of `o` (`t = v.n > 0`) within the tube of radius
+/// [`RAY_TUBE`] counts at `t / (1 - rho^2 / RAY_TUBE^2)`, `rho` its distance from the ray.
+/// At the tube's wall the distance grows without bound, so a sample that rounding moves
+/// across the wall changes the ray distance continuously (the old hard tube jumped from a
+/// hit to a miss).
+#[inline]
+fn tube_hit(v: Vector, n: Vector) -> Option<f32> {
+    let t = v.dot(n);
+    let rho2 = (v - n * t).length_squared();
+    let inside = 1.0 - rho2 / (RAY_TUBE * RAY_TUBE);
+    (t > 0.0 && inside > 0.0).then(|| t / inside)
+}
+
+/// Column 12's ray hit of point `i` (the smallest [`tube_hit`] distance of a sample `j != i`
+/// from `o = p_i + RAY_OFFSET n`), or infinity. The tube is
 /// covered by balls around `o + s n` for `s` = 0, `RAY_CELL`, ... whose cells are visited
 /// once each (`stamp`), stopping when a hit is nearer than the covered length or the balls
 /// leave the grid.
@@ -297,10 +400,10 @@ fn ray_distance(
     if (n.length_squared() - 1.0).abs() > 1e-3 {
         // The ball cover below assumes a unit normal: test every sample instead.
         for (j, &pj) in pos.iter().enumerate() {
-            let v = pj - o;
-            let t = v.dot(n);
-            if j != i && t > 0.0 && t < best && (v - n * t).length_squared() < RAY_TUBE * RAY_TUBE {
-                best = t;
+            if j != i
+                && let Some(t) = tube_hit(pj - o, n)
+            {
+                best = best.min(t);
             }
         }
         return best;
@@ -330,12 +433,10 @@ fn ray_distance(
             stamp[cell] = i as u32;
             for &j in grid.points(cell) {
                 let j = j as usize;
-                if j != i {
-                    let v = pos[j] - o;
-                    let t = v.dot(n);
-                    if t > 0.0 && t < best && (v - n * t).length_squared() < RAY_TUBE * RAY_TUBE {
-                        best = t;
-                    }
+                if j != i
+                    && let Some(t) = tube_hit(pos[j] - o, n)
+                {
+                    best = best.min(t);
                 }
             }
         });
@@ -389,7 +490,7 @@ fn describe(points: &ShapePoints, use_grid: bool) -> Vec<[f32; POINT_FEATURE_DIM
         let d = &mut out[i];
         d[0] = a;
         d[1] = finite01(pos[i].z / height);
-        d[13] = a;
+        d[13] = finite01(pos[i].z);
         let vc = pos[i] - centroid;
         d[14] = finite01(vc.length() / max_c.max(1e-6));
         d[15] = angle01(vc.normalize_or_zero().dot(UP));
@@ -472,15 +573,10 @@ fn describe(points: &ShapePoints, use_grid: bool) -> Vec<[f32; POINT_FEATURE_DIM
                 if pos[i].distance_squared(pj) <= r2 {
                     neigh[i].push(j as u32);
                 }
-                if j != i {
-                    let v = pj - o;
-                    let t = v.dot(nrm[i]);
-                    if t > 0.0
-                        && t < ray[i]
-                        && (v - nrm[i] * t).length_squared() < RAY_TUBE * RAY_TUBE
-                    {
-                        ray[i] = t;
-                    }
+                if j != i
+                    && let Some(t) = tube_hit(pj - o, nrm[i])
+                {
+                    ray[i] = ray[i].min(t);
                 }
             }
         }
@@ -496,48 +592,33 @@ fn describe(points: &ShapePoints, use_grid: bool) -> Vec<[f32; POINT_FEATURE_DIM
         if nb.len() < 4 {
             continue;
         }
-        let mean = nb.iter().map(|&j| pos[j as usize]).sum::<Vector>() / nb.len() as f32;
-        let mut cov = [[0.0f32; 3]; 3];
-        let (mut kmax, mut kmin) = (f32::NEG_INFINITY, f32::INFINITY);
-        for &j in nb {
-            let q = pos[j as usize];
-            let d = q - mean;
-            for (a, row) in cov.iter_mut().enumerate() {
-                for (b, c) in row.iter_mut().enumerate() {
-                    *c += d[a] * d[b];
-                }
-            }
-            let e = q - pos[i];
-            let l2 = e.length_squared();
-            if l2 > 1e-10 {
-                let k = 2.0 * nrm[i].dot(e) / l2;
-                kmax = kmax.max(k);
-                kmin = kmin.min(k);
-            }
-        }
-        let (l, e) = sym_eigen(cov);
-        let sum = l[0] + l[1] + l[2];
+        let local = local_shape(&pos, nrm[i], i, nb);
+        let l = local.eigenvalues;
         let d = &mut out[i];
+        let sum = l[0] + l[1] + l[2];
         if sum > 1e-12 {
             d[3] = finite01(3.0 * l[0] / sum);
         }
-        if kmax.is_finite() {
-            d[5] = finite01(0.5 + (kmax * LOCAL_RADIUS).atan() / std::f32::consts::PI);
-            d[6] = finite01(0.5 + (kmin * LOCAL_RADIUS).atan() / std::f32::consts::PI);
-        }
+        d[5] = finite01(0.5 + (local.curvatures[0] * LOCAL_RADIUS).atan() / std::f32::consts::PI);
+        d[6] = finite01(0.5 + (local.curvatures[1] * LOCAL_RADIUS).atan() / std::f32::consts::PI);
         if l[2] > 1e-12 {
             d[7] = finite01((l[2] - l[1]) / l[2]);
             d[8] = finite01((l[1] - l[0]) / l[2]);
             d[9] = finite01(l[0] / l[2]);
         }
-        d[10] = finite01(folded_axis_angle(e[2]));
-        d[11] = finite01(folded_axis_angle(e[0]));
+        d[10] = finite01(folded_axis_angle(local.axes[2]));
+        d[11] = finite01(folded_axis_angle(local.axes[0]));
     }
     for i in 0..n {
         let nb = &neigh[i];
         if nb.len() >= 4 {
-            let avg = nb.iter().map(|&j| out[j as usize][3]).sum::<f32>() / nb.len() as f32;
-            out[i][4] = finite01(avg);
+            let (mut sum, mut total) = (0.0f32, 0.0f32);
+            for &j in nb {
+                let w = kernel(pos[i].distance_squared(pos[j as usize]));
+                sum += w * out[j as usize][3];
+                total += w;
+            }
+            out[i][4] = finite01(sum / total);
         }
     }
     out
@@ -549,23 +630,40 @@ mod tests {
     use fame_geom::math::glam::Mat3;
 
     #[test]
-    fn jacobi_eigen_decomposes_a_rotated_diagonal_matrix() {
-        // R diag(1, 2, 5) R^T with R a rotation about z by 30 degrees then x by 40.
-        let r = Mat3::from_rotation_x(0.7) * Mat3::from_rotation_z(0.52);
-        let d = Mat3::from_diagonal(Vector::new(1.0, 2.0, 5.0));
-        let m = r * d * r.transpose();
-        let cols = m.to_cols_array_2d();
-        let (vals, vecs) = sym_eigen(cols);
-        for (v, e) in vals.iter().zip([1.0, 2.0, 5.0]) {
-            assert!((v - e).abs() < 1e-4, "{vals:?}");
+    fn local_shape_finds_the_plane_and_the_curvature_of_a_sphere() {
+        // Points on a sphere of radius 0.5 around a pole, on a grid in the tangent plane.
+        let radius = 0.5f32;
+        let mut pos = vec![Vector::new(0.0, 0.0, radius)];
+        for a in -6i32..=6 {
+            for b in -6i32..=6 {
+                if (a, b) != (0, 0) {
+                    let (x, y) = (a as f32 * 0.012, b as f32 * 0.012);
+                    pos.push(Vector::new(x, y, (radius * radius - x * x - y * y).sqrt()));
+                }
+            }
         }
-        for (k, e) in vecs.iter().enumerate() {
-            let me = m * *e;
-            assert!(
-                (me - *e * vals[k]).length() < 1e-4,
-                "{k}: {me} vs {}",
-                *e * vals[k]
-            );
+        let nb: Vec<u32> = (0..pos.len() as u32)
+            .filter(|&j| pos[0].distance_squared(pos[j as usize]) <= LOCAL_RADIUS * LOCAL_RADIUS)
+            .collect();
+        // The outward normal: the surface bends away from it, curvature -1/r.
+        let local = local_shape(&pos, Vector::Z, 0, &nb);
+        for k in local.curvatures {
+            assert!((k + 1.0 / radius).abs() < 0.05, "{:?}", local.curvatures);
+        }
+        assert!(
+            local.axes[0].z.abs() > 0.99,
+            "normal axis {:?}",
+            local.axes[0]
+        );
+        assert!(local.eigenvalues[0] < 0.05 * local.eigenvalues[1]);
+        // A plane: no curvature, whatever the rounding of its heights.
+        let flat: Vec<Vector> = pos
+            .iter()
+            .map(|p| Vector::new(p.x, p.y, 1e-7 * p.x))
+            .collect();
+        let local = local_shape(&flat, Vector::Z, 0, &nb);
+        for k in local.curvatures {
+            assert!(k.abs() < 1e-3, "{:?}", local.curvatures);
         }
     }
 }

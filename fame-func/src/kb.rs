@@ -7,7 +7,6 @@ use std::path::Path;
 use fame_geom::{Label, Shape};
 use serde::{Deserialize, Serialize};
 
-use crate::descriptor::POINT_FEATURE_DIM;
 use crate::error::{FuncError, Result};
 use crate::hist::{
     BINARY_LEN, BLOCKS, KNN_K, PatchHistograms, UNARY_LEN, block_distances, pair_count, pair_index,
@@ -17,7 +16,7 @@ use crate::model::{
     CategoryModel, DescribedShape, FunctionalityModel, Normalisation, check_training, fit_logistic,
     learn_block_weights, pairwise_auc, weight_field_key,
 };
-use crate::predict::PatchPredictor;
+use crate::predict::{PREDICTOR_FEATURES, PatchPredictor, PredictorExample};
 
 /// Options of [`KnowledgeBase::train`].
 ///
@@ -72,6 +71,7 @@ pub struct CategoryTrainReport {
 pub struct TrainingSet<'a> {
     shapes: &'a [Shape],
     described: Vec<DescribedShape>,
+    features: Vec<Vec<[f32; PREDICTOR_FEATURES]>>,
     cat_of: Vec<Option<String>>,
     hists: RefCell<HistCache>,
 }
@@ -82,12 +82,14 @@ type HistCache = HashMap<(usize, String, Vec<String>), PatchHistograms>;
 impl<'a> TrainingSet<'a> {
     /// Describes every shape (the expensive step, about 10 ms a shape).
     pub fn new(shapes: &'a [Shape]) -> Self {
+        let described: Vec<DescribedShape> = shapes
+            .iter()
+            .map(|s| DescribedShape::new(s, None))
+            .collect();
         Self {
             shapes,
-            described: shapes
-                .iter()
-                .map(|s| DescribedShape::new(s, None))
-                .collect(),
+            features: described.iter().map(|d| d.predictor_features()).collect(),
+            described,
             cat_of: shapes
                 .iter()
                 .map(|s| s.categories.first().map(|c| c.as_str().to_string()))
@@ -196,11 +198,19 @@ impl<'a> TrainingSet<'a> {
             in_scores.sort_by(f64::total_cmp);
             out_scores.sort_by(f64::total_cmp);
             let calibration = fit_logistic(&in_scores, &out_scores);
-            let mut predictor = PatchPredictor::new(patch_labels.len());
-            for &i in &members {
-                let w = self.described[i].weights(&shapes[i], cat, &patch_labels);
-                predictor.add_shape(&self.described[i].descriptors, &w);
-            }
+            let member_weights: Vec<Vec<Vec<f32>>> = members
+                .iter()
+                .map(|&i| self.described[i].weights(&shapes[i], cat, &patch_labels))
+                .collect();
+            let examples: Vec<PredictorExample<'_>> = members
+                .iter()
+                .zip(&member_weights)
+                .map(|(&i, w)| PredictorExample {
+                    features: &self.features[i],
+                    weights: w,
+                })
+                .collect();
+            let predictor = PatchPredictor::train(patch_labels.len(), &examples);
             models.push(CategoryModel {
                 category: cat.to_string(),
                 patch_labels,
@@ -257,49 +267,14 @@ pub struct CategoryScore {
     pub normalised: f64,
 }
 
-/// Checks that a stored patch predictor is one that [`PatchPredictor::predict`] can use
-/// with a model of `patches` proto-patches: one class per stored point, each within
-/// `0..=patches`, [`POINT_FEATURE_DIM`] descriptor bytes per point. An empty predictor (a
-/// knowledge base written before predictors existed) predicts nothing and is accepted.
+/// Checks that a stored patch predictor fits a model of `patches` proto-patches (see
+/// [`PatchPredictor`]); the error names the model and the field.
 fn check_predictor(p: &PatchPredictor, patches: usize, path: &Path, m: usize) -> Result<()> {
-    let bad = |field: &str, message: String| FuncError::Parse {
+    p.check(patches).map_err(|(field, message)| FuncError::Parse {
         path: path.to_path_buf(),
         field: format!("models[{m}].predictor.{field}"),
         message,
-    };
-    if p.is_empty() && p.descriptors.is_empty() {
-        return Ok(());
-    }
-    if p.patches != patches {
-        return Err(bad(
-            "patches",
-            format!(
-                "is {}, but the model has {patches} proto-patches",
-                p.patches
-            ),
-        ));
-    }
-    if p.descriptors.len() != p.classes.len() * POINT_FEATURE_DIM {
-        return Err(bad(
-            "descriptors",
-            format!(
-                "has {} bytes; {} stored points need {}",
-                p.descriptors.len(),
-                p.classes.len(),
-                p.classes.len() * POINT_FEATURE_DIM
-            ),
-        ));
-    }
-    if let Some(i) = p.classes.iter().position(|&c| usize::from(c) > patches) {
-        return Err(bad(
-            "classes",
-            format!(
-                "class {} of point {i} is past the {patches} proto-patches",
-                p.classes[i]
-            ),
-        ));
-    }
-    Ok(())
+    })
 }
 
 /// The category models of a knowledge base.
@@ -350,7 +325,7 @@ impl KnowledgeBase {
     pub fn predict_fields(&self, shape: &mut Shape) {
         let described = DescribedShape::new(shape, None);
         for m in &self.models {
-            let fields = m.predictor.predict(&described.descriptors);
+            let fields = m.predictor.predict(&described.predictor_features());
             for (p, f) in fields.into_iter().enumerate() {
                 let key = weight_field_key(&m.category, p);
                 let mut start = 0;

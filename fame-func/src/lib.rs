@@ -67,6 +67,7 @@ pub mod descriptor;
 mod error;
 pub mod hist;
 mod kb;
+mod mlp;
 mod model;
 pub mod obstruction;
 mod partial;

@@ -95,19 +95,114 @@ impl DescribedShape {
         out
     }
 
+    /// The patch predictor's inputs for every sample (see
+    /// [`crate::predict::predictor_features`]).
+    pub fn predictor_features(&self) -> Vec<[f32; crate::predict::PREDICTOR_FEATURES]> {
+        crate::predict::predictor_features(&self.points, &self.descriptors)
+    }
+
     /// The patch histograms for the given per-patch weights.
     pub fn histograms(&self, weights: &[Vec<f32>]) -> PatchHistograms {
         patch_histograms(&self.points, &self.descriptors, weights)
     }
 }
 
-fn bin(v: f32, width: f32) -> usize {
-    if v.is_finite() {
-        // `as` truncates toward zero and saturates negatives to 0: `floor(max(x, 0))` for
-        // every finite `x`, without a libm `floorf` call.
-        ((v / width) as usize).min(BINS - 1)
-    } else {
-        0
+/// A value's share of two neighbouring bins (linear binning): `(b, f)` puts `1 - f` of the
+/// mass in bin `b` and `f` in bin `b + 1` (`f` is 0 when `b` is the last bin).
+///
+/// Bins are `width` wide with their centres at `(k + 0.5) width`; a value between two centres
+/// is split between them in proportion to its distance, and a value beyond the first (last)
+/// centre goes wholly to the first (last) bin. The split is a continuous function of the
+/// value, so a histogram no longer jumps when float rounding moves a value across a bin edge:
+/// scores are invariant to translation and uniform scale up to rounding, by construction
+/// (a flat surface's curvature sits exactly on the edge between two bins, where the sign of
+/// a rounding error used to pick the bin). NaN goes wholly to bin 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct SoftBin {
+    /// The lower bin.
+    pub(crate) bin: usize,
+    /// The share of bin `bin + 1`.
+    pub(crate) frac: f32,
+}
+
+impl SoftBin {
+    /// Linear binning of `v` into [`BINS`] bins of width `width` from 0.
+    #[inline]
+    pub(crate) fn linear(v: f32, width: f32) -> Self {
+        Self::from_position(v / width - 0.5)
+    }
+
+    /// Linear binning of a position measured in bins from the first centre.
+    #[inline]
+    fn from_position(x: f32) -> Self {
+        // `!(x > 0)` also catches NaN.
+        if !(x > 0.0) {
+            return SoftBin { bin: 0, frac: 0.0 };
+        }
+        // Truncation is the floor here (x > 0), without a libm call.
+        let bin = x as usize;
+        if bin >= BINS - 1 {
+            return SoftBin {
+                bin: BINS - 1,
+                frac: 0.0,
+            };
+        }
+        SoftBin {
+            bin,
+            frac: x - bin as f32,
+        }
+    }
+
+    /// Linear binning of the folded angle `acos(c) / pi` (for `c` in `[0, 1]`) at width
+    /// 0.05, without the `acos`: the split is linear in the cosine between the cosines of
+    /// neighbouring bin centres, which is as continuous and keeps the mass.
+    #[inline]
+    pub(crate) fn folded_angle(c: f32) -> Self {
+        // The centres' cosines descend; those at or above `c` are a prefix.
+        let above: usize = FOLDED_CENTRES.iter().map(|&e| usize::from(c <= e)).sum();
+        if above == 0 {
+            // Beyond the first centre (or NaN): the first bin.
+            return SoftBin { bin: 0, frac: 0.0 };
+        }
+        if above == BINS {
+            return SoftBin {
+                bin: BINS - 1,
+                frac: 0.0,
+            };
+        }
+        let (hi, lo) = (FOLDED_CENTRES[above - 1], FOLDED_CENTRES[above]);
+        SoftBin {
+            bin: above - 1,
+            frac: ((hi - c) / (hi - lo)).clamp(0.0, 1.0),
+        }
+    }
+
+    /// Adds `w` to a 1D histogram.
+    #[inline]
+    fn add(self, h: &mut [f64], w: f64) {
+        let f = f64::from(self.frac);
+        h[self.bin] += w * (1.0 - f);
+        if self.frac > 0.0 {
+            h[self.bin + 1] += w * f;
+        }
+    }
+
+    /// Adds `w` to a 10 x 10 histogram, `self` on the fast axis and `slow` on the slow one.
+    #[inline]
+    fn add_2d(self, slow: SoftBin, h: &mut [f64], w: f64) {
+        let (fa, fb) = (f64::from(self.frac), f64::from(slow.frac));
+        let row = slow.bin * BINS;
+        h[row + self.bin] += w * (1.0 - fa) * (1.0 - fb);
+        if self.frac > 0.0 {
+            h[row + self.bin + 1] += w * fa * (1.0 - fb);
+        }
+        if slow.frac > 0.0 {
+            let row = row + BINS;
+            h[row + self.bin] += w * (1.0 - fa) * fb;
+            if self.frac > 0.0 {
+                h[row + self.bin + 1] += w * fa * fb;
+            }
+        }
     }
 }
 
@@ -139,10 +234,7 @@ pub fn patch_histograms(
                 &frame,
                 &supports[p],
                 &supports[q],
-                |_, _, ba, bd, m| {
-                    h[ba] += m;
-                    h[BINS + bd] += m;
-                },
+                |_, _, bins, m| bins.add(&mut h, m),
             );
             binary[pair_index(p, q, n_patch)] = Some(h);
         }
@@ -164,11 +256,15 @@ pub(crate) fn unary_histogram(desc: &[[f32; POINT_FEATURE_DIM]], w: &[f32]) -> V
 /// Adds one point of mass `w` to a unary vector.
 pub(crate) fn add_point_unary(h: &mut [f64], d: &[f32; POINT_FEATURE_DIM], w: f64) {
     for c in 0..12 {
-        h[c * BINS + bin(d[c], 0.1)] += w;
+        SoftBin::linear(d[c], 0.1).add(&mut h[c * BINS..(c + 1) * BINS], w);
     }
     for (k, c) in [12usize, 14, 16].into_iter().enumerate() {
-        let idx = bin(d[c], 0.1) + BINS * bin(d[c + 1], 0.1);
-        h[12 * BINS + k * BINS * BINS + idx] += w;
+        let start = 12 * BINS + k * BINS * BINS;
+        SoftBin::linear(d[c], 0.1).add_2d(
+            SoftBin::linear(d[c + 1], 0.1),
+            &mut h[start..start + BINS * BINS],
+            w,
+        );
     }
 }
 
@@ -208,26 +304,38 @@ pub(crate) fn subsample_support(w: &[f32]) -> Vec<(usize, f64)> {
         .collect()
 }
 
-/// `cos(k pi / 20)` for `k = 1..=9`: the bin edges of a folded angle `acos(c)/pi` at width
-/// 0.05, as cosines.
-const FOLDED_EDGES: [f32; 9] = [
-    0.987_688_36,
-    0.951_056_54,
-    0.891_006_5,
-    0.809_017,
-    0.707_106_77,
-    0.587_785_24,
-    0.453_990_5,
-    0.309_017,
-    0.156_434_46,
+/// `cos((k + 0.5) pi / 20)` for `k = 0..10`: the bin centres of a folded angle
+/// `acos(c)/pi` at width 0.05, as cosines (descending).
+const FOLDED_CENTRES: [f32; BINS] = [
+    0.996_917_33,
+    0.972_369_9,
+    0.923_879_5,
+    0.852_640_16,
+    0.760_405_96,
+    0.649_448_05,
+    0.522_498_56,
+    0.382_683_43,
+    0.233_445_36,
+    0.078_459_1,
 ];
 
-/// `floor((acos(c)/pi) / 0.05)` for `c` in `[0, 1]`, clamped to `0..=9`, without the `acos`
-/// (NaN falls in bin 0).
-fn folded_angle_bin(c: f32) -> usize {
-    // The edges descend, so the edges at or above `c` are a prefix: counting them all
-    // (branch-free) is the prefix length.
-    FOLDED_EDGES.iter().map(|&e| usize::from(c <= e)).sum()
+/// Where a point pair falls in a binary vector: the angle between the normals (the first
+/// 10 bins) and the distance against the direction (the 10 x 10 block).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PairBins {
+    angle: SoftBin,
+    distance: SoftBin,
+    direction: SoftBin,
+}
+
+impl PairBins {
+    /// Adds a pair of mass `m` to a binary vector ([`BINARY_LEN`] values).
+    #[inline]
+    pub(crate) fn add(self, h: &mut [f64], m: f64) {
+        self.angle.add(&mut h[..BINS], m);
+        self.distance
+            .add_2d(self.direction, &mut h[BINS..BINARY_LEN], m);
+    }
 }
 
 /// [`accumulate_pairs`] of a support with itself, each unordered pair `i != j` visited once:
@@ -236,7 +344,7 @@ pub(crate) fn accumulate_pairs_within(
     points: &ShapePoints,
     frame: &PairFrame,
     sp: &[(usize, f64)],
-    mut f: impl FnMut(usize, usize, usize, usize, f64),
+    mut f: impl FnMut(usize, usize, PairBins, f64),
 ) {
     for (k, &(i, wi)) in sp.iter().enumerate() {
         let ni = points.normals[i];
@@ -244,22 +352,15 @@ pub(crate) fn accumulate_pairs_within(
             if i == j {
                 continue;
             }
-            let (ba, bd) = pair_bins(points, frame, i, ni, j);
-            f(i, j, ba, bd, wi * wj);
+            f(i, j, pair_bins(points, frame, i, ni, j), wi * wj);
         }
     }
 }
 
-/// The angle bin and the distance-direction index of the point pair `(i, j)`.
+/// The bins of the point pair `(i, j)`.
 #[inline]
-fn pair_bins(
-    points: &ShapePoints,
-    frame: &PairFrame,
-    i: usize,
-    ni: Vector,
-    j: usize,
-) -> (usize, usize) {
-    let ba = folded_angle_bin(ni.dot(points.normals[j]).abs());
+fn pair_bins(points: &ShapePoints, frame: &PairFrame, i: usize, ni: Vector, j: usize) -> PairBins {
+    let angle = SoftBin::folded_angle(ni.dot(points.normals[j]).abs());
     let d = frame.pos[j] - frame.pos[i];
     let len = d.length();
     let dir = if len > 0.0 {
@@ -267,17 +368,20 @@ fn pair_bins(
     } else {
         1.0
     };
-    (ba, bin(len, frame.dist_bin) + BINS * folded_angle_bin(dir))
+    PairBins {
+        angle,
+        distance: SoftBin::linear(len, frame.dist_bin),
+        direction: SoftBin::folded_angle(dir),
+    }
 }
 
-/// Calls `f(i, j, angle bin, distance-direction index, mass)` for every point pair `i != j`
-/// of two supports.
+/// Calls `f(i, j, bins, mass)` for every point pair `i != j` of two supports.
 pub(crate) fn accumulate_pairs(
     points: &ShapePoints,
     frame: &PairFrame,
     sp: &[(usize, f64)],
     sq: &[(usize, f64)],
-    mut f: impl FnMut(usize, usize, usize, usize, f64),
+    mut f: impl FnMut(usize, usize, PairBins, f64),
 ) {
     for &(i, wi) in sp {
         let ni = points.normals[i];
@@ -285,8 +389,7 @@ pub(crate) fn accumulate_pairs(
             if i == j {
                 continue;
             }
-            let (ba, bd) = pair_bins(points, frame, i, ni, j);
-            f(i, j, ba, bd, wi * wj);
+            f(i, j, pair_bins(points, frame, i, ni, j), wi * wj);
         }
     }
 }
@@ -533,7 +636,7 @@ impl FunctionalityModel for CategoryModel {
 
     fn predict_weight_fields(&self, shape: &Shape) -> Vec<Vec<f32>> {
         let d = DescribedShape::new(shape, None);
-        self.predictor.predict(&d.descriptors)
+        self.predictor.predict(&d.predictor_features())
     }
 }
 
@@ -690,16 +793,83 @@ pub(crate) fn check_training(category: &str, n: usize) -> Result<()> {
 mod tests {
     use super::*;
 
+    /// The exact linear binning of an angle, by `acos`.
+    fn angle_bin(c: f32) -> SoftBin {
+        SoftBin::linear(c.acos() / std::f32::consts::PI, 0.05)
+    }
+
     #[test]
-    fn folded_angle_bin_matches_acos_binning() {
-        for k in 0..=10_000 {
-            let c = k as f32 / 10_000.0;
-            let a = c.acos() / std::f32::consts::PI;
-            let expected = bin(a, 0.05);
-            let got = folded_angle_bin(c);
-            // Equal except within float noise of a bin edge.
-            let near_edge = ((a / 0.05) - (a / 0.05).round()).abs() < 1e-4;
-            assert!(got == expected || near_edge, "c {c}: {got} vs {expected}");
+    fn folded_angle_binning_agrees_with_acos_at_centres_and_is_continuous() {
+        // At the bin centres and beyond the outer ones, the cosine split equals the angle split.
+        for k in 0..BINS {
+            let s = SoftBin::folded_angle(FOLDED_CENTRES[k]);
+            let a = angle_bin(FOLDED_CENTRES[k]);
+            let mass = |b: SoftBin, i: usize| {
+                if b.bin == i {
+                    1.0 - b.frac
+                } else if b.bin + 1 == i {
+                    b.frac
+                } else {
+                    0.0
+                }
+            };
+            for i in 0..BINS {
+                assert!(
+                    (mass(s, i) - mass(a, i)).abs() < 1e-4,
+                    "centre {k}, bin {i}"
+                );
+            }
         }
+        assert_eq!(SoftBin::folded_angle(1.0), SoftBin { bin: 0, frac: 0.0 });
+        assert_eq!(
+            SoftBin::folded_angle(0.0),
+            SoftBin {
+                bin: BINS - 1,
+                frac: 0.0
+            }
+        );
+        // Continuity: a tiny change of the cosine moves little mass, everywhere.
+        let mut prev = [0.0f64; BINS];
+        SoftBin::folded_angle(0.0).add(&mut prev, 1.0);
+        for k in 1..=100_000 {
+            let c = k as f32 / 100_000.0;
+            let mut h = [0.0f64; BINS];
+            SoftBin::folded_angle(c).add(&mut h, 1.0);
+            assert!((h.iter().sum::<f64>() - 1.0).abs() < 1e-6);
+            let moved: f64 = h.iter().zip(&prev).map(|(a, b)| (a - b).abs()).sum();
+            assert!(moved < 1e-3, "c {c}: {moved}");
+            prev = h;
+        }
+    }
+
+    #[test]
+    fn linear_binning_keeps_the_mass_and_is_continuous() {
+        let mut prev = [0.0f64; BINS * BINS];
+        SoftBin::linear(0.0, 0.1).add_2d(SoftBin::linear(1.0, 0.1), &mut prev, 1.0);
+        for k in 1..=20_000 {
+            let v = k as f32 / 20_000.0;
+            let mut h = [0.0f64; BINS * BINS];
+            SoftBin::linear(v, 0.1).add_2d(SoftBin::linear(1.0 - v, 0.1), &mut h, 1.0);
+            assert!((h.iter().sum::<f64>() - 1.0).abs() < 1e-6);
+            let moved: f64 = h.iter().zip(&prev).map(|(a, b)| (a - b).abs()).sum();
+            // Each axis moves its split by step / width = 5e-4, which moves at most 2e-3 of mass.
+            assert!(moved < 2.1e-3, "v {v}: {moved}");
+            prev = h;
+        }
+        // A value at a bin centre is wholly in its bin; NaN and out-of-range values in the
+        // outer bins.
+        assert_eq!(SoftBin::linear(0.35, 0.1).bin, 3);
+        assert!(SoftBin::linear(0.35, 0.1).frac.abs() < 1e-5);
+        assert_eq!(
+            SoftBin::linear(f32::NAN, 0.1),
+            SoftBin { bin: 0, frac: 0.0 }
+        );
+        assert_eq!(
+            SoftBin::linear(7.0, 0.1),
+            SoftBin {
+                bin: BINS - 1,
+                frac: 0.0
+            }
+        );
     }
 }

@@ -38,13 +38,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{FuncError, Result};
 use crate::hist::{
-    BINARY_BLOCKS, BINARY_LEN, BINS, BLOCKS, PatchHistograms, UNARY_BLOCKS, UNARY_LEN,
-    binary_pair_knn, block_distances, pair_count, raw_score, unary_patch_knn,
+    BINARY_BLOCKS, BINARY_LEN, BLOCKS, PatchHistograms, UNARY_BLOCKS, UNARY_LEN, binary_pair_knn,
+    block_distances, pair_count, raw_score, unary_patch_knn,
 };
 use crate::kb::KnowledgeBase;
 use crate::model::{
-    DescribedShape, PairFrame, accumulate_pairs, accumulate_pairs_within, add_point_unary,
-    subsample_support,
+    DescribedShape, PairBins, PairFrame, accumulate_pairs, accumulate_pairs_within,
+    add_point_unary, subsample_support,
 };
 use crate::obstruction::FunctionalSpaces;
 
@@ -292,10 +292,9 @@ fn field_pair_histograms(
     keys.iter()
         .map(|&(a, b)| {
             let mut binary = vec![0.0; n * n * BINARY_LEN];
-            let mut add = |i: usize, j: usize, ba: usize, bd: usize, m: f64| {
+            let mut add = |i: usize, j: usize, bins: PairBins, m: f64| {
                 let cell = (part_of[i] * n + part_of[j]) * BINARY_LEN;
-                binary[cell + ba] += m;
-                binary[cell + BINS + bd] += m;
+                bins.add(&mut binary[cell..cell + BINARY_LEN], m);
             };
             if a == b {
                 // A field with itself: each unordered pair once, for both orders.
@@ -303,9 +302,9 @@ fn field_pair_histograms(
                     &described.points,
                     &frame,
                     &supports[a],
-                    |i, j, ba, bd, m| {
-                        add(i, j, ba, bd, m);
-                        add(j, i, ba, bd, m);
+                    |i, j, bins, m| {
+                        add(i, j, bins, m);
+                        add(j, i, bins, m);
                     },
                 );
             } else {

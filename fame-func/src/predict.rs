@@ -33,150 +33,206 @@
 //! the mean per-point weight of the patch over the part's samples. [`LabelRule::ShapeSum`]
 //! is the literal reading, kept for comparison.
 
+use fame_geom::math::Vector;
 use fame_geom::{Label, Shape};
 use serde::{Deserialize, Serialize};
 
-use crate::descriptor::POINT_FEATURE_DIM;
+use crate::descriptor::{POINT_FEATURE_DIM, ShapePoints};
+use crate::mlp::{Mlp, Scratch, TrainOptions};
 
-/// Neighbours voting for a query point's patch weights.
-pub const PREDICTOR_K: usize = 15;
-/// Stored points per training shape (a fixed stride over its samples).
-pub const PREDICTOR_POINTS_PER_SHAPE: usize = 128;
+/// Inputs of the predictor per point: the 18 point descriptors and [`PART_FEATURES`]
+/// features of the point's part.
+pub const PREDICTOR_FEATURES: usize = POINT_FEATURE_DIM + PART_FEATURES;
+/// Features of a point's part (see [`predictor_features`]).
+pub const PART_FEATURES: usize = 7;
+/// Training points per training shape (a fixed stride over its samples).
+pub const PREDICTOR_POINTS_PER_SHAPE: usize = 256;
+/// Hidden layer sizes of the predictor's network.
+pub const PREDICTOR_HIDDEN: [usize; 2] = [32, 32];
 /// The part-label threshold of the paper.
 pub const LABEL_THRESHOLD: f32 = 0.5;
 
-/// The k-nearest-neighbour patch predictor of one category (see the module docs).
+/// The predictor's inputs for every point of `points` (samples of `shape`, see
+/// [`ShapePoints::from_shape`]) with descriptors `desc`: the point's 18 descriptors, then
+/// seven features of its part in the unit frame of `points` (height `H`, largest extent
+/// `L`), all in `[0, 1]`:
+///
+/// | | |
+/// |---|---|
+/// | 0, 1 | the part's lowest and highest sample over `H` |
+/// | 2, 3, 4 | the part's larger and smaller horizontal extent and its vertical extent, over `L` |
+/// | 5 | the part's share of the samples |
+/// | 6 | the horizontal distance of the part's box centre from the shape's, over `L / 2` |
+///
+/// Function is carried by parts: a leg is a thin vertical part that reaches the ground, a
+/// seat a flat part at mid height, a back rest a tall part above it. The point descriptors
+/// alone see a neighbourhood of a tenth of the shape; these give the predictor the part it
+/// belongs to. Every feature is a continuous function of the sample positions.
+pub fn predictor_features(
+    points: &ShapePoints,
+    desc: &[[f32; POINT_FEATURE_DIM]],
+) -> Vec<[f32; PREDICTOR_FEATURES]> {
+    let n = points.len();
+    let mut out = vec![[0.0f32; PREDICTOR_FEATURES]; n];
+    if n == 0 {
+        return out;
+    }
+    let parts = points.part_of.iter().copied().max().map_or(0, |m| m + 1);
+    let mut lo = vec![Vector::splat(f32::INFINITY); parts];
+    let mut hi = vec![Vector::splat(f32::NEG_INFINITY); parts];
+    let mut count = vec![0usize; parts];
+    let (mut slo, mut shi) = (
+        Vector::splat(f32::INFINITY),
+        Vector::splat(f32::NEG_INFINITY),
+    );
+    for (p, &part) in points.positions.iter().zip(&points.part_of) {
+        lo[part] = lo[part].min(*p);
+        hi[part] = hi[part].max(*p);
+        count[part] += 1;
+        slo = slo.min(*p);
+        shi = shi.max(*p);
+    }
+    let ext = shi - slo;
+    let big = ext.max_element().max(f32::MIN_POSITIVE);
+    let height = ext.z.max(f32::MIN_POSITIVE);
+    let centre = (slo + shi) * 0.5;
+    let part_features: Vec<[f32; PART_FEATURES]> = (0..parts)
+        .map(|k| {
+            if count[k] == 0 {
+                return [0.0; PART_FEATURES];
+            }
+            let e = hi[k] - lo[k];
+            let c = (lo[k] + hi[k]) * 0.5;
+            let off = (c - centre).truncate().length();
+            [
+                (lo[k].z - slo.z) / height,
+                (hi[k].z - slo.z) / height,
+                e.x.max(e.y) / big,
+                e.x.min(e.y) / big,
+                e.z / big,
+                count[k] as f32 / n as f32,
+                off / (0.5 * big),
+            ]
+            .map(|v| if v.is_finite() { v.clamp(0.0, 1.0) } else { 0.0 })
+        })
+        .collect();
+    for (i, row) in out.iter_mut().enumerate() {
+        row[..POINT_FEATURE_DIM].copy_from_slice(&desc[i]);
+        row[POINT_FEATURE_DIM..].copy_from_slice(&part_features[points.part_of[i]]);
+    }
+    out
+}
+
+/// The per-point patch predictor of one category (see the module docs): a small network
+/// from [`predictor_features`] to the probabilities of each proto-patch and of "no patch".
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PatchPredictor {
     /// Number of proto-patches; class `patches` means "no patch".
     pub patches: usize,
-    /// Stored points' descriptors, [`POINT_FEATURE_DIM`] bytes per point, `round(255 v)`.
-    pub descriptors: Vec<u8>,
-    /// Each stored point's class (`0..patches`, or `patches` for no patch).
-    pub classes: Vec<u8>,
-    /// Neighbours voting ([`PREDICTOR_K`] by default).
-    #[serde(default = "default_predictor_k")]
-    pub k: usize,
-}
-
-fn default_predictor_k() -> usize {
-    PREDICTOR_K
-}
-
-fn quantise(v: f32) -> u8 {
-    if v.is_finite() {
-        (v.clamp(0.0, 1.0) * 255.0).round() as u8
-    } else {
-        0
-    }
+    /// The network, `None` when nothing was trained (it then predicts no patch).
+    net: Option<Mlp>,
 }
 
 impl Default for PatchPredictor {
     fn default() -> Self {
-        Self::new(0)
+        Self::empty(0)
     }
 }
 
+/// One training shape of a [`PatchPredictor`]: its points' predictor inputs and per-patch
+/// weight fields (as [`crate::DescribedShape::weights`] gives them).
+#[derive(Clone, Copy, Debug)]
+pub struct PredictorExample<'a> {
+    /// Per point, the predictor's inputs.
+    pub features: &'a [[f32; PREDICTOR_FEATURES]],
+    /// Per patch, per point, the weight.
+    pub weights: &'a [Vec<f32>],
+}
+
 impl PatchPredictor {
-    /// An empty predictor for `patches` patches (it predicts no patch anywhere).
-    pub fn new(patches: usize) -> Self {
+    /// A predictor for `patches` patches that predicts no patch anywhere.
+    pub fn empty(patches: usize) -> Self {
+        Self { patches, net: None }
+    }
+
+    /// Whether nothing was trained.
+    pub fn is_empty(&self) -> bool {
+        self.net.is_none()
+    }
+
+    /// Trains a predictor of `patches` patches on `examples`: at most
+    /// [`PREDICTOR_POINTS_PER_SHAPE`] points per shape by a fixed stride, each of the class of
+    /// its largest positive weight (or "no patch"). Deterministic for the same examples.
+    pub fn train(patches: usize, examples: &[PredictorExample<'_>]) -> Self {
+        let mut xs = Vec::new();
+        let mut ys = Vec::new();
+        for ex in examples {
+            let n = ex.features.len();
+            let step = n.div_ceil(PREDICTOR_POINTS_PER_SHAPE).max(1);
+            for i in (0..n).step_by(step) {
+                let mut class = patches;
+                let mut best = 0.0f32;
+                for (p, w) in ex.weights.iter().enumerate().take(patches) {
+                    if let Some(&v) = w.get(i)
+                        && v > best
+                    {
+                        best = v;
+                        class = p;
+                    }
+                }
+                xs.extend_from_slice(&ex.features[i]);
+                ys.push(class.min(u8::MAX as usize) as u8);
+            }
+        }
+        if ys.is_empty() || patches == 0 {
+            return Self::empty(patches);
+        }
+        let net = Mlp::train(
+            &xs,
+            &ys,
+            PREDICTOR_FEATURES,
+            patches + 1,
+            &PREDICTOR_HIDDEN,
+            &TrainOptions::default(),
+        );
         Self {
             patches,
-            descriptors: Vec::new(),
-            classes: Vec::new(),
-            k: PREDICTOR_K,
+            net: Some(net),
         }
     }
 
-    /// Number of stored points.
-    pub fn len(&self) -> usize {
-        self.classes.len()
-    }
-
-    /// Whether no point is stored.
-    pub fn is_empty(&self) -> bool {
-        self.classes.is_empty()
-    }
-
-    /// Stores the points of one training shape: its descriptors and per-patch weights (as
-    /// [`crate::DescribedShape::weights`] gives them). A point's class is the patch with the
-    /// largest positive weight, or no patch. At most [`PREDICTOR_POINTS_PER_SHAPE`] points are
-    /// kept, by a fixed stride.
-    pub fn add_shape(&mut self, desc: &[[f32; POINT_FEATURE_DIM]], weights: &[Vec<f32>]) {
-        self.add_shape_points(desc, weights, PREDICTOR_POINTS_PER_SHAPE);
-    }
-
-    /// [`Self::add_shape`] keeping at most `max_points` points.
-    pub fn add_shape_points(
-        &mut self,
-        desc: &[[f32; POINT_FEATURE_DIM]],
-        weights: &[Vec<f32>],
-        max_points: usize,
-    ) {
-        let n = desc.len();
-        let step = n.div_ceil(max_points.max(1)).max(1);
-        for i in (0..n).step_by(step) {
-            let mut class = self.patches;
-            let mut best = 0.0f32;
-            for (p, w) in weights.iter().enumerate().take(self.patches) {
-                if let Some(&v) = w.get(i)
-                    && v > best
-                {
-                    best = v;
-                    class = p;
-                }
-            }
-            self.descriptors
-                .extend(desc[i].iter().map(|&v| quantise(v)));
-            self.classes.push(class.min(u8::MAX as usize) as u8);
-        }
-    }
-
-    /// Per patch, per query point, the fraction of the point's [`Self::k`] nearest stored
-    /// points in that patch (in `[0, 1]`; zero everywhere when nothing is stored). Ties in
-    /// distance go to the earlier stored point, so the result is deterministic.
-    pub fn predict(&self, desc: &[[f32; POINT_FEATURE_DIM]]) -> Vec<Vec<f32>> {
-        let mut out = vec![vec![0.0f32; desc.len()]; self.patches];
-        let m = self.len();
-        if m == 0 {
+    /// Per patch, per point, the predicted probability that the point belongs to the patch
+    /// (in `[0, 1]`; zero everywhere when nothing was trained).
+    pub fn predict(&self, features: &[[f32; PREDICTOR_FEATURES]]) -> Vec<Vec<f32>> {
+        let mut out = vec![vec![0.0f32; features.len()]; self.patches];
+        let Some(net) = &self.net else {
             return out;
-        }
-        let stored: Vec<[f32; POINT_FEATURE_DIM]> = self
-            .descriptors
-            .chunks_exact(POINT_FEATURE_DIM)
-            .map(|c| {
-                let mut a = [0.0f32; POINT_FEATURE_DIM];
-                for (x, &b) in a.iter_mut().zip(c) {
-                    *x = f32::from(b) / 255.0;
-                }
-                a
-            })
-            .collect();
-        let k = self.k.clamp(1, m);
-        let mut best: Vec<(f32, usize)> = Vec::with_capacity(k + 1);
-        for (i, q) in desc.iter().enumerate() {
-            best.clear();
-            for (j, s) in stored.iter().enumerate() {
-                let mut d = 0.0f32;
-                for c in 0..POINT_FEATURE_DIM {
-                    let e = q[c] - s[c];
-                    d += e * e;
-                }
-                if best.len() < k || d < best[best.len() - 1].0 {
-                    let pos = best.partition_point(|&(b, _)| b <= d);
-                    best.insert(pos, (d, j));
-                    best.truncate(k);
-                }
-            }
-            let mut votes = vec![0u32; self.patches + 1];
-            for &(_, j) in &best {
-                votes[usize::from(self.classes[j]).min(self.patches)] += 1;
-            }
-            for (o, &v) in out.iter_mut().zip(&votes) {
-                o[i] = v as f32 / k as f32;
+        };
+        let mut scratch = Scratch::default();
+        let mut p = vec![0.0f32; net.classes()];
+        for (i, x) in features.iter().enumerate() {
+            net.probabilities(x, &mut scratch, &mut p);
+            for (o, &v) in out.iter_mut().zip(&p) {
+                o[i] = v;
             }
         }
         out
+    }
+
+    /// Checks the stored network against a model of `patches` proto-patches: `Err` names
+    /// the field at fault.
+    pub(crate) fn check(&self, patches: usize) -> Result<(), (String, String)> {
+        if self.patches != patches {
+            return Err((
+                "patches".into(),
+                format!("is {}, but the model has {patches} proto-patches", self.patches),
+            ));
+        }
+        let Some(net) = &self.net else {
+            return Ok(());
+        };
+        net.check(PREDICTOR_FEATURES, patches + 1)
+            .map_err(|(f, m)| (format!("net.{f}"), m))
     }
 }
 
@@ -242,36 +298,4 @@ pub fn part_labels(
         );
     }
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn nearest_neighbours_vote_for_their_patch() {
-        let mut pred = PatchPredictor::new(2);
-        pred.k = 5;
-        let desc: Vec<[f32; POINT_FEATURE_DIM]> = (0..30)
-            .map(|i| {
-                [if i < 10 {
-                    0.1
-                } else if i < 20 {
-                    0.5
-                } else {
-                    0.9
-                }; 18]
-            })
-            .collect();
-        let w0: Vec<f32> = (0..30).map(|i| f32::from(u8::from(i < 10))).collect();
-        let w1: Vec<f32> = (0..30)
-            .map(|i| f32::from(u8::from((10..20).contains(&i))))
-            .collect();
-        pred.add_shape(&desc, &[w0, w1]);
-        assert_eq!(pred.len(), 30);
-        let q = [[0.12f32; 18], [0.48; 18], [0.95; 18]];
-        let p = pred.predict(&q);
-        assert_eq!(p[0], vec![1.0, 0.0, 0.0]);
-        assert_eq!(p[1], vec![0.0, 1.0, 0.0]);
-    }
 }

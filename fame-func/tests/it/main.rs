@@ -6,6 +6,7 @@ mod partial;
 mod partial_props;
 mod predict;
 mod reference;
+mod regression;
 mod units;
 
 use std::path::PathBuf;

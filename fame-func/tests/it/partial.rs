@@ -85,7 +85,16 @@ fn beam_search_never_reports_less_than_the_whole_shape() {
     let dt = t.elapsed();
     let whole = kb.scores(shape, None);
     for (c, w) in m.categories.iter().zip(&whole) {
-        assert!(c.best.raw >= w.raw - 1e-12);
+        // The scorer sums per-part histograms, `scores` per point: equal up to the summation
+        // order (the module docs of `partial` say about 1e-9).
+        assert!(
+            c.best.raw >= w.raw - 1e-9,
+            "{} {}: {} vs {}",
+            shape.name,
+            c.category,
+            c.best.raw,
+            w.raw
+        );
         if let Some(s) = &c.best_stable {
             assert!(s.stable && s.raw <= c.best.raw);
         }

@@ -243,10 +243,16 @@ fn a_floating_part_never_belongs_to_the_best_match() {
     assert!(checked >= 5, "{checked}");
 }
 
-/// Translation and uniform scale: the descriptors live in a unit frame, so scores move only
-/// by float rounding, which can move a sample across a histogram bin edge (up to 1.2e-3 seen;
-/// the bound is 5e-3).
-fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t: [f32; 3]) {
+/// How far a raw score may move under translation and uniform scale. The descriptors live in
+/// a unit frame and every step after it is continuous in the sample positions (linear
+/// histogram binning, kernel-weighted neighbourhoods, the quadric curvature fit, the soft ray
+/// tube), so float rounding moves scores by rounding-sized amounts: 5.2e-5 at worst over 3,000
+/// random shapes and transforms of the library. (The bound was 5e-3 when hard bin edges let a
+/// flat surface's curvature, which sits on an edge, fall either side of it.)
+pub(crate) const INVARIANCE_TOLERANCE: f64 = 5e-4;
+
+/// Translation and uniform scale leave every score within [`INVARIANCE_TOLERANCE`].
+pub(crate) fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t: [f32; 3]) {
     let mut moved = shape.clone();
     moved.transform(&PartTransform {
         scale: Vector::splat(scale),
@@ -256,7 +262,7 @@ fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t: [f32; 3]) 
     let b = kb.scores(&moved, None);
     for (x, y) in a.iter().zip(&b) {
         assert!(
-            (x.raw - y.raw).abs() < 5e-3,
+            (x.raw - y.raw).abs() < INVARIANCE_TOLERANCE,
             "{} {} scale {scale} t {t:?}: {} vs {}",
             shape.name,
             x.category,
@@ -276,7 +282,7 @@ fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t: [f32; 3]) 
     let pb = kb.partial_match(&moved, &params).expect("partial");
     for (x, y) in pa.categories.iter().zip(&pb.categories) {
         assert!(
-            (x.best.raw - y.best.raw).abs() < 5e-3,
+            (x.best.raw - y.best.raw).abs() < INVARIANCE_TOLERANCE,
             "{} {} scale {scale} t {t:?}: best {} vs {}",
             shape.name,
             x.category,
@@ -292,7 +298,7 @@ fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t: [f32; 3]) 
     for (c, cat) in m.categories.iter().enumerate() {
         let r = scorer.raw_score(c, &cat.best.parts);
         assert!(
-            (r - cat.best.raw).abs() < 5e-3,
+            (r - cat.best.raw).abs() < INVARIANCE_TOLERANCE,
             "{} {}",
             shape.name,
             cat.category
