@@ -200,7 +200,7 @@ pub fn evolve_one(
     kb: &KnowledgeBase,
     options: &Options,
 ) -> anyhow::Result<Evolved> {
-    let mut fitness = FunctionalFitness::new(kb);
+    let mut fitness = FunctionalFitness::for_population(kb, parents);
     if options.simplified {
         fitness.matcher = Matcher::Simplified;
     }

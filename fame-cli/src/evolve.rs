@@ -65,6 +65,11 @@ pub(crate) struct EvolveArgs {
     /// Rank by multi-functionality instead of plausibility.
     #[arg(long)]
     multi_functionality: bool,
+    /// Score every offspring with every category model of the knowledge base, not only
+    /// the run's categories (those of the initial population), to find functionality
+    /// nobody expected. Plausibility stays the best score of the offspring's own categories.
+    #[arg(long)]
+    all_categories: bool,
     /// At most this many crossovers per generation.
     #[arg(long, default_value_t = 400)]
     max_offspring: usize,
@@ -96,6 +101,7 @@ impl EvolveArgs {
             seed,
             simplified: false,
             multi_functionality: false,
+            all_categories: false,
             max_offspring,
             model: None,
             no_gallery: false,
@@ -364,6 +370,8 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
                 max_offspring: args.max_offspring,
                 simplified: args.simplified,
                 keep: args.keep.unwrap_or(4),
+                categories: fame_evolve::population_categories(&parents),
+                all_categories: args.all_categories,
             };
             Run::create(&out, &parents, config)?
         }
@@ -408,12 +416,16 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
 }
 
 /// How [`step`] evolves a generation.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub(crate) struct StepOptions {
     /// The simplified partial matching.
     pub(crate) simplified: bool,
     /// How many offspring become the next parents.
     pub(crate) keep: usize,
+    /// The run's categories.
+    pub(crate) categories: Vec<String>,
+    /// Score with every model.
+    pub(crate) all_categories: bool,
 }
 
 impl StepOptions {
@@ -424,6 +436,8 @@ impl StepOptions {
         StepOptions {
             simplified: config.simplified,
             keep: config.keep,
+            categories: config.categories.clone(),
+            all_categories: config.all_categories,
         }
     }
 }
@@ -448,6 +462,13 @@ fn check_resume_flags(args: &EvolveArgs, run: &Run, dir: &Path) -> CliResult<()>
         )
         .into());
     }
+    if args.all_categories && !config.all_categories {
+        return Err(anyhow::anyhow!(
+            "--all-categories: {} scores offspring with the run's categories; a resume continues as the run began",
+            file.display()
+        )
+        .into());
+    }
     if args.multi_functionality && config.ranking != RankingName::MultiFunctionality {
         return Err(anyhow::anyhow!(
             "--multi-functionality: {} ranks by plausibility; a resume continues with the run's own ranking",
@@ -466,7 +487,10 @@ pub(crate) fn step(
     options: &StepOptions,
     json: bool,
 ) -> CliResult<GenerationSummary> {
-    let mut fitness = FunctionalFitness::new(kb);
+    let mut fitness = FunctionalFitness::for_categories(kb, options.categories.clone());
+    if options.all_categories {
+        fitness = fitness.with_all_categories();
+    }
     if options.simplified {
         fitness.matcher = Matcher::Simplified;
     }

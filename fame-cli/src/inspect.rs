@@ -220,11 +220,14 @@ fn predict_labels(
         (Some(c), _) => (c.to_owned(), "given"),
         (None, Some(c)) => (c, "the shape's category"),
         (None, None) => {
-            // Score with predicted fields, then drop them: the labels decide the fields.
-            let mut probe = shape.clone();
-            kb.predict_fields(&mut probe);
+            // Score with predicted fields: every model predicts its own patches.
+            let options = fame_func::ScoreOptions {
+                patches: fame_func::Patches::Predicted,
+                categories: fame_func::Categories::All,
+                leave_out_ancestors: true,
+            };
             let best = kb
-                .scores(&probe, None)
+                .scores(shape, &options)?
                 .into_iter()
                 .max_by(|a, b| a.normalised.total_cmp(&b.normalised))
                 .context("the knowledge base has no category models")?;

@@ -3,7 +3,10 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use fame_func::{KnowledgeBase, MULTI_FUNCTIONALITY_THRESHOLD, PartialMatch, PartialParams};
+use fame_func::{
+    Categories, FieldSource, KnowledgeBase, MULTI_FUNCTIONALITY_THRESHOLD, PartialMatch,
+    PartialParams, Patches, ScoreOptions,
+};
 use fame_geom::Shape;
 use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
@@ -26,9 +29,35 @@ pub(crate) struct ScoreArgs {
     /// of the reverse beam search.
     #[arg(long)]
     simplified: bool,
-    /// Categories listed per shape in the text output (all with `--json`).
+    /// Categories listed per shape in the text output after the shape's own (all with
+    /// `--json`).
     #[arg(long, default_value_t = 5, value_name = "N")]
     top: usize,
+    /// Where the proto-patch weight fields come from: `auto` (the labels when any part is
+    /// labelled, else predicted by each category model), `labels` or `predicted`.
+    #[arg(long, value_enum, default_value_t = PatchesArg::Auto)]
+    patches: PatchesArg,
+}
+
+/// `--patches`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub(crate) enum PatchesArg {
+    /// Labels when the shape has any, else predicted.
+    Auto,
+    /// The part labels.
+    Labels,
+    /// Predicted by each category model.
+    Predicted,
+}
+
+impl From<PatchesArg> for Patches {
+    fn from(p: PatchesArg) -> Self {
+        match p {
+            PatchesArg::Auto => Patches::Auto,
+            PatchesArg::Labels => Patches::Labels,
+            PatchesArg::Predicted => Patches::Predicted,
+        }
+    }
 }
 
 /// One category's score of a shape.
@@ -40,6 +69,12 @@ struct CategoryReport {
     score: f64,
     /// Its raw score.
     raw: f64,
+    /// Whether the shape declares the category (its own categories come first).
+    own: bool,
+    /// Where the weight fields came from (`labels` or `predicted`).
+    fields: FieldSource,
+    /// Whether none of the category's proto-patches was found on the shape.
+    patches_missing: bool,
     /// The normalised score of the whole shape.
     whole_shape: f64,
     /// The judged subset's parts (names), the best stable subset when there is one.
@@ -76,8 +111,13 @@ struct ShapeScore {
     multi_functionality: usize,
     /// The threshold.
     threshold: f64,
-    /// The best partial match.
+    /// The best partial match (among the shape's own categories when it declares any).
     best: Option<BestMatch>,
+    /// Where the weight fields came from.
+    fields: FieldSource,
+    /// The library shapes left out of every model because the shape is made of them (its
+    /// parts' origins and its own name): a library shape scores its leave-one-out score.
+    left_out: Vec<String>,
     /// Every category, best first.
     categories: Vec<CategoryReport>,
 }
@@ -102,16 +142,27 @@ fn score(
     path: &Path,
     shape: &Shape,
     kb: &KnowledgeBase,
-    simplified: bool,
+    args: &ScoreArgs,
 ) -> anyhow::Result<ShapeScore> {
-    let params = PartialParams::default();
+    let simplified = args.simplified;
+    let options = ScoreOptions {
+        patches: args.patches.into(),
+        categories: Categories::All,
+        leave_out_ancestors: true,
+    };
+    let params = PartialParams {
+        score: options.clone(),
+        ..PartialParams::default()
+    };
     let matched: PartialMatch = if simplified {
         kb.simplified_match(shape, &params)
     } else {
         kb.partial_match(shape, &params)
     }
     .map_err(|e| anyhow::anyhow!("{}: partial matching: {e}", path.display()))?;
-    let whole = kb.scores(shape, None);
+    let whole = kb
+        .scores(shape, &options)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     let names = |parts: &[usize]| -> Vec<String> {
         parts
             .iter()
@@ -127,6 +178,9 @@ fn score(
                 category: c.category.clone(),
                 score: judged.normalised,
                 raw: judged.raw,
+                own: c.relevant,
+                fields: c.source,
+                patches_missing: c.patches_missing,
                 whole_shape: whole
                     .iter()
                     .find(|w| w.category == c.category)
@@ -137,13 +191,16 @@ fn score(
         })
         .collect();
     categories.sort_by(|a, b| {
-        b.score
-            .total_cmp(&a.score)
+        b.own
+            .cmp(&a.own)
+            .then(b.score.total_cmp(&a.score))
             .then_with(|| a.category.cmp(&b.category))
     });
+    let any_own = matched.categories.iter().any(|c| c.relevant);
     let best = matched
         .categories
         .iter()
+        .filter(|c| c.relevant || !any_own)
         .max_by(|a, b| {
             a.judged()
                 .normalised
@@ -165,7 +222,19 @@ fn score(
                     .collect(),
             }
         });
+    let ancestors = fame_func::query::ancestors(shape);
+    let left_out = kb
+        .models
+        .iter()
+        .flat_map(|m| m.training_names.iter())
+        .filter(|n| ancestors.contains(n.as_str()))
+        .cloned()
+        .collect::<std::collections::BTreeSet<String>>()
+        .into_iter()
+        .collect();
     Ok(ShapeScore {
+        fields: Patches::from(args.patches).source_for(shape),
+        left_out,
         file: path.to_path_buf(),
         name: shape.name.clone(),
         declared: shape.categories.iter().map(|c| c.to_string()).collect(),
@@ -201,7 +270,7 @@ pub(crate) fn run(args: &ScoreArgs, data: &DataDir, json: bool) -> CliResult {
         .par_iter()
         .zip(shapes.par_iter())
         .progress_with(bar.clone())
-        .map(|(path, shape)| score(path, shape, &kb, args.simplified))
+        .map(|(path, shape)| score(path, shape, &kb, args))
         .collect::<anyhow::Result<_>>()?;
     bar.finish_and_clear();
     if json {
@@ -224,6 +293,21 @@ pub(crate) fn run(args: &ScoreArgs, data: &DataDir, json: bool) -> CliResult {
             r.multi_functionality,
             r.threshold
         );
+        println!(
+            "  weight fields: {}{}",
+            match r.fields {
+                FieldSource::Labels => "the part labels",
+                FieldSource::Predicted => "predicted by each category model (no labelled part)",
+            },
+            if r.left_out.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; left out of the models, as the shape is made of them: {}",
+                    r.left_out.join(", ")
+                )
+            }
+        );
         if let Some(best) = &r.best {
             println!(
                 "  best match: {} {:.3} on {} of {} parts ({}){}",
@@ -243,14 +327,24 @@ pub(crate) fn run(args: &ScoreArgs, data: &DataDir, json: bool) -> CliResult {
             "  {:<14} {:>6} {:>6} {:>6}  subset",
             "category", "score", "whole", "stable"
         );
-        for c in r.categories.iter().take(args.top) {
+        let own = r.categories.iter().filter(|c| c.own).count();
+        for (k, c) in r.categories.iter().take(own + args.top).enumerate() {
+            if k == own && own > 0 {
+                println!("  (other categories)");
+            }
             println!(
-                "  {:<14} {:>6.3} {:>6.3} {:>6}  {} parts",
+                "  {:<14} {:>6.3} {:>6.3} {:>6}  {} parts{}{}",
                 c.category,
                 c.score,
                 c.whole_shape,
                 if c.stable { "yes" } else { "no" },
-                c.parts.len()
+                c.parts.len(),
+                if c.own { ", own category" } else { "" },
+                if c.patches_missing {
+                    ", none of its proto-patches found"
+                } else {
+                    ""
+                }
             );
         }
     }

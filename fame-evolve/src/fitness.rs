@@ -1,7 +1,9 @@
 //! fame-func's knowledge base as the evolution's [`Fitness`].
 
-use fame_func::{KnowledgeBase, PartialMatch, PartialParams};
-use fame_geom::Category;
+use std::collections::BTreeSet;
+
+use fame_func::{Categories, KnowledgeBase, PartialMatch, PartialParams};
+use fame_geom::{Category, Shape};
 
 use crate::crossover::Offspring;
 use crate::traits::{Fitness, Scores};
@@ -17,10 +19,14 @@ pub enum Matcher {
     Simplified,
 }
 
-/// Scores offspring with a knowledge base's partial matching: plausibility is the best
-/// normalised category score of the judged subsets, multi-functionality the number of
-/// categories above θ = 0.9.
-#[derive(Clone, Copy, Debug)]
+/// Scores offspring with a knowledge base's partial matching. As the paper: an offspring is
+/// scored by the models of the categories it inherited from its parents, and its
+/// plausibility is the best judged normalised score among them; multi-functionality is the
+/// number of the run's categories (those of the initial population, see
+/// [`Self::for_population`]) above θ = 0.9. Each offspring leaves its ancestors (the library
+/// shapes its parts came from) out of every model, so it is scored on the scale of a
+/// leave-one-out training shape.
+#[derive(Clone, Debug)]
 pub struct FunctionalFitness<'a> {
     /// The category models.
     pub kb: &'a KnowledgeBase,
@@ -31,13 +37,38 @@ pub struct FunctionalFitness<'a> {
 }
 
 impl<'a> FunctionalFitness<'a> {
-    /// The paper's setting: beam search, width 2.
+    /// The paper's setting: beam search, width 2, each offspring scored by the models of
+    /// its own categories.
     pub fn new(kb: &'a KnowledgeBase) -> Self {
         FunctionalFitness {
             kb,
             matcher: Matcher::BeamSearch,
             params: PartialParams::default(),
         }
+    }
+
+    /// [`Self::new`] for a run from `population`: every offspring is also scored by the
+    /// models of the population's categories, which multi-functionality counts over
+    /// (plausibility stays the best of the offspring's own categories).
+    pub fn for_population(kb: &'a KnowledgeBase, population: &[Shape]) -> Self {
+        Self::for_categories(kb, population_categories(population))
+    }
+
+    /// [`Self::new`], every offspring also scored by the models of `categories` (the run's
+    /// categories).
+    pub fn for_categories(kb: &'a KnowledgeBase, categories: Vec<String>) -> Self {
+        let mut fitness = Self::new(kb);
+        if !categories.is_empty() {
+            fitness.params.score.categories = Categories::Only(categories);
+        }
+        fitness
+    }
+
+    /// Scores every offspring by every model of the knowledge base (to find surprising
+    /// functionality; plausibility stays the best of the offspring's own categories).
+    pub fn with_all_categories(mut self) -> Self {
+        self.params.score.categories = Categories::All;
+        self
     }
 
     /// The partial match behind the scores.
@@ -47,6 +78,15 @@ impl<'a> FunctionalFitness<'a> {
             Matcher::Simplified => self.kb.simplified_match(&offspring.shape, &self.params),
         }
     }
+}
+
+/// The categories of a population, sorted and without repeats.
+pub fn population_categories(population: &[Shape]) -> Vec<String> {
+    let categories: BTreeSet<String> = population
+        .iter()
+        .flat_map(|s| s.categories.iter().map(|c| c.as_str().to_string()))
+        .collect();
+    categories.into_iter().collect()
 }
 
 impl Fitness for FunctionalFitness<'_> {

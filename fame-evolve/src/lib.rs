@@ -51,7 +51,7 @@ pub use crate::crossover::{
     check_validity, replay,
 };
 pub use crate::error::{EvolveError, Result};
-pub use crate::fitness::{FunctionalFitness, Matcher};
+pub use crate::fitness::{FunctionalFitness, Matcher, population_categories};
 pub use crate::generation::{EvolveConfig, Generation, Ranked, Ranking, evolve_generation};
 pub use crate::traits::{
     BoxDiversity, Diversity, Explicit, Fitness, LfdDiversity, ParentSelector, Scores, TopK,

@@ -52,6 +52,16 @@ pub struct RunConfig {
     /// CLI's `--keep`); 4 in files written before it was recorded.
     #[serde(default = "default_keep")]
     pub keep: usize,
+    /// The run's categories: those of the initial population. Every offspring is scored by
+    /// their models (multi-functionality counts over them; plausibility is the best of the
+    /// offspring's own). Empty in files written before it was recorded: offspring are then
+    /// scored by their own categories only.
+    #[serde(default)]
+    pub categories: Vec<String>,
+    /// Whether offspring are scored by every model of the knowledge base instead (the CLI's
+    /// `--all-categories`).
+    #[serde(default)]
+    pub all_categories: bool,
 }
 
 /// [`RunConfig::keep`] of a `run.json` that does not record it.

@@ -2,14 +2,15 @@
 //! (loaded) machine where criterion's wall-clock figures are inflated by other processes.
 //! Linux only (reads `/proc/self/stat`).
 //!
-//! `cargo run --release -p fame-func --example partial_timing [-- <shape name | all> [iterations]]`
+//! `cargo run --release -p fame-func --example partial_timing [-- [--predicted | --labels]
+//! [--all-categories] <shape name | all> [iterations]]`
 //! (`SKIP_BASELINE=1` leaves the slow baseline out, `ONLY_MATCH=1` the breakdown too).
 
 use std::path::Path;
 use std::time::Instant;
 
 use fame_func::obstruction::FunctionalSpaces;
-use fame_func::{DescribedShape, KnowledgeBase, PartialParams, SubsetScorer, baseline};
+use fame_func::{Categories, KnowledgeBase, PartialParams, Patches, Query, SubsetScorer, baseline};
 
 /// User + system CPU seconds of this process, if `/proc/self/stat` can be read.
 fn cpu_seconds() -> Option<f64> {
@@ -38,7 +39,17 @@ fn time<T>(label: &str, iters: usize, mut f: impl FnMut() -> T) {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut args = std::env::args().skip(1);
+    let mut params = PartialParams::default();
+    let mut positional = Vec::new();
+    for a in std::env::args().skip(1) {
+        match a.as_str() {
+            "--predicted" => params.score.patches = Patches::Predicted,
+            "--labels" => params.score.patches = Patches::Labels,
+            "--all-categories" => params.score.categories = Categories::All,
+            _ => positional.push(a),
+        }
+    }
+    let mut args = positional.into_iter();
     let name = args.next().unwrap_or_else(|| "chair_agam_0005".to_string());
     let iters: usize = args.next().map(|a| a.parse()).transpose()?.unwrap_or(40);
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -48,7 +59,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .iter()
         .filter_map(|p| fame_geom::io::read_glb(p).ok())
         .collect();
-    let params = PartialParams::default();
     if name == "all" {
         // The mean over the whole library, each shape `iters` times.
         let parts: usize = shapes.iter().map(|s| s.parts.len()).sum();
@@ -68,26 +78,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .into_iter()
         .find(|s| s.name == name)
         .ok_or_else(|| format!("no library shape named {name}"))?;
+    let models = params.score.categories.models(&kb, &shape);
     println!(
-        "{}: {} parts, {} models, {iters} iterations",
+        "{}: {} parts, {} of {} models, fields {:?}, {iters} iterations",
         shape.name,
         shape.parts.len(),
-        kb.models.len()
+        models.len(),
+        kb.models.len(),
+        params.score.patches
     );
     time("partial_match", iters, || kb.partial_match(&shape, &params));
     if std::env::var_os("ONLY_MATCH").is_some() {
         return Ok(());
     }
-    time("  SubsetScorer::new", iters, || {
-        SubsetScorer::new(&kb, &shape)
-    });
-    time("    DescribedShape::new (descriptors)", iters, || {
-        DescribedShape::new(&shape, None)
-    });
-    let described = DescribedShape::new(&shape, None);
-    time("    SubsetScorer::from_described", iters, || {
-        SubsetScorer::from_described(&kb, &shape, &described)
-    });
+    time(
+        "  Query::new (descriptors, predictor inputs)",
+        iters,
+        || Query::new(&shape, &params.score),
+    );
+    let query = Query::new(&shape, &params.score)?;
+    time(
+        "  SubsetScorer::for_query (fields, pair histograms)",
+        iters,
+        || SubsetScorer::for_query(&kb, &query, &models),
+    );
     time("  FunctionalSpaces::new", iters, || {
         FunctionalSpaces::new(&shape)
     });
@@ -98,9 +112,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         fame_geom::PartSupportCache::new(&shape, &params.stability)
     });
     if std::env::var_os("SKIP_BASELINE").is_none() {
-        time("baseline::partial_match", iters.div_ceil(4), || {
-            baseline::partial_match(&kb, &shape, &params)
-        });
+        // The baseline scores every model with labels and leaves nothing out.
+        time(
+            "baseline::partial_match (all models, labels)",
+            iters.div_ceil(4),
+            || baseline::partial_match(&kb, &shape, &params),
+        );
     }
     Ok(())
 }

@@ -10,12 +10,12 @@ use fame_graph::{PartSet, RelationGraph};
 
 use crate::descriptor::{ShapePoints, point_descriptors_all_pairs};
 use crate::error::{FuncError, Result};
-use crate::hist::{BINARY_LEN, KNN_K, PatchHistograms, UNARY_LEN, block_distances, pair_count};
+use crate::hist::{BINARY_LEN, PatchHistograms, UNARY_LEN, pair_count, proportions};
+use crate::histogram::{PairFrame, accumulate_pairs, add_point_unary, subsample_support};
 use crate::kb::KnowledgeBase;
-use crate::model::{
-    DescribedShape, PairFrame, accumulate_pairs, add_point_unary, subsample_support,
-};
+use crate::model::{DescribedShape, FieldSource};
 use crate::partial::{CategoryMatch, PartialMatch, PartialParams, SubsetScore};
+use crate::query::relevant_models;
 
 /// The cached per-part histogram contributions of one category.
 #[derive(Clone, Debug)]
@@ -35,6 +35,8 @@ pub struct BaselineScorer<'a> {
     kb: &'a KnowledgeBase,
     n_parts: usize,
     cats: Vec<CategoryParts>,
+    /// Per part, its samples.
+    part_points: Vec<Vec<fame_geom::math::Vector>>,
 }
 
 impl<'a> BaselineScorer<'a> {
@@ -68,10 +70,15 @@ impl<'a> BaselineScorer<'a> {
                 binary,
             });
         }
+        let mut part_points = vec![Vec::new(); n];
+        for (p, &a) in described.points.positions.iter().zip(part_of) {
+            part_points[a].push(*p);
+        }
         Self {
             kb,
             n_parts: n,
             cats,
+            part_points,
         }
     }
 
@@ -121,19 +128,25 @@ impl<'a> BaselineScorer<'a> {
                 idx += 1;
             }
         }
-        PatchHistograms { unary, binary }
+        let points: Vec<fame_geom::math::Vector> = parts
+            .iter()
+            .flat_map(|&a| self.part_points[a].iter().copied())
+            .collect();
+        let (lo, hi) = crate::model::bounds(&points);
+        PatchHistograms {
+            unary,
+            binary,
+            proportions: Some(proportions((hi - lo).to_array())),
+        }
     }
 
-    /// The raw score of subset `parts` under every model, in `kb.models` order.
+    /// The raw score of subset `parts` under every model, in `kb.models` order (label
+    /// fields, no training shape left out).
     pub fn raw_scores(&self, parts: &[usize]) -> Vec<f64> {
         (0..self.cats.len())
             .map(|m| {
                 let h = self.histograms(m, parts);
-                let model = &self.kb.models[m];
-                crate::hist::raw_score(
-                    &model.weights,
-                    &block_distances(&h, &model.training, None, KNN_K),
-                )
+                self.kb.models[m].score_histograms(&h, &[], FieldSource::Labels)
             })
             .collect()
     }
@@ -210,7 +223,9 @@ impl Search<'_, '_> {
 }
 
 /// The reverse beam search as it was before the subset caches: every subset visited is scored
-/// under every category, descriptors by [`point_descriptors_all_pairs`].
+/// under every category, descriptors by [`point_descriptors_all_pairs`], with label fields
+/// and no training shape left out (what [`KnowledgeBase::partial_match`] does with
+/// `Patches::Labels`, `Categories::All` and `leave_out_ancestors: false`).
 pub fn partial_match(
     kb: &KnowledgeBase,
     shape: &Shape,
@@ -232,12 +247,13 @@ pub fn partial_match(
         scratch: Vec::new(),
     };
     let full = graph.parts();
+    let relevant = relevant_models(this, shape);
     let mut categories = Vec::with_capacity(this.models.len());
     for (c, model) in this.models.iter().enumerate() {
         let mk = |set: PartSet, raw: f64, stable: bool| SubsetScore {
             parts: set.iter().collect(),
             raw,
-            normalised: model.normalise_raw(raw),
+            normalised: model.normalise_raw(raw, FieldSource::Labels),
             stable,
             obstructed: false,
         };
@@ -277,6 +293,12 @@ pub fn partial_match(
             category: model.category.clone(),
             best: mk(best.0, best.1, best.2),
             best_stable: best_stable.map(|(s, r)| mk(s, r, true)),
+            source: FieldSource::Labels,
+            relevant: relevant.contains(&c),
+            patches_missing: scorer.cats[c]
+                .mass
+                .iter()
+                .all(|m| m.iter().all(|&v| v == 0.0)),
         });
     }
     Ok(PartialMatch::from_categories(

@@ -627,7 +627,6 @@ fn describe(points: &ShapePoints, use_grid: bool) -> Vec<[f32; POINT_FEATURE_DIM
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fame_geom::math::glam::Mat3;
 
     #[test]
     fn local_shape_finds_the_plane_and_the_curvature_of_a_sphere() {

@@ -33,6 +33,17 @@ pub enum FuncError {
     /// A model cannot be trained from the data given.
     #[error("cannot train: {0}")]
     Training(String),
+    /// A shape has no surface samples, so there is nothing to score: it is refused rather
+    /// than scored as if it were empty.
+    #[error(
+        "shape {shape:?} has no surface samples on any of its {parts} parts; sample it before scoring (fame_geom::sample_surface)"
+    )]
+    Unsampled {
+        /// The shape's name.
+        shape: String,
+        /// Its number of parts.
+        parts: usize,
+    },
     /// A geometric operation of fame-geom failed.
     #[error(transparent)]
     Geom(#[from] fame_geom::GeomError),

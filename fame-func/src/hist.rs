@@ -8,10 +8,17 @@
 //! the authors' `patchFeature` CSV files, so the same scoring code serves their data and ours.
 //!
 //! The score of a query against a set of training shapes (NOTES section 5.4): per descriptor
-//! block (15 unary + 2 binary = [`BLOCKS`]), the mean of the [`KNN_K`] = 5 smallest squared L2
-//! distances to the training shapes' blocks; unary block distances are averaged over the `P`
-//! patches, binary ones summed over pairs `p <= q` with off-diagonal pairs counted twice and
-//! divided by `P^2`; the raw score is `1 - sum_t w_t d_t`.
+//! block (15 unary + 2 binary), the mean of the [`KNN_K`] = 5 smallest squared L2 distances to
+//! the training shapes' blocks; unary block distances are averaged over the `P` patches,
+//! binary ones summed over pairs `p <= q` with off-diagonal pairs counted twice and divided by
+//! `P^2`; the raw score is `1 - sum_t w_t d_t`.
+//!
+//! **One more block of ours, the shape's proportions** ([`SHAPE_BLOCK`], so [`BLOCKS`] = 18):
+//! the logarithms of the height and of the smaller horizontal extent over the larger
+//! horizontal extent of the (sub)shape's bounding box, compared by the same kNN rule. Every
+//! per-point descriptor lives in a unit frame, so none says that a bench is wide, a stool's
+//! seat small or a bookcase tall; these two numbers do. The authors' data have no such block
+//! (their weight for it is 0).
 
 use std::ops::Range;
 
@@ -27,8 +34,23 @@ pub const BINARY_LEN: usize = BINS + BINS * BINS;
 pub const UNARY_BLOCKS: usize = 15;
 /// Binary descriptor blocks per patch pair.
 pub const BINARY_BLOCKS: usize = 2;
-/// Blocks in all, and the number of learned block weights.
-pub const BLOCKS: usize = UNARY_BLOCKS + BINARY_BLOCKS;
+/// The index of the shape-proportions block (see the module docs).
+pub const SHAPE_BLOCK: usize = UNARY_BLOCKS + BINARY_BLOCKS;
+/// Blocks in all, and the number of learned block weights: the authors' 17 and the
+/// proportions.
+pub const BLOCKS: usize = SHAPE_BLOCK + 1;
+
+/// The proportions of a bounding box of extent `extent` (+Z up): `ln(height / l)` and
+/// `ln(w / l)`, `l` and `w` the larger and the smaller horizontal extent, each ratio at
+/// least 1e-3.
+pub fn proportions(extent: [f32; 3]) -> [f64; 2] {
+    let [x, y, z] = extent.map(|v| f64::from(v.max(0.0)));
+    let l = x.max(y);
+    if !(l > 0.0 && l.is_finite()) {
+        return [0.0; 2];
+    }
+    [(z / l).max(1e-3).ln(), (x.min(y) / l).max(1e-3).ln()]
+}
 /// Neighbours averaged by the kNN block distance.
 pub const KNN_K: usize = 5;
 
@@ -71,6 +93,9 @@ pub struct PatchHistograms {
     pub unary: Vec<Option<Vec<f64>>>,
     /// Per pair `p <= q` (see [`pair_index`]), [`BINARY_LEN`] values, or `None`.
     pub binary: Vec<Option<Vec<f64>>>,
+    /// The (sub)shape's [`proportions`], `None` where unknown (the authors' data).
+    #[serde(default)]
+    pub proportions: Option<[f64; 2]>,
 }
 
 impl PatchHistograms {
@@ -95,13 +120,13 @@ fn mean_smallest(d: &mut [f64], k: usize) -> Option<f64> {
 }
 
 /// Per unary block, the mean of the `k` smallest squared L2 distances of the query patch
-/// vector `q` ([`UNARY_LEN`] values) to patch `patch` of the training shapes, leaving out
-/// training index `exclude`; `None` for a block when no training shape has the patch.
+/// vector `q` ([`UNARY_LEN`] values) to patch `patch` of the training shapes, leaving out the
+/// training indices in `exclude`; `None` for a block when no training shape has the patch.
 pub fn unary_patch_knn(
     q: &[f64],
     training: &[PatchHistograms],
     patch: usize,
-    exclude: Option<usize>,
+    exclude: &[usize],
     k: usize,
 ) -> [Option<f64>; UNARY_BLOCKS] {
     let mut out = [None; UNARY_BLOCKS];
@@ -110,7 +135,7 @@ pub fn unary_patch_knn(
         let range = unary_block_range(b);
         d.clear();
         for (j, t) in training.iter().enumerate() {
-            if Some(j) == exclude {
+            if exclude.contains(&j) {
                 continue;
             }
             if let Some(Some(tv)) = t.unary.get(patch) {
@@ -124,13 +149,13 @@ pub fn unary_patch_knn(
 
 /// Per binary block, the mean of the `k` smallest squared L2 distances of the query pair
 /// vector `q` ([`BINARY_LEN`] values) to pair `pair` (a [`pair_index`]) of the training
-/// shapes, leaving out training index `exclude`; `None` for a block when no training shape has
+/// shapes, leaving out the training indices in `exclude`; `None` for a block when no training shape has
 /// the pair.
 pub fn binary_pair_knn(
     q: &[f64],
     training: &[PatchHistograms],
     pair: usize,
-    exclude: Option<usize>,
+    exclude: &[usize],
     k: usize,
 ) -> [Option<f64>; BINARY_BLOCKS] {
     let mut out = [None; BINARY_BLOCKS];
@@ -139,7 +164,7 @@ pub fn binary_pair_knn(
         let range = binary_block_range(b);
         d.clear();
         for (j, t) in training.iter().enumerate() {
-            if Some(j) == exclude {
+            if exclude.contains(&j) {
                 continue;
             }
             if let Some(Some(tv)) = t.binary.get(pair) {
@@ -151,17 +176,18 @@ pub fn binary_pair_knn(
     out
 }
 
-/// The 17 combined block distances of `query` against `training`, leaving out training
-/// index `exclude` (leave-one-out), with `k` nearest neighbours.
+/// The combined block distances of `query` against `training`, leaving out the training
+/// indices in `exclude` (leave-one-out, or a shape's ancestors), with `k` nearest neighbours.
 ///
 /// Training shapes whose patch (pair) is `None` drop out of that patch's kNN, as NaN columns
 /// do in the authors' code. A query patch that is `None`, or one with no training neighbour,
 /// adds nothing to its blocks (the normalisation by `P` and `P^2` is kept). Per patch (pair)
-/// this is [`unary_patch_knn`] ([`binary_pair_knn`]).
+/// this is [`unary_patch_knn`] ([`binary_pair_knn`]); the proportions block is
+/// [`proportions_knn`].
 pub fn block_distances(
     query: &PatchHistograms,
     training: &[PatchHistograms],
-    exclude: Option<usize>,
+    exclude: &[usize],
     k: usize,
 ) -> [f64; BLOCKS] {
     let p_count = query.patches();
@@ -196,7 +222,30 @@ pub fn block_distances(
             }
         }
     }
+    if let Some(q) = query.proportions
+        && let Some(d) = proportions_knn(q, training, exclude, k)
+    {
+        res[SHAPE_BLOCK] = d;
+    }
     res
+}
+
+/// The mean of the `k` smallest squared distances of proportions `q` to those of the
+/// training shapes (leaving out `exclude`); `None` when none has them.
+pub fn proportions_knn(
+    q: [f64; 2],
+    training: &[PatchHistograms],
+    exclude: &[usize],
+    k: usize,
+) -> Option<f64> {
+    let mut d: Vec<f64> = training
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| !exclude.contains(j))
+        .filter_map(|(_, t)| t.proportions)
+        .map(|t| (t[0] - q[0]).powi(2) + (t[1] - q[1]).powi(2))
+        .collect();
+    mean_smallest(&mut d, k)
 }
 
 /// The raw score `1 - sum_t w_t d_t`.

@@ -5,26 +5,32 @@
 //!
 //! # Overview
 //!
-//! * [`descriptor`]: 18 per-point descriptors in `[0, 1]` in the authors' column layout.
-//! * [`hist`]: the histogram layout (420 values per proto-patch, 110 per patch pair) and the
-//!   kNN block distances (k = 5, squared L2), raw score `1 - sum w_t d_t` over 17 blocks.
-//! * [`reference`](mod@reference): a loader for the authors' published histograms, weights and scores; the
-//!   test suite reproduces their stored scores with it.
-//! * [`CategoryModel`] (a [`FunctionalityModel`]): proto-patches derived from part labels,
-//!   training histograms, 17 learned block weights, normalisation ([`Normalisation`]).
-//! * [`obstruction`]: the functional-space boxes per label and the obstruction test of partial
-//!   matching.
-//! * [`baseline`]: the partial matching before its caches, kept as the benches' baseline.
-//! * [`predict`]: the per-point patch predictor for unlabelled shapes (k nearest neighbours
-//!   over the descriptors) and part labels by the paper's rule.
-//! * [`KnowledgeBase`]: one model per category, [`KnowledgeBase::train`], JSON
-//!   [`save`](KnowledgeBase::save) / [`load`](KnowledgeBase::load),
-//!   [`scores`](KnowledgeBase::scores), reverse beam-search
+//! * [`descriptor`]: 18 per-point descriptors in `[0, 1]` in the authors' column layout,
+//!   continuous in the geometry.
+//! * [`histogram`] and [`hist`]: patch histograms (420 values per proto-patch, 110 per patch
+//!   pair, linear binning), the shape's proportions, and the kNN block distances (k = 5,
+//!   squared L2); raw score `1 - sum w_t d_t` over 18 blocks.
+//! * [`predict`]: the per-point patch predictor of each category (a small network over the
+//!   point descriptors and the point's part) and part labels by the paper's rule.
+//! * [`CategoryModel`] (a [`FunctionalityModel`]): proto-patches, training histograms, the
+//!   predictor, and two fitted [`ScoreScale`]s, one for label fields and one for predicted
+//!   ones ([`FieldSource`]).
+//! * [`KnowledgeBase`]: one model per category; [`KnowledgeBase::train`] (see
+//!   [`TrainingSet`]), JSON [`save`](KnowledgeBase::save) / [`load`](KnowledgeBase::load),
+//!   whole-shape [`scores`](KnowledgeBase::scores), reverse beam-search
 //!   [`partial_match`](KnowledgeBase::partial_match) (plausibility, multi-functionality) and
 //!   [`simplified_match`](KnowledgeBase::simplified_match).
+//! * [`query`]: how a shape is scored ([`ScoreOptions`]: which models, where the fields come
+//!   from, ancestors left out so that every score is on the leave-one-out scale) and
+//!   [`query::prepare`] for an imported shape.
+//! * [`obstruction`]: the functional-space boxes per label.
+//! * [`evaluate`]: leave-one-shape-out quality figures, with labels removed and predicted.
+//! * [`reference`](mod@reference): a loader for the authors' published histograms, weights
+//!   and scores; the test suite reproduces their stored scores with it.
+//! * [`baseline`]: the partial matching before its caches, kept as the benches' baseline.
 //!
 //! ```
-//! use fame_func::{KnowledgeBase, PartialParams, TrainParams};
+//! use fame_func::{Categories, KnowledgeBase, PartialParams, Patches, ScoreOptions, TrainParams};
 //! use fame_geom::math::Vector;
 //! use fame_geom::testutil::{box_chair, box_table};
 //! use fame_geom::{PartTransform, sample_surface};
@@ -46,13 +52,18 @@
 //! assert_eq!(kb.models.len(), 2); // chair and table
 //! assert_eq!(report.len(), 2);
 //!
-//! // A chair scores higher under the chair model than under the table model.
-//! let scores = kb.scores(&shapes[0], None);
+//! // Every model's score of the first chair, from its labels.
+//! let options = ScoreOptions {
+//!     patches: Patches::Labels,
+//!     categories: Categories::All,
+//!     ..ScoreOptions::default()
+//! };
+//! let scores = kb.scores(&shapes[0], &options)?;
 //! let chair = scores.iter().find(|s| s.category == "chair").unwrap();
 //! let table = scores.iter().find(|s| s.category == "table").unwrap();
 //! assert!(chair.raw > table.raw);
 //!
-//! // Partial matching: best part subsets per category, plausibility = max normalised score.
+//! // Partial matching with the chair's own category: plausibility = its best normalised score.
 //! let m = kb.partial_match(&shapes[0], &PartialParams::default())?;
 //! assert!(m.plausibility >= 0.0 && m.plausibility <= 1.0);
 //! # Ok::<(), fame_func::FuncError>(())
@@ -60,21 +71,30 @@
 //!
 //! # Crate features
 //!
-//! None: the crate has no optional features. Everything is deterministic and single-threaded.
+//! None: the crate has no optional features. Everything is deterministic and single-threaded,
+//! except [`evaluate::evaluate`], which spreads its queries over threads with the same result.
 
 pub mod baseline;
 pub mod descriptor;
 mod error;
+pub mod evaluate;
 pub mod hist;
+pub mod histogram;
 mod kb;
 mod mlp;
 mod model;
+pub mod normalise;
 pub mod obstruction;
 mod partial;
 pub mod predict;
+pub mod query;
 pub mod reference;
+mod train;
 
 pub use crate::error::{FuncError, Result};
 pub use crate::kb::*;
 pub use crate::model::*;
+pub use crate::normalise::{Normalisation, ScoreScale, auc, fit_logistic, learn_block_weights};
 pub use crate::partial::*;
+pub use crate::query::{Categories, Query, ScoreOptions};
+pub use crate::train::{CategoryTrainReport, TrainParams, TrainingSet};

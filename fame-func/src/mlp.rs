@@ -14,7 +14,9 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-/// One fully connected layer: `out = w * in + b`, `w` row-major (`outputs x inputs`).
+/// One fully connected layer: `out = b + sum_i in_i w_i`, where `w_i` is row `i` of `w`
+/// (`inputs x outputs`, row-major). Rows per input make both passes loops over contiguous
+/// outputs without a floating-point reduction, which the compiler vectorises.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Dense {
     pub(crate) inputs: usize,
@@ -40,11 +42,13 @@ impl Dense {
 
     #[inline]
     fn forward(&self, x: &[f32], out: &mut [f32]) {
-        for (o, (row, b)) in out
-            .iter_mut()
-            .zip(self.w.chunks_exact(self.inputs).zip(&self.b))
-        {
-            *o = row.iter().zip(x).map(|(w, v)| w * v).sum::<f32>() + b;
+        out.copy_from_slice(&self.b);
+        for (&v, row) in x.iter().zip(self.w.chunks_exact(self.outputs)) {
+            if v != 0.0 {
+                for (o, w) in out.iter_mut().zip(row) {
+                    *o += v * w;
+                }
+            }
         }
     }
 }
@@ -66,7 +70,7 @@ impl Default for TrainOptions {
             batch: 64,
             learning_rate: 3e-3,
             weight_decay: 1e-4,
-            seed: 0x00fa_3e,
+            seed: 0xfa3e,
         }
     }
 }
@@ -224,28 +228,27 @@ impl Mlp {
                     for k in (0..last).rev() {
                         let layer = &net.layers[k];
                         let g = &mut grads[k];
-                        for (o, &d) in deltas[k + 1].iter().enumerate() {
-                            g.b[o] += d;
-                            let row = &mut g.w[o * layer.inputs..(o + 1) * layer.inputs];
-                            for (gw, a) in row.iter_mut().zip(&acts[k]) {
-                                *gw += d * a;
+                        let delta = &deltas[k + 1];
+                        for (gb, d) in g.b.iter_mut().zip(delta) {
+                            *gb += d;
+                        }
+                        for (&a, row) in acts[k].iter().zip(g.w.chunks_exact_mut(layer.outputs)) {
+                            if a != 0.0 {
+                                for (gw, d) in row.iter_mut().zip(delta) {
+                                    *gw += a * d;
+                                }
                             }
                         }
                         if k > 0 {
                             let (lower, upper) = deltas.split_at_mut(k + 1);
-                            let prev = &mut lower[k];
-                            prev.iter_mut().for_each(|v| *v = 0.0);
-                            for (o, &d) in upper[0].iter().enumerate() {
-                                let row = &layer.w[o * layer.inputs..(o + 1) * layer.inputs];
-                                for (p, w) in prev.iter_mut().zip(row) {
-                                    *p += d * w;
-                                }
-                            }
-                            // ReLU: no gradient where the unit was off.
-                            for (p, a) in prev.iter_mut().zip(&acts[k]) {
-                                if *a <= 0.0 {
-                                    *p = 0.0;
-                                }
+                            let delta = &upper[0];
+                            for ((p, &a), row) in lower[k]
+                                .iter_mut()
+                                .zip(&acts[k])
+                                .zip(layer.w.chunks_exact(layer.outputs))
+                            {
+                                // ReLU: no gradient where the unit was off.
+                                *p = if a > 0.0 { dot(row, delta) } else { 0.0 };
                             }
                         }
                     }
@@ -278,6 +281,22 @@ impl Dense {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Scratch {
     acts: Vec<Vec<f32>>,
+}
+
+/// A dot product in eight interleaved lanes (a fixed order, so deterministic, and one the
+/// compiler vectorises).
+#[inline]
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut lanes = [0.0f32; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..8 {
+            lanes[k] += x[k] * y[k];
+        }
+    }
+    let tail: f32 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    lanes.iter().sum::<f32>() + tail
 }
 
 fn softmax(logits: &[f32], out: &mut [f32]) {
@@ -400,7 +419,11 @@ mod tests {
             assert!((p[0] + p[1] - 1.0).abs() < 1e-5);
             right += usize::from((p[1] > p[0]) == (y == 1));
         }
-        assert!(right as f32 / ys.len() as f32 > 0.95, "{right} of {}", ys.len());
+        assert!(
+            right as f32 / ys.len() as f32 > 0.95,
+            "{right} of {}",
+            ys.len()
+        );
         // The same data and seed give the same network, bit for bit.
         assert_eq!(net, Mlp::train(&xs, &ys, 2, 2, &[32, 32], &options));
     }

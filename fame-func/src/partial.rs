@@ -18,6 +18,13 @@
 //! a subset's score costs a few table look-ups. The stability and functional-space verdicts
 //! of a subset are computed once and shared by the categories.
 //!
+//! **Which models, which fields.** [`PartialParams::score`] says which category models score
+//! the shape ([`Categories`]: by default its own, as the paper's relevant categories), where
+//! the weight fields come from (labels or predicted by each model), and whether the shape's
+//! ancestors are left out of every kNN (see [`crate::query`]). Plausibility is the best judged
+//! score over the shape's own categories among those scored (over all scored when it has
+//! none of them); multi-functionality counts every scored category above the threshold.
+//!
 //! **Reverse beam search** ([`KnowledgeBase::partial_match`]): per category, start from all
 //! parts; expand every subset in the beam by removing one part (the first level is the whole
 //! set of single removals, since the beam starts with one subset); keep only connected subsets
@@ -38,15 +45,17 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{FuncError, Result};
 use crate::hist::{
-    BINARY_BLOCKS, BINARY_LEN, BLOCKS, PatchHistograms, UNARY_BLOCKS, UNARY_LEN, binary_pair_knn,
-    block_distances, pair_count, raw_score, unary_patch_knn,
+    BINARY_BLOCKS, BINARY_LEN, BLOCKS, PatchHistograms, SHAPE_BLOCK, UNARY_BLOCKS, UNARY_LEN,
+    binary_pair_knn, pair_count, proportions, proportions_knn, unary_patch_knn,
+};
+use crate::histogram::{
+    PairBins, PairFrame, accumulate_pairs, accumulate_pairs_within, add_point_unary,
+    subsample_support,
 };
 use crate::kb::KnowledgeBase;
-use crate::model::{
-    DescribedShape, PairBins, PairFrame, accumulate_pairs, accumulate_pairs_within,
-    add_point_unary, subsample_support,
-};
+use crate::model::{DescribedShape, FieldSource};
 use crate::obstruction::FunctionalSpaces;
+use crate::query::{Categories, Query, ScoreOptions, relevant_models};
 
 /// One distinct weight field of the shape, split by parts.
 #[derive(Clone, Debug)]
@@ -71,6 +80,14 @@ struct FieldPair {
 /// How one category sees the shape: its patches' fields and its pairs' field pairs.
 #[derive(Clone, Debug)]
 struct CategoryView {
+    /// The model's index in `kb.models`.
+    model: usize,
+    /// Where its fields came from.
+    source: FieldSource,
+    /// The training shapes it leaves out (the shape's ancestors).
+    exclude: Vec<usize>,
+    /// Whether every patch is missing on the whole shape.
+    patches_missing: bool,
     /// Per patch, the index of its field.
     fields: Vec<usize>,
     /// Per pair `p <= q` (in [`crate::hist::pair_index`] order): the field pair and whether
@@ -78,8 +95,9 @@ struct CategoryView {
     pairs: Vec<(usize, bool)>,
 }
 
-/// Scores part subsets of one shape under every model of a knowledge base (see the module
-/// docs for what is shared and approximated).
+/// Scores part subsets of one shape under some models of a knowledge base (see the module
+/// docs for what is shared and approximated). Models are addressed by their position in the
+/// list the scorer was made for.
 #[derive(Clone, Debug)]
 pub struct SubsetScorer<'a> {
     kb: &'a KnowledgeBase,
@@ -87,29 +105,39 @@ pub struct SubsetScorer<'a> {
     fields: Vec<Field>,
     field_pairs: Vec<FieldPair>,
     cats: Vec<CategoryView>,
+    /// Per part, the bounding box of its samples (for the subsets' proportions).
+    part_bounds: Vec<(fame_geom::math::Vector, fame_geom::math::Vector)>,
 }
 
 impl<'a> SubsetScorer<'a> {
-    /// Describes `shape` and splits its patch histograms by parts for every model of `kb`.
-    pub fn new(kb: &'a KnowledgeBase, shape: &Shape) -> Self {
-        let described = DescribedShape::new(shape, None);
-        Self::from_described(kb, shape, &described)
+    /// Describes `shape` and splits its patch histograms by parts for every model of `kb`,
+    /// with label fields and no training shape left out.
+    pub fn new(kb: &'a KnowledgeBase, shape: &Shape) -> Result<Self> {
+        let options = ScoreOptions {
+            patches: crate::model::Patches::Labels,
+            categories: Categories::All,
+            leave_out_ancestors: false,
+        };
+        let query = Query::new(shape, &options)?;
+        let models: Vec<usize> = (0..kb.models.len()).collect();
+        Ok(Self::for_query(kb, &query, &models))
     }
 
-    /// [`Self::new`] on an already described shape (the whole shape, `parts = None`).
-    pub fn from_described(
-        kb: &'a KnowledgeBase,
-        shape: &Shape,
-        described: &DescribedShape,
-    ) -> Self {
+    /// Splits the patch histograms of a prepared query by parts for the models `models`
+    /// (indices into `kb.models`).
+    pub fn for_query(kb: &'a KnowledgeBase, query: &Query<'_>, models: &[usize]) -> Self {
+        let shape = query.shape();
+        let described = query.described();
         let n = shape.parts.len();
         let part_of = &described.points.part_of;
         let mut fields: Vec<Field> = Vec::new();
-        let mut cats = Vec::with_capacity(kb.models.len());
+        let mut cats = Vec::with_capacity(models.len());
         let mut field_pair_index: HashMap<(usize, usize), usize> = HashMap::new();
         let mut pair_keys: Vec<(usize, usize)> = Vec::new();
-        for m in &kb.models {
-            let weights = described.weights(shape, &m.category, &m.patch_labels);
+        for &model in models {
+            let m = &kb.models[model];
+            let (weights, source) = query.fields(kb, model);
+            let patches_missing = weights.iter().all(|w| w.iter().all(|&v| v == 0.0));
             let mut ids = Vec::with_capacity(weights.len());
             for w in weights {
                 let id = match fields.iter().position(|f| f.weights == w) {
@@ -153,7 +181,25 @@ impl<'a> SubsetScorer<'a> {
                     pairs.push((idx, a > b));
                 }
             }
-            cats.push(CategoryView { fields: ids, pairs });
+            cats.push(CategoryView {
+                model,
+                source,
+                exclude: m.training_indices(query.ancestors()),
+                patches_missing,
+                fields: ids,
+                pairs,
+            });
+        }
+        let mut part_bounds = vec![
+            (
+                fame_geom::math::Vector::splat(f32::INFINITY),
+                fame_geom::math::Vector::splat(f32::NEG_INFINITY)
+            );
+            n
+        ];
+        for (p, &a) in described.points.positions.iter().zip(part_of) {
+            part_bounds[a].0 = part_bounds[a].0.min(*p);
+            part_bounds[a].1 = part_bounds[a].1.max(*p);
         }
         let field_pairs = field_pair_histograms(described, &fields, &pair_keys, n);
         Self {
@@ -162,7 +208,26 @@ impl<'a> SubsetScorer<'a> {
             fields,
             field_pairs,
             cats,
+            part_bounds,
         }
+    }
+
+    /// The models scored, as indices into `kb.models`, in scorer order.
+    pub fn models(&self) -> Vec<usize> {
+        self.cats.iter().map(|c| c.model).collect()
+    }
+
+    /// The [`proportions`] of the samples of the parts in `set`.
+    fn proportions(&self, set: PartSet) -> [f64; 2] {
+        let (mut lo, mut hi) = (
+            fame_geom::math::Vector::splat(f32::INFINITY),
+            fame_geom::math::Vector::splat(f32::NEG_INFINITY),
+        );
+        for a in set.iter() {
+            lo = lo.min(self.part_bounds[a].0);
+            hi = hi.max(self.part_bounds[a].1);
+        }
+        proportions((hi - lo).to_array())
     }
 
     /// Number of parts of the shape.
@@ -240,7 +305,8 @@ impl<'a> SubsetScorer<'a> {
         h
     }
 
-    /// The histograms of subset `parts` under model `model` (index into `kb.models`).
+    /// The histograms of subset `parts` under scored model `model` (a position in
+    /// [`Self::models`]).
     pub fn histograms(&self, model: usize, parts: &[usize]) -> PatchHistograms {
         let set = PartSet::from_indices(parts.iter().copied());
         let c = &self.cats[model];
@@ -257,17 +323,21 @@ impl<'a> SubsetScorer<'a> {
                 idx += 1;
             }
         }
-        PatchHistograms { unary, binary }
+        PatchHistograms {
+            unary,
+            binary,
+            proportions: Some(self.proportions(set)),
+        }
     }
 
-    /// The raw score of subset `parts` under model `model`, computed afresh.
+    /// The raw score of subset `parts` under scored model `model`, computed afresh.
     pub fn raw_score(&self, model: usize, parts: &[usize]) -> f64 {
         let h = self.histograms(model, parts);
-        let m = &self.kb.models[model];
-        raw_score(&m.weights, &block_distances(&h, &m.training, None, m.k))
+        let c = &self.cats[model];
+        self.kb.models[c.model].score_histograms(&h, &c.exclude, c.source)
     }
 
-    /// The raw score of subset `parts` under every model, in `kb.models` order.
+    /// The raw score of subset `parts` under every scored model, in scorer order.
     pub fn raw_scores(&self, parts: &[usize]) -> Vec<f64> {
         (0..self.cats.len())
             .map(|m| self.raw_score(m, parts))
@@ -329,17 +399,18 @@ impl ScoreCache<'_, '_> {
     fn raw(&mut self, model: usize, set: PartSet) -> f64 {
         let s = self.scorer;
         let cat = &s.cats[model];
-        let m = &s.kb.models[model];
+        let m = &s.kb.models[cat.model];
+        let scale = m.scale(cat.source);
         let n_patch = cat.fields.len();
         let mut res = [0.0; BLOCKS];
         if n_patch == 0 {
-            return raw_score(&m.weights, &res);
+            return scale.raw(&res);
         }
         for p in 0..n_patch {
             let key = s.unary_key(model, p, set);
             let d = *self.unary.entry((model, p, key)).or_insert_with(|| {
                 let q = s.unary_vector(cat.fields[p], key);
-                unary_patch_knn(&q, &m.training, p, None, m.k)
+                unary_patch_knn(&q, &m.training, p, &cat.exclude, m.k)
             });
             for (r, v) in res.iter_mut().zip(d) {
                 if let Some(v) = v {
@@ -354,7 +425,7 @@ impl ScoreCache<'_, '_> {
                 let key = s.pair_key(model, p, q, set);
                 let d = *self.binary.entry((model, idx, key)).or_insert_with(|| {
                     let h = s.binary_vector(model, idx, p, q, key);
-                    binary_pair_knn(&h, &m.training, idx, None, m.k)
+                    binary_pair_knn(&h, &m.training, idx, &cat.exclude, m.k)
                 });
                 let mult = if p == q { 1.0 } else { 2.0 };
                 for (b, v) in d.into_iter().enumerate() {
@@ -365,13 +436,19 @@ impl ScoreCache<'_, '_> {
                 idx += 1;
             }
         }
-        raw_score(&m.weights, &res)
+        if let Some(d) = proportions_knn(s.proportions(set), &m.training, &cat.exclude, m.k) {
+            res[SHAPE_BLOCK] = d;
+        }
+        scale.raw(&res)
     }
 }
 
 /// Options of the partial matching.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PartialParams {
+    /// Which models score the shape, where its fields come from, and whether its ancestors
+    /// are left out (see [`ScoreOptions`]).
+    pub score: ScoreOptions,
     /// Beam width (paper: 2).
     pub beam_width: usize,
     /// Subsets with fewer parts are not considered (2: in the authors' code an isolated part
@@ -388,6 +465,7 @@ pub struct PartialParams {
 impl Default for PartialParams {
     fn default() -> Self {
         Self {
+            score: ScoreOptions::default(),
             beam_width: 2,
             min_parts: 2,
             stability: StabilityParams::default(),
@@ -423,6 +501,12 @@ pub struct CategoryMatch {
     pub best: SubsetScore,
     /// The best stable subset with a free functional space, if any subset evaluated is one.
     pub best_stable: Option<SubsetScore>,
+    /// Where the weight fields came from.
+    pub source: FieldSource,
+    /// Whether the shape declares (or inherited) the category.
+    pub relevant: bool,
+    /// Whether every patch of the category is missing on the whole shape.
+    pub patches_missing: bool,
 }
 
 impl CategoryMatch {
@@ -435,12 +519,13 @@ impl CategoryMatch {
 /// The partial-matching result of a shape.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PartialMatch {
-    /// Per category, in `kb.models` order.
+    /// Per scored category, in `kb.models` order.
     pub categories: Vec<CategoryMatch>,
-    /// Plausibility: the largest normalised score of the judged subsets.
+    /// Plausibility: the largest normalised score of the judged subsets of the shape's own
+    /// categories (of every scored category when none of them is scored).
     pub plausibility: f64,
-    /// Multi-functionality: the number of categories whose judged subset's normalised score
-    /// exceeds 0.9.
+    /// Multi-functionality: the number of scored categories whose judged subset's
+    /// normalised score exceeds 0.9.
     pub multi_functionality: usize,
     /// Distinct subsets evaluated (over all categories).
     pub subsets_scored: usize,
@@ -450,10 +535,15 @@ impl PartialMatch {
     /// Aggregates per-category matches: plausibility is the largest judged normalised score,
     /// multi-functionality the number of categories above [`MULTI_FUNCTIONALITY_THRESHOLD`].
     pub(crate) fn from_categories(categories: Vec<CategoryMatch>, subsets_scored: usize) -> Self {
-        let judged = || categories.iter().map(|c| c.judged().normalised);
-        let plausibility = judged().fold(0.0, f64::max);
-        let multi_functionality = judged()
-            .filter(|&n| n > MULTI_FUNCTIONALITY_THRESHOLD)
+        let any_relevant = categories.iter().any(|c| c.relevant);
+        let plausibility = categories
+            .iter()
+            .filter(|c| c.relevant || !any_relevant)
+            .map(|c| c.judged().normalised)
+            .fold(0.0, f64::max);
+        let multi_functionality = categories
+            .iter()
+            .filter(|c| c.judged().normalised > MULTI_FUNCTIONALITY_THRESHOLD)
             .count();
         PartialMatch {
             categories,
@@ -513,7 +603,10 @@ impl KnowledgeBase {
             ));
         }
         let graph = RelationGraph::from_shape(shape)?;
-        let scorer = SubsetScorer::new(self, shape);
+        let query = Query::new(shape, &params.score)?;
+        let models = params.score.categories.models(self, shape);
+        let relevant = relevant_models(self, shape);
+        let scorer = SubsetScorer::for_query(self, &query, &models);
         let spaces = params
             .functional_space
             .then(|| FunctionalSpaces::new(shape));
@@ -530,8 +623,10 @@ impl KnowledgeBase {
             scratch: Vec::new(),
         };
         let full = graph.parts();
-        let mut categories = Vec::with_capacity(self.models.len());
-        for (c, model) in self.models.iter().enumerate() {
+        let mut categories = Vec::with_capacity(models.len());
+        for (c, &m) in models.iter().enumerate() {
+            let model = &self.models[m];
+            let view = &scorer.cats[c];
             let label_mask = search
                 .spaces
                 .as_ref()
@@ -593,7 +688,7 @@ impl KnowledgeBase {
                 normalised: if s.obstructed {
                     0.0
                 } else {
-                    model.normalise_raw(s.raw)
+                    model.normalise_raw(s.raw, view.source)
                 },
                 stable: s.stable,
                 obstructed: s.obstructed,
@@ -602,6 +697,9 @@ impl KnowledgeBase {
                 category: model.category.clone(),
                 best: mk(best.unwrap_or(whole)),
                 best_stable: best_stable.map(mk),
+                source: view.source,
+                relevant: relevant.contains(&m),
+                patches_missing: view.patches_missing,
             });
         }
         Ok(PartialMatch::from_categories(
@@ -614,7 +712,10 @@ impl KnowledgeBase {
     /// `Part::origin`, the group of parts that came from it; per category, the best of these
     /// whose functional space is free (the same rule as [`Self::partial_match`]).
     pub fn simplified_match(&self, shape: &Shape, params: &PartialParams) -> Result<PartialMatch> {
-        let scorer = SubsetScorer::new(self, shape);
+        let query = Query::new(shape, &params.score)?;
+        let models = params.score.categories.models(self, shape);
+        let relevant = relevant_models(self, shape);
+        let scorer = SubsetScorer::for_query(self, &query, &models);
         let support = PartSupportCache::new(shape, &params.stability);
         let ids: Vec<PartId> = shape.part_ids().collect();
         let mut groups: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
@@ -645,7 +746,9 @@ impl KnowledgeBase {
             })
             .collect();
         let mut categories = Vec::new();
-        for (c, model) in self.models.iter().enumerate() {
+        for (c, &m) in models.iter().enumerate() {
+            let model = &self.models[m];
+            let view = &scorer.cats[c];
             let mask = spaces
                 .as_ref()
                 .map_or(0, |sp| sp.label_bits(&model.patch_labels));
@@ -656,7 +759,7 @@ impl KnowledgeBase {
                 normalised: if blocked(s) {
                     0.0
                 } else {
-                    model.normalise_raw(s.1[c])
+                    model.normalise_raw(s.1[c], view.source)
                 },
                 stable: s.2,
                 obstructed: blocked(s),
@@ -671,6 +774,9 @@ impl KnowledgeBase {
                 category: model.category.clone(),
                 best: mk(best),
                 best_stable,
+                source: view.source,
+                relevant: relevant.contains(&m),
+                patches_missing: view.patches_missing,
             });
         }
         Ok(PartialMatch::from_categories(categories, scored.len()))

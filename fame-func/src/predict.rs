@@ -113,7 +113,13 @@ pub fn predictor_features(
                 count[k] as f32 / n as f32,
                 off / (0.5 * big),
             ]
-            .map(|v| if v.is_finite() { v.clamp(0.0, 1.0) } else { 0.0 })
+            .map(|v| {
+                if v.is_finite() {
+                    v.clamp(0.0, 1.0)
+                } else {
+                    0.0
+                }
+            })
         })
         .collect();
     for (i, row) in out.iter_mut().enumerate() {
@@ -225,7 +231,10 @@ impl PatchPredictor {
         if self.patches != patches {
             return Err((
                 "patches".into(),
-                format!("is {}, but the model has {patches} proto-patches", self.patches),
+                format!(
+                    "is {}, but the model has {patches} proto-patches",
+                    self.patches
+                ),
             ));
         }
         let Some(net) = &self.net else {

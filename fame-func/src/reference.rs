@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{FuncError, Result};
 use crate::hist::{
-    BINARY_LEN, BLOCKS, KNN_K, PatchHistograms, UNARY_LEN, block_distances, pair_count, pair_index,
-    raw_score,
+    BINARY_LEN, BLOCKS, KNN_K, PatchHistograms, SHAPE_BLOCK, UNARY_LEN, block_distances,
+    pair_count, pair_index, raw_score,
 };
 
 /// The 15 categories of the authors' model, in their enum order (the order of the entries of
@@ -43,7 +43,8 @@ pub struct ReferenceCategory {
     pub name: String,
     /// The ground-truth histograms of each training shape (column `j` = shape `j + 1`).
     pub training: Vec<PatchHistograms>,
-    /// The 17 learned block weights (`featureWeight/<Cat>_weight_optimal.csv`).
+    /// The 17 learned block weights (`featureWeight/<Cat>_weight_optimal.csv`), then 0 for
+    /// our proportions block, which their data do not have.
     pub weights: [f64; BLOCKS],
     /// Per training shape (index `j` = `<Cat>_<j+1>.score`), its stored raw score under each
     /// of the 15 category models.
@@ -60,7 +61,7 @@ impl ReferenceCategory {
     pub fn score(&self, query: &PatchHistograms) -> f64 {
         raw_score(
             &self.weights,
-            &block_distances(query, &self.training, None, KNN_K),
+            &block_distances(query, &self.training, &[], KNN_K),
         )
     }
 
@@ -70,7 +71,7 @@ impl ReferenceCategory {
         let query = self.training.get(j)?;
         Some(raw_score(
             &self.weights,
-            &block_distances(query, &self.training, Some(j), KNN_K),
+            &block_distances(query, &self.training, &[j], KNN_K),
         ))
     }
 }
@@ -266,15 +267,20 @@ impl ReferenceData {
                 .map(|j| PatchHistograms {
                     unary: unary.iter().map(|u| u[j].clone()).collect(),
                     binary: binary.iter().map(|b| b[j].clone()).collect(),
+                    proportions: None,
                 })
                 .collect();
             let wf = find(&fw, &fw_dir, &format!("{name}_weight_optimal.csv"))?;
             let w = parse_numbers(wf, &[','])?;
-            let weights: [f64; BLOCKS] = w.as_slice().try_into().map_err(|_| FuncError::Parse {
-                path: wf.clone(),
-                field: "weights".into(),
-                message: format!("{} values, expected {BLOCKS}", w.len()),
-            })?;
+            if w.len() != SHAPE_BLOCK {
+                return Err(FuncError::Parse {
+                    path: wf.clone(),
+                    field: "weights".into(),
+                    message: format!("{} values, expected {SHAPE_BLOCK}", w.len()),
+                });
+            }
+            let mut weights = [0.0; BLOCKS];
+            weights[..SHAPE_BLOCK].copy_from_slice(&w);
             let mut stored_scores = Vec::with_capacity(n);
             for k in 1..=n {
                 let sf = find(&cs, &cs_dir, &format!("{name}_{k}.score"))?;

@@ -126,7 +126,11 @@ pub(crate) fn off(data: &[u8]) {
 
 fn box_chair() -> &'static Shape {
     static SHAPE: OnceLock<Shape> = OnceLock::new();
-    SHAPE.get_or_init(fame_geom::testutil::box_chair)
+    SHAPE.get_or_init(|| {
+        let mut s = fame_geom::testutil::box_chair();
+        fame_geom::sample_surface(&mut s, 400, 0);
+        s
+    })
 }
 
 /// The knowledge-base file: parse it, then score a fixture shape with it, as `fame evolve`
@@ -138,11 +142,16 @@ pub(crate) fn kb(data: &[u8]) {
     match fame_func::KnowledgeBase::from_json(text, Path::new("fuzz-kb.json")) {
         Ok(kb) => {
             let shape = box_chair();
-            let _ = kb.scores(shape, None);
-            let _ = kb.scores(shape, Some(&[0]));
+            let all = |patches| fame_func::ScoreOptions {
+                patches,
+                categories: fame_func::Categories::All,
+                leave_out_ancestors: true,
+            };
+            let _ = kb.scores(shape, &all(fame_func::Patches::Labels));
+            let _ = kb.scores(shape, &all(fame_func::Patches::Predicted));
             let mut unlabelled = shape.clone();
             kb.predict_fields(&mut unlabelled);
-            let _ = kb.scores(&unlabelled, None);
+            let _ = kb.scores(&unlabelled, &all(fame_func::Patches::Auto));
             if let Some(m) = kb.models.first() {
                 let _ = kb.predict_part_labels(shape, &m.category);
             }

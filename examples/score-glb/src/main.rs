@@ -7,15 +7,15 @@
 //!
 //! It prints the plausibility (the best normalised partial-matching score over the
 //! categories), the multi-functionality (the number of categories above 0.9), and per
-//! category the whole-shape score and the best part subset with its score. A shape without
-//! surface samples is sampled (2000 points, seed 0); a shape with no labelled part gets the
-//! knowledge base's predicted weight fields, so that unlabelled shapes are scored too.
+//! category the whole-shape score and the best part subset with its score. The shape is
+//! prepared as `fame import` prepares one (contacts detected, sampled when it has no
+//! samples); a shape with no labelled part is scored with weight fields each category model
+//! predicts on it.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use fame_func::{KnowledgeBase, PartialParams};
-use fame_geom::{DEFAULT_SAMPLES_PER_SHAPE, sample_surface};
+use fame_func::{Categories, KnowledgeBase, PartialParams, ScoreOptions};
 
 /// The command line.
 struct Args {
@@ -52,21 +52,21 @@ fn parse_args() -> Result<Args, String> {
 fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let kb = KnowledgeBase::load(&args.kb)?;
     let mut shape = fame_geom::io::read_glb(&args.shape)?;
-    if shape.parts.iter().all(|p| p.samples.is_empty()) {
-        sample_surface(&mut shape, DEFAULT_SAMPLES_PER_SHAPE, 0);
-        println!("(sampled {DEFAULT_SAMPLES_PER_SHAPE} surface points)");
-    }
-    if shape.parts.iter().all(|p| p.label.is_none()) {
-        kb.predict_fields(&mut shape);
-        println!("(no labelled part: using the predicted proto-patch weight fields)");
-    }
-    let params = PartialParams::default();
+    fame_func::query::prepare(&mut shape, 0)?;
+    let score = ScoreOptions {
+        categories: Categories::All,
+        ..ScoreOptions::default()
+    };
+    let params = PartialParams {
+        score: score.clone(),
+        ..PartialParams::default()
+    };
     let m = if args.simplified {
         kb.simplified_match(&shape, &params)?
     } else {
         kb.partial_match(&shape, &params)?
     };
-    let whole = kb.scores(&shape, None);
+    let whole = kb.scores(&shape, &score)?;
     println!(
         "{}: {} parts, categories {:?}",
         args.shape.display(),
@@ -77,6 +77,9 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             .map(|c| c.as_str())
             .collect::<Vec<_>>()
     );
+    if let Some(c) = m.categories.first() {
+        println!("weight fields       {}", c.source);
+    }
     println!("plausibility        {:.3}", m.plausibility);
     println!("multi-functionality {}", m.multi_functionality);
     println!(

@@ -252,7 +252,14 @@ const BAD_MODELS: &[(&str, &[&str])] = &[
     ("kb-truncated.kb.json", &["line 1", "EOF"]),
     (
         "kb-bad-predictor.kb.json",
-        &["models[0].predictor.descriptors", "2 stored points need 36"],
+        &[
+            "models[0].predictor.net.mean",
+            "the predictor has 25 inputs",
+        ],
+    ),
+    (
+        "kb-old-format.kb.json",
+        &["format", "an older fame", "fame train"],
     ),
 ];
 

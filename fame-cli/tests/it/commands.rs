@@ -42,14 +42,33 @@ fn score_reports_plausibility_categories_and_the_best_subset() {
             .iter()
             .map(|c| c["score"].as_f64().unwrap())
             .collect();
+        // The shape's own categories first, then the others, each best first.
+        let own: Vec<bool> = categories
+            .iter()
+            .map(|c| c["own"].as_bool().unwrap())
+            .collect();
+        let declared: Vec<String> = shape.categories.iter().map(|c| c.to_string()).collect();
+        for (c, &o) in categories.iter().zip(&own) {
+            assert_eq!(
+                o,
+                declared.contains(&c["category"].as_str().unwrap().to_string())
+            );
+        }
+        assert!(own.windows(2).all(|w| w[0] >= w[1]), "own first: {own:?}");
         assert!(
-            scores.windows(2).all(|w| w[0] >= w[1]),
+            scores
+                .windows(2)
+                .zip(own.windows(2))
+                .all(|(s, o)| o[0] != o[1] || s[0] >= s[1]),
             "best first: {scores:?}"
         );
+        assert!(own[0], "the shape's category is modelled");
         assert_eq!(
             scores[0], plausibility,
-            "plausibility is the best category score"
+            "plausibility is the best score of the shape's own categories"
         );
+        assert_eq!(report["fields"], "labels");
+        assert_eq!(report["left_out"][0], shape.name.as_str());
         let above = scores.iter().filter(|&&s| s > 0.9).count() as u64;
         assert_eq!(report["multi_functionality"], above);
         let best = &report["best"];

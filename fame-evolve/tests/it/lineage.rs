@@ -188,6 +188,8 @@ fn a_run_records_structure_breaking_and_replays_from_run_json() {
         max_offspring: 80,
         simplified: false,
         keep: 4,
+        categories: Vec::new(),
+        all_categories: false,
     };
     let mut run = Run::create(dir.path(), &fixtures(), config).unwrap();
     let evolve = run.record().config.evolve_config();

@@ -30,6 +30,8 @@ fn config() -> RunConfig {
         max_offspring: 60,
         simplified: false,
         keep: 4,
+        categories: Vec::new(),
+        all_categories: false,
     }
 }
 

@@ -39,7 +39,7 @@ fn training_twice_gives_identical_json() {
     assert_eq!(a.to_json().expect("json"), b.to_json().expect("json"));
     // The cart's category has one shape: no model, but it is an out-of-category example.
     assert_eq!(a.models.len(), 2);
-    assert!(a.models.iter().all(|m| m.out_scores.len() == 3));
+    assert!(a.models.iter().all(|m| m.labelled.out_scores.len() == 3));
 }
 
 #[test]

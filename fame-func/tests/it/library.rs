@@ -3,7 +3,10 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
-use fame_func::{FunctionalityModel, KnowledgeBase, Normalisation, TrainParams};
+use fame_func::{
+    Categories, FieldSource, FunctionalityModel, KnowledgeBase, Normalisation, PartialParams,
+    Patches, ScoreOptions, TrainParams,
+};
 use fame_geom::Shape;
 
 /// The shipped library, or `None` (with a printed reason) when absent.
@@ -25,13 +28,44 @@ pub(crate) fn library() -> Option<&'static [Shape]> {
     }
 }
 
-/// The knowledge base trained on the library, with its report (trained once per test run).
+/// Scoring as the tests mostly want it: label fields, every model, no training shape left out.
+pub(crate) fn all_labels() -> ScoreOptions {
+    ScoreOptions {
+        patches: Patches::Labels,
+        categories: Categories::All,
+        leave_out_ancestors: false,
+    }
+}
+
+/// Partial matching with [`all_labels`] scoring.
+pub(crate) fn params() -> PartialParams {
+    PartialParams {
+        score: all_labels(),
+        ..PartialParams::default()
+    }
+}
+
+/// The shipped default knowledge base (`data/models/default-kb.json`), with predictors.
+pub(crate) fn default_kb() -> &'static KnowledgeBase {
+    static KB: OnceLock<KnowledgeBase> = OnceLock::new();
+    KB.get_or_init(|| {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/models/default-kb.json");
+        KnowledgeBase::load(&path).unwrap_or_else(|e| panic!("{e}"))
+    })
+}
+
+/// The knowledge base trained on the library without predictors (label fields only), with
+/// its report (trained once per test run).
 pub(crate) fn trained() -> Option<&'static (KnowledgeBase, Vec<fame_func::CategoryTrainReport>)> {
     static KB: OnceLock<(KnowledgeBase, Vec<fame_func::CategoryTrainReport>)> = OnceLock::new();
     let lib = library()?;
     Some(KB.get_or_init(|| {
         let t = std::time::Instant::now();
-        let out = KnowledgeBase::train(lib, &TrainParams::default()).expect("training");
+        let params = TrainParams {
+            predictors: false,
+            ..TrainParams::default()
+        };
+        let out = KnowledgeBase::train(lib, &params).expect("training");
         eprintln!(
             "trained {} models in {:.1?}",
             out.0.models.len(),
@@ -73,8 +107,8 @@ fn learned_weights_separate_categories_better_than_uniform() {
     );
     assert!(sum_l >= sum_u);
     for m in &kb.models {
-        let s: f64 = m.weights.iter().sum();
-        assert!((s - 1.0).abs() < 1e-9 && m.weights.iter().all(|w| *w >= 0.0));
+        let s: f64 = m.labelled.weights.iter().sum();
+        assert!((s - 1.0).abs() < 1e-9 && m.labelled.weights.iter().all(|w| *w >= 0.0));
     }
 }
 
@@ -91,8 +125,12 @@ fn scores_are_invariant_to_translation_and_uniform_scale() {
         scale: fame_geom::math::Vector::splat(2.5),
         translation: fame_geom::math::Vector::new(3.0, -1.0, 0.5),
     });
-    let a = kb.scores(shape, None);
-    let b = kb.scores(&moved, None);
+    let a = kb
+        .scores(shape, &crate::library::all_labels())
+        .expect("scores");
+    let b = kb
+        .scores(&moved, &crate::library::all_labels())
+        .expect("scores");
     for (x, y) in a.iter().zip(&b) {
         assert!(
             (x.raw - y.raw).abs() < 2e-3,
@@ -116,7 +154,10 @@ fn save_load_round_trip() {
     let m0 = &kb.models[0];
     let m1 = &back.models[0];
     assert_eq!(m0.patch_labels, m1.patch_labels);
-    let (a, b) = (m0.raw_score(shape, None), m1.raw_score(shape, None));
+    let (a, b) = (
+        m0.raw_score(shape, None, FieldSource::Labels),
+        m1.raw_score(shape, None, FieldSource::Labels),
+    );
     assert!((a - b).abs() < 1e-9, "{a} vs {b}");
 }
 
@@ -144,7 +185,7 @@ fn own_category_is_usually_the_best() {
             if kb.model(cat.as_str()).is_none() {
                 continue;
             }
-            let scores = kb.scores(s, None);
+            let scores = kb.scores(s, &crate::library::all_labels()).expect("scores");
             let best = scores
                 .iter()
                 .max_by(|a, b| a.normalised.total_cmp(&b.normalised))

@@ -10,10 +10,12 @@ fn scorer_on_all_parts_equals_whole_shape_scores() {
     let Some((kb, _)) = trained() else { return };
     let Some(lib) = library() else { return };
     for shape in lib.iter().step_by(17) {
-        let scorer = SubsetScorer::new(kb, shape);
+        let scorer = SubsetScorer::new(kb, shape).expect("scorer");
         let all: Vec<usize> = (0..shape.parts.len()).collect();
         let a = scorer.raw_scores(&all);
-        let b = kb.scores(shape, None);
+        let b = kb
+            .scores(shape, &crate::library::all_labels())
+            .expect("scores");
         for (x, y) in a.iter().zip(&b) {
             // Equal up to the summation order of the per-part sums.
             assert!(
@@ -38,7 +40,7 @@ fn wide_beam_equals_exhaustive_search() {
         .take(3)
     {
         let graph = RelationGraph::from_shape(shape).expect("graph");
-        let scorer = SubsetScorer::new(kb, shape);
+        let scorer = SubsetScorer::new(kb, shape).expect("scorer");
         let n = shape.parts.len();
         let mut best = vec![f64::NEG_INFINITY; kb.models.len()];
         for mask in 1u32..(1 << n) {
@@ -53,7 +55,7 @@ fn wide_beam_equals_exhaustive_search() {
         }
         let params = PartialParams {
             beam_width: 1 << n,
-            ..PartialParams::default()
+            ..crate::library::params()
         };
         let m = kb.partial_match(shape, &params).expect("partial match");
         for (c, b) in m.categories.iter().zip(&best) {
@@ -80,10 +82,12 @@ fn beam_search_never_reports_less_than_the_whole_shape() {
         .expect("chair");
     let t = std::time::Instant::now();
     let m = kb
-        .partial_match(shape, &PartialParams::default())
+        .partial_match(shape, &crate::library::params())
         .expect("partial match");
     let dt = t.elapsed();
-    let whole = kb.scores(shape, None);
+    let whole = kb
+        .scores(shape, &crate::library::all_labels())
+        .expect("scores");
     for (c, w) in m.categories.iter().zip(&whole) {
         // The scorer sums per-part histograms, `scores` per point: equal up to the summation
         // order (the module docs of `partial` say about 1e-9).
@@ -136,10 +140,10 @@ fn simplified_match_scores_whole_shape_and_origin_groups() {
         p.origin = Some(if i < 3 { "parent_a" } else { "parent_b" }.to_string());
     }
     let m = kb
-        .simplified_match(&shape, &PartialParams::default())
+        .simplified_match(&shape, &crate::library::params())
         .expect("simplified");
     assert_eq!(m.subsets_scored, 3);
-    let scorer = SubsetScorer::new(kb, &shape);
+    let scorer = SubsetScorer::new(kb, &shape).expect("scorer");
     let n = shape.parts.len();
     let candidates: Vec<Vec<usize>> = vec![(0..n).collect(), (0..3).collect(), (3..n).collect()];
     let raws: Vec<Vec<f64>> = candidates.iter().map(|c| scorer.raw_scores(c)).collect();

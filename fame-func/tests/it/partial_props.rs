@@ -36,7 +36,7 @@ fn partial_match_equals_the_baseline_on_the_library() {
     let Some(lib) = library() else { return };
     let params = PartialParams {
         functional_space: false,
-        ..PartialParams::default()
+        ..crate::library::params()
     };
     let mut worst = 0.0f64;
     for shape in lib.iter().step_by(11) {
@@ -78,7 +78,7 @@ fn exhaustive(
     params: &PartialParams,
 ) -> Vec<(Option<f64>, Option<f64>)> {
     let graph = RelationGraph::from_shape(shape).expect("graph");
-    let scorer = SubsetScorer::new(kb, shape);
+    let scorer = SubsetScorer::new(kb, shape).expect("scorer");
     let support = PartSupportCache::new(shape, &params.stability);
     let spaces = FunctionalSpaces::new(shape);
     let ids: Vec<PartId> = shape.part_ids().collect();
@@ -122,7 +122,7 @@ fn wide_beam_equals_exhaustive_search_up_to_10_parts() {
         let n = shape.parts.len();
         let params = PartialParams {
             beam_width: 1 << n,
-            ..PartialParams::default()
+            ..crate::library::params()
         };
         let m = kb.partial_match(shape, &params).expect("partial match");
         let brute = exhaustive(kb, shape, &params);
@@ -165,12 +165,12 @@ fn removing_a_part_from_the_best_subset_never_scores_above_it() {
     // beam expands it and every child is scored.
     let params = PartialParams {
         functional_space: false,
-        ..PartialParams::default()
+        ..crate::library::params()
     };
     let mut checked = 0;
     for shape in lib.iter().step_by(7) {
         let graph = RelationGraph::from_shape(shape).expect("graph");
-        let scorer = SubsetScorer::new(kb, shape);
+        let scorer = SubsetScorer::new(kb, shape).expect("scorer");
         let m = kb.partial_match(shape, &params).expect("partial match");
         for (c, cat) in m.categories.iter().enumerate() {
             let best = PartSet::from_indices(cat.best.parts.iter().copied());
@@ -227,7 +227,7 @@ fn a_floating_part_never_belongs_to_the_best_match() {
             continue; // the part held the shape together: nothing connected is one step away
         }
         let m = kb
-            .partial_match(&floated, &PartialParams::default())
+            .partial_match(&floated, &crate::library::params())
             .expect("partial match");
         for c in &m.categories {
             assert!(
@@ -258,8 +258,12 @@ pub(crate) fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t:
         scale: Vector::splat(scale),
         translation: Vector::from_array(t),
     });
-    let a = kb.scores(shape, None);
-    let b = kb.scores(&moved, None);
+    let a = kb
+        .scores(shape, &crate::library::all_labels())
+        .expect("scores");
+    let b = kb
+        .scores(&moved, &crate::library::all_labels())
+        .expect("scores");
     for (x, y) in a.iter().zip(&b) {
         assert!(
             (x.raw - y.raw).abs() < INVARIANCE_TOLERANCE,
@@ -276,7 +280,7 @@ pub(crate) fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t:
     let params = PartialParams {
         beam_width: 1 << shape.parts.len(),
         functional_space: false,
-        ..PartialParams::default()
+        ..crate::library::params()
     };
     let pa = kb.partial_match(shape, &params).expect("partial");
     let pb = kb.partial_match(&moved, &params).expect("partial");
@@ -292,9 +296,9 @@ pub(crate) fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t:
     }
     // And the subset the default search picks scores the same on the moved shape.
     let m = kb
-        .partial_match(shape, &PartialParams::default())
+        .partial_match(shape, &crate::library::params())
         .expect("partial");
-    let scorer = SubsetScorer::new(kb, &moved);
+    let scorer = SubsetScorer::new(kb, &moved).expect("scorer");
     for (c, cat) in m.categories.iter().enumerate() {
         let r = scorer.raw_score(c, &cat.best.parts);
         assert!(
@@ -306,8 +310,49 @@ pub(crate) fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t:
     }
 }
 
+/// The same with fields each model of the shipped knowledge base predicts on the shape (the
+/// network is a continuous function of the descriptors, so predicted fields move as little).
+fn check_predicted_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t: [f32; 3]) {
+    let mut moved = shape.clone();
+    moved.transform(&PartTransform {
+        scale: Vector::splat(scale),
+        translation: Vector::from_array(t),
+    });
+    let options = fame_func::ScoreOptions {
+        patches: fame_func::Patches::Predicted,
+        ..crate::library::all_labels()
+    };
+    let a = kb.scores(shape, &options).expect("scores");
+    let b = kb.scores(&moved, &options).expect("scores");
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.source, fame_func::FieldSource::Predicted);
+        assert!(
+            (x.raw - y.raw).abs() < INVARIANCE_TOLERANCE,
+            "{} {} scale {scale} t {t:?}: {} vs {}",
+            shape.name,
+            x.category,
+            x.raw,
+            y.raw
+        );
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+
+    #[test]
+    fn predicted_scores_are_invariant_to_translation_and_uniform_scale(
+        pick in 0usize..1000,
+        scale in 0.25f32..4.0,
+        tx in -3.0f32..3.0,
+        ty in -3.0f32..3.0,
+        tz in 0.0f32..2.0,
+    ) {
+        let Some(lib) = library() else { return Ok(()) };
+        let shape = &lib[pick % lib.len()];
+        check_predicted_invariance(crate::library::default_kb(), shape, scale, [tx, ty, tz]);
+    }
+
 
     #[test]
     fn scores_are_invariant_to_translation_and_uniform_scale(
@@ -388,7 +433,7 @@ fn partial_match_refuses_subsets_with_an_obstructed_seat() {
     sample_surface(&mut covered, 440, 7);
     let lid = covered.parts.len() - 1;
     let m = kb
-        .partial_match(&covered, &PartialParams::default())
+        .partial_match(&covered, &crate::library::params())
         .expect("partial");
     let chair = m
         .categories
@@ -408,7 +453,7 @@ fn partial_match_refuses_subsets_with_an_obstructed_seat() {
             &covered,
             &PartialParams {
                 functional_space: false,
-                ..PartialParams::default()
+                ..crate::library::params()
             },
         )
         .expect("partial");

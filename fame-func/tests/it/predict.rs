@@ -3,7 +3,8 @@
 
 use fame_func::predict::{LabelRule, part_labels};
 use fame_func::{
-    FunctionalityModel, KnowledgeBase, Normalisation, TrainParams, TrainingSet, fit_logistic,
+    FieldSource, FunctionalityModel, KnowledgeBase, Normalisation, TrainParams, TrainingSet,
+    fit_logistic,
 };
 use fame_geom::math::Vector;
 use fame_geom::testutil::{box_chair, box_table};
@@ -85,11 +86,17 @@ fn unlabelled_shapes_are_scored_with_predicted_fields() {
     let mut bare = shapes[0].clone();
     bare.parts.iter_mut().for_each(|p| p.label = None);
     // Without labels or fields every patch is empty: the chair is far from every chair.
-    let before = kb.scores(&bare, None);
+    let before = kb
+        .scores(&bare, &crate::library::all_labels())
+        .expect("scores");
     kb.predict_fields(&mut bare);
     assert!(bare.validate().is_ok());
-    let after = kb.scores(&bare, None);
-    let labelled = kb.scores(&shapes[0], None);
+    let after = kb
+        .scores(&bare, &crate::library::all_labels())
+        .expect("scores");
+    let labelled = kb
+        .scores(&shapes[0], &crate::library::all_labels())
+        .expect("scores");
     let chair = |v: &[fame_func::CategoryScore]| {
         v.iter().find(|s| s.category == "chair").expect("chair").raw
     };
@@ -160,8 +167,11 @@ fn training_set_matches_knowledge_base_train_and_leaves_shapes_out() {
     let (c, _) = set.train(&params, Some(4)).expect("train");
     let table = c.model("table").expect("table");
     assert_eq!(table.training_names.len(), 2);
-    assert_eq!(table.out_scores.len(), 3);
-    assert_eq!(c.model("chair").expect("chair").out_scores.len(), 2);
+    assert_eq!(table.labelled.out_scores.len(), 3);
+    assert_eq!(
+        c.model("chair").expect("chair").labelled.out_scores.len(),
+        2
+    );
     // Bad parameters are refused.
     let bad = TrainParams {
         k: 0,
@@ -191,7 +201,7 @@ fn every_normalisation_is_bounded_and_monotone_on_a_trained_model() {
         let mut last = f64::NEG_INFINITY;
         for k in 0..=50 {
             let s = 0.5 + f64::from(k) / 100.0;
-            let p = m.normalise(s);
+            let p = m.normalise(s, FieldSource::Labels);
             assert!((0.0..=1.0).contains(&p), "{norm:?} {s} -> {p}");
             let floor = norm == Normalisation::BetaProduct && p == 0.01;
             assert!(floor || p >= last - 1e-9, "{norm:?} {s}: {p} < {last}");

@@ -2,7 +2,7 @@
 
 use fame_func::descriptor::{ShapePoints, point_descriptors};
 use fame_func::reference::ReferenceData;
-use fame_func::{CategoryModel, FuncError, Normalisation, hist::BLOCKS};
+use fame_func::{CategoryModel, FieldSource, FuncError, Normalisation, ScoreScale, hist::BLOCKS};
 use fame_geom::sample_surface;
 use fame_geom::testutil::{box_chair, box_table};
 
@@ -63,12 +63,15 @@ fn toy_model(norm: Normalisation) -> CategoryModel {
         patch_labels: vec!["sitting".into()],
         training_names: vec![],
         training: vec![],
-        weights: [1.0 / BLOCKS as f64; BLOCKS],
-        in_scores: vec![0.90, 0.92, 0.93, 0.95, 0.97],
-        out_scores: vec![0.60, 0.70, 0.75, 0.80, 0.85, 0.88, 0.91],
+        labelled: ScoreScale {
+            weights: [1.0 / BLOCKS as f64; BLOCKS],
+            in_scores: vec![0.90, 0.92, 0.93, 0.95, 0.97],
+            out_scores: vec![0.60, 0.70, 0.75, 0.80, 0.85, 0.88, 0.91],
+            calibration: [0.0, 0.0],
+        },
+        predicted: None,
         normalisation: norm,
         k: 5,
-        calibration: [0.0, 0.0],
         predictor: Default::default(),
     }
 }
@@ -84,17 +87,17 @@ fn normalisations_are_monotone_and_bounded() {
         let mut last = -1.0;
         for k in 0..=100 {
             let s = 0.5 + 0.5 * f64::from(k) / 100.0;
-            let p = m.normalise_raw(s);
+            let p = m.normalise_raw(s, FieldSource::Labels);
             assert!((0.0..=1.0).contains(&p), "{norm:?} {s} -> {p}");
             assert!(p >= last - 1e-9 || (norm == Normalisation::BetaProduct && last == 0.01));
             last = p;
         }
-        assert!(m.normalise_raw(0.99) > 0.9, "{norm:?}");
-        assert!(m.normalise_raw(0.55) < 0.1, "{norm:?}");
+        assert!(m.normalise_raw(0.99, FieldSource::Labels) > 0.9, "{norm:?}");
+        assert!(m.normalise_raw(0.55, FieldSource::Labels) < 0.1, "{norm:?}");
     }
     // The paper's weighted sum with class frequencies 5/12 and 7/12.
     let m = toy_model(Normalisation::Paper);
-    let p = m.normalise_raw(0.925);
+    let p = m.normalise_raw(0.925, FieldSource::Labels);
     assert!((p - (5.0 * 0.4 + 7.0 * 1.0) / 12.0).abs() < 1e-12, "{p}");
 }
 

@@ -155,15 +155,22 @@ write('glb-duplicate-part-names.glb', glb(doc, b))
 write('unknown-extension.xyz', 'o a\n')
 
 # Knowledge bases (given to `fame evolve --model`).
-def kb(unary, predictor=None):
+def kb(unary, predictor=None, fmt='fame-kb/2'):
+    scale = {'weights': [1 / 18] * 18, 'in_scores': [0.1, 0.2], 'out_scores': [0.0], 'calibration': [0.0, 0.0]}
     model = {'category': 'chair', 'patch_labels': ['sitting'], 'training_names': ['a', 'b'],
              'training': [{'unary': unary, 'binary': [None]}, {'unary': [None], 'binary': [None]}],
-             'weights': [1 / 17] * 17, 'in_scores': [0.1, 0.2], 'out_scores': [0.0], 'normalisation': 'Paper'}
-    if predictor is not None:
-        model['predictor'] = predictor
-    return json.dumps({'models': [model]})
+             'k': 5, 'normalisation': 'Paper', 'labelled': scale, 'predicted': None,
+             'predictor': predictor if predictor is not None else {'patches': 1, 'net': None}}
+    doc = {'models': [model]}
+    if fmt is not None:
+        doc = {'format': fmt, 'models': [model]}
+    return json.dumps(doc)
 write('kb-short-histogram.kb.json', kb([[0.1, 0.2, 0.3]]))
 write('kb-missing-patch.kb.json', kb([]))
 write('kb-truncated.kb.json', kb([None])[:150])
-# A patch predictor whose stored descriptors do not match its points (18 bytes each).
-write('kb-bad-predictor.kb.json', kb([None], {'patches': 1, 'descriptors': [0] * 17, 'classes': [0, 1]}))
+# A knowledge base of an older fame: no format field.
+write('kb-old-format.kb.json', kb([None], fmt=None))
+# A patch predictor whose network takes 3 inputs instead of 25.
+net = {'mean': [0.0] * 3, 'inv_std': [1.0] * 3,
+       'layers': [{'inputs': 3, 'outputs': 2, 'w': [0.0] * 6, 'b': [0.0] * 2}]}
+write('kb-bad-predictor.kb.json', kb([None], {'patches': 1, 'net': net}))

@@ -1,0 +1,189 @@
+//! A shape prepared for scoring, and which category models score it.
+//!
+//! **One scale.** A shape is compared with the training shapes the way a training shape is
+//! compared with the others when the normalisation is fitted: leave-one-out. So a query
+//! leaves out of every model's kNN the training shapes it is made of, its *ancestors*: the
+//! shapes named by its parts' [`Part::origin`](fame_geom::Part::origin) (an offspring's parts
+//! name the library shapes they came from) and the shape's own name. A library shape then
+//! scores exactly its leave-one-out score, an offspring is not flattered by near copies of
+//! its parents, and a shape never seen leaves nothing out.
+
+use std::collections::BTreeSet;
+
+use fame_geom::Shape;
+
+use crate::error::{FuncError, Result};
+use crate::kb::KnowledgeBase;
+use crate::model::{DescribedShape, FieldSource, Patches};
+use crate::predict::PREDICTOR_FEATURES;
+
+/// Which category models score a shape.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub enum Categories {
+    /// The shape's own categories (declared, or inherited from its parents) that the
+    /// knowledge base models, or every model when it models none of them (paper: "the
+    /// categories indicate which functionality models should be used").
+    #[default]
+    Relevant,
+    /// Every model (to find functionality nobody expected).
+    All,
+    /// These categories (those without a model are skipped).
+    Only(Vec<String>),
+}
+
+impl Categories {
+    /// The indices into `kb.models` of the models that score `shape`, in model order.
+    pub fn models(&self, kb: &KnowledgeBase, shape: &Shape) -> Vec<usize> {
+        let all = || (0..kb.models.len()).collect::<Vec<_>>();
+        match self {
+            Categories::All => all(),
+            Categories::Only(names) => (0..kb.models.len())
+                .filter(|&m| names.iter().any(|n| *n == kb.models[m].category))
+                .collect(),
+            Categories::Relevant => {
+                let own = relevant_models(kb, shape);
+                if own.is_empty() { all() } else { own }
+            }
+        }
+    }
+}
+
+/// The indices of the models of `shape`'s own categories.
+pub(crate) fn relevant_models(kb: &KnowledgeBase, shape: &Shape) -> Vec<usize> {
+    (0..kb.models.len())
+        .filter(|&m| {
+            shape
+                .categories
+                .iter()
+                .any(|c| c.as_str() == kb.models[m].category)
+        })
+        .collect()
+}
+
+/// How a shape is scored: where its fields come from, which models score it, and whether
+/// its ancestors are left out (see the module docs).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ScoreOptions {
+    /// Where the weight fields come from ([`Patches::Auto`]: labels when the shape has any).
+    pub patches: Patches,
+    /// Which models score the shape ([`Categories::Relevant`]).
+    pub categories: Categories,
+    /// Leave the shape's ancestors out of every model's kNN (on by default).
+    pub leave_out_ancestors: bool,
+}
+
+impl Default for ScoreOptions {
+    fn default() -> Self {
+        ScoreOptions {
+            patches: Patches::Auto,
+            categories: Categories::Relevant,
+            leave_out_ancestors: true,
+        }
+    }
+}
+
+/// A shape prepared for scoring: its samples described once, the source of its weight
+/// fields, the predictor's inputs when they are needed, and its ancestors.
+#[derive(Clone, Debug)]
+pub struct Query<'s> {
+    pub(crate) shape: &'s Shape,
+    pub(crate) described: DescribedShape,
+    pub(crate) source: FieldSource,
+    pub(crate) features: Option<Vec<[f32; PREDICTOR_FEATURES]>>,
+    pub(crate) ancestors: BTreeSet<String>,
+}
+
+impl<'s> Query<'s> {
+    /// Describes `shape` for scoring. Errors when it has no surface samples (a shape is
+    /// never scored as if it were empty: sample it first, see `fame_geom::sample_surface`).
+    pub fn new(shape: &'s Shape, options: &ScoreOptions) -> Result<Self> {
+        let described = DescribedShape::new(shape, None);
+        Self::from_described(shape, described, options)
+    }
+
+    /// [`Self::new`] on an already described shape (all parts).
+    pub fn from_described(
+        shape: &'s Shape,
+        described: DescribedShape,
+        options: &ScoreOptions,
+    ) -> Result<Self> {
+        if described.points.is_empty() {
+            return Err(FuncError::Unsampled {
+                shape: shape.name.clone(),
+                parts: shape.parts.len(),
+            });
+        }
+        let source = options.patches.source_for(shape);
+        let features = (source == FieldSource::Predicted).then(|| described.predictor_features());
+        let ancestors = if options.leave_out_ancestors {
+            ancestors(shape)
+        } else {
+            BTreeSet::new()
+        };
+        Ok(Query {
+            shape,
+            described,
+            source,
+            features,
+            ancestors,
+        })
+    }
+
+    /// The shape.
+    pub fn shape(&self) -> &'s Shape {
+        self.shape
+    }
+
+    /// Where its fields come from.
+    pub fn source(&self) -> FieldSource {
+        self.source
+    }
+
+    /// The training shapes it leaves out (see the module docs).
+    pub fn ancestors(&self) -> &BTreeSet<String> {
+        &self.ancestors
+    }
+
+    /// Its described samples.
+    pub fn described(&self) -> &DescribedShape {
+        &self.described
+    }
+
+    /// The weight fields of model `m` of `kb` on the query, and the source they really came
+    /// from (labels when the model has no predictor).
+    pub(crate) fn fields(&self, kb: &KnowledgeBase, m: usize) -> (Vec<Vec<f32>>, FieldSource) {
+        let model = &kb.models[m];
+        let source = model.effective_source(self.source);
+        let fields = model.fields(
+            self.shape,
+            &self.described,
+            self.features.as_deref(),
+            source,
+        );
+        (fields, source)
+    }
+}
+
+/// The ancestors of a shape: the names in its parts' origins and its own name.
+pub fn ancestors(shape: &Shape) -> BTreeSet<String> {
+    let mut out: BTreeSet<String> = shape
+        .parts
+        .iter()
+        .filter_map(|p| p.origin.clone())
+        .collect();
+    out.insert(shape.name.clone());
+    out
+}
+
+/// Makes a shape ready for scoring as `fame import` does: detects the contacts between parts
+/// that have none (fame-geom's contact detector, default tolerance) and, when the shape has no
+/// surface samples at all, draws [`fame_geom::DEFAULT_SAMPLES_PER_SHAPE`] of them with `seed`.
+/// Returns the number of contacts added. Errors when the result is not a valid shape.
+pub fn prepare(shape: &mut Shape, seed: u64) -> Result<usize> {
+    let added = fame_geom::add_detected_contacts(shape, &fame_geom::ContactParams::default());
+    if shape.parts.iter().all(|p| p.samples.is_empty()) {
+        fame_geom::sample_surface(shape, fame_geom::DEFAULT_SAMPLES_PER_SHAPE, seed);
+    }
+    shape.validate()?;
+    Ok(added)
+}
