@@ -65,7 +65,8 @@ impl From<PatchesArg> for Patches {
 struct CategoryReport {
     /// The category.
     category: String,
-    /// The normalised score of the judged subset, in `[0, 1]`.
+    /// The category's score in `[0, 1]`: the judged subset's normalised score times the
+    /// shape's wholeness (0 when no subset is stable).
     score: f64,
     /// Its raw score.
     raw: f64,
@@ -109,6 +110,9 @@ struct ShapeScore {
     plausibility: f64,
     /// Multi-functionality: categories scoring above the threshold.
     multi_functionality: usize,
+    /// The share of the shape's area in its largest connected piece (every score is
+    /// multiplied by it).
+    wholeness: f64,
     /// The threshold.
     threshold: f64,
     /// The best partial match (among the shape's own categories when it declares any).
@@ -176,7 +180,7 @@ fn score(
             let judged = c.judged();
             CategoryReport {
                 category: c.category.clone(),
-                score: judged.normalised,
+                score: c.score,
                 raw: judged.raw,
                 own: c.relevant,
                 fields: c.source,
@@ -202,16 +206,15 @@ fn score(
         .iter()
         .filter(|c| c.relevant || !any_own)
         .max_by(|a, b| {
-            a.judged()
-                .normalised
-                .total_cmp(&b.judged().normalised)
+            a.score
+                .total_cmp(&b.score)
                 .then_with(|| b.category.cmp(&a.category))
         })
         .map(|c| {
             let judged = c.judged();
             BestMatch {
                 category: c.category.clone(),
-                score: judged.normalised,
+                score: c.score,
                 parts: names(&judged.parts),
                 left_out: shape
                     .parts
@@ -240,6 +243,7 @@ fn score(
         declared: shape.categories.iter().map(|c| c.to_string()).collect(),
         plausibility: matched.plausibility,
         multi_functionality: matched.multi_functionality,
+        wholeness: matched.wholeness,
         threshold: MULTI_FUNCTIONALITY_THRESHOLD,
         best,
         categories,
@@ -308,6 +312,12 @@ pub(crate) fn run(args: &ScoreArgs, data: &DataDir, json: bool) -> CliResult {
                 )
             }
         );
+        if r.wholeness < 1.0 {
+            println!(
+                "  not in one piece: its largest connected piece has {:.0} % of its area, and every score counts that share",
+                100.0 * r.wholeness
+            );
+        }
         if let Some(best) = &r.best {
             println!(
                 "  best match: {} {:.3} on {} of {} parts ({}){}",

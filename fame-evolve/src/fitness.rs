@@ -107,12 +107,7 @@ impl Fitness for FunctionalFitness<'_> {
         let mut per_category: Vec<(Category, f32)> = matched
             .categories
             .iter()
-            .filter_map(|c| {
-                Some((
-                    Category::try_new(&c.category).ok()?,
-                    c.judged().normalised as f32,
-                ))
-            })
+            .filter_map(|c| Some((Category::try_new(&c.category).ok()?, c.score as f32)))
             .collect();
         per_category.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
         Scores {

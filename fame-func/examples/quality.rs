@@ -4,10 +4,12 @@
 //! annotated labels in a second column), against broken variants of it.
 //!
 //! `cargo run --release -p fame-func --example quality -- [--every N] [--whole]
-//! [--threads T] [--json FILE] [library dir]`
+//! [--redescribe] [--no-stable] [--no-whole] [--threads T] [--json FILE] [library dir]`
 //!
 //! `--every N` evaluates every N-th eligible shape; `--whole` judges plausibility by the
-//! whole-shape score instead of partial matching.
+//! whole-shape score instead of partial matching; `--redescribe` describes every subset of
+//! the partial matching as a shape of its own; `--no-stable` and `--no-whole` drop the
+//! stability requirement and the connected-piece weighting of partial matching.
 
 use std::path::{Path, PathBuf};
 
@@ -25,6 +27,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 options.threads = args.next().ok_or("--threads needs a number")?.parse()?
             }
             "--whole" => options.partial = false,
+            "--redescribe" => options.matching.redescribe = true,
+            "--no-stable" => options.matching.require_stable = false,
+            "--no-whole" => options.matching.whole_object = false,
             "--json" => json = Some(PathBuf::from(args.next().ok_or("--json needs a file")?)),
             _ => root = PathBuf::from(a),
         }

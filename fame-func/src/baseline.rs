@@ -238,6 +238,7 @@ pub fn partial_match(
         ));
     }
     let graph = RelationGraph::from_shape(shape)?;
+    let wholeness = crate::partial::wholeness(shape, &graph, params);
     let scorer = BaselineScorer::new(this, shape);
     let mut search = Search {
         scorer: &scorer,
@@ -289,20 +290,23 @@ pub fn partial_match(
             next.truncate(params.beam_width);
             beam = next.into_iter().map(|(s, _)| s).collect();
         }
-        categories.push(CategoryMatch {
-            category: model.category.clone(),
-            best: mk(best.0, best.1, best.2),
-            best_stable: best_stable.map(|(s, r)| mk(s, r, true)),
-            source: FieldSource::Labels,
-            relevant: relevant.contains(&c),
-            patches_missing: scorer.cats[c]
+        categories.push(CategoryMatch::new(
+            model.category.clone(),
+            mk(best.0, best.1, best.2),
+            best_stable.map(|(s, r)| mk(s, r, true)),
+            FieldSource::Labels,
+            relevant.contains(&c),
+            scorer.cats[c]
                 .mass
                 .iter()
                 .all(|m| m.iter().all(|&v| v == 0.0)),
-        });
+            params,
+            wholeness,
+        ));
     }
     Ok(PartialMatch::from_categories(
         categories,
         search.cache.len(),
+        wholeness,
     ))
 }

@@ -93,6 +93,9 @@ pub struct EvalOptions {
     pub threads: usize,
     /// The seed of the variants that draw at random (shuffles, mixes, re-sampling).
     pub seed: u64,
+    /// The partial matching's options (its scoring options are set per source: every
+    /// model, fields predicted or from labels, ancestors left out).
+    pub matching: PartialParams,
 }
 
 impl Default for EvalOptions {
@@ -103,6 +106,7 @@ impl Default for EvalOptions {
             partial: true,
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             seed: 0x5eed,
+            matching: PartialParams::default(),
         }
     }
 }
@@ -396,7 +400,7 @@ fn evaluate_query(set: &TrainingSet<'_>, q: usize, options: &EvalOptions) -> Res
         };
         let params = PartialParams {
             score: score.clone(),
-            ..PartialParams::default()
+            ..options.matching.clone()
         };
         let plausibility = |s: &Shape| -> Result<f64> {
             if options.partial {

@@ -337,6 +337,26 @@ impl<'a> SubsetScorer<'a> {
         self.kb.models[c.model].score_histograms(&h, &c.exclude, c.source)
     }
 
+    /// The raw scores of subset `set` under every scored model with the subset described as a
+    /// shape of its own ([`PartialParams::redescribe`]).
+    fn redescribed_raw_scores(&self, shape: &Shape, set: PartSet) -> Vec<f64> {
+        let parts: Vec<usize> = set.iter().collect();
+        let described = DescribedShape::new(shape, Some(&parts));
+        let features = self
+            .cats
+            .iter()
+            .any(|c| c.source == FieldSource::Predicted)
+            .then(|| described.predictor_features());
+        self.cats
+            .iter()
+            .map(|c| {
+                let m = &self.kb.models[c.model];
+                let fields = m.fields(shape, &described, features.as_deref(), c.source);
+                m.score_histograms(&described.histograms(&fields), &c.exclude, c.source)
+            })
+            .collect()
+    }
+
     /// The raw score of subset `parts` under every scored model, in scorer order.
     pub fn raw_scores(&self, parts: &[usize]) -> Vec<f64> {
         (0..self.cats.len())
@@ -391,12 +411,26 @@ struct ScoreCache<'s, 'a> {
     scorer: &'s SubsetScorer<'a>,
     unary: HashMap<(usize, usize, PartSet), [Option<f64>; UNARY_BLOCKS]>,
     binary: HashMap<(usize, usize, PartSet), [Option<f64>; BINARY_BLOCKS]>,
+    /// With [`PartialParams::redescribe`]: the shape, and per subset its raw score under
+    /// every scored model.
+    redescribed: Option<(&'s Shape, HashMap<PartSet, Vec<f64>>)>,
 }
 
 impl ScoreCache<'_, '_> {
-    /// The raw score of `set` under model `model`: [`SubsetScorer::raw_score`] with every
-    /// patch's and pair's kNN distances looked up by key.
+    /// The raw score of `set` under scored model `model`.
     fn raw(&mut self, model: usize, set: PartSet) -> f64 {
+        let scorer = self.scorer;
+        match &mut self.redescribed {
+            Some((shape, cache)) => cache
+                .entry(set)
+                .or_insert_with(|| scorer.redescribed_raw_scores(shape, set))[model],
+            None => self.decomposed_raw(model, set),
+        }
+    }
+
+    /// [`SubsetScorer::raw_score`] with every patch's and pair's kNN distances looked up by
+    /// key.
+    fn decomposed_raw(&mut self, model: usize, set: PartSet) -> f64 {
         let s = self.scorer;
         let cat = &s.cats[model];
         let m = &s.kb.models[cat.model];
@@ -460,6 +494,19 @@ pub struct PartialParams {
     /// refused as a result (it stays in the beam). Only the spaces of labels that are
     /// patches of the category count.
     pub functional_space: bool,
+    /// Judge every subset as a shape of its own: describe its samples afresh (height,
+    /// centroid, symmetry plane, ray distances and the pair frame of the subset itself) and
+    /// obtain its fields on it, instead of summing the whole shape's per-part histograms.
+    /// The paper's reading; off by default, because it costs a description per subset (see
+    /// `docs/algorithms.md` for what it changes).
+    pub redescribe: bool,
+    /// The paper's constraint (ii): a category is judged by its best *stable* subset, and
+    /// scores 0 when no subset evaluated is stable (else its best unstable subset counts).
+    pub require_stable: bool,
+    /// A shape is one object: every category's score is multiplied by the share of the
+    /// shape's surface area in its largest connected piece (1 for a connected shape), so
+    /// parts floating in the air cost what they cover (see [`PartialMatch::wholeness`]).
+    pub whole_object: bool,
 }
 
 impl Default for PartialParams {
@@ -470,6 +517,9 @@ impl Default for PartialParams {
             min_parts: 2,
             stability: StabilityParams::default(),
             functional_space: true,
+            redescribe: false,
+            require_stable: true,
+            whole_object: true,
         }
     }
 }
@@ -507,9 +557,40 @@ pub struct CategoryMatch {
     pub relevant: bool,
     /// Whether every patch of the category is missing on the whole shape.
     pub patches_missing: bool,
+    /// The category's score: the judged subset's normalised score times the shape's
+    /// wholeness, 0 when stability is required and no subset is stable.
+    pub score: f64,
 }
 
 impl CategoryMatch {
+    /// A category's match with its [`Self::score`] by the rules of `params`.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn new(
+        category: String,
+        best: SubsetScore,
+        best_stable: Option<SubsetScore>,
+        source: FieldSource,
+        relevant: bool,
+        patches_missing: bool,
+        params: &PartialParams,
+        wholeness: f64,
+    ) -> Self {
+        let judged = match (&best_stable, params.require_stable) {
+            (Some(s), _) => s.normalised,
+            (None, false) => best.normalised,
+            (None, true) => 0.0,
+        };
+        CategoryMatch {
+            category,
+            best,
+            best_stable,
+            source,
+            relevant,
+            patches_missing,
+            score: judged * wholeness,
+        }
+    }
+
     /// The subset the category is judged by: the best stable one, else the best one.
     pub fn judged(&self) -> &SubsetScore {
         self.best_stable.as_ref().unwrap_or(&self.best)
@@ -524,9 +605,11 @@ pub struct PartialMatch {
     /// Plausibility: the largest normalised score of the judged subsets of the shape's own
     /// categories (of every scored category when none of them is scored).
     pub plausibility: f64,
-    /// Multi-functionality: the number of scored categories whose judged subset's
-    /// normalised score exceeds 0.9.
+    /// Multi-functionality: the number of scored categories whose score exceeds 0.9.
     pub multi_functionality: usize,
+    /// The share of the shape's surface area in its largest connected piece (1 when
+    /// [`PartialParams::whole_object`] is off).
+    pub wholeness: f64,
     /// Distinct subsets evaluated (over all categories).
     pub subsets_scored: usize,
 }
@@ -534,24 +617,51 @@ pub struct PartialMatch {
 impl PartialMatch {
     /// Aggregates per-category matches: plausibility is the largest judged normalised score,
     /// multi-functionality the number of categories above [`MULTI_FUNCTIONALITY_THRESHOLD`].
-    pub(crate) fn from_categories(categories: Vec<CategoryMatch>, subsets_scored: usize) -> Self {
+    pub(crate) fn from_categories(
+        categories: Vec<CategoryMatch>,
+        subsets_scored: usize,
+        wholeness: f64,
+    ) -> Self {
         let any_relevant = categories.iter().any(|c| c.relevant);
         let plausibility = categories
             .iter()
             .filter(|c| c.relevant || !any_relevant)
-            .map(|c| c.judged().normalised)
+            .map(|c| c.score)
             .fold(0.0, f64::max);
         let multi_functionality = categories
             .iter()
-            .filter(|c| c.judged().normalised > MULTI_FUNCTIONALITY_THRESHOLD)
+            .filter(|c| c.score > MULTI_FUNCTIONALITY_THRESHOLD)
             .count();
         PartialMatch {
             categories,
             plausibility,
             multi_functionality,
             subsets_scored,
+            wholeness,
         }
     }
+}
+
+/// The share of `shape`'s surface area in the largest connected piece of its relation
+/// graph, or 1 when [`PartialParams::whole_object`] is off (or the shape has no area).
+pub(crate) fn wholeness(shape: &Shape, graph: &RelationGraph, params: &PartialParams) -> f64 {
+    if !params.whole_object {
+        return 1.0;
+    }
+    let area: Vec<f64> = shape
+        .parts
+        .iter()
+        .map(|p| f64::from(p.mesh.area()))
+        .collect();
+    let total: f64 = area.iter().sum();
+    if !(total > 0.0) {
+        return 1.0;
+    }
+    let largest = graph
+        .components(&graph.parts())
+        .map(|c| c.iter().map(|i| area[i]).sum::<f64>())
+        .fold(0.0, f64::max);
+    (largest / total).clamp(0.0, 1.0)
 }
 
 /// Threshold of the multi-functionality count.
@@ -603,6 +713,7 @@ impl KnowledgeBase {
             ));
         }
         let graph = RelationGraph::from_shape(shape)?;
+        let wholeness = wholeness(shape, &graph, params);
         let query = Query::new(shape, &params.score)?;
         let models = params.score.categories.models(self, shape);
         let relevant = relevant_models(self, shape);
@@ -615,6 +726,7 @@ impl KnowledgeBase {
                 scorer: &scorer,
                 unary: HashMap::new(),
                 binary: HashMap::new(),
+                redescribed: params.redescribe.then(|| (shape, HashMap::new())),
             },
             verdicts: HashMap::new(),
             support: PartSupportCache::new(shape, &params.stability),
@@ -693,18 +805,21 @@ impl KnowledgeBase {
                 stable: s.stable,
                 obstructed: s.obstructed,
             };
-            categories.push(CategoryMatch {
-                category: model.category.clone(),
-                best: mk(best.unwrap_or(whole)),
-                best_stable: best_stable.map(mk),
-                source: view.source,
-                relevant: relevant.contains(&m),
-                patches_missing: view.patches_missing,
-            });
+            categories.push(CategoryMatch::new(
+                model.category.clone(),
+                mk(best.unwrap_or(whole)),
+                best_stable.map(mk),
+                view.source,
+                relevant.contains(&m),
+                view.patches_missing,
+                params,
+                wholeness,
+            ));
         }
         Ok(PartialMatch::from_categories(
             categories,
             search.verdicts.len(),
+            wholeness,
         ))
     }
 
@@ -712,6 +827,8 @@ impl KnowledgeBase {
     /// `Part::origin`, the group of parts that came from it; per category, the best of these
     /// whose functional space is free (the same rule as [`Self::partial_match`]).
     pub fn simplified_match(&self, shape: &Shape, params: &PartialParams) -> Result<PartialMatch> {
+        let graph = RelationGraph::from_shape(shape)?;
+        let wholeness = wholeness(shape, &graph, params);
         let query = Query::new(shape, &params.score)?;
         let models = params.score.categories.models(self, shape);
         let relevant = relevant_models(self, shape);
@@ -770,15 +887,21 @@ impl KnowledgeBase {
                 continue;
             };
             let best_stable = free().filter(|s| s.2).max_by(by_raw).map(mk);
-            categories.push(CategoryMatch {
-                category: model.category.clone(),
-                best: mk(best),
+            categories.push(CategoryMatch::new(
+                model.category.clone(),
+                mk(best),
                 best_stable,
-                source: view.source,
-                relevant: relevant.contains(&m),
-                patches_missing: view.patches_missing,
-            });
+                view.source,
+                relevant.contains(&m),
+                view.patches_missing,
+                params,
+                wholeness,
+            ));
         }
-        Ok(PartialMatch::from_categories(categories, scored.len()))
+        Ok(PartialMatch::from_categories(
+            categories,
+            scored.len(),
+            wholeness,
+        ))
     }
 }

@@ -87,7 +87,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         "category", "raw", "whole", "subset", "stable"
     );
     let mut rows: Vec<_> = m.categories.iter().zip(&whole).collect();
-    rows.sort_by(|a, b| b.0.judged().normalised.total_cmp(&a.0.judged().normalised));
+    rows.sort_by(|a, b| b.0.score.total_cmp(&a.0.score));
     for (c, w) in rows {
         let j = c.judged();
         let names: Vec<&str> = j
@@ -102,7 +102,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         };
         println!(
             "{:<14} {:>9.4} {:>9.3} {:>9.3} {:>7}  {}",
-            c.category, w.raw, w.normalised, j.normalised, j.stable, subset
+            c.category, w.raw, w.normalised, c.score, j.stable, subset
         );
     }
     Ok(())
