@@ -140,13 +140,19 @@ pub(crate) fn train(args: &TrainArgs, data: &DataDir, json: bool) -> CliResult {
         );
     } else {
         println!(
-            "{:<16} {:>5} {:>5} {:>12} {:>12}",
-            "category", "in", "out", "AUC learned", "AUC uniform"
+            "{:<16} {:>5} {:>5} {:>12} {:>12} {:>14}",
+            "category", "in", "out", "AUC learned", "AUC uniform", "AUC predicted"
         );
         for r in &report {
             println!(
-                "{:<16} {:>5} {:>5} {:>12.3} {:>12.3}",
-                r.category, r.n_in, r.n_out, r.auc_learned, r.auc_uniform
+                "{:<16} {:>5} {:>5} {:>12.3} {:>12.3} {:>14}",
+                r.category,
+                r.n_in,
+                r.n_out,
+                r.auc_learned,
+                r.auc_uniform,
+                r.auc_predicted
+                    .map_or("-".to_string(), |a| format!("{a:.3}"))
             );
         }
         println!(

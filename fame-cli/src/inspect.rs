@@ -229,9 +229,9 @@ fn predict_labels(
             let best = kb
                 .scores(shape, &options)?
                 .into_iter()
-                .max_by(|a, b| a.normalised.total_cmp(&b.normalised))
+                .max_by(|a, b| a.probability.total_cmp(&b.probability))
                 .context("the knowledge base has no category models")?;
-            (best.category, "best-scoring category")
+            (best.category, "most probable category")
         }
     };
     let labels = kb.predict_part_labels(shape, &category)?;

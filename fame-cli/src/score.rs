@@ -117,6 +117,9 @@ struct ShapeScore {
     threshold: f64,
     /// The best partial match (among the shape's own categories when it declares any).
     best: Option<BestMatch>,
+    /// The category the shape most probably belongs to, by its whole-shape score
+    /// (`fame_func::CategoryScore::probability`), and that probability.
+    most_probable: Option<(String, f64)>,
     /// Where the weight fields came from.
     fields: FieldSource,
     /// The library shapes left out of every model because the shape is made of them (its
@@ -235,7 +238,16 @@ fn score(
         .collect::<std::collections::BTreeSet<String>>()
         .into_iter()
         .collect();
+    let most_probable = whole
+        .iter()
+        .max_by(|a, b| {
+            a.probability
+                .total_cmp(&b.probability)
+                .then_with(|| b.category.cmp(&a.category))
+        })
+        .map(|c| (c.category.clone(), c.probability));
     Ok(ShapeScore {
+        most_probable,
         fields: Patches::from(args.patches).source_for(shape),
         left_out,
         file: path.to_path_buf(),
@@ -312,6 +324,9 @@ pub(crate) fn run(args: &ScoreArgs, data: &DataDir, json: bool) -> CliResult {
                 )
             }
         );
+        if let Some((category, p)) = &r.most_probable {
+            println!("  most probable category: {category} ({p:.2})");
+        }
         if r.wholeness < 1.0 {
             println!(
                 "  not in one piece: its largest connected piece has {:.0} % of its area, and every score counts that share",

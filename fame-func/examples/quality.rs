@@ -4,7 +4,8 @@
 //! annotated labels in a second column), against broken variants of it.
 //!
 //! `cargo run --release -p fame-func --example quality -- [--every N] [--whole]
-//! [--redescribe] [--no-stable] [--no-whole] [--threads T] [--json FILE] [library dir]`
+//! [--redescribe] [--no-stable] [--no-whole] [--normalisation NAME] [--threads T]
+//! [--json FILE] [library dir]`
 //!
 //! `--every N` evaluates every N-th eligible shape; `--whole` judges plausibility by the
 //! whole-shape score instead of partial matching; `--redescribe` describes every subset of
@@ -30,6 +31,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--redescribe" => options.matching.redescribe = true,
             "--no-stable" => options.matching.require_stable = false,
             "--no-whole" => options.matching.whole_object = false,
+            "--normalisation" => {
+                let name = args.next().ok_or("--normalisation needs a name")?;
+                options.train.normalisation = fame_func::Normalisation::ALL
+                    .into_iter()
+                    .find(|n| format!("{n:?}").eq_ignore_ascii_case(&name))
+                    .ok_or_else(|| format!("unknown normalisation {name}"))?;
+            }
             "--json" => json = Some(PathBuf::from(args.next().ok_or("--json needs a file")?)),
             _ => root = PathBuf::from(a),
         }

@@ -10,8 +10,9 @@
 //! [`FieldSource::Labels`] figures keep the annotated labels, for comparison.
 //!
 //! Measured per query:
-//! * **category ranking**: every model's whole-shape normalised score, for top-1 and top-3
-//!   accuracy;
+//! * **category ranking**: every model's whole-shape category probability
+//!   ([`crate::CategoryScore::probability`]), for top-1 and top-3 accuracy (the report also
+//!   gives top-1 under every normalisation);
 //! * **plausibility** of the real shape and of its **broken variants** ([`Broken`]), made from
 //!   the annotated shape and then imported the same way (re-sampled, contacts detected): by
 //!   reverse beam-search partial matching over every model ([`EvalOptions::partial`]) or by
@@ -33,7 +34,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{FuncError, Result};
 use crate::model::{FieldSource, FunctionalityModel, Patches};
-use crate::normalise::auc;
+use crate::normalise::{Normalisation, auc};
 use crate::partial::PartialParams;
 use crate::predict::{LabelRule, part_labels};
 use crate::query::{Categories, ScoreOptions, prepare};
@@ -114,8 +115,12 @@ impl Default for EvalOptions {
 /// What one source of weight fields gave for one query.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SourceRecord {
-    /// Every model's whole-shape normalised score, best first.
+    /// Every model's whole-shape category probability ([`crate::CategoryScore::probability`]),
+    /// most probable first.
     pub ranking: Vec<(String, f64)>,
+    /// Every model's whole-shape raw score and its value under each of
+    /// [`Normalisation::ALL`], in model order (to compare normalisations on one run).
+    pub by_normalisation: Vec<(String, f64, Vec<f64>)>,
     /// The real shape's plausibility.
     pub real: f64,
     /// The broken variants' plausibilities.
@@ -165,6 +170,23 @@ impl Evaluation {
                     .iter()
                     .take(k)
                     .any(|(c, _)| *c == r.category)
+            })
+            .count();
+        hits as f64 / self.records.len().max(1) as f64
+    }
+
+    /// The share of queries whose own category has the best whole-shape score under the
+    /// normalisation `k` of [`Normalisation::ALL`] (`None`: the raw score).
+    pub fn top_1_under(&self, source: FieldSource, k: Option<usize>) -> f64 {
+        let hits = self
+            .records
+            .iter()
+            .filter(|r| {
+                let rows = &Self::source(r, source).by_normalisation;
+                let value = |row: &(String, f64, Vec<f64>)| k.map_or(row.1, |k| row.2[k]);
+                rows.iter()
+                    .max_by(|a, b| value(a).total_cmp(&value(b)))
+                    .is_some_and(|best| best.0 == r.category)
             })
             .count();
         hits as f64 / self.records.len().max(1) as f64
@@ -229,6 +251,14 @@ impl Evaluation {
         let pct = |v: f64| format!("{:.1} %", 100.0 * v);
         row(&mut out, "category top-1", &|s| pct(self.top_k(s, 1)));
         row(&mut out, "category top-3", &|s| pct(self.top_k(s, 3)));
+        for (k, n) in Normalisation::ALL.iter().enumerate() {
+            row(&mut out, &format!("  top-1 under {n:?}"), &|s| {
+                pct(self.top_1_under(s, Some(k)))
+            });
+        }
+        row(&mut out, "  top-1 by raw score", &|s| {
+            pct(self.top_1_under(s, None))
+        });
         row(&mut out, "real vs broken AUC", &|s| {
             format!("{:.3}", self.auc(s, None))
         });
@@ -414,10 +444,22 @@ fn evaluate_query(set: &TrainingSet<'_>, q: usize, options: &EvalOptions) -> Res
             }
         };
         let real_shape = strip(&real);
-        let mut ranking: Vec<(String, f64)> = kb
-            .scores(&real_shape, &score)?
+        let whole = kb.scores(&real_shape, &score)?;
+        let by_normalisation = whole
+            .iter()
+            .map(|c| {
+                let model = kb.model(&c.category).expect("a scored model");
+                let scale = model.scale(c.source);
+                let values = Normalisation::ALL
+                    .iter()
+                    .map(|&n| scale.normalise(c.raw, n))
+                    .collect();
+                (c.category.clone(), c.raw, values)
+            })
+            .collect();
+        let mut ranking: Vec<(String, f64)> = whole
             .into_iter()
-            .map(|c| (c.category, c.normalised))
+            .map(|c| (c.category, c.probability))
             .collect();
         ranking.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
         let broken = variants
@@ -426,6 +468,7 @@ fn evaluate_query(set: &TrainingSet<'_>, q: usize, options: &EvalOptions) -> Res
             .collect::<Result<Vec<_>>>()?;
         Ok(SourceRecord {
             ranking,
+            by_normalisation,
             real: plausibility(&real_shape)?,
             broken,
         })

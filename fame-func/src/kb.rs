@@ -23,8 +23,14 @@ pub struct CategoryScore {
     pub category: String,
     /// The raw score `1 - sum w d`.
     pub raw: f64,
-    /// The normalised score in `[0, 1]`.
+    /// The normalised score in `[0, 1]` (the model's [`crate::Normalisation`]): how well
+    /// the shape supports the category's functionality, against the category's own shapes.
     pub normalised: f64,
+    /// The probability that the shape is of the category, from its raw score alone: the
+    /// logistic calibration [`crate::Normalisation::Logistic`] of the score scale, fitted at
+    /// the training shapes' class frequencies. It answers "which category is this?" (the
+    /// highest probability), where [`Self::normalised`] answers "how plausible is it as one?".
+    pub probability: f64,
     /// Where the weight fields came from.
     pub source: FieldSource,
     /// Whether the shape declares (or inherited) the category.
@@ -93,6 +99,9 @@ impl KnowledgeBase {
                     category: model.category.clone(),
                     raw,
                     normalised: model.normalise_raw(raw, source),
+                    probability: model
+                        .scale(source)
+                        .normalise(raw, crate::Normalisation::Logistic),
                     source,
                     relevant: relevant.contains(&m),
                     patches_missing,

@@ -39,18 +39,23 @@ pub enum Normalisation {
     /// The probability that a shape with this raw score belongs to the category: a logistic
     /// curve `1 / (1 + exp(-(a + b s)))`, `b >= 0`, fitted by penalised maximum likelihood to
     /// the leave-one-out in-category (label 1) and out-of-category (label 0) training scores
-    /// at their class frequencies (see [`CategoryModel::calibration`]).
+    /// at their class frequencies (see [`ScoreScale::calibration`]).
     Logistic,
+    /// [`Normalisation::Logistic`] for equal priors: the same curve with the log prior odds
+    /// `ln(n_in / n_out)` taken out of its intercept, so that 0.5 is where an in-category
+    /// and an out-of-category score are equally likely, whatever the category's size.
+    BalancedLogistic,
 }
 
 impl Normalisation {
     /// Every normalisation, in declaration order.
-    pub const ALL: [Normalisation; 5] = [
+    pub const ALL: [Normalisation; 6] = [
         Normalisation::Paper,
         Normalisation::BetaProduct,
         Normalisation::InCategoryCdf,
         Normalisation::PaperBeta,
         Normalisation::Logistic,
+        Normalisation::BalancedLogistic,
     ];
 }
 
@@ -121,6 +126,14 @@ impl ScoreScale {
             Normalisation::Logistic => {
                 let [a, b] = self.calibration;
                 1.0 / (1.0 + (-(a + b * raw)).exp())
+            }
+            Normalisation::BalancedLogistic => {
+                let [a, b] = self.calibration;
+                if ni == 0.0 || no == 0.0 {
+                    return 0.5;
+                }
+                let prior_logit = (ni / no).ln();
+                1.0 / (1.0 + (-(a - prior_logit + b * raw)).exp())
             }
         }
     }
