@@ -138,39 +138,61 @@ struct LocalShape {
 ///   (the extreme of `2 n.e / |e|^2` over the neighbours, used before, did).
 fn local_shape(pos: &[Vector], normal: Vector, i: usize, nb: &[u32]) -> LocalShape {
     let p = pos[i];
-    let mut total = 0.0f64;
-    let mut mean = glamx::DVec3::ZERO;
-    for &j in nb {
-        let q = pos[j as usize];
-        let w = f64::from(kernel(p.distance_squared(q)));
-        total += w;
-        mean += q.as_dvec3() * w;
-    }
-    let mean = mean / total.max(f64::MIN_POSITIVE);
-    let mut cov = glamx::DMat3::ZERO;
-    // Normal equations of the quadric fit, for (a, b, c).
+    // One pass of kernel-weighted moments about the point itself (small numbers, so f64
+    // loses nothing): the weight, the first and second moments of the offsets, and the
+    // normal equations of the quadric fit, for (a, b, c).
     let (t1, t2) = normal.any_orthonormal_pair();
-    let mut m = [[0.0f64; 3]; 3];
+    let mut total = 0.0f64;
+    let mut first = glamx::DVec3::ZERO;
+    let mut second = [0.0f64; 6];
+    let mut m = [0.0f64; 6];
     let mut rhs = [0.0f64; 3];
     for &j in nb {
-        let q = pos[j as usize];
-        let w = f64::from(kernel(p.distance_squared(q)));
-        let d = q.as_dvec3() - mean;
-        cov += glamx::DMat3::from_cols(d * d.x, d * d.y, d * d.z) * w;
-        let e = q - p;
+        let e = pos[j as usize] - p;
+        let w = f64::from(kernel(e.length_squared()));
+        let d = e.as_dvec3();
+        total += w;
+        first += d * w;
+        let wd = d * w;
+        second[0] += wd.x * d.x;
+        second[1] += wd.x * d.y;
+        second[2] += wd.x * d.z;
+        second[3] += wd.y * d.y;
+        second[4] += wd.y * d.z;
+        second[5] += wd.z * d.z;
         let (u, v, h) = (
             f64::from(e.dot(t1)),
             f64::from(e.dot(t2)),
             f64::from(e.dot(normal)),
         );
         let phi = [0.5 * u * u, u * v, 0.5 * v * v];
-        for r in 0..3 {
-            rhs[r] += w * phi[r] * h;
-            for c in 0..3 {
-                m[r][c] += w * phi[r] * phi[c];
-            }
-        }
+        let wp = phi.map(|x| w * x);
+        rhs[0] += wp[0] * h;
+        rhs[1] += wp[1] * h;
+        rhs[2] += wp[2] * h;
+        m[0] += wp[0] * phi[0];
+        m[1] += wp[0] * phi[1];
+        m[2] += wp[0] * phi[2];
+        m[3] += wp[1] * phi[1];
+        m[4] += wp[1] * phi[2];
+        m[5] += wp[2] * phi[2];
     }
+    // The weighted covariance (times the total weight) about the weighted mean.
+    let mu = first / total.max(f64::MIN_POSITIVE);
+    let c = [
+        second[0] - first.x * mu.x,
+        second[1] - first.x * mu.y,
+        second[2] - first.x * mu.z,
+        second[3] - first.y * mu.y,
+        second[4] - first.y * mu.z,
+        second[5] - first.z * mu.z,
+    ];
+    let cov = glamx::DMat3::from_cols(
+        glamx::DVec3::new(c[0], c[1], c[2]),
+        glamx::DVec3::new(c[1], c[3], c[4]),
+        glamx::DVec3::new(c[2], c[4], c[5]),
+    );
+    let m = [[m[0], m[1], m[2]], [m[1], m[3], m[4]], [m[2], m[4], m[5]]];
     let eigen = glamx::DSymmetricEigen3::new(cov);
     let values = eigen.eigenvalues.to_array().map(|v| v.max(0.0) as f32);
     let cols = [

@@ -13,7 +13,7 @@ use crate::hist::{BINARY_LEN, BINS, PatchHistograms, UNARY_LEN, pair_count, pair
 
 /// At most this many points of a patch enter the pair histograms (a fixed stride, weights
 /// rescaled to keep the patch mass), which bounds their cost at `256^2` per pair.
-pub const PAIR_SUBSAMPLE: usize = 256;
+pub const PAIR_SUBSAMPLE: usize = 128;
 
 /// A value's share of two neighbouring bins (linear binning): `(b, f)` puts `1 - f` of the
 /// mass in bin `b` and `f` in bin `b + 1` (`f` is 0 when `b` is the last bin).
@@ -38,6 +38,12 @@ impl SoftBin {
     #[inline]
     pub(crate) fn linear(v: f32, width: f32) -> Self {
         Self::from_position(v / width - 0.5)
+    }
+
+    /// [`Self::linear`] with the width given as its inverse (a multiplication per value).
+    #[inline]
+    pub(crate) fn linear_inv(v: f32, inv_width: f32) -> Self {
+        Self::from_position(v * inv_width - 0.5)
     }
 
     /// Linear binning of a position measured in bins from the first centre.
@@ -78,10 +84,9 @@ impl SoftBin {
                 frac: 0.0,
             };
         }
-        let (hi, lo) = (FOLDED_CENTRES[above - 1], FOLDED_CENTRES[above]);
         SoftBin {
             bin: above - 1,
-            frac: ((hi - c) / (hi - lo)).clamp(0.0, 1.0),
+            frac: ((FOLDED_CENTRES[above - 1] - c) * FOLDED_INV_GAPS[above - 1]).clamp(0.0, 1.0),
         }
     }
 
@@ -183,7 +188,8 @@ pub(crate) fn add_point_unary(h: &mut [f64], d: &[f32; POINT_FEATURE_DIM], w: f6
 /// Sample positions in the unit frame and the pair-distance bin width.
 pub(crate) struct PairFrame {
     pos: Vec<Vector>,
-    dist_bin: f32,
+    /// One over the pair-distance bin width (a tenth of the sample-box diagonal).
+    inv_dist_bin: f32,
 }
 
 impl PairFrame {
@@ -194,9 +200,10 @@ impl PairFrame {
         for p in &pos {
             hi = hi.max(*p);
         }
+        let dist_bin = (hi.length() / BINS as f32).max(1e-6);
         Self {
             pos,
-            dist_bin: (hi.length() / BINS as f32).max(1e-6),
+            inv_dist_bin: 1.0 / dist_bin,
         }
     }
 }
@@ -231,6 +238,17 @@ const FOLDED_CENTRES: [f32; BINS] = [
     0.078_459_1,
 ];
 
+/// `1 / (FOLDED_CENTRES[k] - FOLDED_CENTRES[k + 1])`.
+const FOLDED_INV_GAPS: [f32; BINS - 1] = {
+    let mut g = [0.0f32; BINS - 1];
+    let mut k = 0;
+    while k < BINS - 1 {
+        g[k] = 1.0 / (FOLDED_CENTRES[k] - FOLDED_CENTRES[k + 1]);
+        k += 1;
+    }
+    g
+};
+
 /// Where a point pair falls in a binary vector: the angle between the normals (the first
 /// 10 bins) and the distance against the direction (the 10 x 10 block).
 #[derive(Clone, Copy, Debug)]
@@ -242,7 +260,7 @@ pub(crate) struct PairBins {
 
 impl PairBins {
     /// Adds a pair of mass `m` to a binary vector ([`BINARY_LEN`] values).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn add(self, h: &mut [f64], m: f64) {
         self.angle.add(&mut h[..BINS], m);
         self.distance
@@ -270,7 +288,7 @@ pub(crate) fn accumulate_pairs_within(
 }
 
 /// The bins of the point pair `(i, j)`.
-#[inline]
+#[inline(always)]
 fn pair_bins(points: &ShapePoints, frame: &PairFrame, i: usize, ni: Vector, j: usize) -> PairBins {
     let angle = SoftBin::folded_angle(ni.dot(points.normals[j]).abs());
     let d = frame.pos[j] - frame.pos[i];
@@ -282,7 +300,7 @@ fn pair_bins(points: &ShapePoints, frame: &PairFrame, i: usize, ni: Vector, j: u
     };
     PairBins {
         angle,
-        distance: SoftBin::linear(len, frame.dist_bin),
+        distance: SoftBin::linear_inv(len, frame.inv_dist_bin),
         direction: SoftBin::folded_angle(dir),
     }
 }

@@ -49,8 +49,7 @@ use crate::hist::{
     binary_pair_knn, pair_count, proportions, proportions_knn, unary_patch_knn,
 };
 use crate::histogram::{
-    PairBins, PairFrame, accumulate_pairs, accumulate_pairs_within, add_point_unary,
-    subsample_support,
+    PairFrame, accumulate_pairs, accumulate_pairs_within, add_point_unary, subsample_support,
 };
 use crate::kb::KnowledgeBase;
 use crate::model::{DescribedShape, FieldSource};
@@ -382,23 +381,41 @@ fn field_pair_histograms(
     keys.iter()
         .map(|&(a, b)| {
             let mut binary = vec![0.0; n * n * BINARY_LEN];
-            let mut add = |i: usize, j: usize, bins: PairBins, m: f64| {
-                let cell = (part_of[i] * n + part_of[j]) * BINARY_LEN;
-                bins.add(&mut binary[cell..cell + BINARY_LEN], m);
-            };
+            let cell = |i: usize, j: usize| (part_of[i] * n + part_of[j]) * BINARY_LEN;
             if a == b {
-                // A field with itself: each unordered pair once, for both orders.
+                // A field with itself: each unordered pair once, into the cell of its
+                // (i, j) order; the (j, i) order has the same bins, so the two cells of a
+                // part pair are summed afterwards (a part with itself counts twice).
                 accumulate_pairs_within(
                     &described.points,
                     &frame,
                     &supports[a],
                     |i, j, bins, m| {
-                        add(i, j, bins, m);
-                        add(j, i, bins, m);
+                        let c = cell(i, j);
+                        bins.add(&mut binary[c..c + BINARY_LEN], m);
                     },
                 );
+                for pa in 0..n {
+                    for pb in pa..n {
+                        let (x, y) = ((pa * n + pb) * BINARY_LEN, (pb * n + pa) * BINARY_LEN);
+                        for k in 0..BINARY_LEN {
+                            let sum = binary[x + k] + binary[y + k];
+                            binary[x + k] = sum;
+                            binary[y + k] = sum;
+                        }
+                    }
+                }
             } else {
-                accumulate_pairs(&described.points, &frame, &supports[a], &supports[b], add);
+                accumulate_pairs(
+                    &described.points,
+                    &frame,
+                    &supports[a],
+                    &supports[b],
+                    |i, j, bins, m| {
+                        let c = cell(i, j);
+                        bins.add(&mut binary[c..c + BINARY_LEN], m);
+                    },
+                );
             }
             FieldPair { binary }
         })
