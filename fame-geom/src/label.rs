@@ -229,6 +229,92 @@ vocabulary!(
     ]
 );
 
+vocabulary!(
+    /// The semantic name of a part: what a person would call it (`seat`, `leg`, `door`),
+    /// beside its functionality [`Label`] (what it does). Segmentation data sets need it (the
+    /// paper's PointNet experiment uses seat, back, leg and arm); offspring inherit it with the
+    /// part.
+    ///
+    /// Names describe the kind of part, not its position: all four legs are `leg`. The
+    /// built-in vocabulary is small on purpose; [`Semantic::KNOWN`] order is the order of the
+    /// `semantic_id`s in labelled point clouds.
+    ///
+    /// ```
+    /// use fame_geom::Semantic;
+    /// assert_eq!("Leg".parse::<Semantic>().unwrap(), Semantic::LEG);
+    /// assert!("sesat".parse::<Semantic>().unwrap_err().contains("did you mean"));
+    /// ```
+    Semantic, "semantic name", [
+        /// A seat board or seat cushion: where a person sits.
+        SEAT = "seat",
+        /// A back rest, back slats or a seat's back panel.
+        BACK = "back",
+        /// A leg (of a chair, table, bed, cabinet, ...), or a leg frame made as one piece.
+        LEG = "leg",
+        /// An arm rest.
+        ARM = "arm",
+        /// A table or desk top, a cabinet's top board, a counter.
+        TOP = "top",
+        /// A shelf board (including a bookcase's top and bottom boards inside the carcass).
+        SHELF = "shelf",
+        /// A side panel of a carcass, or a vertical divider.
+        SIDE = "side",
+        /// A hinged or sliding door (glass included).
+        DOOR = "door",
+        /// A drawer.
+        DRAWER = "drawer",
+        /// A wheel or castor.
+        WHEEL = "wheel",
+        /// A handle, grip, knob or pull.
+        HANDLE = "handle",
+        /// A frame: several bars or tubes made as one piece (a bicycle or stroller frame, a
+        /// chair's tubular frame, a bed frame).
+        FRAME = "frame",
+        /// A base, plinth, pedestal foot or platform the rest stands on.
+        BASE = "base",
+        /// A stretcher or crossbar between legs.
+        STRETCHER = "stretcher",
+        /// An apron or rail under a top or a seat.
+        APRON = "apron",
+        /// A back, modesty or cover panel that carries nothing.
+        PANEL = "panel",
+        /// A rail or bar to hang things on, or a guard rail.
+        RAIL = "rail",
+        /// A loose cushion or pillow.
+        CUSHION = "cushion",
+        /// A mattress.
+        MATTRESS = "mattress",
+        /// A bed's headboard.
+        HEADBOARD = "headboard",
+        /// A bed's footboard.
+        FOOTBOARD = "footboard",
+        /// The main body of an object that has no finer parts (a vase body, a carcass made
+        /// as one piece).
+        BODY = "body",
+        /// A lid or cover.
+        LID = "lid",
+        /// A rocker (the curved runner of a rocking chair or cradle).
+        ROCKER = "rocker",
+        /// A container: a basket, a barrow, a bag, a bin.
+        CONTAINER = "container",
+        /// A hook or peg to hang things on.
+        HOOK = "hook",
+        /// A column or post that carries a top or a shelf.
+        COLUMN = "column",
+        /// A foot or foot pad at the end of a leg.
+        FOOT = "foot",
+        /// A tray.
+        TRAY = "tray",
+        /// A foot rest.
+        FOOTREST = "footrest",
+        /// A pedal.
+        PEDAL = "pedal",
+        /// Decoration, trim or accessories that serve no function (books, flowers, screw
+        /// caps, fittings).
+        DECORATION = "decoration",
+    ]
+);
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -256,5 +342,17 @@ mod tests {
         let custom = Label::try_new("propeller").unwrap();
         assert!(!custom.is_known());
         assert_eq!(custom.to_string(), "propeller");
+    }
+
+    #[test]
+    fn semantic_names_are_a_vocabulary_too() {
+        assert_eq!(Semantic::try_new(" Wheel ").unwrap(), Semantic::WHEEL);
+        assert!(Semantic::try_new("whel").unwrap_err().contains("\"wheel\""));
+        assert!(!Semantic::try_new("saddle").unwrap().is_known());
+        // Every built-in name is distinct and no built-in name is a near miss of another.
+        for (i, a) in Semantic::KNOWN.iter().enumerate() {
+            assert_eq!(Semantic::try_new(a).unwrap().as_str(), *a);
+            assert!(!Semantic::KNOWN[..i].contains(a));
+        }
     }
 }

@@ -26,6 +26,7 @@
 
 mod aabb;
 mod contact;
+mod decimate;
 mod detect;
 mod error;
 mod hull;
@@ -45,10 +46,11 @@ pub mod testutil;
 
 pub use crate::aabb::Aabb;
 pub use crate::contact::{Contact, SymmetryGroup};
+pub use crate::decimate::{DECIMATE_KEEP_SMALL, DecimateReport, decimate_mesh, decimate_shape};
 pub use crate::detect::*;
 pub use crate::error::{GeomError, Result};
 pub use crate::hull::*;
-pub use crate::label::{Category, Label};
+pub use crate::label::{Category, Label, Semantic};
 pub use crate::mesh::Mesh;
 pub use crate::part::{Part, PartId, Sample};
 pub use crate::placement::*;

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 
 use crate::aabb::Aabb;
-use crate::label::Label;
+use crate::label::{Label, Semantic};
 use crate::math::Vector;
 use crate::mesh::Mesh;
 use crate::transform::PartTransform;
@@ -64,6 +64,13 @@ pub struct Part {
     pub mesh: Mesh,
     /// The functionality label, if the part has one.
     pub label: Option<Label>,
+    /// The semantic name (what a person would call the part: `seat`, `leg`), if known. It
+    /// travels with the part through crossovers, like the label.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub semantic: Option<Semantic>,
     /// The part's surface samples (see [`crate::sample_surface`]). Samples are transformed
     /// with the part: offspring are never re-sampled.
     pub samples: Vec<Sample>,
@@ -77,13 +84,14 @@ pub struct Part {
 }
 
 impl Part {
-    /// A part with no label, samples, origin or sample fields.
+    /// A part with no label, semantic name, samples, origin or sample fields.
     pub fn new(id: PartId, name: impl Into<String>, mesh: Mesh) -> Self {
         Part {
             id,
             name: name.into(),
             mesh,
             label: None,
+            semantic: None,
             samples: Vec::new(),
             origin: None,
             sample_fields: BTreeMap::new(),
@@ -93,6 +101,12 @@ impl Part {
     /// This part with `label`.
     pub fn with_label(mut self, label: Label) -> Self {
         self.label = Some(label);
+        self
+    }
+
+    /// This part with the semantic name `semantic`.
+    pub fn with_semantic(mut self, semantic: Semantic) -> Self {
+        self.semantic = Some(semantic);
         self
     }
 

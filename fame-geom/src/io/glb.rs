@@ -16,7 +16,7 @@ use crate::contact::{Contact, SymmetryGroup};
 use crate::error::{GeomError, Result};
 use crate::io::atomic::{Limits, read_file_limited, write_atomic};
 use crate::io::sidecar::Json;
-use crate::label::{Category, Label};
+use crate::label::{Category, Label, Semantic};
 use crate::math::Vector;
 use crate::mesh::Mesh;
 use crate::part::{Part, PartId, Sample};
@@ -107,6 +107,9 @@ pub fn glb_to_vec(shape: &Shape) -> Result<Vec<u8>> {
             "origin": part.origin,
             "samples": Value::Null,
         });
+        if let Some(semantic) = &part.semantic {
+            fame["semantic"] = json!(semantic.as_str());
+        }
         if !part.samples.is_empty() {
             let mut bytes = Vec::with_capacity(part.samples.len() * SAMPLE_BYTES);
             for sample in &part.samples {
@@ -778,7 +781,14 @@ impl Reader<'_> {
             json.check_keys(
                 part_object,
                 &fame_field,
-                &["id", "label", "origin", "samples", "sample_fields"],
+                &[
+                    "id",
+                    "label",
+                    "semantic",
+                    "origin",
+                    "samples",
+                    "sample_fields",
+                ],
             )?;
             let id = json.u32(
                 part_object.get("id").unwrap_or(&Value::Null),
@@ -788,6 +798,13 @@ impl Reader<'_> {
                 Some(text) => Some(
                     Label::try_new(&text)
                         .map_err(|m| self.err(&format!("{fame_field}.label"), m))?,
+                ),
+                None => None,
+            };
+            let semantic = match json.opt_string(part_object, &fame_field, "semantic")? {
+                Some(text) => Some(
+                    Semantic::try_new(&text)
+                        .map_err(|m| self.err(&format!("{fame_field}.semantic"), m))?,
                 ),
                 None => None,
             };
@@ -814,6 +831,7 @@ impl Reader<'_> {
                 name: name.to_owned(),
                 mesh,
                 label,
+                semantic,
                 samples,
                 origin,
                 sample_fields,

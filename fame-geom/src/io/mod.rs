@@ -1,4 +1,5 @@
-//! File I/O: the canonical GLB, importers (OBJ + JSON sidecar, IKEA MJCF + STL, OFF + seg)
+//! File I/O: the canonical GLB, importers (OBJ + JSON sidecar, IKEA MJCF + STL, OFF + seg,
+//! assemblies of part OBJ files)
 //! and exporters (OBJ, labelled PLY point clouds).
 //!
 //! Every loader names the file and the field at fault in its errors, and refuses inputs past
@@ -6,6 +7,7 @@
 //! temporary name in the destination folder and renames it into place, so an interrupted
 //! write never leaves a half-written file behind.
 
+mod assembly;
 mod atomic;
 mod glb;
 mod mjcf;
@@ -15,6 +17,9 @@ mod ply;
 mod sidecar;
 mod stl;
 
+pub use self::assembly::{
+    ASSEMBLY_FORMAT, Assembly, AssemblyPart, read_assembly, read_assembly_with_limits,
+};
 pub use self::atomic::{Limits, read_file_limited, write_atomic};
 pub use self::glb::{
     GLB_FORMAT, glb_to_vec, label_color, read_glb, read_glb_slice, read_glb_slice_with_limits,
@@ -32,8 +37,8 @@ pub use self::ply::{
     LabelledPoint, PLY_POINT_BYTES, points_ply_to_vec, shape_points, write_points_ply,
 };
 pub use self::sidecar::{
-    SIDECAR_FORMAT, Sidecar, SidecarContact, SidecarPart, SplitBy, SplitRule, UpAxis,
-    default_sidecar_path,
+    NormalisedBox, SIDECAR_FORMAT, Sidecar, SidecarContact, SidecarPart, SplitBy, SplitRule,
+    SplitTarget, UpAxis, default_sidecar_path,
 };
 pub use self::stl::{parse_stl, read_stl};
 

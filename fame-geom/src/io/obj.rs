@@ -14,8 +14,8 @@ use crate::aabb::Aabb;
 use crate::contact::{Contact, SymmetryGroup};
 use crate::error::{GeomError, Result};
 use crate::io::atomic::{Limits, read_file_limited, write_atomic};
-use crate::io::sidecar::{Sidecar, SplitBy, UpAxis, default_sidecar_path};
-use crate::math::Vector;
+use crate::io::sidecar::{Sidecar, SplitBy, SplitRule, UpAxis, default_sidecar_path};
+use crate::math::{Vector, glam};
 use crate::mesh::Mesh;
 use crate::part::{Part, PartId};
 use crate::shape::Shape;
@@ -184,6 +184,21 @@ pub fn read_obj_slice(
     Ok(ObjImport { shape, report })
 }
 
+/// Every triangle of an OBJ file as one mesh, in the file's own coordinates (groups merged in
+/// file order; no sidecar, no frame change): how assemblies read their part files.
+pub(crate) fn read_obj_mesh(path: &Path, limits: &Limits) -> Result<Mesh> {
+    let bytes = read_file_limited(path, limits)?;
+    let (groups, _) = parse_groups(&bytes, path, limits)?;
+    let mut mesh = Mesh::default();
+    for group in groups {
+        let part = Mesh::try_new(group.vertices, group.triangles).map_err(|e| {
+            GeomError::parse(path, format!("group {:?}", group.name), e.to_string())
+        })?;
+        mesh.append(&part);
+    }
+    Ok(mesh)
+}
+
 /// Parses the OBJ bytes into groups (merging tobj's material splits back by name).
 fn parse_groups(bytes: &[u8], path: &Path, limits: &Limits) -> Result<(Vec<Group>, Vec<String>)> {
     let text = String::from_utf8_lossy(bytes);
@@ -289,6 +304,17 @@ fn build_shape(
     report: &mut ObjReport,
 ) -> Result<Shape> {
     let side_err = |field: String, message: String| GeomError::parse(sidecar_path, field, message);
+    // The canonical orientation (rotation, then up axis), before any scaling; split targets
+    // are boxes in the file's bounding box in that orientation, normalised to [0, 1].
+    let rotation = sidecar
+        .rotation
+        .map(|m| glam::Mat3::from_cols_array(&m).transpose());
+    let orient = |v: Vector| to_canonical(sidecar.up, rotation.map_or(v, |r| r * v));
+    let file_box = groups
+        .iter()
+        .flat_map(|g| g.vertices.iter())
+        .fold(Aabb::EMPTY, |b, v| b.with_point(orient(*v)));
+    let frame = NormalisedFrame::new(&file_box);
     // Splits.
     for (i, rule) in sidecar.split.iter().enumerate() {
         let slot = groups
@@ -302,12 +328,22 @@ fn build_shape(
             })?;
         let group = groups.remove(slot);
         let mut pieces: Vec<(String, Vec<usize>)> = match rule.by {
+            SplitBy::Components | SplitBy::Faces if !rule.into.is_empty() => {
+                split_into(&group, rule, &orient, &frame)
+                    .map_err(|(field, message)| side_err(format!("split[{i}]{field}"), message))?
+            }
+            SplitBy::Faces => {
+                return Err(side_err(
+                    format!("split[{i}].into"),
+                    "a split by faces needs at least one target".into(),
+                ));
+            }
             SplitBy::Components => {
                 let mut components = group.components();
                 let min_of = |c: &Vec<usize>| {
                     c.iter()
                         .flat_map(|&t| group.triangles[t])
-                        .map(|i| to_canonical(sidecar.up, group.vertices[i as usize]))
+                        .map(|i| orient(group.vertices[i as usize]))
                         .fold(Vector::INFINITY, Vector::min)
                 };
                 let mut keyed: Vec<(Vector, Vec<usize>)> =
@@ -432,6 +468,7 @@ fn build_shape(
         }
         let mut part = Part::new(PartId(shape.parts.len() as u32), spec.name.clone(), mesh);
         part.label = spec.label.clone();
+        part.semantic = spec.semantic.clone();
         shape.parts.push(part);
     }
     for (slot, group) in groups.iter().enumerate() {
@@ -465,12 +502,7 @@ fn build_shape(
     }
     // Frame: up axis, scale, centre and drop.
     for part in &mut shape.parts {
-        let vertices: Vec<Vector> = part
-            .mesh
-            .vertices()
-            .iter()
-            .map(|v| to_canonical(sidecar.up, *v))
-            .collect();
+        let vertices: Vec<Vector> = part.mesh.vertices().iter().map(|v| orient(*v)).collect();
         part.mesh = Mesh::try_new(vertices, part.mesh.triangles().to_vec())
             .map_err(|e| GeomError::parse(path, format!("part {:?}", part.name), e.to_string()))?;
     }
@@ -498,13 +530,36 @@ fn build_shape(
         (None, Some(s)) => Vector::splat(s),
         (None, None) => Vector::ONE,
     };
-    let center = aabb.center() * scale;
-    let transform = PartTransform {
-        scale,
-        translation: Vector::new(-center.x, -center.y, -aabb.min.z * scale.z),
-    };
-    for part in &mut shape.parts {
-        part.mesh.transform(&transform);
+    if let Some(max_triangles) = sidecar.max_triangles {
+        // Scale, decimate, then centre and drop what is left.
+        let scaling = PartTransform {
+            scale,
+            translation: Vector::ZERO,
+        };
+        for part in &mut shape.parts {
+            part.mesh.transform(&scaling);
+        }
+        let decimated = crate::decimate::decimate_shape(&mut shape, max_triangles as usize);
+        report.warnings.push(format!(
+            "decimated from {} to {} triangles (max_triangles {max_triangles})",
+            decimated.triangles_before, decimated.triangles_after
+        ));
+        let aabb = shape.aabb();
+        let center = aabb.center();
+        let centring =
+            PartTransform::from_translation(Vector::new(-center.x, -center.y, -aabb.min.z));
+        for part in &mut shape.parts {
+            part.mesh.transform(&centring);
+        }
+    } else {
+        let center = aabb.center() * scale;
+        let transform = PartTransform {
+            scale,
+            translation: Vector::new(-center.x, -center.y, -aabb.min.z * scale.z),
+        };
+        for part in &mut shape.parts {
+            part.mesh.transform(&transform);
+        }
     }
     // Symmetry and contacts, by part name.
     let id_of = |name: &str, field: String| {
@@ -537,6 +592,117 @@ fn build_shape(
     shape.symmetry = symmetry;
     shape.contacts = contacts;
     Ok(shape)
+}
+
+/// Maps points of the canonical orientation to the file's normalised box, `[0, 1]` per axis.
+struct NormalisedFrame {
+    min: Vector,
+    extent: Vector,
+}
+
+impl NormalisedFrame {
+    fn new(file_box: &Aabb) -> Self {
+        Self {
+            min: file_box.min,
+            extent: file_box.extent(),
+        }
+    }
+
+    /// The normalised position of a point (0.5 along an axis of zero extent).
+    fn position(&self, p: Vector) -> [f32; 3] {
+        std::array::from_fn(|a| {
+            if self.extent[a] > 0.0 {
+                (p[a] - self.min[a]) / self.extent[a]
+            } else {
+                0.5
+            }
+        })
+    }
+
+    /// A normalised extent (0 along an axis of zero extent).
+    fn extent(&self, e: Vector) -> [f32; 3] {
+        std::array::from_fn(|a| {
+            if self.extent[a] > 0.0 {
+                e[a] / self.extent[a]
+            } else {
+                0.0
+            }
+        })
+    }
+}
+
+/// The pieces of a split with targets (`into`): `(name, triangles)` in the order the names
+/// first appear among the targets. Errors are `(field suffix, message)`.
+fn split_into(
+    group: &Group,
+    rule: &SplitRule,
+    orient: &impl Fn(Vector) -> Vector,
+    frame: &NormalisedFrame,
+) -> std::result::Result<Vec<(String, Vec<usize>)>, (String, String)> {
+    let mut names: Vec<&str> = Vec::new();
+    let slot_of_target: Vec<usize> = rule
+        .into
+        .iter()
+        .map(|t| {
+            names.iter().position(|n| *n == t.name).unwrap_or_else(|| {
+                names.push(&t.name);
+                names.len() - 1
+            })
+        })
+        .collect();
+    let mut pieces: Vec<Vec<usize>> = vec![Vec::new(); names.len()];
+    let corners = |t: usize| group.triangles[t].map(|i| orient(group.vertices[i as usize]));
+    let target_of = |center: [f32; 3], extent: [f32; 3]| {
+        rule.into.iter().position(|t| t.matches(center, extent))
+    };
+    let no_match = |what: &str, center: [f32; 3]| {
+        (
+            ".into".to_string(),
+            format!(
+                "{what} of group {:?} centred at normalised ({:.4}, {:.4}, {:.4}) matches no target (add a catch-all target without boxes)",
+                rule.group, center[0], center[1], center[2]
+            ),
+        )
+    };
+    if rule.by == SplitBy::Faces {
+        for t in 0..group.triangles.len() {
+            let [a, b, c] = corners(t);
+            let center = frame.position((a + b + c) / 3.0);
+            let k = target_of(center, [0.0; 3]).ok_or_else(|| no_match("a triangle", center))?;
+            pieces[slot_of_target[k]].push(t);
+        }
+    } else {
+        for component in group.components() {
+            let aabb = component
+                .iter()
+                .flat_map(|&t| corners(t))
+                .fold(Aabb::EMPTY, Aabb::with_point);
+            let center = frame.position(aabb.center());
+            let k = target_of(center, frame.extent(aabb.extent()))
+                .ok_or_else(|| no_match("a component", center))?;
+            pieces[slot_of_target[k]].extend(component);
+        }
+        for piece in &mut pieces {
+            piece.sort_unstable();
+        }
+    }
+    if let Some(empty) = pieces.iter().position(Vec::is_empty) {
+        let k = slot_of_target.iter().position(|s| *s == empty).unwrap_or(0);
+        return Err((
+            format!(".into[{k}]"),
+            format!(
+                "no {} of group {:?} goes to {:?}",
+                if rule.by == SplitBy::Faces {
+                    "triangle"
+                } else {
+                    "component"
+                },
+                rule.group,
+                names[empty]
+            ),
+        ));
+    }
+    Ok(names.into_iter().map(str::to_owned).zip(pieces).collect())
 }
 
 /// The OBJ text of a shape: one `o` per part (named by the part), preceded by a comment with
@@ -646,6 +812,124 @@ mod tests {
         assert_eq!(counts, [3, 1, 1]);
         let names: Vec<&str> = shape.parts.iter().map(|p| p.name.as_str()).collect();
         assert_eq!(names, ["Block.none", "Block.red", "Other"]);
+    }
+
+    #[test]
+    fn split_into_targets_by_component_and_by_face() {
+        // Block's components: a unit quad at z = 0 (x 0..1), a triangle at z = 0 (x 5..6) and
+        // a triangle at z = 5; Other is a triangle at z = 2. The file box is x 0..6, y 0..6
+        // and z 0..5.
+        let sidecar = r#"{"format": "fame-sidecar/1",
+            "split": [{"group": "Block", "by": "components", "into": [
+                {"name": "high", "center": [[0, 0, 0.5], [1, 1, 1]]},
+                {"name": "wide", "center": [[0, 0, 0], [0.2, 1, 1]], "extent": [[0.1, 0, 0], [1, 1, 1]]},
+                {"name": "rest"}]}],
+            "parts": [{"name": "top", "groups": ["Block.high"], "label": "placement", "semantic": "top"},
+                      {"name": "quad", "groups": ["Block.wide"], "semantic": "panel"},
+                      {"name": "small", "groups": ["Block.rest", "Other"]}]}"#;
+        let shape = import(TWO_CUBES, Some(sidecar)).unwrap().shape;
+        let counts: Vec<(&str, usize)> = shape
+            .parts
+            .iter()
+            .map(|p| (p.name.as_str(), p.mesh.triangles().len()))
+            .collect();
+        assert_eq!(counts, [("top", 1), ("quad", 2), ("small", 2)]);
+        assert_eq!(shape.parts[0].semantic, Some(crate::Semantic::TOP));
+        assert_eq!(shape.parts[1].semantic, Some(crate::Semantic::PANEL));
+        assert_eq!(shape.parts[2].semantic, None);
+        // By face: the two triangles of the unit quad go apart by their centroids' x
+        // (1/3 and 2/3 of a unit, over a file 6 wide).
+        let sidecar = r#"{"format": "fame-sidecar/1",
+            "split": [{"group": "Block", "by": "faces", "into": [
+                {"name": "left", "center": [[0, 0, 0], [0.08, 1, 1]]}, {"name": "right"}]}]}"#;
+        let shape = import(TWO_CUBES, Some(sidecar)).unwrap().shape;
+        let counts: Vec<(&str, usize)> = shape
+            .parts
+            .iter()
+            .map(|p| (p.name.as_str(), p.mesh.triangles().len()))
+            .collect();
+        assert_eq!(
+            counts,
+            [("Block.left", 1), ("Block.right", 3), ("Other", 1)]
+        );
+        // Errors: a component with no target, a target with nothing.
+        let cases = [
+            (
+                r#"{"format": "fame-sidecar/1", "split": [{"group": "Block", "by": "components", "into": [
+                    {"name": "high", "center": [[0, 0, 0.5], [1, 1, 1]]}]}]}"#,
+                "split[0].into",
+                "matches no target",
+            ),
+            (
+                r#"{"format": "fame-sidecar/1", "split": [{"group": "Block", "by": "components", "into": [
+                    {"name": "all"}, {"name": "none", "center": [[0, 0, 0], [0.1, 0.1, 0.1]]}]}]}"#,
+                "split[0].into[1]",
+                "goes to \"none\"",
+            ),
+        ];
+        for (text, field, message) in cases {
+            let err = import(TWO_CUBES, Some(text)).unwrap_err().to_string();
+            assert!(
+                err.contains(&format!("thing.fame.json: {field}: ")) && err.contains(message),
+                "{field}: {err}"
+            );
+        }
+    }
+
+    #[test]
+    fn rotation_comes_before_the_up_axis_and_decimation_keeps_the_frame() {
+        // A quarter turn about +z maps x to y: the 1 x 1 x 0 quad of Block spans y after it.
+        let sidecar = r#"{"format": "fame-sidecar/1", "rotation": [0, -1, 0, 1, 0, 0, 0, 0, 1],
+            "parts": [{"name": "b", "groups": ["Block"]}], "drop": ["Other"]}"#;
+        let shape = import(TWO_CUBES, Some(sidecar)).unwrap().shape;
+        let extent = shape.aabb().extent();
+        assert!(
+            (extent.x - 6.0).abs() < 1e-6 && (extent.y - 6.0).abs() < 1e-6,
+            "{extent}"
+        );
+        let bad = r#"{"format": "fame-sidecar/1", "rotation": [2, 0, 0, 0, 1, 0, 0, 0, 1]}"#;
+        let err = import(TWO_CUBES, Some(bad)).unwrap_err().to_string();
+        assert!(err.contains(": rotation: "), "{err}");
+        // Decimation: a dense grid of 2 x 200 x 200 triangles becomes at most 2,000, centred
+        // and dropped like any import.
+        let mut obj = String::from("o Grid\n");
+        let n = 201;
+        for i in 0..n {
+            for j in 0..n {
+                let z = ((i as f32) * 0.05).sin() * 3.0;
+                obj.push_str(&format!("v {i} {j} {z}\n"));
+            }
+        }
+        for i in 0..n - 1 {
+            for j in 0..n - 1 {
+                let (a, b, c, d) = (
+                    i * n + j + 1,
+                    (i + 1) * n + j + 1,
+                    (i + 1) * n + j + 2,
+                    i * n + j + 2,
+                );
+                obj.push_str(&format!("f {a} {b} {c}\nf {a} {c} {d}\n"));
+            }
+        }
+        let sidecar = r#"{"format": "fame-sidecar/1", "size": [2, 2, 1], "max_triangles": 2000,
+            "parts": [{"name": "grid", "groups": ["Grid"], "semantic": "top"}]}"#;
+        let import = import(&obj, Some(sidecar)).unwrap();
+        let shape = &import.shape;
+        let n_triangles = shape.triangle_count();
+        assert!((500..=2000).contains(&n_triangles), "{n_triangles}");
+        let aabb = shape.aabb();
+        assert_eq!(aabb.min.z, 0.0);
+        assert!(aabb.center().truncate().length() < 1e-5);
+        assert!((aabb.extent().x - 2.0).abs() < 0.05, "{aabb:?}");
+        assert!(
+            import
+                .report
+                .warnings
+                .iter()
+                .any(|w| w.contains("decimated from 80000")),
+            "{:?}",
+            import.report.warnings
+        );
     }
 
     #[test]

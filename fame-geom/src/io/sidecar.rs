@@ -11,7 +11,8 @@ use serde_json::{Map, Value};
 
 use crate::error::{GeomError, Result};
 use crate::io::atomic::{Limits, read_file_limited};
-use crate::label::{Category, Label};
+use crate::label::{Category, Label, Semantic};
+use crate::math::glam;
 
 /// The format tag a sidecar must carry.
 pub const SIDECAR_FORMAT: &str = "fame-sidecar/1";
@@ -29,21 +30,56 @@ pub enum UpAxis {
 /// How a group is split into several parts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SplitBy {
-    /// One part per connected component (triangles sharing a vertex), ordered by the
-    /// bounding-box minimum (x, then y, then z) in the canonical frame.
+    /// By connected component (triangles sharing a vertex). Without [`SplitRule::into`], one
+    /// piece per component, ordered by the bounding-box minimum (x, then y, then z) in the
+    /// canonical frame; with it, each component goes to the first matching target.
     Components,
     /// One part per material, in order of first use in the group.
     Material,
+    /// Triangle by triangle: each triangle goes to the first [`SplitRule::into`] target whose
+    /// box holds its centroid (a cut through a mesh that is one piece).
+    Faces,
+}
+
+/// A box in normalised coordinates: the bounding box of the whole OBJ file (every group with
+/// a triangle, in the canonical orientation, before scaling) maps to `[0, 1]` on each axis.
+pub type NormalisedBox = [[f32; 3]; 2];
+
+/// One piece a split rule makes, and which components or triangles go to it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SplitTarget {
+    /// The piece is named `<group>.<name>`; several targets may share a name (one piece).
+    pub name: String,
+    /// The box that must hold the component's bounding-box centre (or the triangle's
+    /// centroid); `None` matches everything.
+    pub center: Option<NormalisedBox>,
+    /// The range of the component's bounding-box extent, per axis, in the same normalised
+    /// units (components only); `None` matches everything.
+    pub extent: Option<NormalisedBox>,
+}
+
+impl SplitTarget {
+    /// Whether a component (or triangle) with this normalised centre and extent matches.
+    pub fn matches(&self, center: [f32; 3], extent: [f32; 3]) -> bool {
+        let inside = |range: &Option<NormalisedBox>, p: [f32; 3]| {
+            range.is_none_or(|[lo, hi]| (0..3).all(|k| lo[k] <= p[k] && p[k] <= hi[k]))
+        };
+        inside(&self.center, center) && inside(&self.extent, extent)
+    }
 }
 
 /// A rule splitting one OBJ group into parts: `<group>.<k>` by connected component,
-/// `<group>.<material>` by material.
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// `<group>.<material>` by material, or `<group>.<name>` by the targets of `into`.
+#[derive(Clone, Debug, PartialEq)]
 pub struct SplitRule {
-    /// The group to split.
+    /// The group to split (a piece of an earlier split is a group too).
     pub group: String,
     /// How to split it.
     pub by: SplitBy,
+    /// Where the components (or triangles) go, first match wins; required by
+    /// [`SplitBy::Faces`], refused by [`SplitBy::Material`]. Every component must match a
+    /// target and every target must receive something.
+    pub into: Vec<SplitTarget>,
 }
 
 /// A part made of one or more groups.
@@ -55,6 +91,8 @@ pub struct SidecarPart {
     pub groups: Vec<String>,
     /// Its functionality label, if any.
     pub label: Option<Label>,
+    /// Its semantic name, if any.
+    pub semantic: Option<Semantic>,
 }
 
 /// A contact given in the sidecar, in the final canonical frame.
@@ -74,6 +112,9 @@ pub struct Sidecar {
     pub name: Option<String>,
     /// The shape's categories.
     pub categories: Vec<Category>,
+    /// A rotation applied to the file's coordinates before the up conversion: a 3 × 3
+    /// matrix, row by row (Sweet Home 3D's `modelRotation`), `v' = M v`.
+    pub rotation: Option<[f32; 9]>,
     /// The up axis of the OBJ file.
     pub up: UpAxis,
     /// The extent of the bounding box in the canonical frame, per axis, after scaling.
@@ -90,6 +131,9 @@ pub struct Sidecar {
     pub symmetry: Vec<Vec<String>>,
     /// Contacts, by part name.
     pub contacts: Vec<SidecarContact>,
+    /// Decimate the imported shape to at most this many triangles (see
+    /// [`crate::decimate_shape`]); `None` keeps every triangle.
+    pub max_triangles: Option<u32>,
 }
 
 impl Sidecar {
@@ -123,6 +167,7 @@ impl Sidecar {
                 "format",
                 "name",
                 "categories",
+                "rotation",
                 "up",
                 "size",
                 "scale",
@@ -131,6 +176,7 @@ impl Sidecar {
                 "drop",
                 "symmetry",
                 "contacts",
+                "max_triangles",
             ],
         )?;
         match root.get("format") {
@@ -150,6 +196,35 @@ impl Sidecar {
             sidecar
                 .categories
                 .push(Category::try_new(text).map_err(|m| json.err(&field, m))?);
+        }
+        if let Some(rotation) = root.get("rotation") {
+            let items = json.array(rotation, "rotation")?;
+            if items.len() != 9 {
+                return Err(json.err(
+                    "rotation",
+                    format!(
+                        "expected 9 numbers (3 x 3, row by row), found {}",
+                        items.len()
+                    ),
+                ));
+            }
+            let mut matrix = [0.0f32; 9];
+            for (k, item) in items.iter().enumerate() {
+                matrix[k] = json.f32(item, &format!("rotation[{k}]"))?;
+            }
+            let m = glam::Mat3::from_cols_array(&matrix).transpose();
+            let orthonormal = (m * m.transpose()).abs_diff_eq(glam::Mat3::IDENTITY, 1e-3);
+            if !orthonormal || (m.determinant() - 1.0).abs() > 1e-3 {
+                return Err(json.err("rotation", "is not a rotation matrix"));
+            }
+            sidecar.rotation = Some(matrix);
+        }
+        if let Some(value) = root.get("max_triangles") {
+            let n = json.u32(value, "max_triangles")?;
+            if n < 4 {
+                return Err(json.err("max_triangles", "must be at least 4"));
+            }
+            sidecar.max_triangles = Some(n);
         }
         sidecar.up = match json.opt_string(root, "", "up")?.as_deref() {
             None | Some("z") | Some("Z") => UpAxis::Z,
@@ -175,24 +250,82 @@ impl Sidecar {
         for (i, item) in json.opt_array(root, "", "split")?.iter().enumerate() {
             let field = format!("split[{i}]");
             let object = json.object(item, &field)?;
-            json.check_keys(object, &field, &["group", "by"])?;
+            json.check_keys(object, &field, &["group", "by", "into"])?;
             let group = json.req_string(object, &field, "group")?;
             let by = match json.req_string(object, &field, "by")?.as_str() {
                 "components" => SplitBy::Components,
                 "material" => SplitBy::Material,
+                "faces" => SplitBy::Faces,
                 other => {
                     return Err(json.err(
                         &format!("{field}.by"),
-                        format!("is {other:?}, expected \"components\" or \"material\""),
+                        format!("is {other:?}, expected \"components\", \"material\" or \"faces\""),
                     ));
                 }
             };
-            sidecar.split.push(SplitRule { group, by });
+            let mut into = Vec::new();
+            for (k, target) in json.opt_array(object, &field, "into")?.iter().enumerate() {
+                let target_field = format!("{field}.into[{k}]");
+                let target_object = json.object(target, &target_field)?;
+                json.check_keys(target_object, &target_field, &["name", "center", "extent"])?;
+                let name = json.req_string(target_object, &target_field, "name")?;
+                if name.is_empty() || name.contains('.') {
+                    return Err(json.err(
+                        &format!("{target_field}.name"),
+                        "must be non-empty and without '.'",
+                    ));
+                }
+                let normalised_box = |key: &str| -> Result<Option<NormalisedBox>> {
+                    let Some(value) = target_object.get(key) else {
+                        return Ok(None);
+                    };
+                    let box_field = format!("{target_field}.{key}");
+                    let corners = json.array(value, &box_field)?;
+                    if corners.len() != 2 {
+                        return Err(json.err(&box_field, "expected [[x0, y0, z0], [x1, y1, z1]]"));
+                    }
+                    let lo = json.vec3(&corners[0], &format!("{box_field}[0]"))?;
+                    let hi = json.vec3(&corners[1], &format!("{box_field}[1]"))?;
+                    if (0..3).any(|a| lo[a] > hi[a]) {
+                        return Err(json.err(&box_field, "a lower corner exceeds the upper one"));
+                    }
+                    Ok(Some([lo, hi]))
+                };
+                let center = normalised_box("center")?;
+                let extent = normalised_box("extent")?;
+                if by == SplitBy::Faces && extent.is_some() {
+                    return Err(json.err(
+                        &format!("{target_field}.extent"),
+                        "a split by faces tests triangle centroids only",
+                    ));
+                }
+                into.push(SplitTarget {
+                    name,
+                    center,
+                    extent,
+                });
+            }
+            match by {
+                SplitBy::Material if !into.is_empty() => {
+                    return Err(json.err(
+                        &format!("{field}.into"),
+                        "a split by material names its pieces after the materials",
+                    ));
+                }
+                SplitBy::Faces if into.is_empty() => {
+                    return Err(json.err(
+                        &format!("{field}.into"),
+                        "a split by faces needs at least one target",
+                    ));
+                }
+                _ => {}
+            }
+            sidecar.split.push(SplitRule { group, by, into });
         }
         for (i, item) in json.opt_array(root, "", "parts")?.iter().enumerate() {
             let field = format!("parts[{i}]");
             let object = json.object(item, &field)?;
-            json.check_keys(object, &field, &["name", "groups", "label"])?;
+            json.check_keys(object, &field, &["name", "groups", "label", "semantic"])?;
             let name = json.req_string(object, &field, "name")?;
             let groups = json.string_list(object.get("groups"), &format!("{field}.groups"))?;
             if groups.is_empty() {
@@ -204,10 +337,18 @@ impl Sidecar {
                 ),
                 None => None,
             };
+            let semantic = match json.opt_string(object, &field, "semantic")? {
+                Some(text) => Some(
+                    Semantic::try_new(&text)
+                        .map_err(|m| json.err(&format!("{field}.semantic"), m))?,
+                ),
+                None => None,
+            };
             sidecar.parts.push(SidecarPart {
                 name,
                 groups,
                 label,
+                semantic,
             });
         }
         sidecar.drop = json.string_list_opt(root.get("drop"), "drop")?;
@@ -478,6 +619,38 @@ mod tests {
                 "split[0].by",
             ),
             (r#"{"format": "fame-sidecar/1", "drop": [3]}"#, "drop[0]"),
+            (
+                r#"{"format": "fame-sidecar/1", "parts": [{"name": "w", "groups": ["g"], "semantic": "sesat"}]}"#,
+                "parts[0].semantic",
+            ),
+            (
+                r#"{"format": "fame-sidecar/1", "rotation": [1, 0, 0]}"#,
+                "rotation",
+            ),
+            (
+                r#"{"format": "fame-sidecar/1", "max_triangles": 2}"#,
+                "max_triangles",
+            ),
+            (
+                r#"{"format": "fame-sidecar/1", "split": [{"group": "g", "by": "faces"}]}"#,
+                "split[0].into",
+            ),
+            (
+                r#"{"format": "fame-sidecar/1", "split": [{"group": "g", "by": "material", "into": [{"name": "a"}]}]}"#,
+                "split[0].into",
+            ),
+            (
+                r#"{"format": "fame-sidecar/1", "split": [{"group": "g", "by": "components", "into": [{"name": "a", "center": [[1, 0, 0], [0, 1, 1]]}]}]}"#,
+                "split[0].into[0].center",
+            ),
+            (
+                r#"{"format": "fame-sidecar/1", "split": [{"group": "g", "by": "faces", "into": [{"name": "a", "extent": [[0, 0, 0], [1, 1, 1]]}]}]}"#,
+                "split[0].into[0].extent",
+            ),
+            (
+                r#"{"format": "fame-sidecar/1", "split": [{"group": "g", "by": "components", "into": [{"name": "a.b"}]}]}"#,
+                "split[0].into[0].name",
+            ),
             ("{not json", "line 1"),
         ];
         for (text, field) in cases {

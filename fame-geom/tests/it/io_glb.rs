@@ -4,7 +4,9 @@ use std::path::Path;
 
 use fame_geom::io::{glb_to_vec, read_glb, read_glb_slice, write_glb};
 use fame_geom::math::Vector;
-use fame_geom::{Contact, Label, Mesh, Part, PartId, Sample, Shape, SymmetryGroup, testutil};
+use fame_geom::{
+    Contact, Label, Mesh, Part, PartId, Sample, Semantic, Shape, SymmetryGroup, testutil,
+};
 use proptest::prelude::*;
 use serde_json::{Value, json};
 
@@ -20,6 +22,11 @@ fn with_samples(mut shape: Shape) -> Shape {
             });
         }
         part.origin = Some(format!("origin_of_{k}"));
+        part.semantic = match k % 3 {
+            0 => Some(Semantic::LEG),
+            1 => Some(Semantic::try_new("spoke").unwrap()),
+            _ => None,
+        };
         if k % 2 == 0 {
             let n = part.samples.len();
             part.sample_fields
@@ -307,9 +314,15 @@ fn huge_buffer_claims_are_refused_before_allocating() {
 fn bad_extras_name_file_and_field() {
     let bytes = glb_to_vec(&testutil::box_chair()).unwrap();
     type Edit = fn(&mut Value);
-    let cases: [(&str, Edit); 5] = [
+    let cases: [(&str, Edit); 7] = [
         ("nodes[3].extras.fame.label", |j| {
             j["nodes"][3]["extras"]["fame"]["label"] = json!("suport")
+        }),
+        ("nodes[2].extras.fame.semantic", |j| {
+            j["nodes"][2]["extras"]["fame"]["semantic"] = json!("sesat")
+        }),
+        ("nodes[2].extras.fame.semantic", |j| {
+            j["nodes"][2]["extras"]["fame"]["semantic"] = json!(7)
         }),
         ("nodes[1].extras.fame.id", |j| {
             j["nodes"][1]["extras"]["fame"]["id"] = json!(-1)
@@ -335,6 +348,13 @@ fn bad_extras_name_file_and_field() {
             "{field}: {err}"
         );
     }
+    // A file written before semantic names existed (no such key) reads with none; a null
+    // reads the same.
+    let (mut json, bin) = split_glb(&bytes);
+    assert!(json["nodes"][1]["extras"]["fame"].get("semantic").is_none());
+    json["nodes"][1]["extras"]["fame"]["semantic"] = Value::Null;
+    let shape = read_glb_slice(&join_glb(&json, &bin), Path::new("chair.glb")).unwrap();
+    assert!(shape.parts.iter().all(|p| p.semantic.is_none()));
     // A contact naming a part that does not exist fails shape validation, naming the file.
     let (mut json, bin) = split_glb(&bytes);
     json["scenes"][0]["extras"]["fame"]["contacts"][0]["parts"][1] = json!(99);

@@ -214,9 +214,12 @@ fn ply_export_writes_header_and_records() {
             && header.contains("comment label 5 rolling\n"),
         "{header}"
     );
-    assert!(header.contains("property uint part_id\nproperty int label_id\n"));
+    assert!(
+        header.contains("property uint part_id\nproperty int label_id\nproperty int semantic_id\n")
+    );
     assert_eq!(bytes.len() - end, 35 * PLY_POINT_BYTES);
-    // The frame (part 1) is unlabelled.
+    // The frame (part 1) is unlabelled and, like every fixture part, has no semantic name.
     let record = &bytes[end + 5 * PLY_POINT_BYTES..end + 6 * PLY_POINT_BYTES];
     assert_eq!(i32::from_le_bytes(record[28..32].try_into().unwrap()), -1);
+    assert_eq!(i32::from_le_bytes(record[32..36].try_into().unwrap()), -1);
 }
