@@ -262,6 +262,7 @@ pub(crate) fn run(args: &ExportArgs, json: bool) -> CliResult {
             "shape_format": args.format.extension(),
             "points_per_shape": (args.format == Format::Points).then_some(args.points),
             "label_ids": fame_geom::Label::KNOWN,
+            "semantic_ids": fame_geom::Semantic::KNOWN,
             "shapes": written,
         });
         let text =

@@ -93,6 +93,7 @@ struct PartInfo {
     id: u32,
     name: String,
     label: Option<String>,
+    semantic: Option<String>,
     triangles: usize,
     samples: usize,
 }
@@ -124,6 +125,7 @@ fn describe(path: &Path, shape: &Shape, notes: Vec<String>) -> ShapeInfo {
                 id: p.id.0,
                 name: p.name.clone(),
                 label: p.label.as_ref().map(|l| l.to_string()),
+                semantic: p.semantic.as_ref().map(|l| l.to_string()),
                 triangles: p.mesh.triangles().len(),
                 samples: p.samples.len(),
             })
@@ -170,10 +172,11 @@ pub(crate) fn info(args: &InfoArgs, json: bool) -> CliResult {
         );
         for part in &info.parts {
             println!(
-                "  #{:<3} {:<28} {:<10} {:>7} triangles {:>5} samples",
+                "  #{:<3} {:<28} {:<10} {:<10} {:>7} triangles {:>5} samples",
                 part.id,
                 part.name,
                 part.label.as_deref().unwrap_or("-"),
+                part.semantic.as_deref().unwrap_or("-"),
                 part.triangles,
                 part.samples
             );

@@ -1,18 +1,19 @@
 //! `fame library build`: the shipped shape library, rebuilt from its sources and the
 //! checked-in annotations (`data/annotations/`).
 //!
-//! Each manifest entry names a source model (an IKEA MJCF assembly or a Sweet Home 3D OBJ)
-//! and its annotation (the human decisions: part names, labels, symmetry, categories). The
-//! build imports the model, applies the annotation, detects the contacts the source lacks,
-//! samples the surface with a seed derived from the shape's name, and writes
-//! `library/<category>/<name>.glb`. The result is byte-for-byte reproducible.
+//! Each manifest entry names a source model (an IKEA MJCF assembly, a Sweet Home 3D OBJ or a
+//! furniture-bench kit of part OBJs) and its annotation (the human decisions: part names,
+//! labels, semantic names, symmetry, categories, splits, decimation). The build imports the
+//! model, applies the annotation, detects the contacts the source lacks, samples the surface
+//! with a seed derived from the shape's name, and writes `library/<category>/<name>.glb`. The
+//! result is byte-for-byte reproducible.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
-use fame_geom::{Category, Label, Shape, SymmetryGroup, io};
+use fame_geom::{Category, Label, Semantic, Shape, SymmetryGroup, io};
 use serde::Deserialize;
 
 use crate::data::DataDir;
@@ -41,6 +42,13 @@ pub(crate) struct BuildArgs {
     /// (see `data/tools/fetch-sweethome3d.sh`); searched in order.
     #[arg(long, value_name = "DIR")]
     sweethome: Vec<PathBuf>,
+    /// The furniture-bench wheel, extracted (holding `furniture_bench/assets/`; see
+    /// `data/tools/fetch-furniture-bench.sh`).
+    #[arg(long, value_name = "DIR", default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/../target/sources/furniture-bench"))]
+    furniture_bench: PathBuf,
+    /// Fail when a source is missing instead of skipping its shapes.
+    #[arg(long)]
+    require_all: bool,
     /// Where to write the library (default: the data folder's `library/`).
     #[arg(short, long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -81,6 +89,9 @@ struct IkeaAnnotation {
     categories: Vec<String>,
     bodies: BTreeMap<String, IkeaBody>,
     symmetry: Vec<Vec<String>>,
+    /// Decimate the assembly to about this many triangles (see `fame_geom::decimate_shape`).
+    #[serde(default)]
+    max_triangles: Option<u32>,
     #[allow(dead_code)]
     notes: Option<String>,
 }
@@ -90,6 +101,8 @@ struct IkeaAnnotation {
 struct IkeaBody {
     name: String,
     label: Option<String>,
+    #[serde(default)]
+    semantic: Option<String>,
 }
 
 /// The seed of a library shape's surface samples: FNV-1a of its name, so it is stable
@@ -142,6 +155,12 @@ fn apply_ikea(import: io::MjcfImport, annotation_path: &Path) -> anyhow::Result<
             })?),
             None => None,
         };
+        part.semantic = match &body.semantic {
+            Some(text) => Some(Semantic::try_new(text).map_err(|e| {
+                anyhow::anyhow!(at(format!("bodies.{}.semantic: {e}", part_report.body)))
+            })?),
+            None => None,
+        };
     }
     if seen != annotation.bodies.len() {
         let known: Vec<&str> = import
@@ -181,6 +200,14 @@ fn apply_ikea(import: io::MjcfImport, annotation_path: &Path) -> anyhow::Result<
         }
         shape.symmetry.push(SymmetryGroup::new(members));
     }
+    if let Some(max_triangles) = annotation.max_triangles {
+        fame_geom::decimate_shape(&mut shape, max_triangles as usize);
+        let aabb = shape.aabb();
+        let center = aabb.center();
+        shape.transform(&fame_geom::PartTransform::from_translation(
+            fame_geom::math::Vector::new(-center.x, -center.y, -aabb.min.z),
+        ));
+    }
     shape
         .validate()
         .with_context(|| annotation_path.display().to_string())?;
@@ -199,9 +226,9 @@ fn find_sweethome(entry: &ManifestEntry, roots: &[PathBuf]) -> Option<PathBuf> {
 pub(crate) fn build_entry(
     entry: &ManifestEntry,
     data_root: &Path,
-    ikea: &Path,
-    sweethome: &[PathBuf],
+    sources: &Sources,
 ) -> anyhow::Result<Option<Shape>> {
+    let (ikea, sweethome) = (&sources.ikea, &sources.sweethome);
     let annotation = data_root.join(&entry.annotation);
     let mut shape = match entry.source.as_str() {
         "ikea" => {
@@ -216,6 +243,12 @@ pub(crate) fn build_entry(
                 return Ok(None);
             };
             io::read_obj(&source, Some(&annotation))?.shape
+        }
+        "furniture-bench" => {
+            if !sources.furniture_bench.join(&entry.path).is_dir() {
+                return Ok(None);
+            }
+            io::read_assembly(&annotation, &sources.furniture_bench)?
         }
         other => bail!(
             "manifest entry {:?}: source: unknown source {other:?}",
@@ -237,6 +270,16 @@ pub(crate) fn build_entry(
         name_seed(&entry.name),
     )?;
     Ok(Some(shape))
+}
+
+/// Where the sources of the library are.
+pub(crate) struct Sources {
+    /// The IKEA furniture folder (holding `objects/`).
+    pub(crate) ikea: PathBuf,
+    /// Folders holding extracted Sweet Home 3D libraries, searched in order.
+    pub(crate) sweethome: Vec<PathBuf>,
+    /// The extracted furniture-bench wheel.
+    pub(crate) furniture_bench: PathBuf,
 }
 
 /// The library path of an entry.
@@ -264,15 +307,30 @@ pub(crate) fn run(args: &LibraryArgs, data: &DataDir, _json: bool) -> CliResult 
         env!("CARGO_MANIFEST_DIR"),
         "/../../shared/data/sweethome3d-furniture"
     )));
+    let sources = Sources {
+        ikea: build.ikea.clone(),
+        sweethome,
+        furniture_bench: build.furniture_bench.clone(),
+    };
     let mut built = Vec::new();
     let (mut skipped, mut mismatched) = (Vec::new(), Vec::new());
     for entry in &entries {
         if !build.only.is_empty() && !build.only.contains(&entry.name) {
             continue;
         }
-        let Some(shape) = build_entry(entry, data.root(), &build.ikea, &sweethome)
+        let Some(shape) = build_entry(entry, data.root(), &sources)
             .with_context(|| format!("library shape {:?}", entry.name))?
         else {
+            if build.require_all {
+                return Err(anyhow::anyhow!(
+                    "library shape {:?}: the {} source {:?} of library {:?} is not on this machine (--require-all)",
+                    entry.name,
+                    entry.source,
+                    entry.path,
+                    entry.library
+                )
+                .into());
+            }
             skipped.push(entry.name.clone());
             continue;
         };
@@ -320,22 +378,27 @@ pub(crate) fn run(args: &LibraryArgs, data: &DataDir, _json: bool) -> CliResult 
         }
         println!("{} library shapes match their rebuild", built.len());
     } else if build.only.is_empty() && skipped.is_empty() {
-        let readme = library_readme(&built);
+        let taxonomy_path = data.root().join("annotations/taxonomy.md");
+        let taxonomy = std::fs::read_to_string(&taxonomy_path)
+            .with_context(|| format!("{}: cannot read", taxonomy_path.display()))?;
+        let readme = library_readme(&built, &taxonomy);
         io::write_atomic(&library.join("README.md"), readme.as_bytes())?;
     }
     Ok(())
 }
 
-/// The library's README: one row per shape.
-fn library_readme(built: &[(ManifestEntry, Shape)]) -> String {
+/// The library's README: counts, the categories without a model, the taxonomy
+/// (`annotations/taxonomy.md`, copied), then one row per shape.
+fn library_readme(built: &[(ManifestEntry, Shape)], taxonomy: &str) -> String {
     let mut by_category: BTreeMap<&str, usize> = BTreeMap::new();
     for (entry, _) in built {
         *by_category.entry(entry.category.as_str()).or_default() += 1;
     }
+    let min_shapes = fame_func::TrainParams::default().min_shapes;
     let mut text = String::from(
         "# The shipped shape library\n\n\
          Generated by `cargo run --release -p fame-cli -- library build` from the sources and the annotations in `../annotations/` (do not edit by hand).\n\
-         Every shape is a canonical GLB (see `docs/formats.md`): upright on z = 0, parts with functionality labels, symmetry groups, contacts (from the source where it has them, else detected) and 2000 surface samples.\n\
+         Every shape is a canonical GLB (see `docs/formats.md`): upright on z = 0, parts with functionality labels and semantic names, symmetry groups, contacts (from the source where it has them, else detected) and 2000 surface samples.\n\
          Licence notices are in `../LICENSES/`; CC-BY shapes are credited in `../LICENSES/ATTRIBUTION.md`.\n\n",
     );
     text.push_str(&format!(
@@ -348,12 +411,30 @@ fn library_readme(built: &[(ManifestEntry, Shape)]) -> String {
         .map(|(c, n)| format!("{c} {n}"))
         .collect();
     text.push_str(&counts.join(", "));
-    text.push_str(".\n\n| shape | category | source | licence | creator | parts | labelled | triangles | labels |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+    text.push_str(".\n\n");
+    let few: Vec<String> = by_category
+        .iter()
+        .filter(|(_, n)| **n < min_shapes)
+        .map(|(c, n)| format!("{c} ({n})"))
+        .collect();
+    if !few.is_empty() {
+        text.push_str(&format!(
+            "Categories with fewer than {min_shapes} shapes get no model in the default knowledge base (`fame train`, `TrainParams::min_shapes`): {}.\n\n",
+            few.join(", ")
+        ));
+    }
+    text.push_str(taxonomy.trim_end());
+    text.push_str("\n\n## Shapes\n\n| shape | category | source | licence | creator | parts | labelled | triangles | labels | semantic names |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
     for (entry, shape) in built {
         let labels: Vec<String> = shape.labels().iter().map(|l| l.to_string()).collect();
         let labelled = shape.parts.iter().filter(|p| p.label.is_some()).count();
+        let semantics: std::collections::BTreeSet<&str> = shape
+            .parts
+            .iter()
+            .filter_map(|p| p.semantic.as_ref().map(Semantic::as_str))
+            .collect();
         text.push_str(&format!(
-            "| `{}` | {} | {} {:?} (`{}`) | {} | {} | {} | {} | {} | {} |\n",
+            "| `{}` | {} | {} {:?} (`{}`) | {} | {} | {} | {} | {} | {} | {} |\n",
             entry.name,
             entry.category,
             entry.library,
@@ -364,7 +445,8 @@ fn library_readme(built: &[(ManifestEntry, Shape)]) -> String {
             shape.parts.len(),
             labelled,
             shape.triangle_count(),
-            labels.join(", ")
+            labels.join(", "),
+            semantics.into_iter().collect::<Vec<_>>().join(", ")
         ));
     }
     text

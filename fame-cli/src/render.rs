@@ -1,4 +1,5 @@
-//! Shaded thumbnails of shapes, parts coloured by label: our own z-buffer rasterizer.
+//! Shaded thumbnails of shapes, parts coloured by label (or each part in its own colour, to
+//! check a segmentation): our own z-buffer rasterizer.
 //!
 //! The camera looks at the shape's bounding-box centre from the front-right, above
 //! (azimuth and elevation configurable), with an orthographic projection that fits the
@@ -32,6 +33,9 @@ pub(crate) struct RenderArgs {
     /// Camera elevation in degrees above the ground plane.
     #[arg(long, default_value_t = 25.0, allow_negative_numbers = true)]
     elevation: f32,
+    /// Colour each part differently instead of by label (to see the segmentation).
+    #[arg(long)]
+    by_part: bool,
 }
 
 /// How to look at a shape.
@@ -43,6 +47,8 @@ pub(crate) struct View {
     pub(crate) azimuth: f32,
     /// Elevation in degrees.
     pub(crate) elevation: f32,
+    /// Colour by part (distinct hues in part order) instead of by label.
+    pub(crate) by_part: bool,
 }
 
 impl Default for View {
@@ -51,6 +57,7 @@ impl Default for View {
             size: 256,
             azimuth: 35.0,
             elevation: 25.0,
+            by_part: false,
         }
     }
 }
@@ -74,8 +81,12 @@ pub(crate) fn render(shape: &Shape, view: &View) -> image::RgbImage {
     let scale = n as f32 / (2.0 * radius * 1.05);
     let mut depth = vec![f32::INFINITY; n * n];
     let mut color = vec![BACKGROUND; n * n];
-    for part in &shape.parts {
-        let base = io::label_color(part.label.as_ref());
+    for (part_idx, part) in shape.parts.iter().enumerate() {
+        let base = if view.by_part {
+            part_color(part_idx)
+        } else {
+            io::label_color(part.label.as_ref())
+        };
         let projected: Vec<Vector> = part
             .mesh
             .vertices()
@@ -114,6 +125,22 @@ pub(crate) fn render(shape: &Shape, view: &View) -> image::RgbImage {
         *pixel = image::Rgb(sum.map(|s| (srgb(s / k) * 255.0).round().clamp(0.0, 255.0) as u8));
     }
     image
+}
+
+/// A distinct colour for the `k`-th part: hues a golden angle apart, alternating lightness.
+fn part_color(k: usize) -> [f32; 3] {
+    let hue = (k as f32 * 0.618_034).fract() * 6.0;
+    let x = 1.0 - (hue % 2.0 - 1.0).abs();
+    let (r, g, b) = match hue as u32 {
+        0 => (1.0, x, 0.0),
+        1 => (x, 1.0, 0.0),
+        2 => (0.0, 1.0, x),
+        3 => (0.0, x, 1.0),
+        4 => (x, 0.0, 1.0),
+        _ => (1.0, 0.0, x),
+    };
+    let light = if k % 2 == 0 { 0.85 } else { 0.55 };
+    [r * light + 0.05, g * light + 0.05, b * light + 0.05]
 }
 
 /// Linear to sRGB.
@@ -185,6 +212,7 @@ pub(crate) fn run(args: &RenderArgs) -> CliResult {
         size: args.size,
         azimuth: args.azimuth,
         elevation: args.elevation,
+        by_part: args.by_part,
     };
     for path in &args.shapes {
         let (shape, _) = crate::inspect::load_any(path)?;
