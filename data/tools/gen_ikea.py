@@ -13,9 +13,10 @@ usage: gen_ikea.py [IKEA_DIR] [OUT_DIR]
 import json, os, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from ikea_dump import body_info
+from semantic import sem
 
 S, P, L, T, H, R, N = 'support', 'placement', 'leaning', 'sitting', 'holding', 'storage', None
-# model -> (category, {body: (base, label)}, notes)
+# model -> (category, {body: (base, label)}, notes); NAMES overrides the library name.
 TABLE = {
  'bed_dalselv_0270': ('bed', {'0_part0': ('head_top_rail', N), '9_part9': ('foot_leg', S), '8_part8': ('foot_leg', S),
     '7_part7': ('head_post', S), '2_part2': ('head_post', S), '6_part6': ('head_rail', N), '5_part5': ('foot_rail', N),
@@ -85,10 +86,10 @@ TABLE = {
  'chair_agam_0005': ('chair', {'0_part0': ('center_stretcher', N), '9_part9': ('back', L), '8_part8': ('seat', T),
     '7_part7': ('leg', S), '6_part6': ('leg', S), '5_part5': ('leg', S), '4_part4': ('leg', S), '3_part3': ('front_stretcher', N),
     '2_part2': ('side_stretcher', N), '1_part1': ('side_stretcher', N)}, 'High child chair.'),
- 'chair_agne_0007': ('chair', {'0_part0': ('leg_frame', S), '1_part1': ('leg_frame', S), '2_part2': ('seat', T)},
-    'Backless (stool-like); two crossed leg frames.'),
- 'chair_agne_0010': ('chair', {'0_part0': ('seat', T), '3_part3': ('leg_frame', S), '2_part2': ('leg_frame', S),
-    '1_part1': ('foot_ring', N)}, 'Backless (stool-like); crossed leg frames and a ring stretcher.'),
+ 'chair_agne_0007': ('stool', {'0_part0': ('leg_frame', S), '1_part1': ('leg_frame', S), '2_part2': ('seat', T)},
+    'Backless: a stool by the taxonomy (the source names it a chair); two crossed leg frames.'),
+ 'chair_agne_0010': ('stool', {'0_part0': ('seat', T), '3_part3': ('leg_frame', S), '2_part2': ('leg_frame', S),
+    '1_part1': ('foot_ring', N)}, 'Backless: a stool by the taxonomy (the source names it a chair); crossed leg frames and a foot ring.'),
  'chair_balser_0115': ('chair', {'0_part0': ('front_stretcher', N), '7_part7': ('back_leg', S), '3_part3': ('back_leg', S),
     '6_part6': ('seat', T), '5_part5': ('front_leg', S), '4_part4': ('front_leg', S), '2_part2': ('back', L),
     '1_part1': ('under_seat_board', N)}, ''),
@@ -154,11 +155,21 @@ TABLE = {
  'tvunit_lack_0830': ('tv_bench', {'0_part0': ('bottom', P), '9_part9': ('top', P), '8_part8': ('divider', S),
     '7_part7': ('side_panel', S), '6_part6': ('side_panel', S), '5_part5': ('leg', S), '4_part4': ('leg', S),
     '3_part3': ('leg', S), '2_part2': ('leg', S), '1_part1': ('leg', S)}, ''),
+ 'shelf_ivar_0678': ('shelf', {'0_part0': ('column', S), '1_part1': ('box', R), '2_part2': ('box', R), '3_part3': ('box', R),
+    '4_part4': ('box', R), '5_part5': ('box', R)},
+    'A wall column carrying five open boxes; 257,240 source triangles (each box about 45k), decimated at import.'),
+ 'table_klubbo_0743': ('table', {'1_part1': ('leg_panel', S), '2_part2': ('leg_panel', S), '3_part3': ('leg_panel', S),
+    '4_part4': ('leg_panel', S), '5_part5': ('top', P)},
+    'Coffee table with four panel legs (as table_klubbo_0740); 69,002 source triangles, decimated at import.'),
 }
-SKIPPED = {
- 'shelf_ivar_0678': '257,240 triangles (each box about 45k): over the ~60k triangle limit',
- 'table_klubbo_0743': '69,002 triangles: over the ~60k triangle limit (table_klubbo_0740 is the same design at 2.9k)',
-}
+# Library names that differ from the model name (the category changed by the taxonomy).
+NAMES = {'chair_agne_0007': 'stool_agne_0007', 'chair_agne_0010': 'stool_agne_0010'}
+# Semantic names that differ from the base's default (model, base) -> semantic.
+SEMANTIC = {('shelf_ivar_0678', 'box'): 'container'}
+# Assemblies with more source triangles than this are decimated to DECIMATE_TO at import.
+DECIMATE_OVER = 40000
+DECIMATE_TO = 20000
+SKIPPED = {}
 
 def centre(b):
     return [(b['lo'][i] + b['hi'][i]) / 2 for i in range(3)]
@@ -244,10 +255,16 @@ def annotate(ikea, model):
             seen.add(x); comp.append(x); stack.extend(adj[x])
         sym.append(sorted(names[x] for x in comp))
     sym.sort()
+    def body(bn):
+        base, label = table[bn]
+        return {'name': names[bn], 'label': label, 'semantic': sem(base, cat, SEMANTIC.get((model, base)))}
     out = {'model': model, 'categories': [cat],
-           'bodies': {bn: {'name': names[bn], 'label': table[bn][1]} for bn in sorted(bodies, key=lambda s: int(s.split('_')[0]))},
-           'symmetry': sym, 'notes': notes}
+           'bodies': {bn: body(bn) for bn in sorted(bodies, key=lambda s: int(s.split('_')[0]))},
+           'symmetry': sym}
     tris = sum(b['tris'] for b in bodies.values())
+    if tris > DECIMATE_OVER:
+        out['max_triangles'] = DECIMATE_TO
+    out['notes'] = notes
     return out, tris
 
 def main():
@@ -260,6 +277,10 @@ def main():
         with open(os.path.join(outdir, model + '.json'), 'w') as f:
             json.dump(ann, f, indent=1); f.write('\n')
         stats[model] = {'category': ann['categories'][0], 'triangles': tris, 'parts': len(ann['bodies'])}
+        if model in NAMES:
+            stats[model]['name'] = NAMES[model]
+        if 'max_triangles' in ann:
+            stats[model]['max_triangles'] = ann['max_triangles']
         print(model, ann['categories'][0], tris, len(ann['bodies']), ann['symmetry'])
     with open(os.path.join(outdir, '..', 'ikea_stats.json'), 'w') as f:
         json.dump({'models': stats, 'skipped': SKIPPED}, f, indent=1, sort_keys=True); f.write('\n')

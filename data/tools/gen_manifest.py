@@ -8,7 +8,7 @@ entries = []
 for model, st in sorted(ik['models'].items()):
     entries.append({'source': 'ikea', 'library': 'ikea-furniture', 'path': model + '.xml',
                     'annotation': 'annotations/ikea/%s.json' % model, 'category': st['category'],
-                    'name': model.lower() if model.startswith(st['category'] + '_') else '%s_%s' % (st['category'], model.lower()),
+                    'name': st.get('name') or (model.lower() if model.startswith(st['category'] + '_') else '%s_%s' % (st['category'], model.lower())),
                     'licence': 'MIT', 'creator': 'CLVR lab @ USC (clvrai/furniture)', 'catalog_name': model,
                     'triangles': st['triangles'], 'parts': st['parts']})
 for m in sh['models']:

@@ -1,240 +1,218 @@
 #!/usr/bin/env python3
-"""Generate data/annotations/sweethome3d/<library>/<model>.fame.json sidecars from
-the decision table below. Group references may be unique prefixes of the OBJ
-group name (resolved here to the exact name); split parts are '<group>.<k>' or
-'<group>.<material>' with <group> given exactly or by prefix.
+"""Generate data/annotations/sweethome3d/<library>/<model>.fame.json sidecars from the
+decision table in sh3d_table.py. Group references may be unique prefixes of the OBJ group
+name (resolved here to the exact name); split pieces are '<group>.<k>', '<group>.<material>'
+or '<group>.<piece>' with <group> given exactly or by prefix.
 
-usage: gen_sh3d.py SH3F_DIR [OUT_DIR]   (SH3F_DIR holds the extracted .sh3f ZIPs,
-one folder per library, e.g. /tmp/sh3f/BlendSwap-CC-0/...)
+Splits with targets ('into') are checked here the way the importer applies them (the same
+components, the same normalised frame): every component or triangle must find a target,
+every target must get something, and no centre may sit within 1e-5 of a box face (where f32
+and f64 could disagree).
+
+usage: gen_sh3d.py SH3F_DIR [OUT_DIR] [--only NAME ...] [--show]
+  (SH3F_DIR holds the extracted .sh3f ZIPs, one folder per library, e.g. /tmp/sh3f/Scopia/...;
+  --show prints every piece of every split)
 """
 import json, os, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from sh3d_obj import read_catalog, model_path, parse_obj
+from sh3d_obj import read_catalog, model_path, parse_obj, components_of_group
+from semantic import sem
+from sh3d_table import *
+from sh3d_wave2 import WAVE2
 
-S, P, L, T, H, R, RO, RK, HG, N = ('support', 'placement', 'leaning', 'sitting', 'holding', 'storage',
-                                   'rolling', 'rocking', 'hanging', None)
-B0, SC, BY = 'BlendSwap-CC-0', 'Scopia', 'BlendSwap-CC-BY'
-LICENCE = {B0: 'CC0-1.0', SC: 'CC-BY-3.0', BY: 'CC-BY-3.0'}
+TABLE.update(WAVE2)
 
-# (library, catalog id): (category, name, parts[(name, [groups], label)], extra)
-# extra: split=[(group, by)], drop=[groups], symmetry=[[names]], note
-TABLE = {
- (B0, 138): ('handcart', 'wheelbarrow', [('wheel', ['Wheel_', 'WheelHub_'], RO), ('barrow', ['Barrow'], R),
-    ('handles', ['Handles'], H)], dict(drop=['BottomScrew'])),
- (B0, 26): ('chair', 'oak_chair', [('legs', ['Circle.011'], S), ('seat', ['Plane.002'], T), ('back', ['Cube.001'], L),
-    ('stretcher_back', ['Circle.010'], N), ('stretcher_middle', ['Circle.009'], N), ('stretcher_left', ['Circle.008'], N),
-    ('stretcher_right', ['Circle.003'], N)], dict(symmetry=[['stretcher_left', 'stretcher_right']],
-    note='Plane.002 is seat board plus back panel; the back slats are Cube.001.')),
- (B0, 79): ('chair', 'silla_blanca', [('legs', ['Plane.001'], S), ('back_shell', ['Plane'], L), ('seat', ['Cube'], T)], {}),
- (B0, 93): ('chair', 'chair', [('leg_front_left', ['obj_47'], S), ('leg_front_right', ['obj_45'], S), ('leg_back_left', ['obj_43'], S),
-    ('leg_back_right', ['obj_46'], S), ('seat', ['obj_44'], T)],
-    dict(symmetry=[['leg_back_left', 'leg_back_right', 'leg_front_left', 'leg_front_right']], note='Seat and back are one group (obj_44).')),
- (B0, 101): ('chair', 'antique_chair', [('seat', ['Zitting'], T), ('back_legs', ['Achterpoten'], S), ('back', ['Leuning'], L),
-    ('front_legs', ['Voorpoten'], S)], {}),
- (B0, 114): ('chair', 'chair2', [('frame', ['structure'], S), ('seat', ['chaise'], T)], dict(note='chaise is seat plus back.')),
- (B0, 143): ('chair', 'design_chair', [('cushion', ['zidle.design.polstare'], T), ('legs', ['zidle.desig.noh'], S),
-    ('shell', ['zidle.desig.sedak'], L)], {}),
- (B0, 171): ('chair', 'thonet', [('seat_ring', ['BezierCircle.001'], N), ('frame', ['BezierCurve.001'], S), ('seat', ['Circle_Circle.003'], T)],
-    dict(note='The bentwood frame includes the back; no separate leaning part.')),
- (B0, 108): ('chair', 'chair_with_cushion', [('top_rail', ['Chair5_'], L), ('front_apron', ['Chair5.003'], N), ('back_apron', ['Chair5.002'], N),
-    ('back_cross_rail', ['Chair5.001'], N), ('back_leg_right', ['Chair4.003'], S), ('back_leg_left', ['Chair4_'], S),
-    ('front_leg_left', ['Chair4.002'], S), ('front_leg_right', ['Chair4.001'], S), ('stretcher_left', ['Chair2.003'], N),
-    ('stretcher_right', ['Chair2.002'], N), ('side_apron_right', ['Chair2.001'], N), ('side_apron_left', ['Chair2_'], N),
-    ('seat_board', ['Chair1_'], T), ('trim', ['Chair3_'], N), ('back_slat_1', ['Chair6_'], L), ('back_slat_2', ['Chair7_'], L),
-    ('cushion', ['Cushion'], T)], dict(symmetry=[['back_leg_left', 'back_leg_right'], ['front_leg_left', 'front_leg_right'],
-    ['side_apron_left', 'side_apron_right'], ['stretcher_left', 'stretcher_right']])),
- (B0, 27): ('table', 'oak_table', [('feet', ['Cube_Cube.001'], S), ('pedestal', ['Circle.001'], S), ('top', ['Circle'], P)], {}),
- (B0, 48): ('table', 'table_with_tablecloth', [('top', ['Plateau'], P), ('column', ['Pied'], S), ('base', ['Socle'], S),
-    ('tablecloth', ['1_4'], N)], {}),
- (B0, 134): ('table', 'long_table', [('top_front', ['Table_Untitled'], P), ('top_back', ['Table.016'], P),
-    ('leg_right_front', ['Table.015'], S), ('leg_right_back', ['Table.012'], S), ('leg_left_back', ['Table.009'], S),
-    ('leg_left_front', ['Table.006'], S), ('foot_rail_right', ['Table.014'], N), ('foot_rail_left', ['Table.008'], N),
-    ('peg_right_front', ['Table.013'], N), ('peg_right_back', ['Table.011'], N), ('peg_left_back', ['Table.007'], N),
-    ('peg_left_front', ['Table.005'], N), ('top_rail_right', ['Table.010'], N), ('top_rail_left', ['Table.004'], N),
-    ('stretcher', ['Table.003'], N), ('brace_right', ['Table.002'], N), ('brace_left', ['Table.001'], N)],
-    dict(symmetry=[['leg_left_back', 'leg_left_front', 'leg_right_back', 'leg_right_front'], ['top_back', 'top_front'],
-    ['foot_rail_left', 'foot_rail_right'], ['top_rail_left', 'top_rail_right'], ['brace_left', 'brace_right']])),
- (B0, 75): ('desk', 'desk', [('desk_body', ['Desk_desk_main'], P), ('upper_frame', ['Contour'], N), ('rails', ['bus_Szyny'], N),
-    ('handles', ['Handles'], H)],
-    dict(note='Group Ramka_Ksztalt holds only 2-vertex faces (no triangles); the importer ignores groups without triangles.')),
- (B0, 152): ('desk', 'lb_desk', [('top', ['DeskTop'], P), ('top_frame', ['LegsTop'], N), ('legs_back', ['Legs2'], S),
-    ('legs_front', ['Legs1'], S), ('feet', ['LegsCup', 'LegsBottom', 'Feet'], S), ('modesty_panel', ['BackDesk'], N),
-    ('back_frame', ['Frame1', 'Frame2', 'Circle.001', 'Circle.002', 'Circle.003', 'Circle.004'], N),
-    ('cable_port', ['CableHole', 'CableCover'], N)], {}),
- (B0, 39): ('shelf', 'shelves', [('top', ['Cube.009'], P), ('bottom', ['Cube.008'], P), ('shelf', ['Cube.012'], P),
-    ('side_right', ['Cube.011'], S), ('side_left', ['Cube.010'], S), ('divider_lower', ['Cube.014'], S), ('divider_upper', ['Cube.013'], S),
-    ('drawer', ['Cube.018'], R), ('box_left', ['Cube.017'], R), ('box_right', ['Cube.020'], R), ('knob_left', ['Cylinder.001'], H),
-    ('knob_right', ['Cylinder'], H)], dict(symmetry=[['side_left', 'side_right']])),
- (B0, 61): ('shelf', 'vertical_shelves', [('drawer_upper', ['Cube.016'], R), ('drawer_lower', ['Cube.015'], R),
-    ('side_right', ['Cube.003'], S), ('side_left', ['Cube.002'], S), ('top', ['Cube.001'], P), ('bottom', ['Cube'], P),
-    ('shelf_4', ['Cube.007'], P), ('shelf_3', ['Cube.006'], P), ('shelf_2', ['Cube.005'], P), ('shelf_1', ['Cube.004'], P)],
-    dict(symmetry=[['side_left', 'side_right']])),
- (B0, 6): ('bookcase', 'bookcase', [('glass', ['Plane'], N), ('door_frame', ['Cube.011'], N), ('carcass', ['Cube.006'], S),
-    ('back_panel', ['Cube.014'], N), ('handle', ['BezierCurve_Mesh'], H), ('plinth', ['Cube.001'], S)],
-    dict(note='Glass-door bookcase; the inner shelves are part of the carcass group, so no placement part.')),
- (B0, 103): ('bench', 'bench', [('frame', ['Structure'], S), ('seat', ['Bench'], T)], {}),
- (B0, 52): ('tv_bench', 'television_cabinet', [('screw_caps', ['zaslepki', 'Sphere.001', 'Sphere'], N), ('door_right', ['doors.002'], N),
-    ('door_left', ['doors.001'], N), ('back_panel', ['back_vhsDVD'], N), ('post', ['flashy_supporter'], S),
-    ('media_shelf_4', ['dvd_vhs_flats.004'], P), ('media_shelf_3', ['dvd_vhs_flats.003'], P), ('media_shelf_2', ['dvd_vhs_flats.002'], P),
-    ('media_shelf_1', ['dvd_vhs_flats.001'], P), ('media_side', ['DVD_VHS_holder'], S), ('tv_shelf', ['tv_support_flat'], P),
-    ('tv_shelf_walls', ['tv_support_Walls'], N), ('low_supports', ['L.P._supports'], N), ('low_body', ['low_part'], S),
-    ('legs', ['noga'], S)], dict(symmetry=[['door_left', 'door_right']], note='Doors are unlabelled (as IKEA doors/covers).')),
- (B0, 74): ('cabinet', 'cupboard', [('body', ['Cupboard'], S), ('drawer_lower', ['Lower_Vertical'], R), ('drawer_upper', ['Upper_Vertical'], R)], {}),
- (B0, 87): ('crib', 'baby_rocking_bed', [('end_frame_back', ['Cube.002'], S), ('end_frame_front', ['Cube'], S),
-    ('mattress', ['Cube.007'], P), ('bottom_board', ['Plane.001'], N), ('side_rail_left', ['Cube.006'], S), ('side_rail_right', ['Cube.003'], S),
-    ('side_bars_left', ['Cube.005'], N), ('side_bars_right', ['Cube.004'], N)],
-    dict(symmetry=[['end_frame_back', 'end_frame_front'], ['side_rail_left', 'side_rail_right'], ['side_bars_left', 'side_bars_right']],
-    note='The rockers are part of the two end frames (not separate groups); mattress labelled placement (no lying label).')),
- (B0, 8): ('rocking_chair', 'rocking_horse', [('rocker_left', ['BezierCurve.001'], RK), ('rocker_right', ['BezierCurve'], RK),
-    ('body', ['BezierCurve.002'], T), ('side_panel_left', ['BezierCurve.004'], S), ('side_panel_right', ['BezierCurve.005'], S),
-    ('decor_left', ['BezierCurve.003'], N), ('decor_right', ['BezierCurve.006'], N), ('handle', ['Cylinder.002'], H),
-    ('peg', ['Cylinder.003'], N), ('rocker_bar_front', ['Cylinder.001'], N), ('rocker_bar_back', ['Cylinder'], N)],
-    dict(symmetry=[['rocker_left', 'rocker_right'], ['side_panel_left', 'side_panel_right']],
-    note='A rocking toy horse, not a rocking chair: filed under rocking_chair (closest category; no toy category). Used as the hand-labelled unknown object.')),
- (B0, 42): ('stool', 'silla2', [('back_bar', ['BezierCurve.001'], N), ('foot_ring', ['BezierCurve'], N), ('seat', ['silla.001'], T),
-    ('legs', ['3_Cylinder'], S), ('back', ['silla_Mesh'], L)], dict(note='Catalog category Stool; a high stool with a small back.')),
- (SC, 9): ('bench', 'little_bank', [('light', ['bancoluz.001_Cube_'], N), ('seat', ['maderas_banco'], T), ('base', ['bancoluz.001_Cube.001'], S)], {}),
- (SC, 12): ('bench', 'wood_bank', [('seat', ['wood_Cube'], T), ('base', ['base_banco'], S)], dict(note='Seat and back slats are one group.')),
- (SC, 29): ('chair', 'chair3', [('back_cushion', ['cadiregro2_silla'], L), ('frame', ['cadiregro2_metall'], S), ('seat', ['cadiregroe_silla'], T)], {}),
- (SC, 30): ('chair', 'chair4', [('cushion', ['coixi_cadira'], T), ('frame', ['fusta_taula'], S)], {}),
- (SC, 62): ('chair', 'tubular_chair', [('shell', ['chair_back'], T), ('frame', ['chair_sop'], S)], dict(note='The shell is seat plus back.')),
- (SC, 126): ('chair', 'baby_high_chair', [('seat', ['Cube.002'], T), ('frame', ['Cube.001'], S), ('tray', ['Cube'], P)], {}),
- (SC, 71): ('chair', 'bar_chair', [('seat_frame', ['wood_stool'], T), ('back', ['stool_support'], L), ('foot_rest', ['stool_link'], N)], {}),
- (SC, 84): ('desk', 'kids_wooden_desk', [('desk_body', ['table_Cube'], P), ('pull_out_board', ['suf_'], P), ('guide', ['guide_'], N),
-    ('runner_wheels', ['little_wheel.001', 'little_wheel_'], N), ('drawer_upper', ['Cube.001'], R), ('drawer_lower', ['Cube.002'], R),
-    ('handle_upper', ['Plane_Plane'], H), ('handle_lower', ['Plane.001'], H), ('wheel_support', ['wheel_support'], N)], {}),
- (SC, 82): ('desk', 'kids_desk_table', [('handles', ['handles_'], H), ('desk_body', ['table_Cube'], P)], {}),
- (SC, 83): ('shelf', 'kids_shelves', [('handle_right', ['handles2'], H), ('shelves', ['Shelves'], P), ('handle_left', ['handles.001'], H)],
-    dict(symmetry=[['handle_left', 'handle_right']], note='Carcass and boards are one group.')),
- (SC, 85): ('stool', 'kitchen_stool', [('seat', ['leather_stool', 'base_stool'], T), ('foot_rest', ['foot_stool'], N), ('legs', ['stool_legs'], S)], {}),
- (SC, 187): ('stroller', 'stroller', [('wheels', ['Torus.001.beige-wheels'], RO), ('handle', ['Torus.001.black-rubber'], H),
-    ('frame', ['Torus.001.Aluminum'], S), ('fittings', ['Torus.001.black-plastic'], N), ('seat', ['Torus.000'], T),
-    ('hood', ['Circle'], N), ('basket', ['Plane'], R), ('bag', ['Cube'], R), ('strap', ['BezierCurve_Mesh'], N)],
-    dict(split=[('Torus.001', 'material')], note='Frame, wheels and handle are one group, split by material.')),
- (SC, 182): ('scooter', 'kick_scooter', [('wheel_front', ['Torus.001'], RO), ('wheel_back', ['Torus.003'], RO), ('front_hub', ['Torus.000'], N),
-    ('brake', ['Torus.002'], N), ('deck', ['Cube_Cube.002'], S), ('steering', ['Cylinder'], H), ('stem_clamp', ['Cylinder.001'], N),
-    ('fork_joint', ['Cylinder.002'], N), ('stem_collar', ['Cylinder.003'], N)], dict(note='Unknown category (no functionality model); labelled by hand.')),
- (SC, 248): ('scooter', 'motor_scooter', [('mirror', ['sweethome3d_window_mirror'], N), ('decals', ['textured_Plane'], N), ('engine', ['engine_'], N),
-    ('body_panels', ['scooter_Plane.firstcolor'], N), ('black_parts', ['scooter_Plane.blackplastics'], N),
-    ('frame', ['scooter_Plane.secondcolor'], S), ('back_protection', ['scooter_Plane.backprotection'], N),
-    ('seat', ['scooter_Plane.blackseat'], T), ('dark_trim', ['scooter_Plane.greydarkplastics'], N), ('tires', ['scooter_Plane.tires'], RO),
-    ('grey_metal', ['scooter_Plane.greymattedmetal'], N), ('chrome', ['scooter_Plane.chrome'], N)],
-    dict(split=[('scooter_Plane', 'material')], note='Motor scooter; body is one group split by material; handlebars are inside black_parts (unlabelled).')),
- (SC, 189): ('bicycle', 'tricycle', [('wheels', ['Torus.001.black-plastic'], RO), ('frame', ['Torus.001.green-plastic'], S),
-    ('handlebar', ['Torus.001.yellow-plastic'], H), ('seat', ['Torus.001.orange-plastic'], T), ('axles', ['Torus.001.metal'], N),
-    ('red_trim', ['Torus.001.red-plastic'], N), ('grey_trim', ['Torus.001.grey-plastic'], N)],
-    dict(split=[('Torus.001', 'material')], note='Single group split by material; seat/handlebar assignment from material boxes, not verified visually.')),
- (SC, 246): ('bicycle', 'bicycle', [('wheels', ['bicycle_Circle.tires', 'textured_Torus'], RO), ('frame', ['bicycle_Circle.firstcolor'], S),
-    ('chrome_parts', ['bicycle_Circle.chrome'], N), ('seat', ['bicycle_Circle.seat'], T), ('grips', ['bicycle_Circle.rubber'], H),
-    ('pedals', ['bicycle_Circle.plastic'], N), ('mudguards', ['bicycle_Circle.mudguards'], N)],
-    dict(split=[('bicycle_Circle', 'material')], note='Spoke textures (textured_Torus) merged into the wheels.')),
- (SC, 194): ('basket', 'clothes_basket', [('handles', ['Cube.002'], H), ('frame', ['Cube.001'], S), ('sack', ['Cube'], R)], {}),
- (SC, 183): ('basket', 'shopping_basket', [('rim', ['Torus.001.0'], N), ('basket', ['Torus.001.1', 'Torus.001.2'], R), ('handle', ['Torus.001.3'], H)],
-    dict(split=[('Torus.001', 'components')], note='Components: 0 rim, 1-2 basket shells, 3 handle (by box).')),
- (SC, 335): ('drying_rack', 'clothes_rack', [('frame', ['sweethome3d_rail_1'], S), ('hanging_rail', ['sweethome3d_opening_on_rail_1'], HG)], {}),
- (SC, 176): ('drying_rack', 'clothes_horse', [('frame', ['Torus.000_Torus.002.white-metal'], S), ('rails', ['Torus.000_Torus.002.yellow-pastic'], HG)],
-    dict(split=[('Torus.000_Torus.002', 'material')], note='Single group split by material; yellow plastic-coated bars taken as the hanging rails (not verified visually).')),
- (SC, 79): ('crib', 'crib', [('frame', ['base.001'], S), ('bedding', ['Plane.004'], N), ('mattress', ['mattress.001'], P),
-    ('mattress_base', ['sumi.001'], S), ('under_drawer', ['box.001', 'Cube.006_Cube.010'], R), ('side_guide', ['guide.001'], N),
-    ('spring_base', ['Curve_Mesh'], N)], {}),
- (SC, 28): ('box', 'box_room', [('box_high', ['highbox'], R), ('box_middle', ['box1_'], R), ('box_right', ['box2_'], R)], {}),
- (SC, 300): ('table', 'table_on_trestles', [('trestle_right', ['rightTrestle'], S), ('trestle_left', ['LeftTrestle'], S), ('top', ['table_Cube'], P)],
-    dict(symmetry=[['trestle_left', 'trestle_right']])),
- (SC, 301): ('table', 'table_with_leaning_feet', [('legs', ['legs_'], S), ('top', ['table_Cube.001'], P)], {}),
- (SC, 41): ('vase', 'vase1', [('body', ['vase_Mesh'], R)], dict(note='One-part vase.')),
- (SC, 42): ('vase', 'vase2', [('body', ['vase3_Mesh'], R)], dict(note='One-part vase.')),
- (SC, 43): ('vase', 'vase3', [('body', ['vase2_Mesh'], R)], dict(note='One-part vase.')),
- (SC, 44): ('vase', 'jar', [('body', ['jar_Plane'], R)], dict(note='One-part vase.')),
- (SC, 14): ('vase', 'old_jar', [('body', ['jar_Plane'], R)], dict(note='Catalog: Old jar (Kitchen); one part.')),
- (SC, 15): ('vase', 'pottery', [('lid', ['pottery_tap'], N), ('body', ['pottery1'], R)], dict(note='Small lidded pot.')),
- (SC, 60): ('vase', 'vase_with_flowers', [('flowers', ['espigas_leaves.001_leaves', 'espigas_leaves.001_stems', 'espigas_leaves.001_trunk'], N),
-    ('vase', ['jarronCristal'], R), ('stones', ['piedras_jarron'], N)], dict(note='Flowers kept as one unlabelled part.')),
- (BY, 24): ('chair', 'ella_chair', [('side_supports', ['SideSupports'], N), ('top_rail', ['ChairBack'], L), ('side_rails', ['SideRails'], N),
-    ('back_legs', ['BackLegs'], S), ('center_support', ['CenterSupport'], N), ('back_support', ['BackSupport'], N), ('back_rail', ['BackRail'], N),
-    ('front_rail', ['FrontRail'], N), ('seat', ['ella_Chair'], T), ('front_legs', ['FrontLegs'], S), ('back_slats', ['SeatBackSupports'], L)], {}),
- (BY, 116): ('chair', 'plaid_chair', [('frame', ['Cube'], S), ('upholstery', ['Cube.001'], T)], dict(note='Upholstery is seat plus back.')),
- (BY, 123): ('chair', 'kitchen_chair', [('frame', ['Plane_Plane'], S), ('seat', ['Cube.001'], T)], dict(note='The frame includes the back.')),
- (BY, 127): ('chair', 'green_chair', [('back', ['Cube.013'], L), ('legs', ['Cylinder.013'], S), ('seat', ['Plane.009'], T)], {}),
- (BY, 128): ('chair', 'armchair_wood', [('seat', ['chair_Cube.005'], T), ('arm_frame', ['chair.001'], N), ('legs', ['feet_'], S),
-    ('back', ['chair.002'], L)], {}),
- (BY, 18): ('chair', 'child_chair', [('seat', ['Child_chair_plane'], T), ('legs', ['Child_chair_lag'], S),
-    ('back', ['Child_chair_spin_Plane', 'Child_chair_spin_plane'], L)], {}),
- (BY, 58): ('table', 'table', [('cross_rails_side', ['Table-Front-Cross-sections-other'], N), ('cross_rails_front', ['Table-Front-Cross-sections_'], N),
-    ('legs', ['Table-Legs'], S), ('top', ['Table-top'], P)], {}),
- (BY, 5): ('table', 'bedside_table', [('body', ['Plane_Plane'], S), ('drawer', ['Drawer'], R), ('knob', ['Circle.006'], H), ('foot_pads', ['Plane.002'], N)], {}),
- (BY, 7): ('desk', 'biurko3', [('top', ['Cube'], P), ('leg_panel_left', ['Cube.007'], S), ('pedestal_side_right', ['Cube.006'], S),
-    ('pedestal_side_inner', ['Cube.008'], S), ('pedestal_back', ['Cube.009'], N), ('drawer_lower', ['Cube.005'], R), ('drawer_upper', ['Cube.004'], R),
-    ('knobs', ['Sphere'], H), ('plinth', ['Plane'], N), ('pedestal_bottom', ['Cube.003'], N), ('front_frame', ['Cube.001'], N),
-    ('modesty_panel', ['Cube.002'], N)], {}),
- (BY, 79): ('desk', 'office_table', [('back_panel', ['cabinetbase.001', 'cabinetbase_'], N), ('drawer_bottom', ['drawer.001'], R),
-    ('drawer_middle', ['drawer.002'], R), ('drawer_top', ['drawer_lock'], R), ('base', ['base_'], S), ('pedestal_right', ['cabinet_2'], S),
-    ('door_left', ['left_cabinet_flap'], N), ('pedestal_left', ['cabinet_1'], S), ('top', ['top_'], P)],
-    dict(symmetry=[['pedestal_left', 'pedestal_right']])),
- (BY, 82): ('tv_bench', 'tv_stand', [('body', ['Tv_Unit'], P), ('door_left', ['Leftdoor'], N), ('door_right', ['Right_door'], N)],
-    dict(symmetry=[['door_left', 'door_right']])),
- (BY, 88): ('bicycle', 'bike', [('frame', ['Cubo'], S), ('wheel_back', ['Torus.001'], RO), ('wheel_front', ['Torus'], RO)],
-    dict(note='Frame group includes seat and handlebar.')),
- (BY, 130): ('cabinet', 'dresser_with_drawers', [('body', ['SONGESAND_dresser_Cube'], S), ('counter', ['SONGESAND_dresser_counter'], P)]
-    + [(f'drawer_{pos}_{side}', [f'SONGESAND_dresser_{pos}_{side}_drawer', f'drawer_container{c}_'], R)
-       for pos, side, c in [('bottom', 'left', ''), ('top', 'left', '.001'), ('middle', 'left', '.002'), ('bottom', 'right', '.003'),
-                            ('middle', 'right', '.004'), ('top', 'right', '.005')]]
-    + [(f'handle_{pos}_{side}', [f'drawer_handle{c}_'], H)
-       for pos, side, c in [('bottom', 'left', ''), ('top', 'left', '.001'), ('middle', 'left', '.002'), ('bottom', 'right', '.003'),
-                            ('middle', 'right', '.004'), ('top', 'right', '.005')]],
-    dict(symmetry=[['drawer_bottom_left', 'drawer_bottom_right'], ['drawer_middle_left', 'drawer_middle_right'], ['drawer_top_left', 'drawer_top_right']])),
-}
-SKIPPED = {
- (BY, 66): 'Wheelchair: 44 groups (> 40 parts)',
- (BY, 10): 'Bunk bed: 123 groups',
- (B0, 159): 'Piano bench: one group of 19k triangles (no parts)',
- (B0, 31): 'Plastic chair: one group (no parts)',
-}
+# Shapes with more source triangles than this are decimated to DECIMATE_TO at import.
+DECIMATE_OVER = 40000
+DECIMATE_TO = 20000
+
 
 def resolve(ref, names, splits):
-    """ref -> exact reference string (group, or group.<k>/<material> for split groups)"""
+    """ref -> exact reference string (group, or a piece of a split group)"""
     if ref in names:
         return ref
     for g in splits:
         if ref.startswith(g + '.'):
             return ref
-    for g in splits:  # prefix of a split group + suffix
-        pass
     cands = [n for n in names if n.startswith(ref)]
     if len(cands) == 1:
         return cands[0]
-    # split reference by prefix: '<prefix>.<suffix>' where prefix resolves to a split group
+    # a piece by prefix: '<prefix>.<suffix>' where <prefix> is a prefix of the piece's group
     for g in splits:
         for cut in range(len(ref)):
-            if ref[cut] == '.' and g.startswith(ref[:cut]) and ref[:cut]:
+            if ref[cut] == '.' and ref[:cut] and g.startswith(ref[:cut]):
                 return g + ref[cut:]
+    for cut in sorted((k for k in range(len(ref)) if ref[k] == '.'), reverse=True):
+        prefix, suffix = ref[:cut], ref[cut:]
+        cands = [n for n in names if n.endswith(suffix) and n[:len(n) - len(suffix)].startswith(prefix)]
+        if len(cands) == 1:
+            return cands[0]
     raise KeyError('cannot resolve %r among %s' % (ref, names))
 
-def build(root, lib, cid):
+
+def orientation(entry):
+    """(x, y, z) of the file -> the canonical orientation (modelRotation, then Y up)."""
+    rot = [float(x) for x in entry['modelRotation'].split()] if 'modelRotation' in entry else None
+    def orient(v):
+        if rot:
+            v = (rot[0] * v[0] + rot[1] * v[1] + rot[2] * v[2], rot[3] * v[0] + rot[4] * v[1] + rot[5] * v[2],
+                 rot[6] * v[0] + rot[7] * v[1] + rot[8] * v[2])
+        return (v[0], -v[2], v[1])
+    return rot, orient
+
+
+class Piece:
+    """A group, or a piece of a split: faces of one OBJ group (indices into it)."""
+    def __init__(self, name, group, faces):
+        self.name, self.group, self.faces = name, group, faces
+
+    def tris(self):
+        return sum(len(self.group['faces'][k]) - 2 for k in self.faces)
+
+
+def split_pieces(piece, by, into, verts, frame, show):
+    """The pieces of a split of `piece`, as the importer makes them."""
+    g = piece.group
+    lo, ext = frame
+    def norm(p):
+        return [(p[a] - lo[a]) / ext[a] if ext[a] > 0 else 0.5 for a in range(3)]
+    def near_face(c, boxes):
+        for b in boxes:
+            if b is None:
+                continue
+            for a in range(3):
+                for edge in (b[0][a], b[1][a]):
+                    if abs(c[a] - edge) < 1e-5:
+                        return True
+        return False
+    if by == 'material':
+        order, out = [], {}
+        for k in piece.faces:
+            m = g['fmats'][k]
+            if m not in out:
+                order.append(m); out[m] = []
+            out[m].append(k)
+        return [Piece('%s.%s' % (piece.name, m if m is not None else 'none'), g, out[m]) for m in order]
+    if by == 'components' and not into:
+        comps = components_of_group(g, piece.faces)
+        def key(c):
+            pts = [verts[i] for k in c for i in g['faces'][k]]
+            return (min(p[0] for p in pts), min(p[1] for p in pts), min(p[2] for p in pts))
+        comps.sort(key=key)
+        return [Piece('%s.%d' % (piece.name, k), g, c) for k, c in enumerate(comps)]
+    names = []
+    for t in into:
+        if t[0] not in names:
+            names.append(t[0])
+    out = {n: [] for n in names}
+    def target(c, e):
+        for t in into:
+            cb, eb = t[1], t[2] if len(t) > 2 else None
+            inside = lambda b, p: b is None or all(b[0][a] <= p[a] <= b[1][a] for a in range(3))
+            if inside(cb, c) and inside(eb, e):
+                return t[0]
+        raise ValueError('%s: a %s centred at %s matches no target' % (piece.name, by, c))
+    boxes = [t[1] for t in into]
+    if by == 'faces':
+        # The importer splits triangles (fans of each polygon); a polygon's triangles may
+        # part ways, so count them one by one.
+        for k in piece.faces:
+            f = g['faces'][k]
+            for j in range(1, len(f) - 1):
+                tri = [verts[f[0]], verts[f[j]], verts[f[j + 1]]]
+                c = norm([sum(p[a] for p in tri) / 3 for a in range(3)])
+                if near_face(c, boxes):
+                    print('  warning: %s: a triangle centroid %s lies on a box face' % (piece.name, c))
+                out[target(c, [0, 0, 0])].append((k, j))
+        pieces = []
+        for n in names:
+            p = Piece('%s.%s' % (piece.name, n), g, sorted({k for k, _ in out[n]}))
+            p.n_tris = len(out[n])
+            pieces.append(p)
+    else:
+        for comp in components_of_group(g, piece.faces):
+            pts = [verts[i] for k in comp for i in g['faces'][k]]
+            l = [min(p[a] for p in pts) for a in range(3)]
+            h = [max(p[a] for p in pts) for a in range(3)]
+            c = norm([(l[a] + h[a]) / 2 for a in range(3)])
+            e = [(h[a] - l[a]) / ext[a] if ext[a] > 0 else 0 for a in range(3)]
+            if near_face(c, boxes) or near_face(e, [t[2] for t in into if len(t) > 2]):
+                print('  warning: %s: a component centre %s lies on a box face' % (piece.name, c))
+            out[target(c, e)].extend(comp)
+        pieces = [Piece('%s.%s' % (piece.name, n), g, sorted(out[n])) for n in names]
+    for p in pieces:
+        if not p.faces:
+            raise ValueError('%s: nothing goes to %r' % (piece.name, p.name))
+        if show:
+            n = getattr(p, 'n_tris', None) or p.tris()
+            idx = [i for k in p.faces for i in g['faces'][k]]
+            l = norm([min(verts[i][a] for i in idx) for a in range(3)])
+            h = norm([max(verts[i][a] for i in idx) for a in range(3)])
+            print('    %-40s %6d tris  lo=(%.2f %.2f %.2f) hi=(%.2f %.2f %.2f)' % (p.name, n, *l, *h))
+    return pieces
+
+
+def build(root, lib, cid, show=False):
     cat, name, parts, extra = TABLE[(lib, cid)]
     catalog = read_catalog(os.path.join(root, lib))
     e = catalog[cid]
     path = model_path(e)
-    groups, verts = parse_obj(os.path.join(root, lib, path))
-    gnames = [g['name'] for g in groups]
+    groups, raw = parse_obj(os.path.join(root, lib, path))
+    rot, orient = orientation(e)
+    verts = [orient(v) for v in raw]
+    used = {i for g in groups for f in g['faces'] for i in f}
+    lo = [min(verts[i][a] for i in used) for a in range(3)]
+    hi = [max(verts[i][a] for i in used) for a in range(3)]
+    frame = (lo, [hi[a] - lo[a] for a in range(3)])
+    pieces = {g['name']: Piece(g['name'], g, list(range(len(g['faces'])))) for g in groups}
+    order = [g['name'] for g in groups]
     split = []
-    for g, by in extra.get('split', []):
-        exact = g if g in gnames else resolve(g, gnames, [])
-        split.append({'group': exact, 'by': by})
-    splits = [s['group'] for s in split]
-    out_parts = []
-    for pn, refs, lab in parts:
+    for rule in extra.get('split', []):
+        g, by = rule[0], rule[1]
+        into = rule[2] if len(rule) > 2 else []
+        exact = g if g in pieces else resolve(g, list(pieces), [])
+        new = split_pieces(pieces[exact], by, into, verts, frame, show)
+        at = order.index(exact)
+        order[at:at + 1] = [p.name for p in new]
+        del pieces[exact]
+        for p in new:
+            assert p.name not in pieces, (name, p.name)
+            pieces[p.name] = p
+        s = {'group': exact, 'by': by}
+        if into:
+            s['into'] = []
+            for t in into:
+                d = {'name': t[0]}
+                if t[1] is not None:
+                    d['center'] = t[1]
+                if len(t) > 2 and t[2] is not None:
+                    d['extent'] = t[2]
+                s['into'].append(d)
+        split.append(s)
+    out_parts, seen = [], set()
+    for part in parts:
+        pn, refs, lab = part[:3]
         rs = []
         for r in refs:
-            x = resolve(r, [n for n in gnames if n not in splits], splits)
+            x = r if r in pieces else resolve(r, list(pieces), [])
+            assert x in pieces, (name, r, x)
+            assert x not in seen, (name, 'used twice', x)
+            seen.add(x)
             rs.append(x)
         d = {'name': pn, 'groups': rs}
         if lab is not None:
             d['label'] = lab
+        d['semantic'] = sem(pn, cat, part[3] if len(part) > 3 else None)
         out_parts.append(d)
-    drop = [r[1:] if r.startswith('=') else resolve(r, gnames, []) for r in extra.get('drop', [])]
-    assert 'modelRotation' not in e, (lib, cid)
+    drop = [r[1:] if r.startswith('=') else (r if r in pieces else resolve(r, list(pieces), [])) for r in extra.get('drop', [])]
+    left = [p for p in order if p not in seen and p not in drop]
+    assert not left, (name, 'groups in no part', left)
     size = [round(float(e['width']) / 100, 5), round(float(e['depth']) / 100, 5), round(float(e['height']) / 100, 5)]
-    sc = {'format': 'fame-sidecar/1', 'name': name, 'categories': [cat], 'up': 'y', 'size': size}
+    sc = {'format': 'fame-sidecar/1', 'name': name, 'categories': [cat]}
+    if rot:
+        sc['rotation'] = rot
+    sc['up'] = 'y'
+    sc['size'] = size
     if split:
         sc['split'] = split
     sc['parts'] = out_parts
@@ -242,19 +220,41 @@ def build(root, lib, cid):
         sc['drop'] = drop
     if extra.get('symmetry'):
         sc['symmetry'] = extra['symmetry']
-    tris = sum(g['tris'] for g in groups if g['name'] not in drop)
+    tris = sum(pieces[p].tris() for p in order if p not in drop)
+    max_triangles = extra.get('max_triangles', DECIMATE_TO if tris > DECIMATE_OVER else None)
+    if max_triangles:
+        sc['max_triangles'] = max_triangles
     meta = {'source': 'sweethome3d', 'library': lib, 'path': path, 'category': cat,
             'name': '%s_%s' % (cat, name), 'licence': LICENCE[lib], 'creator': e.get('creator', ''),
             'catalog_name': e.get('name', ''), 'catalog_id': cid, 'triangles': tris, 'parts': len(out_parts),
             'note': extra.get('note', '')}
+    if max_triangles:
+        meta['max_triangles'] = max_triangles
     return sc, meta
 
+
 def main():
-    root = sys.argv[1]
-    outdir = sys.argv[2] if len(sys.argv) > 2 else 'data/annotations/sweethome3d'
+    args = sys.argv[1:]
+    show = '--show' in args
+    args = [a for a in args if a != '--show']
+    only = []
+    if '--only' in args:
+        i = args.index('--only')
+        only, args = args[i + 1:], args[:i]
+    root = args[0]
+    outdir = args[1] if len(args) > 1 else 'data/annotations/sweethome3d'
     metas = []
+    names = set()
     for (lib, cid) in sorted(TABLE):
-        sc, meta = build(root, lib, cid)
+        cat, name = TABLE[(lib, cid)][:2]
+        full = '%s_%s' % (cat, name)
+        assert full not in names, full
+        names.add(full)
+        if only and full not in only:
+            continue
+        if show:
+            print(full)
+        sc, meta = build(root, lib, cid, show)
         model = os.path.splitext(os.path.basename(meta['path']))[0]
         d = os.path.join(outdir, lib); os.makedirs(d, exist_ok=True)
         fn = os.path.join(d, model + '.fame.json')
@@ -263,8 +263,11 @@ def main():
         meta['annotation'] = os.path.relpath(fn, os.path.join(outdir, '..', '..'))
         metas.append(meta)
         print(meta['name'], lib, meta['triangles'], meta['parts'])
-    with open(os.path.join(outdir, '..', 'sh3d_meta.json'), 'w') as f:
-        json.dump({'models': metas, 'skipped': {'%s#%d' % k: v for k, v in SKIPPED.items()}}, f, indent=1); f.write('\n')
+    if not only:
+        with open(os.path.join(outdir, '..', 'sh3d_meta.json'), 'w') as f:
+            json.dump({'models': metas, 'skipped': {'%s#%d' % k: v for k, v in sorted(SKIPPED.items())}}, f, indent=1)
+            f.write('\n')
+
 
 if __name__ == '__main__':
     main()

@@ -24,11 +24,16 @@ def model_path(entry):
     return p[1:] if p.startswith('/') else p
 
 def parse_obj(path):
-    """-> (groups: list of dict(name, tris, mats:set, vidx:list of face vertex index lists)), verts"""
+    """-> (groups: list of dict(name, tris, mats:set, faces: list of face vertex index lists,
+    runs: the run of each face, fmats: the material of each face)), verts
+
+    A run is a stretch of the file between two o/g/usemtl lines: the importer (tobj) keeps
+    the vertices of each run apart, so connected components never cross a run boundary."""
     verts = []
     groups = []
     cur = None
     mat = None
+    run = 0
     byname = {}
     def newgroup(name):
         # tobj: an empty name becomes 'unnamed_object'; faces of groups with
@@ -36,7 +41,7 @@ def parse_obj(path):
         name = name or 'unnamed_object'
         if name in byname:
             return byname[name]
-        g = {'name': name, 'tris': 0, 'mats': set(), 'faces': []}
+        g = {'name': name, 'tris': 0, 'mats': set(), 'faces': [], 'runs': [], 'fmats': []}
         groups.append(g); byname[name] = g
         return g
     with open(path, encoding='latin-1') as f:
@@ -54,11 +59,15 @@ def parse_obj(path):
                 if len(idx) >= 3:
                     cur['tris'] += len(idx) - 2
                     cur['faces'].append(idx)
+                    cur['runs'].append(run)
+                    cur['fmats'].append(mat)
                     cur['mats'].add(mat)
             elif line.startswith('o ') or line.startswith('g ') or line.strip() in ('o', 'g'):
                 cur = newgroup(line[1:].strip())
+                run += 1
             elif line.startswith('usemtl'):
                 mat = line[6:].strip()
+                run += 1
     return [g for g in groups if g['tris'] > 0], verts
 
 def canonical(verts, up, size):
@@ -82,6 +91,29 @@ def bbox(verts, faces):
                 if v[k] < lo[k]: lo[k] = v[k]
                 if v[k] > hi[k]: hi[k] = v[k]
     return lo, hi
+
+def components_of_group(g, faces=None):
+    """connected components of a group as the importer finds them (vertices shared within a
+    run) -> list of lists of face indices, in the order of their first face"""
+    idx = range(len(g['faces'])) if faces is None else faces
+    parent = {}
+    def find(x):
+        while parent.setdefault(x, x) != x:
+            parent[x] = parent[parent[x]]; x = parent[x]
+        return x
+    for k in idx:
+        fc, r = g['faces'][k], g['runs'][k]
+        root = find((r, fc[0]))
+        for i in fc[1:]:
+            ri = find((r, i))
+            if ri != root: parent[ri] = root
+    comps, order = {}, []
+    for k in idx:
+        key = find((g['runs'][k], g['faces'][k][0]))
+        if key not in comps:
+            comps[key] = []; order.append(key)
+        comps[key].append(k)
+    return [comps[key] for key in order]
 
 def components(faces):
     """connected components of faces by shared vertex index -> list of face lists"""

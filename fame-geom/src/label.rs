@@ -226,6 +226,12 @@ vocabulary!(
         ROCKING_CHAIR = "rocking_chair",
         /// Stools.
         STOOL = "stool",
+        /// Sofas and couches.
+        SOFA = "sofa",
+        /// Wheelchairs.
+        WHEELCHAIR = "wheelchair",
+        /// Coat hangers, wall hangers and coat stands.
+        HANGER = "hanger",
     ]
 );
 

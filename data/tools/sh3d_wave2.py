@@ -1,0 +1,340 @@
+#!/usr/bin/env python3
+"""Sweet Home 3D decision table, second wave (see sh3d_table.py for the entry format).
+
+Most of these models group faces by material, or are one mesh: they are split into the
+parts a person would name by connected components (comps) and, where one component holds
+several parts, by triangle centroids (faces). Boxes are in normalised file coordinates:
+x 0 = left, 1 = right; y 0 = front, 1 = back; z 0 = floor, 1 = top.
+"""
+from sh3d_table import B0, SC, BY, S, P, L, T as SIT, H, R, RO, RK, HG, N, box, comps, faces, tgt as T
+
+WAVE2 = {}
+
+def add(lib, cid, category, name, parts, **extra):
+    assert (lib, cid) not in WAVE2, (lib, cid)
+    WAVE2[(lib, cid)] = (category, name, parts, extra)
+
+# ---------------------------------------------------------------- chairs
+add(SC, 90, 'chair', 'plastic_chair', [
+    ('seat', ['unnamed_object.shell.seat'], SIT), ('back', ['unnamed_object.shell.back'], L),
+    ('frame', ['unnamed_object.frame'], S, 'leg')],
+    split=[comps('unnamed_object', T('shell', box(z=(0.6, 2))), T('frame')),
+           faces('unnamed_object.shell', T('back', box(z=(0.57, 2))), T('seat'))],
+    note='One mesh: the sled frame and the plastic shell are components; the shell is cut above the seat.')
+add(SC, 92, 'chair', 'white_kitchen_chair', [
+    ('seat', ['chair.005_Cube.009.body.seat'], SIT),
+    ('back', ['chair.005_Cube.009.back_panel', 'chair.005_Cube.009.body.upper'], L),
+    ('legs', ['chair.005_Cube.009.body.legs'], S)],
+    split=[comps('chair.005_Cube.009', T('back_panel', box(y=(0.8, 2), z=(0.7, 2))), T('body')),
+           faces('chair.005_Cube.009.body', T('legs', box(z=(-1, 0.47))), T('upper', box(z=(0.545, 2))), T('seat'))],
+    note='One mesh: legs and back posts are cut from the seat by height; the posts go with the back.')
+add(B0, 31, 'chair', 'plastic_chair_exl', [
+    ('seat', ['Plane.shell.seat'], SIT), ('back', ['Plane.shell.back'], L), ('legs', ['Plane.legs'], S),
+    ('feet', ['Plane.pads'], None)],
+    split=[comps('Plane', T('shell', box(z=(0.6, 2))), T('pads', None, box(z=(-1, 0.05))), T('legs')),
+           faces('Plane.shell', T('back', box(z=(0.585, 2))), T('seat'))],
+    note='One group: shell, six leg tubes (two pairs coincide) and four foot pads.')
+add(BY, 45, 'chair', 'leaf_chair', [
+    ('seat', ['chair_leaf_Plane.shell.seat'], SIT), ('back', ['chair_leaf_Plane.shell.back'], L),
+    ('base', ['chair_leaf_Plane.base'], S)],
+    split=[comps('chair_leaf_Plane', T('base', box(z=(-1, 0.3))), T('shell')),
+           faces('chair_leaf_Plane.shell', T('back', box(z=(0.5, 2))), T('seat'))],
+    note='A shell chair on a pedestal; shell and cushion (two layers) are cut at half height.')
+add(BY, 11, 'chair', 'cafe_mota_chair', [
+    ('seat', ['cafe_set_mota_Circle.018.seat'], SIT), ('back', ['cafe_set_mota_Circle.018.back'], L),
+    ('legs', ['cafe_set_mota_Circle.018.legs'], S)],
+    split=[comps('cafe_set_mota_Circle.018', T('seat', box(z=(0.5, 0.6))), T('back', box(z=(0.65, 2))), T('legs'))])
+add(BY, 13, 'chair', 'cafe_tonon_chair', [
+    ('seat', ['cafe_set_tonon_Cylinder.002.shell.seat'], SIT), ('back', ['cafe_set_tonon_Cylinder.002.shell.back'], L),
+    ('legs', ['cafe_set_tonon_Cylinder.002.legs'], S)],
+    split=[comps('cafe_set_tonon_Cylinder.002', T('shell', box(z=(0.6, 2))), T('legs')),
+           faces('cafe_set_tonon_Cylinder.002.shell', T('back', box(y=(0.615, 2), z=(0.615, 2))), T('seat'))])
+add(SC, 11, 'chair', 'teck_chair', [
+    ('seat', ['theca_chair_Cube.001.seat'], SIT), ('back', ['theca_chair_Cube.001.back'], L),
+    ('arms', ['theca_chair_Cube.001.arms'], H, 'arm'), ('back_legs', ['theca_chair_Cube.001.back_legs'], S),
+    ('front_legs', ['theca_chair_Cube.001.front_legs'], S), ('stretchers', ['theca_chair_Cube.001.stretchers'], None)],
+    split=[comps('theca_chair_Cube.001', T('arms', box(y=(-1, 0.8), z=(0.53, 0.62))), T('back', box(y=(0.75, 2), z=(0.6, 2))),
+                 T('back_legs', box(y=(0.75, 2), z=(0.45, 0.55))), T('seat', box(z=(0.35, 0.45)), box(z=(-1, 0.05))),
+                 T('front_legs', box(z=(0.2, 0.35))), T('stretchers'))],
+    note='Slatted teak armchair; seat slats and seat rails form the seat.')
+add(SC, 23, 'chair', 'armchair3', [
+    ('seat', ['sofa_zul_Cube.040_sof_sofa_zul_Cube.040_.body.seat'], SIT),
+    ('back', ['sofa_zul_Cube.040_sof_sofa_zul_Cube.040_.body.back'], L),
+    ('arms', ['sofa_zul_Cube.040_sof_sofa_zul_Cube.040_.arms'], H, 'arm'),
+    ('legs', ['sofa_zul_potas_Tu_'], S), ('feet', ['sofa_zul_potas_Tube'], None, 'foot')],
+    split=[comps('sofa_zul_Cube.040_sof', T('arms', box(x=(-1, 0.2))), T('arms', box(x=(0.8, 2))), T('body')),
+           faces('sofa_zul_Cube.040_sof_sofa_zul_Cube.040_.body', T('back', box(y=(0.7, 2), z=(0.45, 2))), T('seat'))])
+add(SC, 24, 'chair', 'wingback_armchair', [
+    ('seat', ['sillon_orejas.001_Cub.seat'], SIT), ('back', ['sillon_orejas.001_Cub.back'], L),
+    ('arms', ['sillon_orejas.001_Cub.arms'], H, 'arm'), ('sides', ['sillon_orejas.001_Cub.sides'], S, 'side'),
+    ('legs', ['sillonrejas_pot.0_'], S), ('feet', ['sillonrejas_pot.001_T'], None, 'foot')],
+    split=[comps('sillon_orejas.001_Cub', T('back', box(y=(0.65, 2))), T('arms', box(z=(0.45, 0.6))),
+                 T('sides', box(x=(-1, 0.2))), T('sides', box(x=(0.8, 2))), T('seat'))])
+add(SC, 25, 'chair', 'lounge_armchair', [
+    ('seat', ['sofa_Cube.seat'], SIT), ('back', ['sofa_Cube.back'], L), ('arms', ['sofa_Cube.arms'], H, 'arm'),
+    ('headrest', ['sofa_Cube.headrest'], L, 'cushion'), ('base', ['patas_sofa_Cube.001'], S)],
+    split=[comps('sofa_Cube', T('headrest', box(z=(0.8, 2))), T('back', box(y=(0.65, 2))), T('arms', box(x=(-1, 0.2))),
+                 T('arms', box(x=(0.8, 2))), T('seat'))],
+    note='Swivel lounge chair with a head rest on a star base.')
+add(SC, 31, 'chair', 'wooden_chair', [
+    ('seat', ['cus_chair.004_Cube.011', 'chair.004_Cube.012.seat_frame'], SIT),
+    ('back', ['chair.004_Cube.012.back'], L), ('side_frames', ['chair.004_Cube.012.sides'], S, 'leg')],
+    split=[comps('chair.004_Cube.012', T('back', box(z=(0.85, 2))), T('seat_frame', box(z=(0.4, 0.6), x=(0.2, 0.8))),
+                 T('sides'))],
+    note='Each side (front leg, back leg and back post) is one piece.')
+add(B0, 1, 'chair', 'office_armchair', [
+    ('seat', ['sit_Plane.seat'], SIT), ('back', ['sit_Plane.back'], L), ('arms', ['Handle_Up_Plane.001'], H, 'arm'),
+    ('side_frames', ['Legs_Cube.sides'], S, 'leg'), ('stretchers', ['Legs_Cube.stretchers'], None),
+    ('feet', ['Cylinder.001_Cylinder.002'], None, 'foot')],
+    split=[comps('Legs_Cube', T('sides', None, box(y=(0.5, 2))), T('stretchers')),
+           faces('sit_Plane', T('back', box(y=(0.6, 2), z=(0.4775, 2))), T('seat'))])
+add(B0, 37, 'chair', 'relax_chair', [
+    ('seat', ['lehatko.polstrovani_Mesh.seat', 'pricky_Circle.seat'], SIT),
+    ('back', ['lehatko.polstrovani_Mesh.back', 'pricky_Circle.back'], L),
+    ('headrest', ['lehatko.podhlavnik_Cylinder'], L, 'cushion'),
+    ('frame', ['ram.lehatko002_BezierCurve.001', 'ram.lehatko001_BezierCurve'], S), ('base', ['ram.nohy_ram'], S)],
+    split=[faces('lehatko.polstrovani_Mesh', T('back', box(y=(0.6175, 2))), T('seat')),
+           comps('pricky_Circle', T('back', box(y=(0.6175, 2))), T('seat'))],
+    note='Chaise longue (reclining chair for one): the pad and its rungs are cut into seat and back.')
+add(B0, 65, 'chair', 'deck_chair', [
+    ('sling', ['Chair.002_Group1.002.sling'], SIT, 'seat'), ('frame', ['Chair.002_Group1.002.frame'], S)],
+    split=[comps('Chair.002_Group1.002', T('sling', None, box(x=(0.6, 0.8), y=(0.5, 2))), T('frame'))],
+    note='The canvas sling is seat and back in one piece (two coinciding copies); labelled sitting.')
+add(B0, 86, 'chair', 'club_armchair', [
+    ('seat', ['chair_Plane.007.cushion'], SIT, 'cushion'), ('back', ['chair_Plane.007.body.back'], L),
+    ('arms', ['chair_Plane.007.body.arms'], H, 'arm'), ('base', ['chair_Plane.007.body.base', 'chair_Plane.007.front'], S)],
+    split=[comps('chair_Plane.007', T('cushion', box(z=(0.4, 0.46))), T('body', None, box(x=(0.9, 2))), T('front')),
+           faces('chair_Plane.007.body', T('back', box(y=(0.65, 2), z=(0.45, 2))), T('arms', box(x=(-1, 0.2), z=(0.3, 2))),
+                 T('arms', box(x=(0.8, 2), z=(0.3, 2))), T('base'))],
+    note='One mesh: back, arms and base are cut from one body by position.')
+add(B0, 99, 'chair', 'modern_armchair_steel', [
+    ('seat', ['BezierCurve.003_Mesh.002.seat'], SIT), ('back', ['BezierCurve.003_Mesh.002.back'], L),
+    ('arms', ['BezierCurve.002_Mesh.001'], H, 'arm'), ('frame', ['BezierCurve_Mesh'], S)],
+    split=[faces('BezierCurve.003_Mesh.002', T('back', box(y=(0.6, 2), z=(0.555, 2))), T('seat'))])
+add(B0, 118, 'stool', 'folding_stool', [
+    ('seat', ['TISSU_Torus.001'], SIT), ('legs', ['CHAISE_Torus'], S)],
+    note='Catalog "Folding chair", but backless: a folding stool by the taxonomy.')
+add(B0, 125, 'chair', 'osaka_chair', [
+    ('seat', ['Osaka_Plane.008.shell.seat'], SIT), ('back', ['Osaka_Plane.008.shell.back'], L),
+    ('legs', ['Osaka_Plane.008.legs'], S), ('rails', ['Osaka_Plane.008.rails'], None, 'apron')],
+    split=[comps('Osaka_Plane.008', T('shell', box(z=(0.65, 2))), T('legs', box(z=(-1, 0.4))), T('rails')),
+           faces('Osaka_Plane.008.shell', T('back', box(y=(0.55, 2), z=(0.645, 2))), T('seat'))])
+add(B0, 139, 'chair', 'winchester_armchair', [
+    ('seat', ['Cube_Cube.001'], SIT, 'cushion'), ('back', ['Circle.shell.back'], L), ('arms', ['Circle.shell.arms'], H, 'arm'),
+    ('body', ['Circle.002_Circle.003', 'Plane.001_Plane'], S),
+    ('feet', ['Circle.006_Circle.007', 'Circle.005_Circle.006', 'Circle.004_Circle.005', 'Circle.003_Circle.004'], S, 'leg'),
+    ('buttons', ['Sphere', 'Circle.buttons'], None, 'decoration')],
+    split=[comps('Circle', T('shell', None, box(x=(0.5, 2))), T('buttons')),
+           faces('Circle.shell', T('arms', box(x=(-1, 0.17))), T('arms', box(x=(0.83, 2))), T('back'))],
+    note='Chesterfield armchair: back and arms are one buttoned shell, cut at the arms.')
+add(BY, 16, 'chair', 'sun_lounger', [
+    ('seat', ['Chair_Circle.seat'], SIT), ('back', ['Chair_Circle.back'], L), ('legs', ['Chair_Circle.legs'], S),
+    ('frame', ['Chair_Circle.frame'], S), ('stretchers', ['Chair_Circle.stretchers'], None)],
+    split=[comps('Chair_Circle', T('legs', box(x=(-1, 0.1))), T('legs', box(x=(0.9, 2))),
+                 T('back', box(y=(0.85, 2)), box(x=(0.5, 2))), T('stretchers', box(z=(-1, 0.16)), box(x=(0.5, 2))),
+                 T('seat', None, box(x=(0.5, 2))), T('frame'))],
+    note='A slatted sun lounger (a reclining chair for one).')
+add(BY, 51, 'chair', 'pool_lounger', [
+    ('seat', ['lounge_Mesh.seat'], SIT), ('back', ['lounge_Mesh.back'], L), ('base', ['lounge_Mesh.base'], S, 'leg'),
+    ('rails', ['lounge_Mesh.rails'], S, 'frame')],
+    split=[comps('lounge_Mesh', T('base', box(z=(-1, 0.25))), T('back', box(y=(0.6, 2), z=(0.45, 2))),
+                 T('rails', None, box(y=(0.5, 2))), T('seat'))])
+add(BY, 87, 'chair', 'tub_armchair', [
+    ('seat', ['Armchair.body.seat'], SIT), ('back', ['Armchair.body.back'], L), ('arms', ['Armchair.body.arms'], H, 'arm'),
+    ('feet', ['Armchair.feet'], S, 'leg')],
+    split=[comps('Armchair', T('body', None, box(x=(0.5, 2))), T('feet')),
+           faces('Armchair.body', T('back', box(y=(0.7, 2), z=(0.455, 2))), T('arms', box(x=(-1, 0.18), z=(0.305, 2))),
+                 T('arms', box(x=(0.82, 2), z=(0.305, 2))), T('seat'))],
+    note='One upholstered body: back and arms are cut from the seat by position.')
+add(BY, 95, 'chair', 'fotel_armchair', [
+    ('seat', ['Cube.cushion'], SIT, 'cushion'), ('back', ['Cube.shell.back'], L), ('arms', ['Cube.shell.arms'], H, 'arm'),
+    ('legs', ['Cylinder'], S)],
+    split=[comps('Cube', T('cushion', box(z=(-1, 0.52))), T('shell')),
+           faces('Cube.shell', T('back', box(x=(0.15, 0.85), y=(0.62, 2))), T('arms'))])
+add(BY, 111, 'chair', 'class_seat', [
+    ('seat', ['Cube.seat'], SIT), ('back', ['Cube.back'], L), ('tablet', ['Cube.tablet'], P, 'tray'),
+    ('frame', ['Cube.frame'], S)],
+    split=[comps('Cube', T('tablet', box(x=(-1, 0.45), z=(0.75, 0.9))), T('back', box(y=(0.85, 2))),
+                 T('seat', None, box(z=(-1, 0.3))), T('frame'))],
+    note='A school chair with a writing tablet (placement).')
+add(BY, 112, 'chair', 'folding_chair', [
+    ('seat', ['Sitting_Cube.001'], SIT), ('back', ['Folding_Chair_Cube.002'], L),
+    ('front_frame', ['Cylinder'], S, 'frame'), ('back_frame', ['Cylinder.001'], S, 'frame'),
+    ('stretchers', ['Structure_Cylinder.002', 'Cylinder.004', 'Cylinder.003'], None),
+    ('feet', ['Feet_Cylinder.015', 'Cylinder.015_Cylinder.016', 'Cylinder.013_Cylinder.014', 'Cylinder.010_Cylinder.013'], None, 'foot'),
+    ('hinges', ['Mechanism_Plane.002', 'Cylinder.017', 'Cylinder.016_Cylinder.010', 'Plane.005_Plane.006', 'Mechanism_2_Plane.004',
+                'Plane.003', 'Cylinder.012', 'Cylinder.011', 'Pins_Cylinder.006', 'Cylinder.008', 'Cylinder.007', 'Cylinder.005'],
+     None, 'decoration')])
+add(BY, 120, 'chair', 'lounge_chair_ottoman', [
+    ('seat', ['ChairCushion.seat', 'Chair_ID415.seat'], SIT), ('back', ['ChairCushion.back', 'Chair_ID415.back'], L),
+    ('arms', ['ChairCushion.arms'], H, 'arm'), ('base', ['ChairFoot_ID415.002'], S),
+    ('braces', ['Chair_ID415.braces'], None, 'frame'), ('buttons', ['ChairCushion.buttons'], None, 'decoration')],
+    split=[comps('ChairCushion', T('buttons', None, box(x=(-1, 0.05), y=(-1, 0.05))), T('arms', box(x=(-1, 0.2))),
+                 T('arms', box(x=(0.8, 2))), T('seat', box(z=(-1, 0.42))), T('back')),
+           comps('Chair_ID415', T('braces', None, box(x=(-1, 0.05))), T('seat', box(z=(-1, 0.42))), T('back'))],
+    note='Lounge chair on a swivel star base: seat, back and head shells with cushions.')
+add(SC, 47, 'chair', 'office_chair', [
+    ('seat', ['sillaOfi_respaldo_sillaOfi_respaldo_tela.seat'], SIT),
+    ('back', ['sillaOfi_respaldo_sillaOfi_respaldo_tela.back', 'sillaOfi_respaldo.001_sillaOfi_respaldo..back'], L),
+    ('arms', ['sillaOfi_respaldo.001_sillaOfi_respaldo..arms', 'sillaOfi_soporte..001_'], H, 'arm'),
+    ('frame', ['sillaOfi_respaldo.001_sillaOfi_respaldo..frame', 'sillaOfi_soporte._'], None),
+    ('column', ['sillaOfi_soporte.001__'], S), ('base', ['sillaOfi_ruedas.0_sillaOfi_ruedas.0_plas.base'], S),
+    ('castors', ['sillaOfi_ruedas.0_sillaOfi_ruedas.0_plas.castors', 'sillaOfi_ruedas.001_C'], RO, 'wheel')],
+    split=[comps('sillaOfi_respaldo_sillaOfi_respaldo_tela', T('seat', box(z=(-1, 0.55))), T('back')),
+           comps('sillaOfi_respaldo.001_', T('arms', box(x=(-1, 0.2))), T('arms', box(x=(0.85, 2))),
+                 T('back', box(z=(0.55, 2))), T('frame')),
+           comps('sillaOfi_ruedas.0_', T('base', None, box(x=(0.1, 2))), T('base', None, box(y=(0.1, 2))), T('castors'))],
+    note='Office chair on five castors.')
+add(SC, 69, 'chair', 'egg_armchair', [
+    ('seat', ['butaque.002_Cube.218.seat'], SIT, 'cushion'),
+    ('back', ['butaque.002_Cube.218.cushion', 'butaque.002_Cube.218.shell.back'], L),
+    ('arms', ['butaque.002_Cube.218.shell.arms'], H, 'arm'), ('legs', ['butaque_potes.002_Tube.012'], S)],
+    split=[comps('butaque.002_Cube.218', T('shell', None, box(x=(0.9, 2))), T('cushion', box(z=(0.55, 2))), T('seat')),
+           faces('butaque.002_Cube.218.shell', T('back', box(y=(0.62, 2))), T('arms'))])
+add(SC, 81, 'chair', 'kids_desk_chair', [
+    ('seat', ['wheel_chair_Cylinder.shell.seat'], SIT), ('back', ['wheel_chair_Cylinder.shell.back'], L),
+    ('mechanism', ['wheel_chair_Cylinder.mechanism'], None, 'frame'), ('base', ['wheel_chair_Cylinder.base'], S),
+    ('castors', ['wheel_chair_Cylinder.castors'], RO, 'wheel')],
+    split=[comps('wheel_chair_Cylinder', T('shell', box(z=(0.55, 2))), T('castors', None, box(x=(-1, 0.05), y=(-1, 0.05))),
+                 T('mechanism', box(z=(0.35, 0.55))), T('base')),
+           faces('wheel_chair_Cylinder.shell', T('back', box(z=(0.6, 2))), T('seat'))],
+    note='Swivel desk chair on five castors; 35,878 source triangles.')
+add(SC, 89, 'chair', 'tub_chair', [
+    ('seat', ['seat_Plane.seat'], SIT), ('back', ['seat_Plane.back'], L), ('base', ['legs_Cylinder'], S, 'leg')],
+    split=[faces('seat_Plane', T('back', box(y=(0.55, 2), z=(0.665, 2))), T('seat'))])
+add(SC, 99, 'chair', 'beach_lounger', [
+    ('seat', ['fabric_Cube_1_1_1_1.seat', 'fabric_Cube_9_9_9_9.seat'], SIT),
+    ('back', ['fabric_Cube_1_1_1_1.back', 'fabric_Cube_9_9_9_9.back', '2_2_2_2', '3_3_3_3.back'], L),
+    ('legs', ['3_3_3_3.legs', '6_6_6_6.feet', '14_11_11_11.feet'], S), ('frame', ['3_3_3_3.frame', '5_5_5_5'], S),
+    ('wheels', ['7_7_7_7', '15_12_12_12', '6_6_6_6.wheels', '14_11_11_11.wheels'], RO),
+    ('fittings', ['4_4_4_4', '12_10_10_10', '8_8_8_8', '16_13_13_13'], None, 'decoration')],
+    split=[comps('fabric_Cube_1_1_1_1', T('back', box(y=(0.6, 2))), T('seat')),
+           comps('fabric_Cube_9_9_9_9', T('back', box(y=(0.6, 2))), T('seat')),
+           comps('3_3_3_3', T('back', box(z=(0.5, 2))), T('legs', box(z=(-1, 0.3), x=(0.2, 0.8))), T('frame')),
+           comps('6_6_6_6', T('wheels', box(y=(0.8, 2))), T('feet')),
+           comps('14_11_11_11', T('wheels', box(y=(0.8, 2))), T('feet'))],
+    note='A sun lounger with two wheels to move it; the source holds two coinciding copies of most groups.')
+add(SC, 359, 'chair', 'children_chair', [
+    ('seat', ['chair_Cube.001.seat'], SIT), ('back', ['chair_Cube.001.back'], L),
+    ('back_legs', ['chair_Cube.001.back_legs'], S), ('front_legs', ['chair_Cube.001.front_legs'], S),
+    ('aprons', ['chair_Cube.001.aprons'], None, 'apron')],
+    split=[comps('chair_Cube.001', T('seat', None, box(z=(-1, 0.02))), T('back', box(y=(0.9, 2), z=(0.6, 2))),
+                 T('back_legs', box(y=(0.9, 2)), box(z=(0.8, 2))), T('front_legs', None, box(z=(0.4, 2))), T('aprons'))])
+add(SC, 384, 'chair', 'rattan_armchair', [
+    ('seat', ['baseCushion_Cube.002'], SIT, 'cushion'), ('back', ['backCushion_Cube.003'], L, 'cushion'),
+    ('arms', ['armchair_Cube.001.arms'], H, 'arm'), ('body', ['armchair_Cube.001.body'], S, 'frame')],
+    split=[comps('armchair_Cube.001', T('arms', box(x=(-1, 0.15))), T('arms', box(x=(0.85, 2))), T('body'))])
+add(SC, 387, 'chair', 'ryokan_chair', [
+    ('seat', ['cushion_Cube.002'], SIT, 'cushion'), ('back', ['chair_Cube.back'], L), ('base', ['chair_Cube.base'], S)],
+    split=[faces('chair_Cube', T('back', box(z=(0.305, 2))), T('base'))],
+    note='A Japanese floor chair (zaisu): the seat is the cushion on the floor frame.')
+
+# ---------------------------------------------------------------- sofas
+add(B0, 21, 'sofa', 'corner_sofa_leather', [
+    ('seat', ['cushion_Cube.003', 'cushion_side_Cube.005'], SIT, 'cushion'),
+    ('back', ['upper_cushion_Cube.010', 'upper_cushion.001_Cube.001'], L, 'cushion'),
+    ('frame', ['Plane.001'], S), ('base', ['base_side_Cube.004', 'base_Cube.002'], S),
+    ('side_table', ['Plane.004', 'Plane.003', 'Plane.002'], P, 'shelf'),
+    ('feet', ['sofa_foot.002_Cube.007', 'sofa_foot_Cube', 'sofa_foot.003_Cube.008', 'sofa_foot.001_Cube.006', 'sofa_foot.004_Cube.009'], S, 'foot')],
+    note='L-shaped sofa with a small shelf at one end; 57,968 source triangles.')
+add(B0, 67, 'sofa', 'corner_sofa', [
+    ('seat', ['Cube.012.seat'], SIT, 'cushion'), ('back', ['Cube.012.back'], L), ('arms', ['Cube.012.arms'], H, 'arm'),
+    ('base', ['Cube.012.base'], S),
+    ('feet', ['Cylinder.002_', 'Cylinder.009_', 'Cylinder.010_', 'Cylinder.007_', 'Cylinder.006_', 'Cylinder.001',
+              'Cylinder.004_', 'Cylinder.008_', 'Cylinder_Cylinder.001', 'Cylinder.003_', 'Cylinder.005_'], S, 'foot')],
+    split=[comps('Cube.012', T('arms', None, box(z=(0.85, 2))), T('back', None, box(z=(0.5, 2))),
+                 T('base', box(z=(-1, 0.28))), T('seat', box(z=(-1, 0.4))), T('back'))])
+add(B0, 95, 'sofa', 'couch_chrome', [
+    ('seat', ['Couch_Seat_Cube.003'], SIT, 'cushion'), ('back', ['Couch_Back_Cube.001'], L),
+    ('arms', ['Couch_Arms_Cube.002'], H, 'arm'), ('base', ['Couch_Base_Cube.004'], S),
+    ('frame', ['Couch_Bars_Circle', 'Couch_Metal_Support_Plane'], S),
+    ('pillows', ['Pillow_Cube.007', 'Pillow.002_Cube.009'], None, 'cushion')])
+add(B0, 112, 'sofa', 'corner_couch', [
+    ('seat', ['couch_Plane.002.seat'], SIT, 'cushion'), ('back', ['couch_Plane.002.back'], L, 'cushion'),
+    ('arms', ['couch_Plane.002.arms'], H, 'arm'), ('base', ['couch_Plane.002.base'], S)],
+    split=[comps('couch_Plane.002', T('arms', box(x=(-1, 0.08))), T('arms', box(x=(0.92, 2))),
+                 T('back', box(z=(0.6, 2))), T('seat', box(z=(0.35, 0.5))), T('base'))])
+add(B0, 132, 'sofa', 'sofa_two_seats', [
+    ('seat', ['Sofa.seat'], SIT, 'cushion'), ('back', ['Sofa.back'], L, 'cushion'), ('arms', ['Sofa.arms'], H, 'arm'),
+    ('frame', ['Sofa.frame'], S), ('legs', ['Sofa.legs'], S)],
+    split=[comps('Sofa', T('frame', None, box(x=(0.9, 2))), T('arms', box(x=(-1, 0.1))), T('arms', box(x=(0.9, 2))),
+                 T('back', box(z=(0.6, 2))), T('seat', box(z=(0.25, 0.6))), T('legs'))])
+add(B0, 140, 'sofa', 'winchester_sofa', [
+    ('seat', ['Cube_Cube.001'], SIT, 'cushion'), ('back', ['Circle.shell.back'], L), ('arms', ['Circle.shell.arms'], H, 'arm'),
+    ('body', ['Circle.002_Circle.003', 'Plane.001_Plane'], S),
+    ('feet', ['Circle.006_Circle.007', 'Circle.005_Circle.006', 'Circle.004_Circle.005', 'Circle.003_Circle.004'], S, 'leg'),
+    ('buttons', ['Circle.buttons'], None, 'decoration')],
+    split=[comps('Circle', T('shell', None, box(x=(0.5, 2))), T('buttons')),
+           faces('Circle.shell', T('arms', box(x=(-1, 0.085))), T('arms', box(x=(0.915, 2))), T('back'))],
+    note='Chesterfield sofa: back and arms are one buttoned shell, cut at the arms.')
+add(BY, 23, 'sofa', 'corner_sofa_cushions', [
+    ('body', ['1_1'], SIT, 'seat'), ('back', ['2_3', '4_5', '5_6', '6_7', '7_8'], L, 'cushion'),
+    ('pillows', ['podush_1_2', '3_4'], None, 'cushion')],
+    note='Body (seat and frame) is one group, labelled sitting; the back cushions lean.')
+add(BY, 80, 'sofa', 'frame_sofa', [
+    ('seat', ['CushionBottom_Cube.004'], SIT, 'cushion'), ('back', ['CushionBack_Cube.009'], L, 'cushion'),
+    ('side_cushion_left', ['CushionSide.001_Cube.008'], H, 'arm'), ('side_cushion_right', ['CushionSide_Cube.006'], H, 'arm'),
+    ('frame', ['Sofa_Cylinder.001'], S)],
+    symmetry=[['side_cushion_left', 'side_cushion_right']])
+add(BY, 119, 'sofa', 'sofa_3dmodeling', [
+    ('seat', ['Cube.002_Cube.007'], SIT, 'cushion'), ('back', ['Cube.004_Cube.005', 'Cube_Cube.001'], L),
+    ('body', ['Plane'], S, 'frame'), ('feet', ['Cube.001_Cube.006'], S, 'foot')])
+add(BY, 129, 'sofa', 'couch_matbot', [
+    ('seat', ['sofa-cojin_Plane.001'], SIT, 'cushion'), ('back', ['espaldar_sofa_Plane.003'], L, 'cushion'),
+    ('arms', ['sofa-brazos_Plane.002'], H, 'arm'), ('base', ['sofa-base_Cube.007'], S, 'frame')])
+add(SC, 32, 'sofa', 'clear_sofa', [
+    ('seat', ['big_cushion1_Cube.003', 'big_cushion2_Cube.001'], SIT, 'cushion'),
+    ('pillows', ['cushion_clear3_Cube.007', 'cushion_clear2_Cube.006', 'cushion_dark2_Cube.005', 'cushion_clear1_Cube.004',
+                 'cushion_dark_Cube.028'], L, 'cushion'),
+    ('body', ['sofa_Cube'], S, 'frame'), ('legs', ['legs_Cube.008'], S)],
+    note='The back cushions are the only leaning parts; the body holds back and arms.')
+add(SC, 37, 'sofa', 'simple_sofa', [
+    ('seat', ['coj_grandes_Cube.003.seat'], SIT, 'cushion'), ('back', ['coj_grandes_Cube.003.back'], L, 'cushion'), ('pillows', ['cojin1_Cube.004', 'cojin2_Cube.005'], None, 'cushion'),
+    ('base', ['base_sofa_Cube.002'], S, 'frame'),
+    ('legs', ['pata_Cube.006', 'pata.001_Cube.007', 'pata.002_Cube.009', 'pata.003_Cube.010'], S)],
+    split=[faces('coj_grandes_Cube.003', T('back', box(y=(0.65, 2), z=(0.5, 2))), T('seat'))])
+for cid, name, legs, pillows, cushions in [
+        (74, 'beige_sofa_2seats', ['leg1.001', 'leg2.001', 'leg3.001', 'leg4.001'],
+         ['cushion_dark.001', 'cushion_clear2.001'],
+         (['base_cushion1.001', 'base_cushion3.001'], ['bigcushion1.001', 'bigcushion3.001'], 'back.001_Plane.004', 'base.001_Cube.012')),
+        (75, 'beige_sofa_3seats', ['leg1_', 'leg2_', 'leg3_', 'leg4_'],
+         ['cushion_clear3_', 'cushion_dark_', 'cushion_dark2_', 'cushion_clear2_'],
+         (['base_cushion1_', 'base_cushion2_', 'base_cushion3_'], ['bigcushion1_', 'bigcushion2_', 'bigcushion3_'], 'back_Plane.001', 'base_Cube.002'))]:
+    seat, back, frame, base = cushions
+    add(SC, cid, 'sofa', name, [
+        ('seat', seat, SIT, 'cushion'), ('back', back, L, 'cushion'), ('arms', [frame + '.arms'], H, 'arm'),
+        ('frame', [frame + '.back'], S), ('base', [base], S), ('pillows', pillows, None, 'cushion'), ('legs', legs, S)],
+        split=[faces(frame, T('arms', box(x=(-1, 0.085))), T('arms', box(x=(0.915, 2))), T('back'))])
+add(SC, 76, 'sofa', 'burlap_sofa', [
+    ('seat', ['base_big_cushion2_', 'base_big_cushion_'], SIT, 'cushion'), ('back', ['bigcushion2_', 'bigcushion2.002_'], L, 'cushion'),
+    ('arms', ['back_Plane.005.arms'], H, 'arm'), ('frame', ['back_Plane.005.back'], S), ('base', ['base_Cube.021'], S),
+    ('pillows', ['cushion_dark_Cube.018', 'cushion_clear_Cube.019'], None, 'cushion'),
+    ('legs', ['leg4_Cylinder.014', 'leg1_Cylinder.013', 'leg2_Cylinder.012', 'leg3_Cylinder.011'], S)],
+    split=[faces('back_Plane.005', T('arms', box(x=(-1, 0.105))), T('arms', box(x=(0.895, 2))), T('back'))])
+add(SC, 86, 'sofa', 'leather_sofa', [
+    ('seat', ['left_cushion_Cube.002', 'right_cushion_Cube.001'], SIT, 'cushion'), ('back', ['back_cushion_Cube.003'], L, 'cushion'),
+    ('arms', ['sofa_bse_Cube.arms'], H, 'arm'), ('base', ['sofa_bse_Cube.base'], S),
+    ('tacks', ['tack2.049_', 'tack2.046_', 'tack2.048_', 'tack2.047_', 'tack2.050_'], None, 'decoration'),
+    ('legs', ['cubeleg4_', 'cubeleg2_', 'cubeleg1_', 'cubeleg3_'], S)],
+    split=[faces('sofa_bse_Cube', T('arms', box(x=(-1, 0.105), z=(0.305, 2))), T('arms', box(x=(0.895, 2), z=(0.305, 2))), T('base'))])
+add(SC, 125, 'sofa', 'white_beige_sofa', [
+    ('seat', ['cushion_base2_', 'cushion_base3_'], SIT, 'cushion'), ('back', ['cushion_base5_', 'cushion_base6_'], L, 'cushion'),
+    ('arm_left', ['cushion_base_Cube'], H, 'arm'), ('arm_right', ['cushion_base4_'], H, 'arm'),
+    ('pillows', ['cushion.001_Cube.006', 'cushion_Cube.007'], None, 'cushion'), ('cover', ['cover_Cylinder.001'], None, 'panel'),
+    ('frame', ['structure_Cylinder'], S)],
+    symmetry=[['arm_left', 'arm_right']])
+add(SC, 288, 'sofa', 'convertible_sofa_closed', [
+    ('body', ['sofa_Cube.002.seat'], SIT, 'seat'), ('back', ['sofa_Cube.002.back'], L),
+    ('base', ['lowsofa_Cube.004', 'legs_Cube.003'], S)],
+    split=[faces('sofa_Cube.002', T('back', box(y=(0.55, 2), z=(0.505, 2))), T('seat'))],
+    note='A sofa bed, closed (the opened one is filed under bed).')
+add(SC, 385, 'sofa', 'rattan_sofa', [
+    ('seat', ['baseCushion_Cube.002', 'baseCushion2_Cube.005'], SIT, 'cushion'),
+    ('back', ['backCushion_Cube.003', 'backCushion2_Cube.006'], L, 'cushion'),
+    ('arms', ['sofa_Cube.001.arms'], H, 'arm'), ('body', ['sofa_Cube.001.body'], S, 'frame')],
+    split=[comps('sofa_Cube.001', T('arms', box(x=(-1, 0.1))), T('arms', box(x=(0.9, 2))), T('body'))])
+add(SC, 6, 'chair', 'garden_lounge_chair', [
+    ('seat', ['cojin_cuad_EXT.002_Cube.102'], SIT, 'cushion'), ('back', ['cojin_espal_ext.002_Cube.103'], L, 'cushion'),
+    ('pillows', ['cojin_blanco_EXT.002_Cube.105', 'cojin_negro_EXT.002_Cube.104'], None, 'cushion'),
+    ('frame', ['mesita_ext1.002_Cube.101'], S)],
+    note='An outdoor lounge chair (catalog "Chair", 1 m wide, one deep seat).')
