@@ -189,12 +189,31 @@ def build(root, lib, cid, show=False):
                     d['extent'] = t[2]
                 s['into'].append(d)
         split.append(s)
+    drop = [r[1:] if r.startswith('=') else (r if r in pieces else resolve(r, list(pieces), [])) for r in extra.get('drop', [])]
+    def norm_box(piece):
+        idx = [i for k in piece.faces for i in piece.group['faces'][k]]
+        l = [min(verts[i][a] for i in idx) for a in range(3)]
+        h = [max(verts[i][a] for i in idx) for a in range(3)]
+        c = [((l[a] + h[a]) / 2 - lo[a]) / frame[1][a] if frame[1][a] > 0 else 0.5 for a in range(3)]
+        e = [(h[a] - l[a]) / frame[1][a] if frame[1][a] > 0 else 0 for a in range(3)]
+        return c, e
+    def inside(b, p):
+        return b is None or all(b[0][a] <= p[a] <= b[1][a] for a in range(3))
     out_parts, seen = [], set()
     for part in parts:
         pn, refs, lab = part[:3]
-        rs = []
+        expanded = []
         for r in refs:
-            x = r if r in pieces else resolve(r, list(pieces), [])
+            if isinstance(r, Sel):
+                hits = [n for n in order if n not in seen and n not in drop and n not in expanded
+                        and inside(r.center, norm_box(pieces[n])[0]) and inside(r.extent, norm_box(pieces[n])[1])]
+                assert hits, (name, pn, 'a selector matches nothing')
+                expanded.extend(hits)
+            else:
+                expanded.append(r)
+        rs = []
+        for r in expanded:
+            x = r[1:] if r.startswith('=') else (r if r in pieces else resolve(r, list(pieces), []))
             assert x in pieces, (name, r, x)
             assert x not in seen, (name, 'used twice', x)
             seen.add(x)
@@ -204,7 +223,6 @@ def build(root, lib, cid, show=False):
             d['label'] = lab
         d['semantic'] = sem(pn, cat, part[3] if len(part) > 3 else None)
         out_parts.append(d)
-    drop = [r[1:] if r.startswith('=') else (r if r in pieces else resolve(r, list(pieces), [])) for r in extra.get('drop', [])]
     left = [p for p in order if p not in seen and p not in drop]
     assert not left, (name, 'groups in no part', left)
     size = [round(float(e['width']) / 100, 5), round(float(e['depth']) / 100, 5), round(float(e['height']) / 100, 5)]
@@ -254,7 +272,10 @@ def main():
             continue
         if show:
             print(full)
-        sc, meta = build(root, lib, cid, show)
+        try:
+            sc, meta = build(root, lib, cid, show)
+        except Exception as e:
+            raise SystemExit('%s (%s #%d): %s: %s' % (full, lib, cid, type(e).__name__, e))
         model = os.path.splitext(os.path.basename(meta['path']))[0]
         d = os.path.join(outdir, lib); os.makedirs(d, exist_ok=True)
         fn = os.path.join(d, model + '.fame.json')

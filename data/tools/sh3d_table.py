@@ -17,6 +17,14 @@ def box(x=(-1, 2), y=(-1, 2), z=(-1, 2)):
     return [[x[0], y[0], z[0]], [x[1], y[1], z[1]]]
 
 
+class Sel:
+    """Group references by position (expanded by gen_sh3d.py into explicit names): every
+    group (or split piece) not used by an earlier part whose normalised bounding-box centre
+    is in `center` and whose normalised extent is in `extent` (None: anything)."""
+    def __init__(self, center=None, extent=None):
+        self.center, self.extent = center, extent
+
+
 def comps(group, *targets):
     """Split `group` by connected component into the pieces `targets` (tgt(...), first match)."""
     return (group, 'components', list(targets))
@@ -205,9 +213,10 @@ TABLE = {
     dict(symmetry=[['drawer_bottom_left', 'drawer_bottom_right'], ['drawer_middle_left', 'drawer_middle_right'], ['drawer_top_left', 'drawer_top_right']])),
 }
 SKIPPED = {
+ (B0, 170): 'Tatami: a floor mat, not a bed (nothing to lie on above the floor); not furniture of any category here',
+ (SC, 346): 'Tatami: a floor mat, not a bed; not furniture of any category here',
  (BY, 17): 'Chair with cushion (Jay-Artist): its front legs end 9 mm above the floor, so it does not stand (unstable)',
  (BY, 66): 'Wheelchair: 44 groups (> 40 parts)',
- (BY, 10): 'Bunk bed: 123 groups',
  (B0, 159): 'Piano bench: one group of 19k triangles (no parts)',
 }
 

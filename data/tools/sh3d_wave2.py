@@ -6,7 +6,7 @@ parts a person would name by connected components (comps) and, where one compone
 several parts, by triangle centroids (faces). Boxes are in normalised file coordinates:
 x 0 = left, 1 = right; y 0 = front, 1 = back; z 0 = floor, 1 = top.
 """
-from sh3d_table import B0, SC, BY, S, P, L, T as SIT, H, R, RO, RK, HG, N, box, comps, faces, tgt as T
+from sh3d_table import B0, SC, BY, S, P, L, T as SIT, H, R, RO, RK, HG, N, box, comps, faces, tgt as T, Sel
 
 WAVE2 = {}
 
@@ -143,7 +143,7 @@ add(BY, 87, 'chair', 'tub_armchair', [
     ('seat', ['Armchair.body.seat'], SIT), ('back', ['Armchair.body.back'], L), ('arms', ['Armchair.body.arms'], H, 'arm'),
     ('feet', ['Armchair.feet'], S, 'leg')],
     split=[comps('Armchair', T('body', None, box(x=(0.5, 2))), T('feet')),
-           faces('Armchair.body', T('back', box(y=(0.7, 2), z=(0.455, 2))), T('arms', box(x=(-1, 0.18), z=(0.305, 2))),
+           faces('Armchair.body', T('back', box(y=(0.7, 2), z=(0.455, 2))), T('arms', box(x=(-1, 0.1805), z=(0.305, 2))),
                  T('arms', box(x=(0.82, 2), z=(0.305, 2))), T('seat'))],
     note='One upholstered body: back and arms are cut from the seat by position.')
 add(BY, 95, 'chair', 'fotel_armchair', [
@@ -265,7 +265,7 @@ add(B0, 140, 'sofa', 'winchester_sofa', [
     ('feet', ['Circle.006_Circle.007', 'Circle.005_Circle.006', 'Circle.004_Circle.005', 'Circle.003_Circle.004'], S, 'leg'),
     ('buttons', ['Circle.buttons'], None, 'decoration')],
     split=[comps('Circle', T('shell', None, box(x=(0.5, 2))), T('buttons')),
-           faces('Circle.shell', T('arms', box(x=(-1, 0.085))), T('arms', box(x=(0.915, 2))), T('back'))],
+           faces('Circle.shell', T('arms', box(x=(-1, 0.0845))), T('arms', box(x=(0.9155, 2))), T('back'))],
     note='Chesterfield sofa: back and arms are one buttoned shell, cut at the arms.')
 add(BY, 23, 'sofa', 'corner_sofa_cushions', [
     ('body', ['1_1'], SIT, 'seat'), ('back', ['2_3', '4_5', '5_6', '6_7', '7_8'], L, 'cushion'),
@@ -338,3 +338,104 @@ add(SC, 6, 'chair', 'garden_lounge_chair', [
     ('pillows', ['cojin_blanco_EXT.002_Cube.105', 'cojin_negro_EXT.002_Cube.104'], None, 'cushion'),
     ('frame', ['mesita_ext1.002_Cube.101'], S)],
     note='An outdoor lounge chair (catalog "Chair", 1 m wide, one deep seat).')
+
+# ---------------------------------------------------------------- beds
+# Head at +y (the pillows' end). Mattress: placement (no lying label, as the cribs);
+# headboard: leaning; footboard and frame: support; bedding and pillows: unlabelled.
+def ends(group, head=0.9, foot=0.1):
+    """Cut a bed's frame into headboard (+y end), footboard (-y end) and the rest."""
+    return faces(group, T('headboard', box(y=(head, 2))), T('footboard', box(y=(-1, foot))), T('frame'))
+
+add(B0, 2, 'bed', 'iron_frame_bed', [
+    ('mattress', ['Cube.007_Cube.004', 'Cube.008_Cube.006'], P), ('headboard', ['Circle.headboard'], L),
+    ('footboard', ['Circle.footboard'], S), ('frame', ['Circle.frame'], S),
+    ('bedspread', ['Plane.003_Plane.004', 'Plane.004_Plane.005'], None, 'decoration'),
+    ('pillows', ['Cube.009_Cube.010', 'Cube.010_Cube.011'], None, 'cushion')],
+    split=[ends('Circle', 0.905, 0.095)])
+add(B0, 3, 'bed', 'spindle_bed', [
+    ('mattress', ['Cube.005_Cube.008', 'Cube.006_Cube.009'], P),
+    ('headboard', ['Cube.002_Cube.003.headboard', 'Cube.003_Cube.005.headboard', 'Cube.001_Cube.002.headboard'], L),
+    ('footboard', ['Cube.002_Cube.003.footboard', 'Cube.003_Cube.005.footboard', 'Cube.001_Cube.002.footboard'], S),
+    ('frame', ['=Cube', 'Cube.004_Cube.007'], S),
+    ('bedspread', ['Plane', 'Plane.001'], None, 'decoration'), ('pillows', ['Cube.011_Cube.012', 'Cube.012_Cube.013'], None, 'cushion')],
+    split=[faces(g, T('headboard', box(y=(0.5, 2))), T('footboard')) for g in ('Cube.002_Cube.003', 'Cube.003_Cube.005', 'Cube.001_Cube.002')])
+add(B0, 5, 'bed', 'double_bed_coverlet', [
+    ('mattress', ['matress_Cube.001'], P), ('headboard', ['bed_head_Plane.001'], L), ('frame', ['bed_frame_Cube'], S),
+    ('coverlet', ['blanket_Plane.003'], None, 'decoration'), ('pillows', ['pillow_Cube.003', 'pillow.001_Cube.002'], None, 'cushion')])
+add(B0, 88, 'bed', 'upholstered_bed', [
+    ('mattress', ['Cube.002_Cube.003_Mattress'], P),
+    ('headboard', ['Cube_Cube_Frame', 'Plane_Plane_Bed', 'Sphere_Sphere.001_Bed'], L),
+    ('frame', ['Cube.001_Cube.002_Frame', 'Plane.003_Plane.003_Bed'], S),
+    ('blanket', ['Plane.002_Plane.002_Blanquet'], None, 'decoration'),
+    ('pillows', ['Cube.004_Cube.006_Pillow', 'Cube.003_Cube.005_Pillow'], None, 'cushion')])
+add(BY, 10, 'bed', 'bunk_bed', [
+    ('mattress_lower', ['Cube.055_Cube.000'], P, 'mattress'), ('mattress_upper', ['Cube.056_Cube.059'], P, 'mattress'),
+    ('bedding', ['Plane.002', 'Plane.000', 'Plane.004_Plane.005', 'Plane.001'], None, 'decoration'),
+    ('pillows', ['Cube.057_Cube.037', 'Cube.058_Cube.060'], None, 'cushion'),
+    ('posts', [Sel(extent=box(z=(0.8, 2)))], S, 'leg'),
+    ('ladder', [Sel(center=box(x=(0.94, 2), y=(0.08, 0.35)))], S, 'ladder'),
+    ('guard_rails', [Sel(center=box(z=(0.84, 2)), extent=box(y=(0.5, 2)))], None, 'rail'),
+    ('headboards', [Sel(center=box(y=(0.9, 2)))], L, 'headboard'), ('footboards', [Sel(center=box(y=(-1, 0.1)))], S, 'footboard'),
+    ('side_rails', [Sel(extent=box(y=(0.8, 2), x=(-1, 0.1)))], S, 'frame'), ('slats', [Sel()], S, 'base')],
+    note='123 groups merged into parts by position: posts, ladder, guard rails, head and foot ends, side rails, slats.')
+add(BY, 31, 'bed', 'junior_bed', [
+    ('mattress', ['Cube.007_Cube.004'], P), ('headboard', ['Cube_Cube.001.headboard'], L),
+    ('footboard', ['Cube_Cube.001.footboard'], S), ('slats', ['Cube.001_Cube.000'], S, 'base'),
+    ('bedding', ['Plane.003_Plane.004', 'Plane.004_Plane.005'], None, 'decoration'), ('pillow', ['Cube.010_Cube.011'], None, 'cushion')],
+    split=[faces('Cube_Cube.001', T('headboard', box(y=(0.5, 2))), T('footboard'))])
+add(BY, 77, 'bed', 'cloud_bed', [
+    ('mattress', ['Cube.007_Cube.004'], P), ('headboard', ['letto.003_letto.000.headboard'], L),
+    ('frame', ['letto.003_letto.000.footboard', 'bed_Mesh.001'], S),
+    ('bedding', ['Plane.003_Plane.004', 'Plane.004_Plane.005'], None, 'decoration'),
+    ('pillows', ['Cube.010_Cube.000', 'Cube.010_Cube.011'], None, 'cushion')],
+    split=[faces('letto.003_letto.000', T('headboard', box(y=(0.5, 2))), T('footboard'))], note='Upholstered bed; 61,972 source triangles.')
+add(SC, 3, 'bed', 'wooden_bed', [
+    ('mattress', ['Colcha_Plane.002'], P), ('headboard', ['bed_Plane.headboard'], L), ('footboard', ['bed_Plane.footboard'], S),
+    ('frame', ['bed_Plane.frame'], S)],
+    split=[ends('bed_Plane', 0.93, 0.07)], note='The bedspread covers the mattress and is taken as the mattress.')
+add(SC, 4, 'bed', 'iron_bed', [
+    ('mattress', ['mattress_Cube', 'Colcha_Plane.003'], P), ('headboard', ['bed_Cylinder.001.headboard'], L),
+    ('footboard', ['bed_Cylinder.001.footboard'], S), ('frame', ['bed_Cylinder.001.frame'], S)],
+    split=[ends('bed_Cylinder.001', 0.955, 0.045)])
+add(SC, 77, 'bed', 'children_bed', [
+    ('mattress', ['Cube.001'], P), ('pillow', ['Cube.002_Cube.003'], None, 'cushion'),
+    ('headboard', ['Cube.headboard'], L), ('footboard', ['Cube.footboard'], S), ('posts', ['Cube.posts'], S, 'leg'),
+    ('frame', ['Cube.frame'], S)],
+    split=[comps('Cube', T('headboard', box(y=(0.9, 2)), box(x=(0.5, 2))), T('footboard', box(y=(-1, 0.1)), box(x=(0.5, 2))),
+                 T('posts', None, box(z=(0.7, 2))), T('frame'))])
+add(SC, 200, 'bed', 'hospital_bed', [
+    ('mattress', ['Cube'], P), ('pillow', ['Cube.003', 'Cube.005'], None, 'cushion'),
+    ('platform', ['Cube.002', 'Cube.001', 'Cylinder'], S, 'base'), ('base', ['Cube.004.base'], S),
+    ('wheels', ['Cube.004.wheels'], RO, 'wheel'), ('headboard', ['Circle.006_Circle.007'], L), ('footboard', ['Circle'], S),
+    ('end_rails', ['Circle.005_Circle.006', 'Circle.003_Circle.005'], H, 'handle'),
+    ('side_rails', ['Circle.004', 'Circle.002', 'Circle.001'], H, 'rail')],
+    split=[comps('Cube.004', T('wheels', None, box(x=(-1, 0.07), z=(-1, 0.2))), T('base'))],
+    note='Hospital bed on four castors; the side guards and end bars are held (holding).')
+add(SC, 211, 'bed', 'air_mattress', [
+    ('mattress', ['Cube.001.body'], P), ('head_cushion', ['Cube.001.head'], None, 'cushion')],
+    split=[comps('Cube.001', T('head', box(y=(0.85, 2))), T('body'))])
+add(SC, 289, 'bed', 'convertible_sofa_opened', [
+    ('mattress', ['Cube.001'], P), ('platform', ['Cube.platform'], S, 'base'), ('frame', ['Cube.frame'], S),
+    ('legs', ['Cube.legs'], S), ('sheet', ['Colcha_Plane.001'], None, 'decoration')],
+    split=[comps('Cube', T('platform', None, box(x=(0.5, 2))), T('frame', None, box(z=(0.3, 2))), T('legs'))],
+    note='The sofa bed opened (the closed one is filed under sofa).')
+add(SC, 344, 'bed', 'captains_bed', [
+    ('mattress', ['mattress_Cube.001'], P), ('headboard', ['Cylinder.headboard'], L), ('footboard', ['Cylinder.footboard'], S),
+    ('frame', ['Cylinder.frame'], S)],
+    split=[ends('Cylinder', 0.955, 0.045)], note="Captain's bed: the drawers below are part of the frame mesh.")
+add(SC, 345, 'bed', 'mezzanine_bed', [
+    ('mattress', ['mattress_Cube.044'], P), ('pillow', ['pillow_Cube.004'], None, 'cushion'),
+    ('base', ['base_Cube.011'], S), ('frame', ['Cube.009_Cube.012'], S), ('posts', ['Cube.001_Cube.002'], S, 'leg'),
+    ('guard_rails', ['handrailBed_Cube.001'], None, 'rail'),
+    ('desk_top', ['Cube.015_Cube.018'], P, 'top'),
+    ('stairs', ['stairs_Cube.027', 'stair_Cube.034'], S, 'ladder'),
+    ('stair_drawers', ['drawerstairs3', 'drawerstairs2', 'drawerstair_', 'drawerstairs1', 'drawerstairs4'], R, 'drawer'),
+    ('drawer_box', ['box_Cube.003'], R, 'container'), ('drawers', ['drawers_Cube'], R, 'drawer')],
+    note='A loft bed over a desk, with drawer stairs.')
+add(SC, 367, 'bed', 'day_bed', [
+    ('mattress', ['mattress.001_Cube.004'], P), ('base', ['Cube.001_Cube.003'], S), ('rails', ['Cylinder.001'], L, 'rail'),
+    ('legs', ['=Cylinder'], S)],
+    note='A metal day bed: the back and end rails (leaning) and four end frames.')
+add(SC, 371, 'bed', 'futon', [
+    ('mattress', ['futon_Cube.002'], P), ('base', ['base_Cube.001'], S),
+    ('covers', ['texturedCover_Plane.001', 'cover_Plane.002'], None, 'decoration')])

@@ -14,8 +14,9 @@ use crate::math::Vector;
 use crate::mesh::Mesh;
 use crate::shape::Shape;
 
-/// Parts with at most this many triangles are never decimated.
-pub const DECIMATE_KEEP_SMALL: usize = 12;
+/// Parts with at most this many triangles are never decimated (a grid coarse enough to halve
+/// a few hundred triangles spread over a whole shape would erase thin parts such as posts).
+pub const DECIMATE_KEEP_SMALL: usize = 256;
 
 /// The finest grid tried: cells along the longest axis of a mesh's bounding box.
 const MAX_RESOLUTION: u32 = 1 << 20;
@@ -138,12 +139,13 @@ pub fn decimate_mesh(mesh: &Mesh, target: usize) -> Option<(Mesh, u32)> {
     best
 }
 
-/// Decimates every part of `shape` in proportion, so that the shape keeps about
-/// `max_triangles` triangles: a part with `n` of the shape's `total` triangles is reduced to
-/// `⌊n · max_triangles / total⌋` (parts with at most [`DECIMATE_KEEP_SMALL`] triangles, and
-/// parts that no grid reduces to that range, are kept as they are). Samples and contacts are
-/// not touched, so decimate before sampling; the shape may no longer rest exactly on z = 0
-/// (see [`Shape::drop_to_ground`]).
+/// Decimates the dense parts of `shape` in proportion, so that the shape keeps about
+/// `max_triangles` triangles: parts with at most [`DECIMATE_KEEP_SMALL`] triangles are kept
+/// as they are, and a larger part with `n` of the `big` triangles of the larger parts is
+/// reduced to `max(⌊n · budget / big⌋, DECIMATE_KEEP_SMALL)`, where `budget` is
+/// `max_triangles` less the kept triangles (a part that no grid reduces to that range is kept
+/// too). Samples and contacts are not touched, so decimate before sampling; the shape may no
+/// longer rest exactly on z = 0 (see [`Shape::drop_to_ground`]).
 pub fn decimate_shape(shape: &mut Shape, max_triangles: usize) -> DecimateReport {
     let total = shape.triangle_count();
     let mut report = DecimateReport {
@@ -154,7 +156,14 @@ pub fn decimate_shape(shape: &mut Shape, max_triangles: usize) -> DecimateReport
     if total <= max_triangles {
         return report;
     }
-    let ratio = max_triangles as f64 / total as f64;
+    let kept: usize = shape
+        .parts
+        .iter()
+        .map(|p| p.mesh.triangles().len())
+        .filter(|n| *n <= DECIMATE_KEEP_SMALL)
+        .sum();
+    let big = total - kept;
+    let ratio = max_triangles.saturating_sub(kept) as f64 / big.max(1) as f64;
     for part in &mut shape.parts {
         let n = part.mesh.triangles().len();
         if n <= DECIMATE_KEEP_SMALL {
@@ -239,7 +248,7 @@ mod tests {
         let report = decimate_shape(&mut shape, before / 4);
         assert_eq!(report.triangles_before, before);
         assert_eq!(report.triangles_after, shape.triangle_count());
-        assert!(report.triangles_after <= before / 4 + DECIMATE_KEEP_SMALL);
+        assert!(report.triangles_after <= before / 4 + 2 * DECIMATE_KEEP_SMALL);
         assert_eq!(shape.parts[2].mesh, cube);
         assert_eq!(report.resolutions.len(), 2);
         let (big, medium) = (
