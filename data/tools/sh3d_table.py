@@ -213,6 +213,7 @@ TABLE = {
     dict(symmetry=[['drawer_bottom_left', 'drawer_bottom_right'], ['drawer_middle_left', 'drawer_middle_right'], ['drawer_top_left', 'drawer_top_right']])),
 }
 SKIPPED = {
+ (SC, 78): 'Contemporary living room: a room composition of several pieces (cabinets, TV shelf, low unit), not one object',
  (B0, 170): 'Tatami: a floor mat, not a bed (nothing to lie on above the floor); not furniture of any category here',
  (SC, 346): 'Tatami: a floor mat, not a bed; not furniture of any category here',
  (BY, 17): 'Chair with cushion (Jay-Artist): its front legs end 9 mm above the floor, so it does not stand (unstable)',

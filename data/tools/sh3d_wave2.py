@@ -439,3 +439,123 @@ add(SC, 367, 'bed', 'day_bed', [
 add(SC, 371, 'bed', 'futon', [
     ('mattress', ['futon_Cube.002'], P), ('base', ['base_Cube.001'], S),
     ('covers', ['texturedCover_Plane.001', 'cover_Plane.002'], None, 'decoration')])
+
+# ---------------------------------------------------------------- tables and desks
+def top_cut(group, z):
+    """Cut a one-piece table into the top (triangles above z) and the rest."""
+    return faces(group, T('top', box(z=(z, 2))), T('base'))
+
+add(B0, 33, 'table', 'pool_table', [
+    ('bed', ['tableBed.001_Plane.003', 'tableBed_Plane.002', 'tableCushion_Plane.001', 'tableInlay.001_Circle.003',
+             'tableInlay_Circle.001'], P, 'top'),
+    ('rails', ['tableRail_Plane', 'tablePocketO_Cube.002', 'tablePocketI_Circle.000'], None, 'apron'),
+    ('body', ['tableSide_Circle', 'tableSideCorner_Circle.004', 'tableDecor_Circle.002'], S, 'body'),
+    ('legs', ['tableLeg_Cube.001', 'tableFoot_Cube.003', 'tableFootPad_Cube.004'], S),
+    ('balls', [Sel(center=box(z=(0.9, 2)), extent=box(x=(-1, 0.5), y=(-1, 0.5)))], None, 'decoration')],
+    note='A game table: its bed is the placement surface.')
+add(B0, 49, 'desk', 'technical_table', [
+    ('top', ['Bordd1.001_Plane.top'], P), ('drawing_board', ['Bordd1.001_Plane.board'], P, 'shelf'),
+    ('frame', ['Bordd1.001_Plane.frame'], S), ('feet', ['Bordd1.001_Plane.feet'], S, 'foot')],
+    split=[comps('Bordd1.001_Plane', T('board', box(x=(0.85, 2), z=(0.8, 2))), T('top', box(z=(0.95, 2))),
+                 T('feet', box(z=(-1, 0.05))), T('frame'))],
+    note='A drafting table: a work top used from one side (a desk by the taxonomy).')
+add(B0, 50, 'desk', 'technical_table_tilted', [
+    ('top', ['Print_board_Plane.003.body.top'], P), ('frame', ['Print_board_Plane.003.body.base', 'Print_board_Plane.003.bar'], S),
+    ('feet', ['Print_board_Plane.003.feet'], S, 'foot')],
+    split=[comps('Print_board_Plane.003', T('feet', box(z=(-1, 0.05))), T('bar', box(z=(0.4, 0.6)), box(y=(-1, 0.2), z=(-1, 0.3))), T('body')),
+           top_cut('Print_board_Plane.003.body', 0.8)],
+    note='A drafting table with a tilting top (a desk by the taxonomy).')
+add(B0, 4, 'cabinet', 'bedside_cabinet', [
+    ('body', ['bedside_table.001_Cube.005.body'], S), ('handles', ['bedside_table.001_Cube.005.handles'], H)],
+    split=[comps('bedside_table.001_Cube.005', T('body', None, box(x=(0.5, 2))), T('handles'))],
+    note='Catalog "Bedside table", but closed by two drawers over its front: a cabinet by the taxonomy. The drawers are modelled in the body.')
+add(BY, 12, 'table', 'cafe_round_table', [
+    ('top', ['cafe_set_mota_Circle.018.top'], P), ('column', ['cafe_set_mota_Circle.018.column'], S),
+    ('base', ['cafe_set_mota_Circle.018.base'], S)],
+    split=[comps('cafe_set_mota_Circle.018', T('top', box(z=(0.9, 2))), T('base', box(z=(-1, 0.05))), T('column'))])
+add(BY, 14, 'table', 'cafe_table', [
+    ('top', ['cafe_set_tonon_Cylinder.002.top'], P), ('base', ['cafe_set_tonon_Cylinder.002.base'], S)],
+    split=[comps('cafe_set_tonon_Cylinder.002', T('top', box(z=(0.9, 2))), T('base'))])
+add(BY, 22, 'table', 'glass_coffee_table', [
+    ('top', ['table.top'], P), ('shelf', ['table.shelf'], P), ('frame', ['table.frame'], S)],
+    split=[comps('table', T('top', box(z=(0.95, 2))), T('shelf', box(z=(0.4, 0.6)), box(z=(-1, 0.1))), T('frame'))])
+add(BY, 57, 'table', 'table_tennis', [
+    ('top', ['Circle_Circle.001.top'], P), ('net', ['Circle_Circle.001.net'], None, 'panel'),
+    ('legs', ['Circle_Circle.001.legs'], S)],
+    split=[comps('Circle_Circle.001', T('top', None, box(x=(0.9, 2))), T('net', box(x=(0.45, 0.55), z=(0.6, 2))), T('legs'))],
+    note='A game table: the top is the placement surface.')
+add(BY, 54, 'desk', 'simple_desk', [
+    ('top', ['Desk.top'], P), ('sides', ['Desk.sides'], S, 'side'), ('modesty_panel', ['Desk.panel'], None)],
+    split=[faces('Desk', T('top', box(z=(0.93, 2))), T('sides', box(x=(-1, 0.05))), T('sides', box(x=(0.95, 2))), T('panel'))],
+    note='Panel desk with a modesty panel.')
+add(SC, 10, 'table', 'garden_table', [('top', ['mesita_ext2_Cube.012.top'], P), ('base', ['mesita_ext2_Cube.012.base'], S, 'leg')],
+    split=[top_cut('mesita_ext2_Cube.012', 0.855)])
+for cid, name, group in [(26, 'black_table', 'fusta_taula_wood'), (39, 'wooden_table', 'fusta_taula_tipical')]:
+    add(SC, cid, 'table', name, [('top', [group + '.top'], P), ('legs', [group + '.legs'], S)],
+        split=[comps(group, T('top', box(z=(0.85, 2))), T('legs'))])
+add(SC, 33, 'table', 'saloon_coffee_table', [
+    ('top', ['glass2_Cube', 'table2_Cube.001.top'], P), ('shelf', ['table2_Cube.001.shelf'], P),
+    ('drawer', ['table2_Cube.001.drawer'], R), ('frame', ['table2_Cube.001.frame'], S)],
+    split=[comps('table2_Cube.001', T('top', box(z=(0.9, 2))), T('drawer', box(z=(0.62, 0.9), x=(0.3, 0.7))),
+                 T('shelf', box(z=(0.55, 0.62)), box(x=(0.9, 2))), T('frame'))])
+add(SC, 34, 'table', 'half_round_coffee_table', [
+    ('top', ['Circle.000', 'Glass_Circle.001'], P), ('legs', ['Tube.001_Tube.005'], S)])
+add(SC, 38, 'table', 'bistro_table', [
+    ('top', ['taula_rodo_mesa_r_', 'taula_rodo_lateral_me_'], P), ('apron', ['taula_rodo_mesa_recta_'], None),
+    ('legs', ['taula_rodo_metall_taula_rodo_metall_meta.legs'], S), ('rings', ['taula_rodo_metall_taula_rodo_metall_meta.rings'], None, 'stretcher')],
+    split=[comps('taula_rodo_metall_', T('rings', None, box(z=(-1, 0.1))), T('legs'))])
+add(SC, 61, 'table', 'office_table', [
+    ('top', ['woodred_woodred.jpg_.top'], P), ('legs', ['woodred_woodred.jpg_.legs'], S), ('frame', ['alumain_'], None, 'apron')],
+    split=[comps('woodred_woodred.jpg_', T('top', box(z=(0.9, 2))), T('legs'))])
+add(SC, 64, 'table', 'metal_glass_table', [
+    ('top', ['toptable_Cube.001'], P), ('legs', ['potes_table_Cylinder'], S), ('caps', ['potes_table.001_'], None, 'foot')])
+add(SC, 66, 'table', 'glass_office_table', [
+    ('top', ['Cristal_mesaPija_'], P), ('leg_frames', ['Patas_mesaPija_Cube.025.sides'], S, 'leg'),
+    ('crossbar', ['Patas_mesaPija_Cube.025.bar'], None, 'stretcher')],
+    split=[comps('Patas_mesaPija_', T('bar', box(x=(0.3, 0.7))), T('sides'))])
+add(SC, 67, 'table', 'glass_desk_table', [('top', ['mesa_oficina_'], P), ('base', ['soporte_mesa_'], S, 'leg')],
+    note='Catalog "Glass table" (file desk_table): a glass top on four legs, usable from all sides, so a table.')
+add(SC, 72, 'table', 'bar_table', [
+    ('top', ['table_Cube.top'], P), ('legs', ['table_Cube.legs'], S), ('feet', ['table_Cube.feet'], None, 'foot'),
+    ('stretchers', ['table_Cube.stretchers'], None)],
+    split=[comps('table_Cube', T('top', box(z=(0.9, 2))), T('feet', box(z=(-1, 0.03))), T('legs', None, box(z=(0.8, 2))),
+                 T('stretchers'))])
+add(SC, 88, 'table', 'storage_coffee_table', [
+    ('top', ['Living_r_table_mod_', 'glass_plane4_', 'glass_plane_Plane.005'], P),
+    ('boxes', ['box_table4_', 'box_table3_', 'box_table2_', 'box_table1_'], R, 'drawer'),
+    ('legs', ['Living_r_table_Cube.legs'], S), ('aprons', ['Living_r_table_Cube.aprons'], None, 'apron')],
+    split=[comps('Living_r_table_Cube', T('aprons', box(z=(0.65, 2))), T('legs'))],
+    note='Coffee table with four storage trays under glass.')
+add(SC, 91, 'table', 'wood_iron_coffee_table', [
+    ('top', ['glass_Cube', 'woodenframe_'], P), ('legs', ['ironbase_Cylinder.002.legs'], S),
+    ('frame', ['ironbase_Cylinder.002.frame'], None, 'apron')],
+    split=[comps('ironbase_', T('legs', None, box(z=(0.8, 2))), T('frame'))])
+for cid, name, prefix, note in [
+        (93, 'alder_office_desk', 'alder_table', 'Office desk with a cut corner for the user.'),
+        (94, 'pear_office_desk', 'pear_table', 'Office table sold as office furniture, 160 x 80 cm: a desk by the taxonomy.'),
+        (95, 'pear_corner_desk', 'pear_table', 'Office desk with a curved cut-out for the user.'),
+        (96, 'teak_corner_desk', 'teak_table', 'Office desk with a curved cut-out for the user.')]:
+    add(SC, cid, 'desk', name, [('top', [Sel(center=box(z=(0.9, 2)))], P),
+                                ('legs', [Sel()], S)], note=note)
+add(SC, 97, 'table', 'white_kitchen_table', [('top', ['1_1'], P), ('frame', ['2_2.apron'], None, 'apron'), ('legs', ['2_2.legs'], S)],
+    split=[faces('2_2', T('apron', box(z=(0.85, 2))), T('legs'))])
+add(SC, 177, 'table', 'coffee_table_metal', [('top', ['Cube.003_Cube.056'], P), ('leg_frames', ['Cube.004_Cube.057'], S, 'leg')])
+add(SC, 338, 'table', 'round_table', [('top', ['table_Cylinder'], P), ('legs', ['legs_Cube.001'], S)])
+add(SC, 360, 'table', 'children_table', [
+    ('top', ['table_Cube.002.top'], P), ('aprons', ['table_Cube.002.aprons'], None, 'apron'), ('legs', ['table_Cube.002.legs'], S)],
+    split=[comps('table_Cube.002', T('top', None, box(x=(0.8, 2), y=(0.8, 2))), T('aprons', box(z=(0.8, 0.99))), T('legs'))])
+add(SC, 386, 'table', 'rattan_table', [('top', ['table_Cube.001.top'], P), ('body', ['table_Cube.001.base'], S)],
+    split=[top_cut('table_Cube.001', 0.995)], note='A low box table: its top face is the placement surface.')
+add(SC, 290, 'desk', 'dressing_table', [
+    ('top', ['top_Cube.001.top'], P), ('shelf', ['top_Cube.001.shelf'], P),
+    ('riser', ['top_Cube.001.riser'], None, 'panel'), ('mirror', ['top_Cube.001.mirror', 'sweethome3d_window_mirror'], None, 'decoration'),
+    ('drawers', ['top_Cube.001.drawers'], R, 'drawer'), ('legs', ['legs_Cube.004'], S),
+    ('handles', ['handle_Cube.007', 'righthandle_', 'lefthandle_'], H)],
+    split=[comps('top_Cube.001', T('top', box(z=(0.5, 0.58)), box(x=(0.9, 2), z=(-1, 0.03))),
+                 T('shelf', box(z=(0.6, 0.64)), box(z=(-1, 0.03))), T('drawers', box(z=(-1, 0.5))),
+                 T('mirror', box(y=(0.95, 2))), T('riser'))],
+    note='A dressing table: sat at from one side, with drawers: a desk by the taxonomy.')
+add(SC, 193, 'cabinet', 'changing_table', [
+    ('mat', ['Cube.002_Cube.011'], P, 'top'), ('body', ['Cube.001.body'], S), ('handles', ['Cube.001.handles'], H)],
+    split=[comps('Cube.001', T('handles', None, box(x=(-1, 0.05), z=(-1, 0.05))), T('body'))],
+    note='A changing table on a chest of drawers: a cabinet by the taxonomy; the changing mat is the placement.')
