@@ -206,11 +206,14 @@ def build(root, lib, cid, show=False):
         for r in refs:
             if isinstance(r, Sel):
                 hits = [n for n in order if n not in seen and n not in drop and n not in expanded
+                        and (r.name is None or r.name in n)
                         and inside(r.center, norm_box(pieces[n])[0]) and inside(r.extent, norm_box(pieces[n])[1])]
-                assert hits, (name, pn, 'a selector matches nothing')
                 expanded.extend(hits)
             else:
                 expanded.append(r)
+        if not expanded and refs and all(isinstance(r, Sel) and r.optional for r in refs):
+            continue
+        assert expanded, (name, pn, 'the selectors of this part match nothing')
         rs = []
         for r in expanded:
             x = r[1:] if r.startswith('=') else (r if r in pieces else resolve(r, list(pieces), []))

@@ -20,9 +20,11 @@ def box(x=(-1, 2), y=(-1, 2), z=(-1, 2)):
 class Sel:
     """Group references by position (expanded by gen_sh3d.py into explicit names): every
     group (or split piece) not used by an earlier part whose normalised bounding-box centre
-    is in `center` and whose normalised extent is in `extent` (None: anything)."""
-    def __init__(self, center=None, extent=None):
-        self.center, self.extent = center, extent
+    is in `center`, whose normalised extent is in `extent` and whose name contains `name`
+    (None: anything). A part whose references are all optional selectors that match nothing
+    is left out."""
+    def __init__(self, center=None, extent=None, name=None, optional=False):
+        self.center, self.extent, self.name, self.optional = center, extent, name, optional
 
 
 def comps(group, *targets):
@@ -213,6 +215,7 @@ TABLE = {
     dict(symmetry=[['drawer_bottom_left', 'drawer_bottom_right'], ['drawer_middle_left', 'drawer_middle_right'], ['drawer_top_left', 'drawer_top_right']])),
 }
 SKIPPED = {
+ (B0, 148): 'Island extension: a bar overhang meant to be fixed to an island; it does not stand on its own (unstable)',
  (SC, 78): 'Contemporary living room: a room composition of several pieces (cabinets, TV shelf, low unit), not one object',
  (B0, 170): 'Tatami: a floor mat, not a bed (nothing to lie on above the floor); not furniture of any category here',
  (SC, 346): 'Tatami: a floor mat, not a bed; not furniture of any category here',

@@ -559,3 +559,138 @@ add(SC, 193, 'cabinet', 'changing_table', [
     ('mat', ['Cube.002_Cube.011'], P, 'top'), ('body', ['Cube.001.body'], S), ('handles', ['Cube.001.handles'], H)],
     split=[comps('Cube.001', T('handles', None, box(x=(-1, 0.05), z=(-1, 0.05))), T('body'))],
     note='A changing table on a chest of drawers: a cabinet by the taxonomy; the changing mat is the placement.')
+
+# ---------------------------------------------------------------- cabinets, bookcases, shelves
+# Carcass: support; top and counter: placement; doors: unlabelled (no label fits a hinged door);
+# drawers: storage; handles: holding; plinth: support.
+VLAD = {'cabinetBody': ('body', S, 'body'), 'middleCabinetBody': ('body', S, 'body'), 'upperCabinetBody': ('body', S, 'body'),
+        'cabinetShelves': ('shelves', P, 'shelf'), 'counter': ('top', P, 'top'), 'counterBorder': ('top', P, 'top'),
+        'cabinetBaseboard': ('plinth', S, 'base'), 'cabinetHandle': ('handles', H, 'handle'),
+        'upperCabinetHandle': ('handles', H, 'handle')}
+for cid, name, fronts, extra_groups, note in [
+        (144, 'kitchen_drawers_cabinet', 'drawer', [], 'Kitchen base unit with three drawers.'),
+        (145, 'kitchen_glass_door_cabinet', 'door', [], 'Kitchen wall unit with a glass door.'),
+        (146, 'kitchen_oven_tower', 'door', [('oven', [Sel(name='electric_oven')], None, 'decoration')],
+         'Tall kitchen unit with a built-in oven (the oven is unlabelled).'),
+        (153, 'kitchen_lower_cabinet', 'door', [], 'Kitchen base unit with a drawer and a door.'),
+        (154, 'kitchen_corner_cabinet', 'door', [], 'Kitchen corner base unit.'),
+        (166, 'kitchen_hood_cabinet', 'door', [], 'Kitchen wall unit over a range hood (the hood is unlabelled).'),
+        (172, 'kitchen_upper_cabinet', 'door', [], 'Kitchen wall unit.'),
+        (173, 'kitchen_upper_corner_cabinet', 'door', [], 'Kitchen corner wall unit with a glass door and open shelves.')]:
+    # The materials of each unit's one group, in the source's order of first use.
+    MATS = {144: ['cabinetBody', 'cabinetDoor', 'counter', 'cabinetHandle', 'cabinetDoorBorder', 'cabinetBaseboard', 'counterBorder'],
+            145: ['cabinetBody', 'cabinetPane', 'cabinetHandle', 'cabinetDoor', 'cabinetDoorBorder'],
+            146: ['cabinetBody', 'cabinetHandle', 'cabinetDoor', 'cabinetDoorBorder', 'middleCabinetBody', 'upperCabinetBody',
+                  'upperCabinetHandle', 'upperCabinetDoor', 'upperCabinetDoorBorder'],
+            153: ['cabinetBody', 'cabinetDoor', 'counter', 'cabinetHandle', 'cabinetDoorBorder', 'cabinetBaseboard', 'counterBorder'],
+            154: ['cabinetBody', 'cabinetDoor', 'counter', 'cabinetHandle', 'cabinetDoorBorder', 'cabinetBaseboard', 'counterBorder'],
+            166: ['cabinetBody', 'cabinetDoor', 'cabinetHandle', 'hoodPlastic', 'hoodLight', 'hoodMetal', 'hood', 'cabinetDoorBorder'],
+            172: ['cabinetBody', 'cabinetHandle', 'cabinetDoor', 'cabinetDoorBorder'],
+            173: ['cabinetBody', 'cabinetPane', 'cabinetHandle', 'cabinetDoor', 'cabinetDoorBorder', 'cabinetShelves']}[cid]
+    GROUP = {144: 'GC_25H', 145: 'Cube.007_Cube.008', 146: 'Cube.011_Cube.018', 153: 'GC_100L.004', 154: 'Cube.001',
+             166: 'Cube.009', 172: 'Cube.006_Cube.007', 173: 'Cube.014_Cube.013'}[cid]
+    parts, order = {}, []
+    for m in MATS:
+        if m in VLAD:
+            pname, lab, sem_ = VLAD[m]
+        elif m.startswith('hood'):
+            pname, lab, sem_ = 'hood', None, 'decoration'
+        elif fronts == 'drawer':
+            pname, lab, sem_ = 'drawers', R, 'drawer'
+        else:
+            pname, lab, sem_ = 'doors', None, 'door'
+        if pname not in parts:
+            parts[pname] = [[], lab, sem_]; order.append(pname)
+        parts[pname][0].append('%s.%s' % (GROUP, m))
+    add(B0, cid, 'cabinet', name, [(p, parts[p][0], parts[p][1], parts[p][2]) for p in order] + extra_groups,
+        split=[(GROUP, 'material')], note=note + ' One group, split by material.')
+add(B0, 68, 'cabinet', 'sliding_door_wardrobe', [
+    ('body', ['Box_Plane'], S), ('door_left', ['Door.001_Plane.006'], None, 'door'), ('door_right', ['Door.000_Plane.003'], None, 'door'),
+    ('rail', ['Fasteners_Plane.001'], None, 'rail')])
+add(B0, 122, 'cabinet', 'modern_vanity', [
+    ('body', ['Cabinet_Cube.001'], S), ('basin', ['Sink_Sink_Top'], P, 'top'), ('handles', ['Handles_Cylinder.001'], H),
+    ('tap', ['Faucet_Cube', 'Drain_Cylinder.004'], None, 'decoration')])
+add(B0, 165, 'cabinet', 'sink_cabinet', [
+    ('body', ['GC_100L.003_Cube.002'], S), ('sink', ['Cube.002_Cube.003'], R, 'container'),
+    ('tap', ['Cylinder.001', 'sweethome3d_opening_on_hinge_1_Cylinder', 'sweethome3d_opening_on_hinge_2_Cylinder',
+             'sweethome3d_hinge_1_Plane', 'sweethome3d_hinge_2_Plane'], None, 'decoration')],
+    note='Kitchen sink unit: the basin is a container.')
+add(BY, 33, 'cabinet', 'kitchen_drawers_unit', [
+    ('body', [Sel(name='Base-unit-Box')], S), ('top', [Sel(name='Worktop'), Sel(name='Plane.014')], P),
+    ('drawers', [Sel(name='Door-and-Drawers')], R, 'drawer'), ('handles', [Sel(name='Handle'), Sel(name='Sphere')], H)])
+add(BY, 34, 'cabinet', 'kitchen_island', [
+    ('body', [Sel(name='Island-Panel')], S), ('top', [Sel(name='Worktop')], P), ('plinth', [Sel(name='trim')], S, 'base'),
+    ('fronts', [Sel(name='Cube.050')], None, 'door'), ('handles', [Sel(name='Handle')], H)],
+    note='A kitchen island: a base unit with a work top, used from all sides.')
+for cid, name in [(36, 'kitchen_base_unit'), (38, 'kitchen_small_base_unit')]:
+    add(BY, cid, 'cabinet', name, [
+        ('body', [Sel(name='Base-unit-Box')], S), ('top', [Sel(name='Worktop'), Sel(name='Plane.0')], P),
+        ('doors', [Sel(name='Door-and-Drawers')], None, 'door'), ('handles', [Sel(name='Handle')], H)])
+for cid, name in [(39, 'kitchen_small_wall_unit'), (41, 'kitchen_wall_unit'), (70, 'kitchen_glass_wall_unit')]:
+    add(BY, cid, 'cabinet', name, [
+        ('body', [Sel(name='Top-Right-box'), Sel(name='Top-Left-box'), Sel(name='Cube.006_')], S),
+        ('shelves', [Sel(name='Cube.00', extent=box(x=(0.5, 2), z=(-1, 0.05)), optional=True)], P, 'shelf'),
+        ('trims', [Sel(name='trim')], None, 'panel'), ('doors', [Sel(name='Doors')], None, 'door'),
+        ('handles', [Sel(name='Handle')], H)])
+add(BY, 63, 'cabinet', 'wardrobe_drawers', [
+    ('body', ['Wardrobe'], S), ('door_left', ['Anta'], None, 'door'), ('door_right', ['Anta.001'], None, 'door'),
+    ('drawers', ['Drawer', 'Drawer.001'], R), ('handles', [Sel(name='Circle')], H)],
+    symmetry=[['door_left', 'door_right']])
+add(BY, 135, 'cabinet', 'wardrobe_mirror', [
+    ('body', ['Cube_Cube.001', 'Plane'], S), ('shelves', [Sel(name='Plane.00', extent=box(z=(-1, 0.02)))], P, 'shelf'),
+    ('divider', ['Plane.006_Plane.011'], S, 'side'), ('drawer', ['Cube.001_Cube.002'], R),
+    ('rail', ['Cylinder_Cylinder.001'], HG), ('doors', [Sel(name='Cylinder.00'), Sel(name='Plane.00')], None, 'door'),
+    ('mirror', ['sweethome3d_window_mirror'], None, 'decoration')],
+    note='Wardrobe with a clothes rail (hanging), shelves and a drawer.')
+add(BY, 53, 'cabinet', 'safe', [
+    ('body', ['Box_Cube'], R, 'body'), ('door', ['Door_Cube.001'], None), ('handles', [Sel(name='Handle')], H),
+    ('lock', ['Lock_Cylinder.008'], H, 'knob'),
+    ('fittings', [Sel(name='Hinge'), Sel(name='Bar'), Sel(name='Rivet'), Sel(name='Plaque')], None, 'decoration')],
+    note='A safe: a small cabinet closed by a door; its body is the container.')
+add(BY, 75, 'cabinet', 'chest_of_drawers', [('body', ['=Cube'], R, 'body'), ('handles', [Sel(name='Circle')], H)],
+    note='Catalog "Chest": a chest of drawers (six drawers modelled in one body, labelled storage).')
+add(SC, 5, 'cabinet', 'wardrobe_five_doors', [('body', ['wardrobe_Cube.025'], S), ('handles', [Sel(name='tira_armario')], H)],
+    note='The doors are modelled in the body.')
+add(SC, 46, 'cabinet', 'office_filing_cabinet', [
+    ('body', ['oficina_armario_Cube.161.body'], S), ('fronts', ['oficina_armario_Cube.161.fronts'], R, 'drawer'),
+    ('feet', ['oficina_armario_Cube.161.feet'], S, 'foot')],
+    split=[comps('oficina_armario_Cube.161', T('feet', box(z=(-1, 0.05))), T('body', None, box(x=(0.9, 2), z=(0.9, 2))),
+                 T('fronts'))],
+    note='Catalog "Box" (office): a storage wall of drawer and door fronts, a cabinet by the taxonomy.')
+add(SC, 73, 'cabinet', 'bathroom_vanity', [
+    ('body', ['base_Cube.002', 'trav_1_Cube.016', 'trim_Cube.003'], S), ('top', ['marble_Cube.001'], P),
+    ('basin', ['sink_Cube'], R, 'container'), ('shelves', [Sel(name='shelf'), Sel(name='Shelf')], P, 'shelf'),
+    ('doors', ['left_door_cabinet_Cube.021', 'right_door_cabinet_Cube.020'], None, 'door'),
+    ('drawers', [Sel(name='drawer_Cube')], R, 'drawer'), ('handles', [Sel(name='handle')], H),
+    ('legs', ['legs_Cylinder.006'], S, 'foot'),
+    ('mirror', ['mirror_frame_Cube.024', 'g sweethome3d_window_mirror_Cube.025'], None, 'decoration'),
+    ('tap', ['faucet.001_Circle', 'cover.001_Sphere.001'], None, 'decoration')])
+add(SC, 80, 'cabinet', 'double_vanity', [
+    ('body', ['vanitybase_Cube.001', 'woodtape_Cube.002'], S), ('top', ['marble_Circle_marble'], P),
+    ('basins', [Sel(name='sink')], R, 'container'), ('doors', [Sel(name='door')], None, 'door'),
+    ('drawers', [Sel(name='drawer', extent=box(x=(0.1, 2)))], R, 'drawer'),
+    ('handles', [Sel(name='handle'), Sel(name='handtobel')], H),
+    ('mirror', [Sel(name='mirror')], None, 'decoration'),
+    ('taps_and_lights', [Sel()], None, 'decoration')])
+add(SC, 45, 'cabinet', 'office_cabinet', [
+    ('body', ['oficina_armario_Cube.000'], S), ('glass_door', ['glass_Cube'], None, 'door'),
+    ('contents', ['archivadores_Cube.001', 'libros_oficina_Cube.015'], None, 'decoration'),
+    ('handles', ['Handles_oficina_armario_Cube.014'], H)],
+    note='Catalog "Bookcase" (office), but closed by doors over most of its front: a cabinet by the taxonomy.')
+add(SC, 27, 'bookcase', 'dining_room_display', [
+    ('top', ['top_Cube.007'], P), ('shelves', ['shelves_Cube.008'], P, 'shelf'),
+    ('left_unit', ['left_doors_Cube.005'], S, 'body'), ('right_unit', ['right_doors_Cube.002'], S, 'body'),
+    ('low_unit', ['principal_Cube'], R, 'body'), ('glass_doors', [Sel(name='glas')], None, 'door'),
+    ('handles', [Sel(name='handle')], H)],
+    symmetry=[['left_unit', 'right_unit']],
+    note='Catalog "Bookcase": glass-door shelving units around an open niche and shelves.')
+add(BY, 121, 'bookcase', 'bookcase_doors', [
+    ('sides', ['closet_Plane.000.carcass.sides'], S, 'side'), ('boards', ['closet_Plane.000.carcass.boards'], P, 'shelf'),
+    ('doors', ['closet_Plane.000.doors'], None, 'door')],
+    split=[comps('closet_Plane.000', T('carcass', None, box(x=(0.9, 2))), T('doors')),
+           faces('closet_Plane.000.carcass', T('sides', box(x=(-1, 0.025))), T('sides', box(x=(0.975, 2))), T('boards'))],
+    note='Open bookcase with three low doors; the boards (and the back) are one mesh, labelled placement.')
+add(B0, 174, 'shelf', 'open_corner_shelves', [('shelves', ['Cube.012_Cube.010.boards'], P, 'shelf'),
+                                               ('side', ['Cube.012_Cube.010.side'], S)],
+    split=[faces('Cube.012_Cube.010', T('side', box(x=(0.9, 2))), T('boards'))],
+    note='Open end shelves of a kitchen wall: boards on one side panel.')
