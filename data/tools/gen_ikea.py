@@ -127,8 +127,8 @@ TABLE = {
     '1_part1': ('column', S)}, 'Pedestal table.'),
  'table_expedit_0387': ('table', {'0_part0': ('side_panel', S), '1_part1': ('side_panel', S), '4_part4': ('top', P),
     '3_part3': ('back_panel', N), '2_part2': ('shelf', P)}, 'Side table.'),
- 'table_hemnes_0539': ('table', {'0_part0': ('shelf', P), '4_part4': ('shelf', P), '1_part1': ('shelf', P), '7_part7': ('front_panel', N),
-    '5_part5': ('back_panel', N), '6_part6': ('top', P), '3_part3': ('side_panel', S), '2_part2': ('side_panel', S)}, 'Bedside table.'),
+ 'table_hemnes_0539': ('cabinet', {'0_part0': ('shelf', P), '4_part4': ('shelf', P), '1_part1': ('shelf', P), '7_part7': ('front_panel', N),
+    '5_part5': ('back_panel', N), '6_part6': ('top', P), '3_part3': ('side_panel', S), '2_part2': ('side_panel', S)}, 'Bedside table closed by a front panel over its whole front: a cabinet by the taxonomy.'),
  'table_hemnes_0541': ('table', {'0_part0': ('lower_shelf', P), '9_part9': ('drawer_front', R), '8_part8': ('drawer_side', R),
     '6_part6': ('drawer_side', R), '10_part10': ('drawer_bottom', R), '7_part7': ('back_rail', N), '5_part5': ('top', P),
     '4_part4': ('leg', S), '3_part3': ('leg', S), '2_part2': ('leg', S), '1_part1': ('leg', S)}, 'Bedside table with one drawer (four storage parts).'),
@@ -163,7 +163,7 @@ TABLE = {
     'Coffee table with four panel legs (as table_klubbo_0740); 69,002 source triangles, decimated at import.'),
 }
 # Library names that differ from the model name (the category changed by the taxonomy).
-NAMES = {'chair_agne_0007': 'stool_agne_0007', 'chair_agne_0010': 'stool_agne_0010'}
+NAMES = {'chair_agne_0007': 'stool_agne_0007', 'chair_agne_0010': 'stool_agne_0010', 'table_hemnes_0539': 'cabinet_hemnes_0539'}
 # Semantic names that differ from the base's default (model, base) -> semantic.
 SEMANTIC = {('shelf_ivar_0678', 'box'): 'container'}
 # Assemblies with more source triangles than this are decimated to DECIMATE_TO at import.
@@ -216,7 +216,56 @@ def mirror(a, b, c, ext, axis):
             return False
     return True
 
-def annotate(ikea, model):
+# Real size. The assemblies are in simulation units (roughly half to two thirds of the real
+# product, not uniformly), so each is scaled uniformly so that a reference feature gets a
+# standard height: seat tops at 0.45 m (a seat that includes the back: a chair 0.85 m
+# high); table tops at 0.74 m, or 0.45 m when the top is lower than 0.6 times the longest
+# side (coffee and side tables); desk tops at 0.74 m; TV benches 0.5 m high; beds 2.0 m
+# long. Storage without such a feature (bookcase, shelf, cabinet, box) takes the median
+# factor of the others.
+SEAT, CHAIR, TOP, LOW_TOP, TV, BED = 0.45, 0.85, 0.74, 0.45, 0.5, 2.0
+
+
+# Models whose reference is their highest placement surface at this height (a bedside
+# cabinet, standard bedside height).
+TOP_AT = {'table_hemnes_0539': 0.70}
+
+
+def reference_scale(cat, table, bodies, model=None):
+    """The factor from a model's reference feature, or None when it has none."""
+    zlo = min(b['lo'][2] for b in bodies.values())
+    if model in TOP_AT:
+        top = max(bodies[bn]['hi'][2] for bn, (base, lab) in table.items() if lab == 'placement') - zlo
+        return TOP_AT[model] / top
+    zhi = max(b['hi'][2] for b in bodies.values())
+    extent = [max(b['hi'][i] for b in bodies.values()) - min(b['lo'][i] for b in bodies.values()) for i in range(2)]
+    if cat in ('chair', 'stool', 'bench'):
+        seat = max(bodies[bn]['hi'][2] for bn, (base, lab) in table.items() if lab == 'sitting') - zlo
+        if cat == 'chair' and seat > 0.7 * (zhi - zlo):
+            return CHAIR / (zhi - zlo)
+        return SEAT / seat
+    if cat in ('table', 'desk'):
+        top = max(bodies[bn]['hi'][2] for bn, (base, lab) in table.items() if lab == 'placement') - zlo
+        low = cat == 'table' and top < 0.6 * max(extent)
+        return (LOW_TOP if low else TOP) / top
+    if cat == 'tv_bench':
+        return TV / (zhi - zlo)
+    if cat == 'bed':
+        return BED / max(extent)
+    return None
+
+
+def scales(ikea):
+    """model -> uniform scale factor (rounded to 4 decimals)."""
+    found = {}
+    for model, (cat, table, _) in sorted(TABLE.items()):
+        found[model] = reference_scale(cat, table, body_info(ikea, model), model)
+    known = sorted(f for f in found.values() if f is not None)
+    median = known[len(known) // 2] if len(known) % 2 else (known[len(known) // 2 - 1] + known[len(known) // 2]) / 2
+    return {m: round(f if f is not None else median, 4) for m, f in found.items()}
+
+
+def annotate(ikea, model, scale):
     cat, table, notes = TABLE[model]
     bodies = body_info(ikea, model)
     assert set(bodies) == set(table), (model, set(bodies) ^ set(table))
@@ -260,7 +309,7 @@ def annotate(ikea, model):
         return {'name': names[bn], 'label': label, 'semantic': sem(base, cat, SEMANTIC.get((model, base)))}
     out = {'model': model, 'categories': [cat],
            'bodies': {bn: body(bn) for bn in sorted(bodies, key=lambda s: int(s.split('_')[0]))},
-           'symmetry': sym}
+           'symmetry': sym, 'scale': scale}
     tris = sum(b['tris'] for b in bodies.values())
     if tris > DECIMATE_OVER:
         out['max_triangles'] = DECIMATE_TO
@@ -272,8 +321,9 @@ def main():
     outdir = sys.argv[2] if len(sys.argv) > 2 else 'data/annotations/ikea'
     os.makedirs(outdir, exist_ok=True)
     stats = {}
+    factors = scales(ikea)
     for model in sorted(TABLE):
-        ann, tris = annotate(ikea, model)
+        ann, tris = annotate(ikea, model, factors[model])
         with open(os.path.join(outdir, model + '.json'), 'w') as f:
             json.dump(ann, f, indent=1); f.write('\n')
         stats[model] = {'category': ann['categories'][0], 'triangles': tris, 'parts': len(ann['bodies'])}

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Build data/annotations/manifest.json from annotations/ikea_stats.json and
-annotations/sh3d_meta.json (written by gen_ikea.py and gen_sh3d.py). Run from data/."""
+"""Build data/annotations/manifest.json from annotations/ikea_stats.json,
+annotations/sh3d_meta.json and annotations/furniture_bench_meta.json (written by gen_ikea.py,
+gen_sh3d.py and gen_furniture_bench.py). Run from data/."""
 import json
 ik = json.load(open('annotations/ikea_stats.json'))
 sh = json.load(open('annotations/sh3d_meta.json'))
@@ -11,7 +12,8 @@ for model, st in sorted(ik['models'].items()):
                     'name': st.get('name') or (model.lower() if model.startswith(st['category'] + '_') else '%s_%s' % (st['category'], model.lower())),
                     'licence': 'MIT', 'creator': 'CLVR lab @ USC (clvrai/furniture)', 'catalog_name': model,
                     'triangles': st['triangles'], 'parts': st['parts']})
-for m in sh['models']:
+fb = json.load(open('annotations/furniture_bench_meta.json'))
+for m in sh['models'] + fb['models']:
     entries.append({k: m[k] for k in ('source', 'library', 'path', 'annotation', 'category', 'name', 'licence',
                                       'creator', 'catalog_name', 'triangles', 'parts')})
 names = [e['name'] for e in entries]

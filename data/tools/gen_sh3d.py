@@ -22,9 +22,10 @@ from sh3d_wave2 import WAVE2
 
 TABLE.update(WAVE2)
 
-# Shapes with more source triangles than this are decimated to DECIMATE_TO at import.
-DECIMATE_OVER = 40000
-DECIMATE_TO = 20000
+# Shapes with more source triangles than this are decimated to about DECIMATE_TO at import
+# (vertex clustering), to keep the library under about 60 MB.
+DECIMATE_OVER = 20000
+DECIMATE_TO = 12000
 
 
 def resolve(ref, names, splits):

@@ -130,7 +130,10 @@ TABLE = {
  (SC, 30): ('chair', 'chair4', [('cushion', ['coixi_cadira'], T), ('frame', ['fusta_taula'], S)], {}),
  (SC, 62): ('chair', 'tubular_chair', [('shell', ['chair_back'], T), ('frame', ['chair_sop'], S)], dict(note='The shell is seat plus back.')),
  (SC, 126): ('chair', 'baby_high_chair', [('seat', ['Cube.002'], T), ('frame', ['Cube.001'], S), ('tray', ['Cube'], P)], {}),
- (SC, 71): ('chair', 'bar_chair', [('seat_frame', ['wood_stool'], T), ('back', ['stool_support'], L), ('foot_rest', ['stool_link'], N)], {}),
+ (SC, 71): ('chair', 'bar_chair', [('seat', ['wood_stool.seat'], T), ('legs', ['wood_stool.legs'], S), ('back', ['stool_support'], L),
+    ('foot_rest', ['stool_link'], N)],
+    dict(split=[('wood_stool', 'faces', [('seat', [[-1, -1, 0.655], [2, 2, 2]], None), ('legs', None, None)])],
+         note='The seat and its legs are one group, cut below the seat board.')),
  (SC, 84): ('desk', 'kids_wooden_desk', [('desk_body', ['table_Cube'], P), ('pull_out_board', ['suf_'], P), ('guide', ['guide_'], N),
     ('runner_wheels', ['little_wheel.001', 'little_wheel_'], N), ('drawer_upper', ['Cube.001'], R), ('drawer_lower', ['Cube.002'], R),
     ('handle_upper', ['Plane_Plane'], H), ('handle_lower', ['Plane.001'], H), ('wheel_support', ['wheel_support'], N)], {}),
@@ -220,7 +223,5 @@ SKIPPED = {
  (B0, 170): 'Tatami: a floor mat, not a bed (nothing to lie on above the floor); not furniture of any category here',
  (SC, 346): 'Tatami: a floor mat, not a bed; not furniture of any category here',
  (BY, 17): 'Chair with cushion (Jay-Artist): its front legs end 9 mm above the floor, so it does not stand (unstable)',
- (BY, 66): 'Wheelchair: 44 groups (> 40 parts)',
- (B0, 159): 'Piano bench: one group of 19k triangles (no parts)',
 }
 

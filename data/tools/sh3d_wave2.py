@@ -93,8 +93,8 @@ add(B0, 37, 'chair', 'relax_chair', [
     ('back', ['lehatko.polstrovani_Mesh.back', 'pricky_Circle.back'], L),
     ('headrest', ['lehatko.podhlavnik_Cylinder'], L, 'cushion'),
     ('frame', ['ram.lehatko002_BezierCurve.001', 'ram.lehatko001_BezierCurve'], S), ('base', ['ram.nohy_ram'], S)],
-    split=[faces('lehatko.polstrovani_Mesh', T('back', box(y=(0.6175, 2))), T('seat')),
-           comps('pricky_Circle', T('back', box(y=(0.6175, 2))), T('seat'))],
+    split=[faces('lehatko.polstrovani_Mesh', T('back', box(y=(0.619, 2))), T('seat')),
+           comps('pricky_Circle', T('back', box(y=(0.619, 2))), T('seat'))],
     note='Chaise longue (reclining chair for one): the pad and its rungs are cut into seat and back.')
 add(B0, 65, 'chair', 'deck_chair', [
     ('sling', ['Chair.002_Group1.002.sling'], SIT, 'seat'), ('frame', ['Chair.002_Group1.002.frame'], S)],
@@ -125,7 +125,7 @@ add(B0, 139, 'chair', 'winchester_armchair', [
     ('feet', ['Circle.006_Circle.007', 'Circle.005_Circle.006', 'Circle.004_Circle.005', 'Circle.003_Circle.004'], S, 'leg'),
     ('buttons', ['Sphere', 'Circle.buttons'], None, 'decoration')],
     split=[comps('Circle', T('shell', None, box(x=(0.5, 2))), T('buttons')),
-           faces('Circle.shell', T('arms', box(x=(-1, 0.17))), T('arms', box(x=(0.83, 2))), T('back'))],
+           faces('Circle.shell', T('arms', box(x=(-1, 0.1715))), T('arms', box(x=(0.83, 2))), T('back'))],
     note='Chesterfield armchair: back and arms are one buttoned shell, cut at the arms.')
 add(BY, 16, 'chair', 'sun_lounger', [
     ('seat', ['Chair_Circle.seat'], SIT), ('back', ['Chair_Circle.back'], L), ('legs', ['Chair_Circle.legs'], S),
@@ -144,13 +144,13 @@ add(BY, 87, 'chair', 'tub_armchair', [
     ('feet', ['Armchair.feet'], S, 'leg')],
     split=[comps('Armchair', T('body', None, box(x=(0.5, 2))), T('feet')),
            faces('Armchair.body', T('back', box(y=(0.7, 2), z=(0.455, 2))), T('arms', box(x=(-1, 0.1805), z=(0.305, 2))),
-                 T('arms', box(x=(0.82, 2), z=(0.305, 2))), T('seat'))],
+                 T('arms', box(x=(0.8195, 2), z=(0.305, 2))), T('seat'))],
     note='One upholstered body: back and arms are cut from the seat by position.')
 add(BY, 95, 'chair', 'fotel_armchair', [
     ('seat', ['Cube.cushion'], SIT, 'cushion'), ('back', ['Cube.shell.back'], L), ('arms', ['Cube.shell.arms'], H, 'arm'),
     ('legs', ['Cylinder'], S)],
     split=[comps('Cube', T('cushion', box(z=(-1, 0.52))), T('shell')),
-           faces('Cube.shell', T('back', box(x=(0.15, 0.85), y=(0.62, 2))), T('arms'))])
+           faces('Cube.shell', T('back', box(x=(0.15, 0.8515), y=(0.62, 2))), T('arms'))])
 add(BY, 111, 'chair', 'class_seat', [
     ('seat', ['Cube.seat'], SIT), ('back', ['Cube.back'], L), ('tablet', ['Cube.tablet'], P, 'tray'),
     ('frame', ['Cube.frame'], S)],
@@ -292,7 +292,7 @@ add(SC, 37, 'sofa', 'simple_sofa', [
     ('seat', ['coj_grandes_Cube.003.seat'], SIT, 'cushion'), ('back', ['coj_grandes_Cube.003.back'], L, 'cushion'), ('pillows', ['cojin1_Cube.004', 'cojin2_Cube.005'], None, 'cushion'),
     ('base', ['base_sofa_Cube.002'], S, 'frame'),
     ('legs', ['pata_Cube.006', 'pata.001_Cube.007', 'pata.002_Cube.009', 'pata.003_Cube.010'], S)],
-    split=[faces('coj_grandes_Cube.003', T('back', box(y=(0.65, 2), z=(0.5, 2))), T('seat'))])
+    split=[faces('coj_grandes_Cube.003', T('back', box(y=(0.65, 2), z=(0.505, 2))), T('seat'))])
 for cid, name, legs, pillows, cushions in [
         (74, 'beige_sofa_2seats', ['leg1.001', 'leg2.001', 'leg3.001', 'leg4.001'],
          ['cushion_dark.001', 'cushion_clear2.001'],
@@ -316,7 +316,7 @@ add(SC, 86, 'sofa', 'leather_sofa', [
     ('arms', ['sofa_bse_Cube.arms'], H, 'arm'), ('base', ['sofa_bse_Cube.base'], S),
     ('tacks', ['tack2.049_', 'tack2.046_', 'tack2.048_', 'tack2.047_', 'tack2.050_'], None, 'decoration'),
     ('legs', ['cubeleg4_', 'cubeleg2_', 'cubeleg1_', 'cubeleg3_'], S)],
-    split=[faces('sofa_bse_Cube', T('arms', box(x=(-1, 0.105), z=(0.305, 2))), T('arms', box(x=(0.895, 2), z=(0.305, 2))), T('base'))])
+    split=[faces('sofa_bse_Cube', T('arms', box(x=(-1, 0.1062), z=(0.305, 2))), T('arms', box(x=(0.8931, 2), z=(0.305, 2))), T('base'))])
 add(SC, 125, 'sofa', 'white_beige_sofa', [
     ('seat', ['cushion_base2_', 'cushion_base3_'], SIT, 'cushion'), ('back', ['cushion_base5_', 'cushion_base6_'], L, 'cushion'),
     ('arm_left', ['cushion_base_Cube'], H, 'arm'), ('arm_right', ['cushion_base4_'], H, 'arm'),
@@ -688,9 +688,107 @@ add(BY, 121, 'bookcase', 'bookcase_doors', [
     ('sides', ['closet_Plane.000.carcass.sides'], S, 'side'), ('boards', ['closet_Plane.000.carcass.boards'], P, 'shelf'),
     ('doors', ['closet_Plane.000.doors'], None, 'door')],
     split=[comps('closet_Plane.000', T('carcass', None, box(x=(0.9, 2))), T('doors')),
-           faces('closet_Plane.000.carcass', T('sides', box(x=(-1, 0.025))), T('sides', box(x=(0.975, 2))), T('boards'))],
+           faces('closet_Plane.000.carcass', T('sides', box(x=(-1, 0.0255))), T('sides', box(x=(0.9745, 2))), T('boards'))],
     note='Open bookcase with three low doors; the boards (and the back) are one mesh, labelled placement.')
 add(B0, 174, 'shelf', 'open_corner_shelves', [('shelves', ['Cube.012_Cube.010.boards'], P, 'shelf'),
                                                ('side', ['Cube.012_Cube.010.side'], S)],
     split=[faces('Cube.012_Cube.010', T('side', box(x=(0.9, 2))), T('boards'))],
     note='Open end shelves of a kitchen wall: boards on one side panel.')
+
+# ---------------------------------------------------------------- stools and benches
+add(B0, 45, 'chair', 'bar_stool_with_back', [
+    ('seat', ['Stoll1.001_Cylinder.seat'], SIT), ('back', ['Stoll1.001_Cylinder.back'], L),
+    ('foot_ring', ['Stoll1.001_Cylinder.ring'], None, 'footrest'), ('frame', ['Stoll1.001_Cylinder.frame'], S, 'leg')],
+    split=[comps('Stoll1.001_Cylinder', T('back', box(z=(0.8, 2))), T('seat', box(z=(0.7, 0.8)), box(z=(-1, 0.05))),
+                 T('ring', box(z=(0.15, 0.25)), box(z=(-1, 0.05))), T('frame'))],
+    note='Catalog "Stool", but it has a back rest: a (bar) chair by the taxonomy.')
+add(B0, 168, 'stool', 'bar_stool', [
+    ('seat', ['Cube.028_Cube.029.seat'], SIT), ('legs', ['Cube.028_Cube.029.legs'], S),
+    ('rungs', ['Cube.028_Cube.029.rungs'], None, 'stretcher')],
+    split=[comps('Cube.028_Cube.029', T('seat', box(z=(0.9, 2))), T('legs', None, box(z=(0.5, 2))), T('rungs'))])
+add(BY, 28, 'stool', 'green_stool', [
+    ('seat', ['Circle.001.seat'], SIT), ('legs', ['Circle.001.legs'], S), ('feet', ['Circle.001.feet'], None, 'foot')],
+    split=[comps('Circle.001', T('seat', box(z=(0.85, 2))), T('feet', box(z=(-1, 0.05))), T('legs'))])
+add(SC, 145, 'stool', 'pouf', [('seat', ['Sphere.seat'], SIT), ('base', ['Sphere.base'], S)],
+    split=[faces('Sphere', T('seat', box(z=(0.505, 2))), T('base'))],
+    note='A bean-bag pouf: a seat for one without a back (a stool by the taxonomy); cut at half height into seat and base.')
+add(B0, 159, 'bench', 'piano_bench', [
+    ('seat', ['Piano_Bench_Piano_Bench_Mesh.seat'], SIT), ('buttons', ['Piano_Bench_Piano_Bench_Mesh.buttons'], None, 'decoration'),
+    ('frame', ['Piano_Bench_Piano_Bench_Mesh.frame'], S, 'leg')],
+    split=[comps('Piano_Bench_Piano_Bench_Mesh', T('seat', box(z=(0.8, 2)), box(x=(0.5, 2))),
+                 T('buttons', box(z=(0.9, 2)), box(x=(-1, 0.05))), T('frame'))],
+    note='One group of 19k triangles: the cushioned seat, its buttons and the frame are components.')
+add(BY, 86, 'bench', 'abdominal_bench', [
+    ('pads', ['Cube.031_Cube.047', 'Cube.032_Cube.048'], SIT, 'seat'),
+    ('foot_rollers', ['Cylinder.121_Cylinder.141', 'Cylinder.122_Cylinder.142'], None, 'footrest'),
+    ('handles', ['Cylinder.120_Cylinder.140', 'Cylinder.119_Cylinder.139'], H), ('base', ['Cube.025_Cube.041'], S),
+    ('frame', [Sel()], S)],
+    note='A training bench (a long backless seat): the pads are the seat.')
+
+# ---------------------------------------------------------------- boxes, baskets, vases
+add(B0, 71, 'box', 'ammo_box', [('box', ['amobox_Cube.001.body'], R, 'body'), ('lid', ['amobox_Cube.001.lid'], None)],
+    split=[faces('amobox_Cube.001', T('lid', box(z=(0.805, 2))), T('body'))])
+add(B0, 72, 'box', 'barrel', [('body', ['Cylinder.staves'], R), ('hoops', ['Cylinder.hoops'], None, 'decoration')],
+    split=[comps('Cylinder', T('staves', None, box(z=(0.9, 2))), T('hoops'))],
+    note='A barrel: a closed container (a box by the taxonomy).')
+add(B0, 73, 'box', 'crate', [('walls', ['Cube.001_Cube.012.walls'], R, 'side'), ('bottom', ['Cube.001_Cube.012.bottom'], R, 'base'),
+                             ('runners', ['Cube.001_Cube.012.runners'], S, 'foot')],
+    split=[comps('Cube.001_Cube.012', T('runners', box(z=(-1, 0.03))), T('bottom', box(z=(-1, 0.1))), T('walls'))])
+add(B0, 105, 'box', 'plastic_box', [('box', ['Box_Mesh.body'], R, 'body'), ('handles', ['Box_Mesh.handles'], H)],
+    split=[comps('Box_Mesh', T('body', None, box(x=(0.9, 2))), T('handles', box(z=(0.505, 0.8))), T('body'))])
+add(BY, 73, 'box', 'bread_box', [('box', ['panera_Cylinder.002'], R, 'body'),
+                                 ('bread', ['Sphere.002', 'Sphere.004', 'Sphere.003'], None, 'decoration')])
+add(SC, 174, 'box', 'cardboard_box', [('box', ['Cube_Cube.001'], R, 'body'), ('tape', ['Plane.001', '=Plane'], None, 'decoration')])
+add(SC, 180, 'box', 'open_cardboard_box', [('box', ['Cube_Cube.001.body'], R, 'body'), ('flaps', ['Cube_Cube.001.flaps'], None, 'lid'),
+                                           ('tape', ['Plane.001'], None, 'decoration')],
+    split=[faces('Cube_Cube.001', T('flaps', box(z=(0.72, 2))), T('body'))])
+add(B0, 98, 'cabinet', 'locker', [
+    ('body', ['Cube.mainLockerBody'], R, 'body'), ('lock', ['Cube.LockHousing'], H, 'handle'), ('trim', ['Cube.Material'], None, 'decoration')],
+    split=[('Cube', 'material')], note='A small locker: a cabinet closed by a door (modelled in the body).')
+add(B0, 115, 'basket', 'waste_basket', [('bin', ['Cylinder.004.body'], R, 'container'), ('rim', ['Cylinder.004.rim'], H, 'handle')],
+    split=[faces('Cylinder.004', T('rim', box(z=(0.805, 2))), T('body'))],
+    note='A waste-paper basket: an open container; its slotted rim is gripped to carry it.')
+add(B0, 17, 'vase', 'flower_box', [
+    ('box', ['Cube.309_Cube.303.Blumenkasten', 'Cube.309_Cube.303.Window_Frame_Dark'], R, 'container'),
+    ('soil', ['Cube.309_Cube.303.Erde'], None, 'decoration'),
+    ('flowers', ['Cube.309_Cube.303.Blume_Weiss', 'Cube.309_Cube.303.Blume_Staub', 'Cube.309_Cube.303.Blume_Dotter',
+                 'Cube.309_Cube.303.Blume_Blatt'], None, 'decoration')],
+    split=[('Cube.309_Cube.303', 'material')], note='A window flower box (a planter: a vase by the taxonomy); 60,886 source triangles.')
+add(B0, 160, 'vase', 'plant_box', [
+    ('box', ['Cube.001', 'Cube.002'], R, 'container'), ('feet', ['Cube.003', '=Cube'], S, 'leg'),
+    ('soil', ['Cube.004'], None, 'decoration'), ('plant', ['Sapling_objArch310.000'], None, 'decoration')],
+    note='A planter on two legs (a vase by the taxonomy).')
+add(BY, 83, 'vase', 'utensils_pot', [('pot', ['bol.001_Circle.018_Material.007'], R, 'container'),
+                                     ('utensils', ['Cube.002_Cube.032_Material.023', 'Cube_Cube.031_Material.023'], None, 'decoration')])
+
+# ---------------------------------------------------------------- racks and hangers
+add(B0, 59, 'drying_rack', 'towel_rail', [('rail', ['towel_bar_Cube.016'], HG), ('towel', ['towel_beneath_window_Plane.013'], None, 'decoration')],
+    note='A wall towel rail (a drying rack by the taxonomy).')
+add(SC, 51, 'drying_rack', 'towel_rack', [('rack', ['A_estanteria_metal_Cylinder.003'], HG, 'rail'),
+                                          ('towel', ['A_toalla_blanc_Mesh'], None, 'decoration')],
+    note='A wall towel rack: it stands only against a wall.')
+add(SC, 190, 'hanger', 'wall_hanger', [('hooks', ['Cube_Cube.001.hangers'], HG, 'hook'), ('base', ['Cube_Cube.001.white-base'], S)],
+    split=[('Cube_Cube.001', 'material')], note='A wall strip with four hooks.')
+add(BY, 67, 'hanger', 'wire_coat_hanger', [('hook', ['coathanger.hook'], HG), ('bar', ['coathanger.body'], HG, 'rail')],
+    split=[faces('coathanger', T('hook', box(z=(0.705, 2))), T('body'))], note='A wire coat hanger: the hook and the shoulders both hang.')
+
+# ---------------------------------------------------------------- rolling and rocking
+add(BY, 66, 'wheelchair', 'wheelchair', [
+    ('seat', ['22_22'], SIT), ('back', ['21_21'], L), ('push_handles', ['37_37', '38_38'], H, 'handle'),
+    ('wheels', ['%d_%d' % (k, k) for k in range(1, 21)], RO, 'wheel'),
+    ('castors', ['%d_%d' % (k, k) for k in range(29, 35)], RO, 'wheel'),
+    ('frame', ['%d_%d' % (k, k) for k in [23, 24, 25, 26, 27, 28, 35, 36, 39, 40, 41, 42, 43, 44]], S)],
+    note='44 groups merged into seat, back, push handles, two wheels with their spokes, castors and frame.')
+add(B0, 123, 'rocking_chair', 'spring_rider', [
+    ('body', ['Motorbike.red', 'Motorbike.blue'], SIT, 'seat'), ('handles', ['Motorbike.yellow'], H, 'handle'),
+    ('spring', ['Motorbike.grey2', 'Motorbike.grey3'], RK, 'rocker'), ('base', ['Motorbike.darkGrey'], S)],
+    split=[('Motorbike', 'material')],
+    note='Catalog "Motorbike": a playground spring rider shaped as a motorbike; the spring rocks it (filed under rocking_chair, as the rocking horse).')
+add(SC, 373, 'bed', 'hammock', [
+    ('net', ['Plane.001_Plane.002'], P, 'mattress'), ('spreaders', ['=Plane', 'Plane.002_Plane.004'], None, 'frame'),
+    ('ropes', [Sel(name='chain'), Sel(name='hooks')], HG, 'rail'), ('stand', ['wood_Circle'], S, 'frame')],
+    note='A hammock on its stand: a surface to lie on (a bed by the taxonomy); the ropes and hooks hang it.')
+add(BY, 118, 'desk', 'workbench', [
+    ('top', ['Top_Cube', 'Top.001_Cube.018'], P), ('shelf', ['Top.002_Cube.017'], P), ('pegboard', ['Pegboard_Cube.016'], HG, 'panel'),
+    ('frame', [Sel()], S)],
+    note='A workbench with a pegboard: a work top used from one side (a desk by the taxonomy); tools hang on the pegboard.')

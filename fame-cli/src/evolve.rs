@@ -24,7 +24,15 @@ pub(crate) struct TrainArgs {
     /// Where to write the knowledge base (JSON).
     #[arg(short, long, value_name = "MODEL")]
     out: PathBuf,
+    /// Categories with fewer shapes get no model (the default knowledge base is trained
+    /// with this default).
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MIN_SHAPES)]
+    min_shapes: usize,
 }
+
+/// The fewest shapes a category needs for a model in the default knowledge base: fewer
+/// shapes than this are listed as modelless rather than trained on.
+pub(crate) const DEFAULT_MIN_SHAPES: usize = 6;
 
 /// Arguments of `fame evolve`.
 #[derive(Args, Debug)]
@@ -119,7 +127,11 @@ pub(crate) fn train(args: &TrainArgs, data: &DataDir, json: bool) -> CliResult {
         .collect::<Result<_, _>>()?;
     let started = Instant::now();
     let spinner = crate::progress::spinner(&format!("training on {} shapes", shapes.len()), json);
-    let trained = KnowledgeBase::train(&shapes, &TrainParams::default());
+    let params = TrainParams {
+        min_shapes: args.min_shapes,
+        ..TrainParams::default()
+    };
+    let trained = KnowledgeBase::train(&shapes, &params);
     spinner.finish_and_clear();
     let (kb, report) = trained?;
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -141,6 +153,24 @@ pub(crate) fn train(args: &TrainArgs, data: &DataDir, json: bool) -> CliResult {
             println!(
                 "{:<16} {:>5} {:>5} {:>12.3} {:>12.3}",
                 r.category, r.n_in, r.n_out, r.auc_learned, r.auc_uniform
+            );
+        }
+        let mut counts: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
+        for shape in &shapes {
+            if let Some(category) = shape.categories.first() {
+                *counts.entry(category.as_str()).or_default() += 1;
+            }
+        }
+        let few: Vec<String> = counts
+            .iter()
+            .filter(|(_, n)| **n < args.min_shapes)
+            .map(|(c, n)| format!("{c} ({n})"))
+            .collect();
+        if !few.is_empty() {
+            println!(
+                "no model for categories with fewer than {} shapes: {}",
+                args.min_shapes,
+                few.join(", ")
             );
         }
         println!(

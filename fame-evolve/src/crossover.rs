@@ -869,7 +869,7 @@ mod tests {
     #[test]
     fn within_agrees_with_the_exact_mesh_distance() {
         let shapes: Vec<Shape> = [
-            ("chair", "chair_agne_0007"),
+            ("chair", "chair_balser_0115"),
             ("shelf", "shelf_shelves"),
             ("handcart", "handcart_wheelbarrow"),
             ("table", "table_lack_0825"),

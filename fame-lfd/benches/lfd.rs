@@ -1,5 +1,5 @@
 //! Benchmarks: the descriptor of a real IKEA mesh and of the 35k-triangle library chair
-//! `chair_agne_0007` (the size of an evolved offspring), one distance (single thread), the
+//! `stool_agne_0007` (the size of an evolved offspring), one distance (single thread), the
 //! distance matrix of 100 shapes of the shipped library, and farthest-point selection of
 //! half of them through the matrix and with capped distances.
 //!
@@ -63,10 +63,10 @@ fn bench(c: &mut Criterion) {
         b.iter(|| LightFieldDescriptor::from_shape(black_box(&chair)))
     });
     let agne =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data/library/chair/chair_agne_0007.glb");
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data/library/stool/stool_agne_0007.glb");
     match fame_geom::io::read_glb(&agne) {
         Ok(shape) => {
-            g.bench_function("chair_agne_0007", |b| {
+            g.bench_function("stool_agne_0007", |b| {
                 b.iter(|| LightFieldDescriptor::from_shape(black_box(&shape)))
             });
         }

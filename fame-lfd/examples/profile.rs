@@ -12,7 +12,7 @@
 //! to use instead of the IKEA chair, for example the 35k-triangle library chair:
 //!
 //! ```sh
-//! target/release/examples/profile desc 20 data/library/chair/chair_agne_0007.glb
+//! target/release/examples/profile desc 20 data/library/stool/stool_agne_0007.glb
 //! ```
 
 use fame_geom::testutil::{box_chair, box_table};

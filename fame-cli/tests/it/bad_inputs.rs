@@ -206,16 +206,16 @@ fn tolerable_inputs_are_accepted_in_the_canonical_frame() {
 #[test]
 fn a_population_of_one_shape_is_a_user_error() {
     let data = tempfile::tempdir().unwrap();
-    std::fs::create_dir_all(data.path().join("library/chair")).unwrap();
+    std::fs::create_dir_all(data.path().join("library/stool")).unwrap();
     std::fs::create_dir_all(data.path().join("populations")).unwrap();
     std::fs::copy(
-        crate::root().join("data/library/chair/chair_agne_0007.glb"),
-        data.path().join("library/chair/chair_agne_0007.glb"),
+        crate::root().join("data/library/stool/stool_agne_0007.glb"),
+        data.path().join("library/stool/stool_agne_0007.glb"),
     )
     .unwrap();
     std::fs::write(
         data.path().join("populations/one.json"),
-        r#"{"shapes": ["chair_agne_0007"]}"#,
+        r#"{"shapes": ["stool_agne_0007"]}"#,
     )
     .unwrap();
     let out = data.path().join("out");

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde_json::{Value, json};
 
-const CHAIR: &str = "data/library/chair/chair_agne_0007.glb";
+const CHAIR: &str = "data/library/stool/stool_agne_0007.glb";
 const TABLE: &str = "data/library/table/table_lack_0825.glb";
 
 /// Asserts a user error: exit code 1, one line on stderr starting `error:`, nothing on
@@ -197,7 +197,7 @@ fn export_of_shapes_and_bad_exports_leave_nothing_behind() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{stderr}");
-    let chair = fame_geom::io::read_glb(&out.join("chair_agne_0007.glb")).unwrap();
+    let chair = fame_geom::io::read_glb(&out.join("stool_agne_0007.glb")).unwrap();
     assert_eq!(
         chair,
         fame_geom::io::read_glb(&crate::root().join(CHAIR)).unwrap()
@@ -461,7 +461,7 @@ fn import_with_one_bad_source_writes_nothing() {
 #[test]
 fn import_predicts_labels_of_unlabelled_parts() {
     let dir = tempfile::tempdir().unwrap();
-    let library = crate::root().join("data/library/chair/chair_agne_0007.glb");
+    let library = crate::root().join("data/library/stool/stool_agne_0007.glb");
     let original = fame_geom::io::read_glb(&library).unwrap();
     let mut bare = original.clone();
     for part in &mut bare.parts {

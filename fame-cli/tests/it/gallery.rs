@@ -31,7 +31,7 @@ impl Fitness for Margin {
 fn parents() -> Vec<Shape> {
     let library = crate::root().join("data/library");
     [
-        "chair/chair_agne_0007.glb",
+        "chair/chair_balser_0115.glb",
         "shelf/shelf_shelves.glb",
         "handcart/handcart_wheelbarrow.glb",
         "table/table_lack_0825.glb",

@@ -2,53 +2,73 @@
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
+use std::sync::OnceLock;
 
 use fame_geom::{Shape, StabilityParams, io};
 use fame_graph::RelationGraph;
+use rayon::prelude::*;
 
 /// Shapes that are not statically stable on their own, with the reason.
-const KNOWN_UNSTABLE: &[(&str, &str)] = &[(
-    "shelf_liden_0922",
-    "a wall shelf: its boards reach far in front of the two columns, so it stands only against a wall",
-)];
+const KNOWN_UNSTABLE: &[(&str, &str)] = &[
+    (
+        "shelf_liden_0922",
+        "a wall shelf: its boards reach far in front of the two columns, so it stands only against a wall",
+    ),
+    (
+        "shelf_ivar_0678",
+        "a wall column with five boxes hung on one side: it stands only against a wall",
+    ),
+    (
+        "drying_rack_towel_rack",
+        "a wall towel rack: its rails reach out from a wall plate",
+    ),
+    ("hanger_wall_hanger", "a strip of hooks screwed to a wall"),
+];
 
 /// Shapes whose relation graph is not connected, with the reason.
 const KNOWN_DISCONNECTED: &[(&str, &str)] = &[];
 
-fn library_files() -> Vec<PathBuf> {
-    let mut files = Vec::new();
-    let library = crate::root().join("data/library");
-    for category in std::fs::read_dir(&library).expect("data/library exists") {
-        let category = category.unwrap().path();
-        if category.is_dir() {
-            for file in std::fs::read_dir(&category).unwrap() {
-                let file = file.unwrap().path();
-                if file.extension().is_some_and(|e| e == "glb") {
-                    files.push(file);
-                }
-            }
-        }
-    }
-    files.sort();
-    files
+fn library_files() -> &'static [PathBuf] {
+    static FILES: OnceLock<Vec<PathBuf>> = OnceLock::new();
+    FILES.get_or_init(|| {
+        io::find_glb_files(&crate::root().join("data/library")).expect("data/library exists")
+    })
 }
 
-fn load_library() -> Vec<(PathBuf, Shape)> {
-    library_files()
-        .into_iter()
-        .map(|f| {
-            let shape = io::read_glb(&f).unwrap_or_else(|e| panic!("{e}"));
-            (f, shape)
-        })
-        .collect()
+/// Every library shape, read once for all the tests here (in parallel: the library is large).
+fn load_library() -> &'static [(PathBuf, Shape)] {
+    static SHAPES: OnceLock<Vec<(PathBuf, Shape)>> = OnceLock::new();
+    SHAPES.get_or_init(|| {
+        library_files()
+            .par_iter()
+            .map(|f| {
+                let shape = io::read_glb(f).unwrap_or_else(|e| panic!("{e}"));
+                (f.clone(), shape)
+            })
+            .collect()
+    })
 }
 
 #[test]
 fn every_library_shape_is_upright_stable_connected_and_labelled() {
     let shapes = load_library();
-    assert!(shapes.len() >= 100, "{} shapes", shapes.len());
+    assert!(shapes.len() >= 290, "{} shapes", shapes.len());
+    let problems: Vec<String> = shapes
+        .par_iter()
+        .flat_map(|(file, shape)| check_shape(file, shape))
+        .collect();
+    assert!(
+        problems.is_empty(),
+        "{} problems:\n{}",
+        problems.len(),
+        problems.join("\n")
+    );
+}
+
+/// What is wrong with one library shape (nothing, for a good one).
+fn check_shape(file: &std::path::Path, shape: &Shape) -> Vec<String> {
     let mut problems = Vec::new();
-    for (file, shape) in &shapes {
+    {
         let category_dir = file
             .parent()
             .unwrap()
@@ -122,13 +142,17 @@ fn every_library_shape_is_upright_stable_connected_and_labelled() {
                 }
             }
         }
+        // Every part has a semantic name (the point clouds for segmentation need them).
+        for part in &shape.parts {
+            if part.semantic.is_none() {
+                problems.push(format!(
+                    "{}: part {:?} has no semantic name",
+                    shape.name, part.name
+                ));
+            }
+        }
     }
-    assert!(
-        problems.is_empty(),
-        "{} problems:\n{}",
-        problems.len(),
-        problems.join("\n")
-    );
+    problems
 }
 
 #[test]
@@ -138,9 +162,26 @@ fn library_covers_the_categories_the_issue_asks_for() {
         *counts.entry(shape.categories[0].to_string()).or_default() += 1;
     }
     eprintln!("library categories: {counts:?}");
-    assert!(counts.len() >= 12, "{counts:?}");
-    for category in ["chair", "table", "desk", "bookcase", "cabinet"] {
-        assert!(counts[category] >= 6, "{category}: {}", counts[category]);
+    let total: usize = counts.values().sum();
+    assert!(total >= 290, "{total} shapes");
+    // The issue's targets where the allowed sources reach them (data/annotations/README.md
+    // lists what is short and why): chair 40, table 30, and 15 in the core categories.
+    let at_least = [
+        ("chair", 40),
+        ("table", 30),
+        ("desk", 15),
+        ("bookcase", 15),
+        ("cabinet", 15),
+        ("bed", 15),
+        ("sofa", 15),
+        ("box", 6),
+        ("vase", 6),
+        ("stool", 6),
+        ("bench", 6),
+    ];
+    for (category, n) in at_least {
+        let have = counts.get(category).copied().unwrap_or(0);
+        assert!(have >= n, "{category}: {have} shapes, want at least {n}");
     }
 }
 
@@ -153,6 +194,8 @@ fn manifest_readme_and_library_agree() {
     let readme = std::fs::read_to_string(crate::root().join("data/library/README.md")).unwrap();
     let files = library_files();
     assert_eq!(manifest.len(), files.len());
+    let attribution =
+        std::fs::read_to_string(crate::root().join("data/LICENSES/ATTRIBUTION.md")).unwrap();
     for entry in &manifest {
         let name = entry["name"].as_str().unwrap();
         let category = entry["category"].as_str().unwrap();
@@ -171,9 +214,6 @@ fn manifest_readme_and_library_agree() {
             "{name}: licence {licence}"
         );
         if licence == "CC-BY-3.0" {
-            let attribution =
-                std::fs::read_to_string(crate::root().join("data/LICENSES/ATTRIBUTION.md"))
-                    .unwrap();
             assert!(
                 attribution.contains(name) || attribution.contains(entry["path"].as_str().unwrap()),
                 "{name}: not credited"
@@ -202,43 +242,94 @@ fn populations_name_library_shapes() {
                 .any(|f| f.file_stem().unwrap() == shape.as_str());
             assert!(found, "{}: {shape} is not in the library", path.display());
         }
-        let chairs = shapes.iter().filter(|s| s.starts_with("chair_")).count();
+        let count = |prefix: &str| shapes.iter().filter(|s| s.starts_with(prefix)).count();
+        let (chairs, tables) = (count("chair_"), count("table_"));
         match path.file_stem().unwrap().to_str().unwrap() {
-            "mixed4" => assert_eq!(shapes.len(), 4),
+            // The paper's four: a chair, a shelf, a cart and a table.
+            "mixed4" => {
+                let kinds: Vec<&str> = shapes
+                    .iter()
+                    .map(|s| s.split('_').next().unwrap())
+                    .collect();
+                assert_eq!(kinds, ["chair", "shelf", "handcart", "table"]);
+            }
             "augment16" => assert_eq!((chairs, shapes.len() - chairs), (7, 9)),
+            "augment_tables15" => assert_eq!((tables, shapes.len() - tables), (10, 5)),
             "large17" => assert_eq!(shapes.len(), 17),
             _ => {}
         }
         names.push(path.file_stem().unwrap().to_str().unwrap().to_owned());
     }
     names.sort();
-    assert_eq!(names, ["augment16", "large17", "mixed4", "unknown"]);
+    assert_eq!(
+        names,
+        [
+            "augment16",
+            "augment_tables15",
+            "large17",
+            "mixed4",
+            "unknown"
+        ]
+    );
 }
 
-/// Rebuilding from the sources gives the committed files byte for byte (for every shape
-/// whose source is on this machine: the IKEA set and the Sweet Home 3D subset in
-/// `../shared`, plus whatever `data/tools/fetch-sweethome3d.sh` extracted).
+/// Rebuilding from the sources gives the committed files byte for byte, for every shape of
+/// the manifest, whenever the sources are on this machine: the IKEA set in `../shared`, the
+/// Sweet Home 3D libraries that `data/tools/fetch-sweethome3d.sh` extracts and the
+/// furniture-bench wheel that `data/tools/fetch-furniture-bench.sh` extracts. Without them
+/// the test is skipped with a message, unless `FAME_REQUIRE_SHARED=1` (as in CI), which makes
+/// a missing source a failure.
 #[test]
-fn library_rebuild_reproduces_the_committed_files() {
+fn library_rebuild_reproduces_every_committed_file() {
+    let required = std::env::var("FAME_REQUIRE_SHARED").is_ok_and(|v| v == "1");
     let Some(shared) = crate::shared_dir() else {
+        assert!(!required, "FAME_REQUIRE_SHARED=1 but ../shared is missing");
         return;
     };
+    let sources = crate::root().join("target/sources");
+    let fetched = [
+        "sweethome3d/BlendSwap-CC-0",
+        "sweethome3d/BlendSwap-CC-BY",
+        "sweethome3d/Scopia",
+        "furniture-bench/furniture_bench",
+    ];
+    let missing: Vec<&str> = fetched
+        .iter()
+        .copied()
+        .filter(|p| !sources.join(p).is_dir())
+        .collect();
+    if !missing.is_empty() && !required {
+        eprintln!(
+            "skipping: {} missing under {} (run data/tools/fetch-sweethome3d.sh and data/tools/fetch-furniture-bench.sh)",
+            missing.join(", "),
+            sources.display()
+        );
+        return;
+    }
+    let manifest: Vec<serde_json::Value> = serde_json::from_str(
+        &std::fs::read_to_string(crate::root().join("data/annotations/manifest.json")).unwrap(),
+    )
+    .unwrap();
     let ikea = shared.join("data/ikea-furniture");
-    let sweethome = shared.join("data/sweethome3d-furniture");
+    let started = std::time::Instant::now();
     let (code, stdout, stderr) = crate::fame(&[
         "library",
         "build",
         "--check",
+        "--require-all",
         "--ikea",
         ikea.to_str().unwrap(),
         "--sweethome",
-        sweethome.to_str().unwrap(),
+        sources.join("sweethome3d").to_str().unwrap(),
+        "--furniture-bench",
+        sources.join("furniture-bench").to_str().unwrap(),
     ]);
-    eprintln!("{stdout}");
+    eprintln!("{stdout}\nrebuilt in {:.1?}", started.elapsed());
     assert_eq!(code, 0, "{stderr}");
     let checked = stdout.lines().filter(|l| l.starts_with("checked")).count();
-    assert!(
-        checked >= 56,
-        "only {checked} shapes were rebuilt:\n{stdout}"
+    assert_eq!(
+        checked,
+        manifest.len(),
+        "not every manifest entry was rebuilt:\n{stdout}"
     );
 }
