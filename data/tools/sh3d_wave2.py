@@ -663,8 +663,9 @@ add(SC, 73, 'cabinet', 'bathroom_vanity', [
     ('doors', ['left_door_cabinet_Cube.021', 'right_door_cabinet_Cube.020'], None, 'door'),
     ('drawers', [Sel(name='drawer_Cube')], R, 'drawer'), ('handles', [Sel(name='handle')], H),
     ('legs', ['legs_Cylinder.006'], S, 'foot'),
-    ('mirror', ['mirror_frame_Cube.024', 'g sweethome3d_window_mirror_Cube.025'], None, 'decoration'),
-    ('tap', ['faucet.001_Circle', 'cover.001_Sphere.001'], None, 'decoration')])
+    ('tap', ['faucet.001_Circle', 'cover.001_Sphere.001'], None, 'decoration')],
+    drop=['mirror_frame_Cube.024', 'g sweethome3d_window_mirror_Cube.025'],
+    note='The wall mirror above the vanity is left out (it does not touch the vanity).')
 add(SC, 80, 'cabinet', 'double_vanity', [
     ('body', ['vanitybase_Cube.001', 'woodtape_Cube.002'], S), ('top', ['marble_Circle_marble'], P),
     ('basins', [Sel(name='sink')], R, 'container'), ('doors', [Sel(name='door')], None, 'door'),
