@@ -1,13 +1,19 @@
 #!/usr/bin/env python3
 """Check every FAME-rs library annotation against its source.
 
-usage: python3 tools/check_annotations.py [--ikea DIR] [--sh3d DIR] [--data DIR]
+The Rust importer (`fame library build`) checks the geometry side (every group, split target
+and part file); this script checks what it cannot: the manifest against the source catalogs
+(sizes, rotations, creators, licences), names, vocabularies, populations and attribution.
+
+usage: python3 tools/check_annotations.py [--ikea DIR] [--sh3d DIR] [--fb DIR] [--data DIR]
   --ikea  ikea-furniture folder (default ../shared/data/ikea-furniture, relative to the
           current directory or else to the repository root, the parent of data/)
   --sh3d  folder holding the extracted .sh3f libraries, one sub-folder per library
           (BlendSwap-CC-0/, Scopia/, BlendSwap-CC-BY/ each with PluginFurnitureCatalog.properties),
           or the extracted .deb root (usr/share/sweethome3d/furniture/*.sh3f are then read as ZIPs)
           (default /tmp/sh3d_deb, where `dpkg-deb -x sweethome3d-furniture_1.8-1_all.deb /tmp/sh3d_deb` puts it)
+  --fb    the extracted furniture-bench wheel (default target/sources/furniture-bench, relative
+          to the repository root)
   --data  the data/ folder (default: the parent of this script's folder)
 Exit status 0 when everything passes; prints counts per category and source.
 """
@@ -15,13 +21,16 @@ import argparse, collections, io, json, os, re, sys, zipfile
 import xml.etree.ElementTree as ET
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, here)
+from semantic import KNOWN as SEMANTIC  # the built-in semantic names (fame_geom::Semantic::KNOWN)
 
 LABELS = {'sitting', 'leaning', 'holding', 'placement', 'storage', 'rolling', 'rocking', 'hanging', 'support', None}
 CATEGORIES = {'chair', 'table', 'desk', 'shelf', 'bookcase', 'bench', 'tv_bench', 'cabinet', 'bed', 'box', 'stroller',
-              'basket', 'handcart', 'bicycle', 'scooter', 'drying_rack', 'vase', 'crib', 'rocking_chair', 'stool'}
+              'basket', 'handcart', 'bicycle', 'scooter', 'drying_rack', 'vase', 'crib', 'rocking_chair', 'stool',
+              'sofa', 'wheelchair', 'hanger'}
 SNAKE = re.compile(r'^[a-z][a-z0-9]*(_[a-z0-9]+)*$')
-LICENCES = {'ikea': {'MIT'}, 'BlendSwap-CC-0': {'CC0-1.0'}, 'Scopia': {'CC-BY-3.0'}, 'BlendSwap-CC-BY': {'CC-BY-3.0'}}
-SIDE_KEYS = {'format', 'name', 'categories', 'up', 'size', 'split', 'parts', 'drop', 'symmetry'}
+LICENCES = {'ikea': {'MIT'}, 'BlendSwap-CC-0': {'CC0-1.0'}, 'Scopia': {'CC-BY-3.0'}, 'BlendSwap-CC-BY': {'CC-BY-3.0'},
+            'furniture-bench': {'MIT'}}
+SIDE_KEYS = {'format', 'name', 'categories', 'rotation', 'up', 'size', 'max_triangles', 'split', 'parts', 'drop', 'symmetry'}
 errors = []
 
 def err(msg):
@@ -99,8 +108,11 @@ def check_symmetry(where, sym, names):
 def check_ikea(data, ikea, entry):
     where = entry['annotation']
     ann = json.load(open(os.path.join(data, where)))
-    if set(ann) - {'model', 'categories', 'bodies', 'symmetry', 'notes'}:
-        err('%s: unknown keys %s' % (where, set(ann) - {'model', 'categories', 'bodies', 'symmetry', 'notes'}))
+    keys = {'model', 'categories', 'bodies', 'symmetry', 'scale', 'max_triangles', 'notes'}
+    if set(ann) - keys:
+        err('%s: unknown keys %s' % (where, set(ann) - keys))
+    if not isinstance(ann.get('scale', 1), (int, float)) or not 0 < ann.get('scale', 1) < 100:
+        err('%s: scale %r' % (where, ann.get('scale')))
     xml = os.path.join(ikea, 'objects', entry['path'])
     if not os.path.exists(xml):
         err('%s: source %s missing' % (where, xml)); return
@@ -118,11 +130,35 @@ def check_ikea(data, ikea, entry):
     for v in ann['bodies'].values():
         if not SNAKE.match(v['name']): err('%s: name %r is not snake_case' % (where, v['name']))
         if v.get('label') not in LABELS: err('%s: label %r not in vocabulary' % (where, v.get('label')))
-        if set(v) - {'name', 'label'}: err('%s: unknown body keys %s' % (where, set(v)))
+        if v.get('semantic') not in SEMANTIC: err('%s: semantic name %r not in vocabulary' % (where, v.get('semantic')))
+        if set(v) - {'name', 'label', 'semantic'}: err('%s: unknown body keys %s' % (where, set(v)))
     if len(names) != len(set(names)): err('%s: part names not unique' % where)
     check_symmetry(where, ann.get('symmetry', []), set(names))
     if entry['category'] not in ann['categories']: err('%s: manifest category not in categories' % where)
     if entry['parts'] != len(bodies): err('%s: manifest parts %d != %d bodies' % (where, entry['parts'], len(bodies)))
+
+def sc_refs(sc):
+    """every group name a sidecar's parts and drop list refer to"""
+    return {g for p in sc['parts'] for g in p['groups']} | set(sc.get('drop', []))
+
+def check_fb(data, fb, entry):
+    where = entry['annotation']
+    ann = json.load(open(os.path.join(data, where)))
+    keys = {'format', 'name', 'categories', 'rotation', 'up', 'scale', 'max_triangles', 'parts', 'symmetry'}
+    if set(ann) - keys: err('%s: unknown keys %s' % (where, set(ann) - keys))
+    if ann.get('format') != 'fame-assembly/1': err('%s: bad format' % where)
+    if entry['category'] not in ann.get('categories', []): err('%s: manifest category not in categories' % where)
+    names = []
+    for p in ann.get('parts', []):
+        names.append(p.get('name'))
+        if not SNAKE.match(p.get('name', '')): err('%s: part name %r not snake_case' % (where, p.get('name')))
+        if p.get('label') not in LABELS: err('%s: label %r not in vocabulary' % (where, p.get('label')))
+        if p.get('semantic') not in SEMANTIC: err('%s: semantic name %r not in vocabulary' % (where, p.get('semantic')))
+        if fb is not None and not os.path.exists(os.path.join(fb, p.get('file', ''))):
+            err('%s: part file %s missing in %s' % (where, p.get('file'), fb))
+    if len(names) != len(set(names)): err('%s: part names not unique' % where)
+    check_symmetry(where, ann.get('symmetry', []), set(names))
+    if entry['parts'] != len(names): err('%s: manifest parts %d != %d' % (where, entry['parts'], len(names)))
 
 def check_sh3d(data, libs, entry):
     where = entry['annotation']
@@ -140,7 +176,9 @@ def check_sh3d(data, libs, entry):
     if len(e) != 1:
         err('%s: %d catalog entries for %s' % (where, len(e), entry['path'])); return
     e = e[0]
-    if 'modelRotation' in e: err('%s: model has a modelRotation (not handled)' % where)
+    rot = [float(x) for x in e['modelRotation'].split()] if 'modelRotation' in e else None
+    if rot != sc.get('rotation'):
+        err('%s: rotation %s != catalog modelRotation %s' % (where, sc.get('rotation'), rot))
     want = [float(e['width']) / 100, float(e['depth']) / 100, float(e['height']) / 100]
     if 'size' in sc and any(abs(a - b) > 1e-4 for a, b in zip(sc['size'], want)):
         err('%s: size %s != catalog %s' % (where, sc['size'], want))
@@ -149,20 +187,26 @@ def check_sh3d(data, libs, entry):
     groups, verts = obj_groups(lib.text(entry['path']))
     avail = set(groups)
     for s in sc.get('split', []):
-        if set(s) - {'group', 'by'}: err('%s: unknown split keys' % where)
+        if set(s) - {'group', 'by', 'into'}: err('%s: unknown split keys' % where)
         g = s['group']
-        if g not in groups: err('%s: split group %r not in OBJ' % (where, g)); continue
+        # A piece of an earlier split may be split again; the importer checks the pieces.
+        if g not in avail: err('%s: split group %r not in OBJ (after splits)' % (where, g)); continue
         avail.discard(g)
-        if s['by'] == 'material':
-            avail |= {'%s.%s' % (g, m) for m in groups[g]['mats'] if m}
-        elif s['by'] == 'components':
+        if s.get('into'):
+            avail |= {'%s.%s' % (g, t['name']) for t in s['into']}
+        elif s['by'] == 'material' and g in groups:
+            avail |= {'%s.%s' % (g, m or 'none') for m in groups[g]['mats']}
+        elif s['by'] == 'components' and g in groups:
             avail |= {'%s.%d' % (g, k) for k in range(n_components(groups[g]['faces']))}
+        elif s['by'] == 'components':
+            avail |= {n for n in sc_refs(sc) if n.startswith(g + '.')}
         else:
             err('%s: split by %r' % (where, s['by']))
     used = []
     names = []
     for p in sc['parts']:
-        if set(p) - {'name', 'groups', 'label'}: err('%s: unknown part keys %s' % (where, set(p)))
+        if set(p) - {'name', 'groups', 'label', 'semantic'}: err('%s: unknown part keys %s' % (where, set(p)))
+        if p.get('semantic') not in SEMANTIC: err('%s: semantic name %r not in vocabulary' % (where, p.get('semantic')))
         names.append(p['name'])
         if not SNAKE.match(p['name']): err('%s: part name %r not snake_case' % (where, p['name']))
         if p.get('label') not in LABELS: err('%s: label %r not in vocabulary' % (where, p.get('label')))
@@ -181,16 +225,23 @@ def check_sh3d(data, libs, entry):
     check_symmetry(where, sc.get('symmetry', []), set(names) | left)
     if entry['category'] not in sc['categories']: err('%s: manifest category not in categories' % where)
     if entry['parts'] != len(names) + len(left): err('%s: manifest parts mismatch' % where)
-    tris = sum(groups[g]['tris'] for g in groups if g not in sc.get('drop', []))
-    if tris != entry['triangles']: err('%s: manifest triangles %d != %d' % (where, entry['triangles'], tris))
+    if not sc.get('drop'):
+        tris = sum(groups[g]['tris'] for g in groups)
+        if tris != entry['triangles']: err('%s: manifest triangles %d != %d' % (where, entry['triangles'], tris))
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('--ikea', default='../shared/data/ikea-furniture')
     ap.add_argument('--sh3d', default='/tmp/sh3d_deb')
+    ap.add_argument('--fb', default='target/sources/furniture-bench')
     ap.add_argument('--data', default=os.path.dirname(here))
     a = ap.parse_args()
     data = a.data
+    if not os.path.isabs(a.fb) and not os.path.isdir(a.fb):
+        a.fb = os.path.join(os.path.dirname(os.path.abspath(data)), a.fb)
+    fb = a.fb if os.path.isdir(a.fb) else None
+    if fb is None:
+        print('furniture-bench not found at %s: its part files are not checked' % a.fb)
     if not os.path.isabs(a.ikea) and not os.path.isdir(a.ikea):
         # relative to the repository root (the parent of data/)
         a.ikea = os.path.join(os.path.dirname(os.path.abspath(data)), a.ikea)
@@ -213,6 +264,9 @@ def main():
         if entry['source'] == 'ikea':
             if entry['licence'] not in LICENCES['ikea']: err('%s: licence' % entry['name'])
             check_ikea(data, a.ikea, entry)
+        elif entry['source'] == 'furniture-bench':
+            if entry['licence'] not in LICENCES['furniture-bench']: err('%s: licence' % entry['name'])
+            check_fb(data, fb, entry)
         else:
             if entry['licence'] not in LICENCES.get(entry['library'], ()): err('%s: licence' % entry['name'])
             if entry['library'] not in libs:
@@ -232,12 +286,13 @@ def main():
         if entry['licence'] == 'CC-BY-3.0' and entry['name'] not in att:
             err('ATTRIBUTION.md does not list %s' % entry['name'])
     cats = sorted({c for c, _ in counts})
-    print('%-14s %5s %12s %6s' % ('category', 'ikea', 'sweethome3d', 'total'))
+    sources = ['ikea', 'sweethome3d', 'furniture-bench']
+    print('%-14s %5s %12s %16s %6s' % ('category', *sources, 'total'))
     for c in cats:
-        i, s = counts[(c, 'ikea')], counts[(c, 'sweethome3d')]
-        print('%-14s %5d %12d %6d%s' % (c, i, s, i + s, '' if i + s >= 6 else '   (< 6)'))
-    print('%-14s %5d %12d %6d' % ('all', sum(v for (c, s), v in counts.items() if s == 'ikea'),
-                                  sum(v for (c, s), v in counts.items() if s == 'sweethome3d'), sum(counts.values())))
+        row = [counts[(c, src)] for src in sources]
+        print('%-14s %5d %12d %16d %6d%s' % (c, *row, sum(row), '' if sum(row) >= 6 else '   (< 6)'))
+    row = [sum(v for (c, src), v in counts.items() if src == s2) for s2 in sources]
+    print('%-14s %5d %12d %16d %6d' % ('all', *row, sum(counts.values())))
     for e in errors:
         print('ERROR:', e)
     print('%d passed, %d failed' % (len(man) - len({e.split(':')[0] for e in errors}), len(errors)))

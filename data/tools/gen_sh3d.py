@@ -67,7 +67,11 @@ class Piece:
     def __init__(self, name, group, faces):
         self.name, self.group, self.faces = name, group, faces
 
+    n_tris = None  # set by a split by faces, whose pieces may share a polygon
+
     def tris(self):
+        if self.n_tris is not None:
+            return self.n_tris
         return sum(len(self.group['faces'][k]) - 2 for k in self.faces)
 
 
@@ -289,6 +293,14 @@ def main():
         metas.append(meta)
         print(meta['name'], lib, meta['triangles'], meta['parts'])
     if not only:
+        # Sidecars of models no longer in the table (skipped or renamed) are removed.
+        written = {os.path.normpath(os.path.join(outdir, '..', '..', m['annotation'])) for m in metas}
+        for lib in sorted(os.listdir(outdir)):
+            for fn in sorted(os.listdir(os.path.join(outdir, lib))):
+                path = os.path.normpath(os.path.join(outdir, lib, fn))
+                if fn.endswith('.fame.json') and path not in written:
+                    print('removing stale', path)
+                    os.remove(path)
         with open(os.path.join(outdir, '..', 'sh3d_meta.json'), 'w') as f:
             json.dump({'models': metas, 'skipped': {'%s#%d' % k: v for k, v in sorted(SKIPPED.items())}}, f, indent=1)
             f.write('\n')

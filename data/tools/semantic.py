@@ -98,7 +98,7 @@ def base_of(name):
 def sem(name, category, explicit=None):
     """The semantic name of a part called `name` in a shape of `category`."""
     if explicit is not None:
-        assert explicit in KNOWN or re.fullmatch(r'[a-z][a-z0-9_]*', explicit), explicit
+        assert explicit in KNOWN, 'semantic name %r of part %r is not built in' % (explicit, name)
         return explicit
     base = base_of(name)
     candidates = [name, base] + ([base[:-1]] if base.endswith('s') else [])

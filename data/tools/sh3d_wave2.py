@@ -373,7 +373,7 @@ add(BY, 10, 'bed', 'bunk_bed', [
     ('bedding', ['Plane.002', 'Plane.000', 'Plane.004_Plane.005', 'Plane.001'], None, 'decoration'),
     ('pillows', ['Cube.057_Cube.037', 'Cube.058_Cube.060'], None, 'cushion'),
     ('posts', [Sel(extent=box(z=(0.8, 2)))], S, 'leg'),
-    ('ladder', [Sel(center=box(x=(0.94, 2), y=(0.08, 0.35)))], S, 'ladder'),
+    ('ladder', [Sel(center=box(x=(0.94, 2), y=(0.08, 0.35)))], S, 'frame'),
     ('guard_rails', [Sel(center=box(z=(0.84, 2)), extent=box(y=(0.5, 2)))], None, 'rail'),
     ('headboards', [Sel(center=box(y=(0.9, 2)))], L, 'headboard'), ('footboards', [Sel(center=box(y=(-1, 0.1)))], S, 'footboard'),
     ('side_rails', [Sel(extent=box(y=(0.8, 2), x=(-1, 0.1)))], S, 'frame'), ('slats', [Sel()], S, 'base')],
@@ -428,7 +428,7 @@ add(SC, 345, 'bed', 'mezzanine_bed', [
     ('base', ['base_Cube.011'], S), ('frame', ['Cube.009_Cube.012'], S), ('posts', ['Cube.001_Cube.002'], S, 'leg'),
     ('guard_rails', ['handrailBed_Cube.001'], None, 'rail'),
     ('desk_top', ['Cube.015_Cube.018'], P, 'top'),
-    ('stairs', ['stairs_Cube.027', 'stair_Cube.034'], S, 'ladder'),
+    ('stairs', ['stairs_Cube.027', 'stair_Cube.034'], S, 'frame'),
     ('stair_drawers', ['drawerstairs3', 'drawerstairs2', 'drawerstair_', 'drawerstairs1', 'drawerstairs4'], R, 'drawer'),
     ('drawer_box', ['box_Cube.003'], R, 'container'), ('drawers', ['drawers_Cube'], R, 'drawer')],
     note='A loft bed over a desk, with drawer stairs.')
@@ -644,7 +644,7 @@ add(BY, 135, 'cabinet', 'wardrobe_mirror', [
     note='Wardrobe with a clothes rail (hanging), shelves and a drawer.')
 add(BY, 53, 'cabinet', 'safe', [
     ('body', ['Box_Cube'], R, 'body'), ('door', ['Door_Cube.001'], None), ('handles', [Sel(name='Handle')], H),
-    ('lock', ['Lock_Cylinder.008'], H, 'knob'),
+    ('lock', ['Lock_Cylinder.008'], H, 'handle'),
     ('fittings', [Sel(name='Hinge'), Sel(name='Bar'), Sel(name='Rivet'), Sel(name='Plaque')], None, 'decoration')],
     note='A safe: a small cabinet closed by a door; its body is the container.')
 add(BY, 75, 'cabinet', 'chest_of_drawers', [('body', ['=Cube'], R, 'body'), ('handles', [Sel(name='Circle')], H)],

@@ -706,7 +706,7 @@ fn split_into(
 }
 
 /// The OBJ text of a shape: one `o` per part (named by the part), preceded by a comment with
-/// its id and label. Coordinates are written in Rust's shortest round-trip form.
+/// its id, label and (when it has one) semantic name. Coordinates are written in Rust's shortest round-trip form.
 pub fn obj_to_string(shape: &Shape) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "# fame-rs OBJ export of shape {:?}", shape.name);
@@ -715,7 +715,14 @@ pub fn obj_to_string(shape: &Shape) -> String {
     let mut offset = 1u64;
     for part in &shape.parts {
         let label = part.label.as_ref().map_or("none", |l| l.as_str());
-        let _ = writeln!(out, "# part {} label {label}", part.id.0);
+        match &part.semantic {
+            Some(semantic) => {
+                let _ = writeln!(out, "# part {} label {label} semantic {semantic}", part.id.0);
+            }
+            None => {
+                let _ = writeln!(out, "# part {} label {label}", part.id.0);
+            }
+        }
         let _ = writeln!(out, "o {}", part.name);
         for v in part.mesh.vertices() {
             let _ = writeln!(out, "v {} {} {}", v.x, v.y, v.z);
@@ -974,6 +981,9 @@ mod tests {
         let shape = crate::testutil::box_chair();
         let text = obj_to_string(&shape);
         assert!(text.contains("# part 0 label sitting\no seat\n"));
+        let mut named = shape.clone();
+        named.parts[0].semantic = Some(crate::Semantic::SEAT);
+        assert!(obj_to_string(&named).contains("# part 0 label sitting semantic seat\no seat\n"));
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("chair.obj");
         write_obj(&shape, &path).unwrap();
