@@ -2,8 +2,10 @@
 //! `tests/data/library-digests.txt` that the `snapshot` test compares against:
 //!
 //! ```sh
-//! cargo run --release -p fame-lfd --example snapshot > fame-lfd/tests/data/library-digests.txt
+//! cargo run --release -p fame-lfd --example snapshot > /tmp/digests.txt
 //! ```
+//!
+//! The test's file keeps the lines of the first library's 123 shapes only (see the test).
 //!
 //! One line per shape: its path under `data/library`, then the FNV-1a 64-bit hashes of the
 //! ART, FD, circularity and eccentricity byte arrays (v1.8 layout).

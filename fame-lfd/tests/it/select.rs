@@ -26,13 +26,15 @@ fn selection_is_deterministic_and_diverse() {
     assert!(!k.is_empty() && k.len() <= 2);
 }
 
-/// Descriptors of every fourth shipped library shape (31 shapes of all categories).
+/// Descriptors of about 31 shipped library shapes spread over all categories (every n-th file).
 fn library_sample() -> Vec<fame_lfd::LightFieldDescriptor> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
     let files = fame_geom::io::find_glb_files(&root).expect("the shipped library");
+    // A fixed count, so the test does not slow down as the library grows.
+    let step = files.len().div_ceil(31).max(1);
     files
         .iter()
-        .step_by(4)
+        .step_by(step)
         .map(|f| {
             let shape = fame_geom::io::read_glb(f).expect("library shape");
             fame_lfd::LightFieldDescriptor::from_shape(&shape).expect("descriptor")

@@ -1,7 +1,11 @@
 //! Descriptors of the shipped library stay byte-identical to a saved snapshot.
 //!
 //! `tests/data/library-digests.txt` was written by the `snapshot` example before the
-//! speed work on the feature code; a changed byte in any descriptor changes a hash.
+//! speed work on the feature code; a changed byte in any descriptor changes a hash. It lists
+//! the 123 shapes of the first library (at their current paths): when the library's second
+//! wave came in, 111 of them kept their digests and the 12 whose geometry changed (decimated,
+//! or IKEA models brought to real size) were regenerated; the other shapes are left out so
+//! that the test does not get slower as the library grows.
 
 use fame_lfd::LightFieldDescriptor;
 use std::path::PathBuf;
