@@ -100,8 +100,9 @@ fn score_refuses_bad_files_and_models_with_one_line() {
     assert_user_error(crate::fame(&["score", CHAIR, "--top", "many"]), "--top");
 }
 
-/// The vertex count and label ids of a binary PLY written by `fame export`.
-fn ply_labels(path: &Path) -> (usize, Vec<i32>) {
+/// The vertex count, label ids and semantic ids of a binary PLY written by `fame export`
+/// (36-byte records: position, normal, part id, label id, semantic id).
+fn ply_labels(path: &Path) -> (usize, Vec<i32>, Vec<i32>) {
     let bytes = std::fs::read(path).unwrap();
     let end = bytes
         .windows(11)
@@ -115,12 +116,15 @@ fn ply_labels(path: &Path) -> (usize, Vec<i32>) {
         .unwrap()
         .parse()
         .unwrap();
-    assert_eq!(bytes.len() - end, count * 32, "{}", path.display());
-    let labels = bytes[end..]
-        .chunks(32)
-        .map(|r| i32::from_le_bytes(r[28..32].try_into().unwrap()))
-        .collect();
-    (count, labels)
+    assert!(header.contains("property int semantic_id\n"), "{header}");
+    assert_eq!(bytes.len() - end, count * 36, "{}", path.display());
+    let field = |at: usize| -> Vec<i32> {
+        bytes[end..]
+            .chunks(36)
+            .map(|r| i32::from_le_bytes(r[at..at + 4].try_into().unwrap()))
+            .collect()
+    };
+    (count, field(28), field(32))
 }
 
 #[test]
@@ -142,6 +146,10 @@ fn export_writes_labelled_point_clouds_of_a_run() {
     assert_eq!(code, 0, "{stdout}{stderr}");
     let manifest: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("export.json")).unwrap()).unwrap();
+    assert_eq!(
+        manifest["semantic_ids"].as_array().map(Vec::len),
+        Some(fame_geom::Semantic::KNOWN.len())
+    );
     let record: Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
     let offspring: usize = record["generations"]
@@ -155,10 +163,18 @@ fn export_writes_labelled_point_clouds_of_a_run() {
     let known = fame_geom::Label::KNOWN.len() as i32;
     for entry in shapes {
         let file = out.join(entry["file"].as_str().unwrap());
-        let (count, labels) = ply_labels(&file);
+        let (count, labels, semantics) = ply_labels(&file);
         assert_eq!(count, 512, "{}", file.display());
         assert!(labels.iter().all(|&l| (-1..known + 8).contains(&l)));
         assert!(labels.iter().any(|&l| l >= 0), "labelled points");
+        // Every library part has a built-in semantic name, and offspring inherit them.
+        let semantic_known = fame_geom::Semantic::KNOWN.len() as i32;
+        assert!(
+            semantics.iter().all(|&s| (0..semantic_known).contains(&s)),
+            "{}: semantic ids {:?}",
+            file.display(),
+            semantics.iter().filter(|&&s| !(0..semantic_known).contains(&s)).collect::<Vec<_>>()
+        );
         assert!(entry["scores"]["plausibility"].is_number(), "{entry}");
     }
     // One generation, as OBJ.
@@ -480,17 +496,17 @@ fn import_predicts_labels_of_unlabelled_parts() {
         "--json",
     ]);
     assert_eq!(code, 0, "{stderr}");
-    assert!(stdout.contains("predicted labels (chair model"), "{stdout}");
+    assert!(stdout.contains("predicted labels (stool model"), "{stdout}");
     let imported = fame_geom::io::read_glb(&out.join(format!("{}.glb", bare.name))).unwrap();
     let kb =
         fame_func::KnowledgeBase::load(&crate::root().join("data/models/default-kb.json")).unwrap();
-    let chair = kb.model("chair").unwrap();
+    let stool = kb.model("stool").unwrap();
     let mut agree = 0;
     for (got, want) in imported.parts.iter().zip(&original.parts) {
         if let Some(label) = &got.label {
             assert!(
-                chair.patch_labels.iter().any(|l| l == label.as_str()),
-                "{label} is not a chair patch"
+                stool.patch_labels.iter().any(|l| l == label.as_str()),
+                "{label} is not a stool patch"
             );
         }
         agree += usize::from(got.label == want.label);
