@@ -12,7 +12,7 @@ import re
 KNOWN = ['seat', 'back', 'leg', 'arm', 'top', 'shelf', 'side', 'door', 'drawer', 'wheel', 'handle',
          'frame', 'base', 'stretcher', 'apron', 'panel', 'rail', 'cushion', 'mattress', 'headboard',
          'footboard', 'body', 'lid', 'rocker', 'container', 'hook', 'column', 'foot', 'tray',
-         'footrest', 'pedal', 'decoration']
+         'footrest', 'pedal', 'decoration', 'bedding']
 
 POSITIONS = {'left', 'right', 'front', 'back', 'top', 'bottom', 'middle', 'upper', 'lower', 'inner',
              'outer', 'centre', 'center', 'high', 'low', 'rear', 'side'}
@@ -56,8 +56,8 @@ BASE = {
     'lid': 'lid', 'screw_caps': 'decoration', 'legs_back': 'leg', 'legs_front': 'leg', 'mirror': 'decoration',
     'counter_top': 'top', 'sink': 'container', 'basin': 'container', 'worktop': 'top',
     # beds
-    'headboard': 'headboard', 'footboard': 'footboard', 'mattress': 'mattress', 'mattress_base': 'base', 'bedding': 'decoration',
-    'blanket': 'decoration', 'duvet': 'decoration', 'slats': 'base', 'spring_base': 'base', 'bed_frame': 'frame',
+    'headboard': 'headboard', 'footboard': 'footboard', 'mattress': 'mattress', 'mattress_base': 'base', 'bedding': 'bedding',
+    'blanket': 'bedding', 'duvet': 'bedding', 'slats': 'base', 'spring_base': 'base', 'bed_frame': 'frame',
     'head_top_rail': 'headboard', 'head_post': 'column', 'head_rail': 'headboard', 'side_rail': 'rail', 'side_bars': 'rail',
     'end_frame': 'frame', 'bottom_board': 'base', 'side_guide': 'rail', 'ladder': 'frame', 'guard_rail': 'rail',
     # containers

@@ -168,7 +168,7 @@ TABLE = {
  (SC, 335): ('drying_rack', 'clothes_rack', [('frame', ['sweethome3d_rail_1'], S), ('hanging_rail', ['sweethome3d_opening_on_rail_1'], HG)], {}),
  (SC, 176): ('drying_rack', 'clothes_horse', [('frame', ['Torus.000_Torus.002.white-metal'], S), ('rails', ['Torus.000_Torus.002.yellow-pastic'], HG)],
     dict(split=[('Torus.000_Torus.002', 'material')], note='Single group split by material; yellow plastic-coated bars taken as the hanging rails (not verified visually).')),
- (SC, 79): ('crib', 'crib', [('frame', ['base.001'], S), ('bedding', ['Plane.004'], N), ('mattress', ['mattress.001'], P),
+ (SC, 79): ('crib', 'crib', [('frame', ['base.001'], S), ('bedding', ['Plane.004'], P), ('mattress', ['mattress.001'], P),
     ('mattress_base', ['sumi.001'], S), ('under_drawer', ['box.001', 'Cube.006_Cube.010'], R), ('side_guide', ['guide.001'], N),
     ('spring_base', ['Curve_Mesh'], N)], {}),
  (SC, 28): ('box', 'box_room', [('box_high', ['highbox'], R), ('box_middle', ['box1_'], R), ('box_right', ['box2_'], R)], {}),

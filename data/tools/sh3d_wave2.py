@@ -234,9 +234,9 @@ add(B0, 21, 'sofa', 'corner_sofa_leather', [
     ('seat', ['cushion_Cube.003', 'cushion_side_Cube.005'], SIT, 'cushion'),
     ('back', ['upper_cushion_Cube.010', 'upper_cushion.001_Cube.001'], L, 'cushion'),
     ('frame', ['Plane.001'], S), ('base', ['base_side_Cube.004', 'base_Cube.002'], S),
-    ('side_table', ['Plane.004', 'Plane.003', 'Plane.002'], P, 'shelf'),
+    ('side_table', ['Plane.004', 'Plane.003', 'Plane.002'], R, 'shelf'),
     ('feet', ['sofa_foot.002_Cube.007', 'sofa_foot_Cube', 'sofa_foot.003_Cube.008', 'sofa_foot.001_Cube.006', 'sofa_foot.004_Cube.009'], S, 'foot')],
-    note='L-shaped sofa with a small shelf at one end; 57,968 source triangles.')
+    note='L-shaped sofa with a small shelf in a niche of one arm (storage: the arm top closes it); 57,968 source triangles.')
 add(B0, 67, 'sofa', 'corner_sofa', [
     ('seat', ['Cube.012.seat'], SIT, 'cushion'), ('back', ['Cube.012.back'], L), ('arms', ['Cube.012.arms'], H, 'arm'),
     ('base', ['Cube.012.base'], S),
@@ -255,10 +255,14 @@ add(B0, 112, 'sofa', 'corner_couch', [
     split=[comps('couch_Plane.002', T('arms', box(x=(-1, 0.08))), T('arms', box(x=(0.92, 2))),
                  T('back', box(z=(0.6, 2))), T('seat', box(z=(0.35, 0.5))), T('base'))])
 add(B0, 132, 'sofa', 'sofa_two_seats', [
-    ('seat', ['Sofa.seat'], SIT, 'cushion'), ('back', ['Sofa.back'], L, 'cushion'), ('arms', ['Sofa.arms'], H, 'arm'),
+    ('seat', ['Sofa.seat.front'], SIT, 'cushion'), ('seat_rear', ['Sofa.seat.rear'], None, 'cushion'),
+    ('back', ['Sofa.back'], L, 'cushion'), ('arms', ['Sofa.arms'], H, 'arm'),
     ('frame', ['Sofa.frame'], S), ('legs', ['Sofa.legs'], S)],
     split=[comps('Sofa', T('frame', None, box(x=(0.9, 2))), T('arms', box(x=(-1, 0.1))), T('arms', box(x=(0.9, 2))),
-                 T('back', box(z=(0.6, 2))), T('seat', box(z=(0.25, 0.6))), T('legs'))])
+                 T('back', box(z=(0.6, 2))), T('seat', box(z=(0.25, 0.6))), T('legs')),
+           faces('Sofa.seat', T('front', box(y=(-1, 0.5))), T('rear'))],
+    note='Deep seat cushions: their rear half lies under the back cushions, so only the front half is the seat a sitter uses '
+         '(cut by faces at half depth).')
 add(B0, 140, 'sofa', 'winchester_sofa', [
     ('seat', ['Cube_Cube.001'], SIT, 'cushion'), ('back', ['Circle.shell.back'], L), ('arms', ['Circle.shell.arms'], H, 'arm'),
     ('body', ['Circle.002_Circle.003', 'Plane.001_Plane'], S),
@@ -341,7 +345,8 @@ add(SC, 6, 'chair', 'garden_lounge_chair', [
 
 # ---------------------------------------------------------------- beds
 # Head at +y (the pillows' end). Mattress: placement (no lying label, as the cribs);
-# headboard: leaning; footboard and frame: support; bedding and pillows: unlabelled.
+# headboard: leaning; footboard and frame: support; bedding (a duvet, coverlet or sheet over the
+# mattress): placement, part of the lying surface as a cushion is of a seat; pillows: unlabelled.
 def ends(group, head=0.9, foot=0.1):
     """Cut a bed's frame into headboard (+y end), footboard (-y end) and the rest."""
     return faces(group, T('headboard', box(y=(head, 2))), T('footboard', box(y=(-1, foot))), T('frame'))
@@ -349,7 +354,7 @@ def ends(group, head=0.9, foot=0.1):
 add(B0, 2, 'bed', 'iron_frame_bed', [
     ('mattress', ['Cube.007_Cube.004', 'Cube.008_Cube.006'], P), ('headboard', ['Circle.headboard'], L),
     ('footboard', ['Circle.footboard'], S), ('frame', ['Circle.frame'], S),
-    ('bedspread', ['Plane.003_Plane.004', 'Plane.004_Plane.005'], None, 'decoration'),
+    ('bedspread', ['Plane.003_Plane.004', 'Plane.004_Plane.005'], P, 'bedding'),
     ('pillows', ['Cube.009_Cube.010', 'Cube.010_Cube.011'], None, 'cushion')],
     split=[ends('Circle', 0.905, 0.095)])
 add(B0, 3, 'bed', 'spindle_bed', [
@@ -357,20 +362,20 @@ add(B0, 3, 'bed', 'spindle_bed', [
     ('headboard', ['Cube.002_Cube.003.headboard', 'Cube.003_Cube.005.headboard', 'Cube.001_Cube.002.headboard'], L),
     ('footboard', ['Cube.002_Cube.003.footboard', 'Cube.003_Cube.005.footboard', 'Cube.001_Cube.002.footboard'], S),
     ('frame', ['=Cube', 'Cube.004_Cube.007'], S),
-    ('bedspread', ['Plane', 'Plane.001'], None, 'decoration'), ('pillows', ['Cube.011_Cube.012', 'Cube.012_Cube.013'], None, 'cushion')],
+    ('bedspread', ['Plane', 'Plane.001'], P, 'bedding'), ('pillows', ['Cube.011_Cube.012', 'Cube.012_Cube.013'], None, 'cushion')],
     split=[faces(g, T('headboard', box(y=(0.5, 2))), T('footboard')) for g in ('Cube.002_Cube.003', 'Cube.003_Cube.005', 'Cube.001_Cube.002')])
 add(B0, 5, 'bed', 'double_bed_coverlet', [
     ('mattress', ['matress_Cube.001'], P), ('headboard', ['bed_head_Plane.001'], L), ('frame', ['bed_frame_Cube'], S),
-    ('coverlet', ['blanket_Plane.003'], None, 'decoration'), ('pillows', ['pillow_Cube.003', 'pillow.001_Cube.002'], None, 'cushion')])
+    ('coverlet', ['blanket_Plane.003'], P, 'bedding'), ('pillows', ['pillow_Cube.003', 'pillow.001_Cube.002'], None, 'cushion')])
 add(B0, 88, 'bed', 'upholstered_bed', [
     ('mattress', ['Cube.002_Cube.003_Mattress'], P),
     ('headboard', ['Cube_Cube_Frame', 'Plane_Plane_Bed', 'Sphere_Sphere.001_Bed'], L),
     ('frame', ['Cube.001_Cube.002_Frame', 'Plane.003_Plane.003_Bed'], S),
-    ('blanket', ['Plane.002_Plane.002_Blanquet'], None, 'decoration'),
+    ('blanket', ['Plane.002_Plane.002_Blanquet'], P, 'bedding'),
     ('pillows', ['Cube.004_Cube.006_Pillow', 'Cube.003_Cube.005_Pillow'], None, 'cushion')])
 add(BY, 10, 'bed', 'bunk_bed', [
     ('mattress_lower', ['Cube.055_Cube.000'], P, 'mattress'), ('mattress_upper', ['Cube.056_Cube.059'], P, 'mattress'),
-    ('bedding', ['Plane.002', 'Plane.000', 'Plane.004_Plane.005', 'Plane.001'], None, 'decoration'),
+    ('bedding', ['Plane.002', 'Plane.000', 'Plane.004_Plane.005', 'Plane.001'], P, 'bedding'),
     ('pillows', ['Cube.057_Cube.037', 'Cube.058_Cube.060'], None, 'cushion'),
     ('posts', [Sel(extent=box(z=(0.8, 2)))], S, 'leg'),
     ('ladder', [Sel(center=box(x=(0.94, 2), y=(0.08, 0.35)))], S, 'frame'),
@@ -381,12 +386,12 @@ add(BY, 10, 'bed', 'bunk_bed', [
 add(BY, 31, 'bed', 'junior_bed', [
     ('mattress', ['Cube.007_Cube.004'], P), ('headboard', ['Cube_Cube.001.headboard'], L),
     ('footboard', ['Cube_Cube.001.footboard'], S), ('slats', ['Cube.001_Cube.000'], S, 'base'),
-    ('bedding', ['Plane.003_Plane.004', 'Plane.004_Plane.005'], None, 'decoration'), ('pillow', ['Cube.010_Cube.011'], None, 'cushion')],
+    ('bedding', ['Plane.003_Plane.004', 'Plane.004_Plane.005'], P, 'bedding'), ('pillow', ['Cube.010_Cube.011'], None, 'cushion')],
     split=[faces('Cube_Cube.001', T('headboard', box(y=(0.5, 2))), T('footboard'))])
 add(BY, 77, 'bed', 'cloud_bed', [
     ('mattress', ['Cube.007_Cube.004'], P), ('headboard', ['letto.003_letto.000.headboard'], L),
     ('frame', ['letto.003_letto.000.footboard', 'bed_Mesh.001'], S),
-    ('bedding', ['Plane.003_Plane.004', 'Plane.004_Plane.005'], None, 'decoration'),
+    ('bedding', ['Plane.003_Plane.004', 'Plane.004_Plane.005'], P, 'bedding'),
     ('pillows', ['Cube.010_Cube.000', 'Cube.010_Cube.011'], None, 'cushion')],
     split=[faces('letto.003_letto.000', T('headboard', box(y=(0.5, 2))), T('footboard'))], note='Upholstered bed; 61,972 source triangles.')
 add(SC, 3, 'bed', 'wooden_bed', [
@@ -416,7 +421,7 @@ add(SC, 211, 'bed', 'air_mattress', [
     split=[comps('Cube.001', T('head', box(y=(0.85, 2))), T('body'))])
 add(SC, 289, 'bed', 'convertible_sofa_opened', [
     ('mattress', ['Cube.001'], P), ('platform', ['Cube.platform'], S, 'base'), ('frame', ['Cube.frame'], S),
-    ('legs', ['Cube.legs'], S), ('sheet', ['Colcha_Plane.001'], None, 'decoration')],
+    ('legs', ['Cube.legs'], S), ('sheet', ['Colcha_Plane.001'], P, 'bedding')],
     split=[comps('Cube', T('platform', None, box(x=(0.5, 2))), T('frame', None, box(z=(0.3, 2))), T('legs'))],
     note='The sofa bed opened (the closed one is filed under sofa).')
 add(SC, 344, 'bed', 'captains_bed', [
@@ -438,7 +443,7 @@ add(SC, 367, 'bed', 'day_bed', [
     note='A metal day bed: the back and end rails (leaning) and four end frames.')
 add(SC, 371, 'bed', 'futon', [
     ('mattress', ['futon_Cube.002'], P), ('base', ['base_Cube.001'], S),
-    ('covers', ['texturedCover_Plane.001', 'cover_Plane.002'], None, 'decoration')])
+    ('covers', ['texturedCover_Plane.001', 'cover_Plane.002'], P, 'bedding')])
 
 # ---------------------------------------------------------------- tables and desks
 def top_cut(group, z):

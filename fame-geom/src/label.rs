@@ -318,6 +318,8 @@ vocabulary!(
         /// Decoration, trim or accessories that serve no function (books, flowers, screw
         /// caps, fittings).
         DECORATION = "decoration",
+        /// Bedding over a mattress: a duvet, coverlet, bedspread or sheet.
+        BEDDING = "bedding",
     ]
 );
 
