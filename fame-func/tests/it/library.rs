@@ -6,14 +6,29 @@ use std::sync::OnceLock;
 use fame_func::{FunctionalityModel, KnowledgeBase, Normalisation, TrainParams};
 use fame_geom::Shape;
 
-/// The shipped library, or `None` (with a printed reason) when absent.
+/// Shapes per category that the tests load (see [`library`]).
+const PER_CATEGORY: usize = 8;
+
+/// The shipped library, or `None` (with a printed reason) when absent: at most
+/// [`PER_CATEGORY`] shapes of each category folder, spread evenly over the folder's sorted
+/// files, so that every category is represented and the tests do not slow down as the
+/// library grows (120 of the 292 shapes).
 pub(crate) fn library() -> Option<&'static [Shape]> {
     static LIB: OnceLock<Vec<Shape>> = OnceLock::new();
     let lib = LIB.get_or_init(|| {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
         let files = fame_geom::io::find_glb_files(&root).unwrap_or_default();
-        files
-            .iter()
+        let mut by_folder: std::collections::BTreeMap<_, Vec<_>> = Default::default();
+        for file in &files {
+            by_folder.entry(file.parent()).or_default().push(file);
+        }
+        by_folder
+            .values()
+            .flat_map(|folder| {
+                let n = folder.len();
+                let k = n.min(PER_CATEGORY);
+                (0..k).map(move |i| folder[i * n / k])
+            })
             .map(|p| fame_geom::io::read_glb(p).unwrap_or_else(|e| panic!("{e}")))
             .collect()
     });
