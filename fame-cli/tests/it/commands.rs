@@ -173,7 +173,10 @@ fn export_writes_labelled_point_clouds_of_a_run() {
             semantics.iter().all(|&s| (0..semantic_known).contains(&s)),
             "{}: semantic ids {:?}",
             file.display(),
-            semantics.iter().filter(|&&s| !(0..semantic_known).contains(&s)).collect::<Vec<_>>()
+            semantics
+                .iter()
+                .filter(|&&s| !(0..semantic_known).contains(&s))
+                .collect::<Vec<_>>()
         );
         assert!(entry["scores"]["plausibility"].is_number(), "{entry}");
     }

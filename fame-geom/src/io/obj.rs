@@ -717,7 +717,11 @@ pub fn obj_to_string(shape: &Shape) -> String {
         let label = part.label.as_ref().map_or("none", |l| l.as_str());
         match &part.semantic {
             Some(semantic) => {
-                let _ = writeln!(out, "# part {} label {label} semantic {semantic}", part.id.0);
+                let _ = writeln!(
+                    out,
+                    "# part {} label {label} semantic {semantic}",
+                    part.id.0
+                );
             }
             None => {
                 let _ = writeln!(out, "# part {} label {label}", part.id.0);
