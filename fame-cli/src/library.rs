@@ -61,6 +61,9 @@ pub(crate) struct BuildArgs {
     check: bool,
 }
 
+/// A shape built from its sources, with its canonical GLB bytes.
+type BuiltShape = (Shape, Vec<u8>);
+
 /// One entry of `annotations/manifest.json`.
 #[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields)]
@@ -336,7 +339,7 @@ pub(crate) fn run(args: &LibraryArgs, data: &DataDir, _json: bool) -> CliResult 
         .collect();
     // Shapes are built in parallel (each is independent and deterministic) and then
     // checked, written and reported in manifest order.
-    let results: Vec<anyhow::Result<Option<(Shape, Vec<u8>)>>> = selected
+    let results: Vec<anyhow::Result<Option<BuiltShape>>> = selected
         .par_iter()
         .map(|entry| {
             let shape = build_entry(entry, data.root(), &sources)

@@ -139,7 +139,7 @@ fn part_color(k: usize) -> [f32; 3] {
         4 => (x, 0.0, 1.0),
         _ => (1.0, 0.0, x),
     };
-    let light = if k % 2 == 0 { 0.85 } else { 0.55 };
+    let light = if k.is_multiple_of(2) { 0.85 } else { 0.55 };
     [r * light + 0.05, g * light + 0.05, b * light + 0.05]
 }
 

@@ -37,7 +37,7 @@ fn cluster(mesh: &Mesh, resolution: u32) -> Mesh {
     let aabb = mesh.aabb();
     let extent = aabb.extent();
     let longest = extent.max_element();
-    if !(longest > 0.0) {
+    if longest.is_nan() || longest <= 0.0 {
         return mesh.clone();
     }
     let cell = f64::from(longest) / f64::from(resolution);

@@ -631,6 +631,9 @@ impl NormalisedFrame {
     }
 }
 
+/// Named pieces of a group: `(name, triangle indices)`.
+type Pieces = Vec<(String, Vec<usize>)>;
+
 /// The pieces of a split with targets (`into`): `(name, triangles)` in the order the names
 /// first appear among the targets. Errors are `(field suffix, message)`.
 fn split_into(
@@ -638,7 +641,7 @@ fn split_into(
     rule: &SplitRule,
     orient: &impl Fn(Vector) -> Vector,
     frame: &NormalisedFrame,
-) -> std::result::Result<Vec<(String, Vec<usize>)>, (String, String)> {
+) -> std::result::Result<Pieces, (String, String)> {
     let mut names: Vec<&str> = Vec::new();
     let slot_of_target: Vec<usize> = rule
         .into
