@@ -4,12 +4,15 @@
 //! (its full generation is timed by `cargo run --release -p fame-examples --example
 //! large17`, which prints each generation's wall time).
 //!
+//! The `fitness` group times functionality scoring alone, per offspring (the budget is
+//! 20 ms of CPU per offspring).
+//!
 //! `cargo bench -p fame-evolve --bench generation`. Needs the shipped data (skips without).
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use fame_evolve::{
     BoxDiversity, Diversity, EvolveConfig, Fitness, FunctionalFitness, LfdDiversity, Offspring,
     Scores, evolve_generation,
@@ -79,7 +82,7 @@ fn bench(c: &mut Criterion) {
         eprintln!("skipping: the default knowledge base is missing");
         return;
     };
-    let fitness = FunctionalFitness::new(&kb);
+    let fitness = FunctionalFitness::for_population(&kb, &mixed4);
     let lfd = LfdDiversity::default();
     // The shipped mixed set enumerates about 3000 crossovers (the paper's pool of 17 groups
     // gave 31): the bench caps a generation at 40 crossovers, an evenly spread subset.
@@ -125,6 +128,30 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("large17_two_labels_cap100_crossovers_and_filters", |b| {
         b.iter(|| evolve_generation(&large17, &two_labels, &Zero, &all, 1))
+    });
+    g.finish();
+
+    // Functionality scoring alone, per offspring: the valid offspring of a capped mixed4
+    // generation, each scored as the run scores it (beam-search partial matching against the
+    // models of its own categories and of the population's, ancestors left out). The time is
+    // per offspring (criterion's throughput, elements).
+    let offspring: Vec<Offspring> = evolve_generation(&mixed4, &mixed, &Zero, &all, 1)
+        .expect("generation")
+        .offspring
+        .into_iter()
+        .map(|r| r.offspring)
+        .collect();
+    eprintln!("fitness: {} valid mixed4 offspring", offspring.len());
+    let mut g = c.benchmark_group("fitness");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(offspring.len() as u64));
+    g.bench_function("mixed4_offspring_functional_fitness", |b| {
+        b.iter(|| {
+            offspring
+                .iter()
+                .map(|o| fitness.score(o).plausibility)
+                .sum::<f32>()
+        })
     });
     g.finish();
 }

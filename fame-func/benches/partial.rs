@@ -1,6 +1,9 @@
-//! Speed of functionality partial matching against every category of the default knowledge
-//! base (check 4 of the issue), next to the implementation before the caches
-//! (`fame_func::baseline`) measured in the same run.
+//! Speed of functionality partial matching of a library chair against the default knowledge
+//! base: scored by its own category's model (the default, as offspring are), by every model,
+//! and with the proto-patch fields predicted instead of taken from the labels; next to the
+//! implementation before the caches (`fame_func::baseline`, every model) measured in the
+//! same run. Per-offspring timing is `cargo bench -p fame-evolve --bench generation`
+//! (group `fitness`).
 //!
 //! `cargo bench -p fame-func --bench partial`
 
@@ -8,7 +11,9 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use fame_func::descriptor::{ShapePoints, point_descriptors, point_descriptors_all_pairs};
-use fame_func::{KnowledgeBase, PartialParams, SubsetScorer, TrainParams, baseline};
+use fame_func::{
+    Categories, KnowledgeBase, PartialParams, Patches, SubsetScorer, TrainParams, baseline,
+};
 use fame_geom::Shape;
 
 fn knowledge_base(root: &Path, shapes: &[Shape]) -> KnowledgeBase {
@@ -52,12 +57,22 @@ fn bench(c: &mut Criterion) {
     );
     let mut g = c.benchmark_group("partial");
     g.sample_size(10);
-    g.bench_function("partial_match_chair_10_parts_all_categories", |b| {
+    let mut all = params.clone();
+    all.score.categories = Categories::All;
+    let mut predicted = params.clone();
+    predicted.score.patches = Patches::Predicted;
+    g.bench_function("partial_match_chair_10_parts_own_category", |b| {
         b.iter(|| kb.partial_match(shape, &params).expect("partial match"))
+    });
+    g.bench_function("partial_match_chair_10_parts_own_category_predicted", |b| {
+        b.iter(|| kb.partial_match(shape, &predicted).expect("partial match"))
+    });
+    g.bench_function("partial_match_chair_10_parts_all_categories", |b| {
+        b.iter(|| kb.partial_match(shape, &all).expect("partial match"))
     });
     g.bench_function(
         "baseline_partial_match_chair_10_parts_all_categories",
-        |b| b.iter(|| baseline::partial_match(&kb, shape, &params).expect("partial match")),
+        |b| b.iter(|| baseline::partial_match(&kb, shape, &all).expect("partial match")),
     );
     g.bench_function("subset_scorer_new", |b| {
         b.iter(|| SubsetScorer::new(&kb, shape))

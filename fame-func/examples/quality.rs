@@ -3,14 +3,18 @@
 //! every other shape, with its categories removed and its labels removed and predicted (the
 //! annotated labels in a second column), against broken variants of it.
 //!
-//! `cargo run --release -p fame-func --example quality -- [--every N] [--whole]
-//! [--redescribe] [--no-stable] [--no-whole] [--normalisation NAME] [--threads T]
+//! `cargo run --release -p fame-func --example quality -- [--every N] [--min-shapes M] [--whole]
+//! [--redescribe] [--no-stable] [--no-whole] [--best-of-all] [--normalisation NAME]
+//! [--threads T]
 //! [--json FILE] [library dir]`
 //!
-//! `--every N` evaluates every N-th eligible shape; `--whole` judges plausibility by the
+//! `--every N` evaluates every N-th eligible shape; `--min-shapes M` trains a model for the
+//! categories of at least M shapes (6, as the shipped knowledge base); `--whole` judges plausibility by the
 //! whole-shape score instead of partial matching; `--redescribe` describes every subset of
 //! the partial matching as a shape of its own; `--no-stable` and `--no-whole` drop the
-//! stability requirement and the connected-piece weighting of partial matching.
+//! stability requirement and the connected-piece weighting of partial matching;
+//! `--best-of-all` judges a shape by the best score of every model instead of by its most
+//! probable category.
 
 use std::path::{Path, PathBuf};
 
@@ -18,6 +22,9 @@ use fame_func::evaluate::{EvalOptions, evaluate};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut options = EvalOptions::default();
+    // As the shipped knowledge base is trained (`fame train`'s default): a category of fewer
+    // shapes has no model, so it is neither a query nor a candidate.
+    options.train.min_shapes = 6;
     let mut root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
     let mut json: Option<PathBuf> = None;
     let mut args = std::env::args().skip(1);
@@ -27,7 +34,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--threads" => {
                 options.threads = args.next().ok_or("--threads needs a number")?.parse()?
             }
+            "--min-shapes" => {
+                options.train.min_shapes =
+                    args.next().ok_or("--min-shapes needs a number")?.parse()?
+            }
             "--whole" => options.partial = false,
+            "--best-of-all" => options.matching.classify_unknown = false,
             "--redescribe" => options.matching.redescribe = true,
             "--no-stable" => options.matching.require_stable = false,
             "--no-whole" => options.matching.whole_object = false,

@@ -259,6 +259,7 @@ pub fn partial_match(
             obstructed: false,
         };
         let (raws, stable) = search.eval(full).clone();
+        let probability = model.category_probability(raws[c], FieldSource::Labels);
         let mut best = (full, raws[c], stable);
         let mut best_stable = stable.then_some((full, raws[c]));
         let mut beam = vec![full];
@@ -300,6 +301,7 @@ pub fn partial_match(
                 .mass
                 .iter()
                 .all(|m| m.iter().all(|&v| v == 0.0)),
+            probability,
             params,
             wholeness,
         ));
@@ -308,5 +310,6 @@ pub fn partial_match(
         categories,
         search.cache.len(),
         wholeness,
+        params,
     ))
 }

@@ -436,11 +436,15 @@ fn evaluate_query(set: &TrainingSet<'_>, q: usize, options: &EvalOptions) -> Res
             if options.partial {
                 Ok(kb.partial_match(s, &params)?.plausibility)
             } else {
-                Ok(kb
-                    .scores(s, &score)?
-                    .iter()
-                    .map(|c| c.normalised)
-                    .fold(0.0, f64::max))
+                let whole = kb.scores(s, &score)?;
+                Ok(if params.classify_unknown {
+                    whole
+                        .iter()
+                        .reduce(|a, b| if b.probability > a.probability { b } else { a })
+                        .map_or(0.0, |c| c.normalised)
+                } else {
+                    whole.iter().map(|c| c.normalised).fold(0.0, f64::max)
+                })
             }
         };
         let real_shape = strip(&real);

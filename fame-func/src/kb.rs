@@ -99,9 +99,7 @@ impl KnowledgeBase {
                     category: model.category.clone(),
                     raw,
                     normalised: model.normalise_raw(raw, source),
-                    probability: model
-                        .scale(source)
-                        .normalise(raw, crate::Normalisation::Logistic),
+                    probability: model.category_probability(raw, source),
                     source,
                     relevant: relevant.contains(&m),
                     patches_missing,

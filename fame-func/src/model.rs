@@ -285,6 +285,13 @@ impl CategoryModel {
         self.scale(source).normalise(raw, self.normalisation)
     }
 
+    /// The probability that a shape of raw score `raw` (fields from `source`) is of the
+    /// category: the logistic calibration of the score scale
+    /// ([`crate::CategoryScore::probability`]).
+    pub fn category_probability(&self, raw: f64, source: FieldSource) -> f64 {
+        self.scale(source).normalise(raw, Normalisation::Logistic)
+    }
+
     /// The indices of the training shapes named in `names` (a shape's ancestors, left out
     /// of the kNN so that it is scored as a training shape is scored leave-one-out).
     pub fn training_indices(&self, names: &BTreeSet<String>) -> Vec<usize> {

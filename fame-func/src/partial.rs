@@ -524,6 +524,12 @@ pub struct PartialParams {
     /// shape's surface area in its largest connected piece (1 for a connected shape), so
     /// parts floating in the air cost what they cover (see [`PartialMatch::wholeness`]).
     pub whole_object: bool,
+    /// A shape none of whose categories is scored (a user's new shape, categories unknown)
+    /// is judged by its most probable category, the one whose model gives the whole shape
+    /// the highest [`crate::CategoryScore::probability`], instead of by the best score of
+    /// every model. Choosing the category by one figure and judging it by another keeps the
+    /// best of many models from lifting junk: some model always fits some junk well.
+    pub classify_unknown: bool,
 }
 
 impl Default for PartialParams {
@@ -537,6 +543,7 @@ impl Default for PartialParams {
             redescribe: false,
             require_stable: true,
             whole_object: true,
+            classify_unknown: true,
         }
     }
 }
@@ -577,6 +584,11 @@ pub struct CategoryMatch {
     /// The category's score: the judged subset's normalised score times the shape's
     /// wholeness, 0 when stability is required and no subset is stable.
     pub score: f64,
+    /// The probability that the whole shape is of the category
+    /// ([`crate::CategoryScore::probability`]): a shape of no known category is judged by
+    /// its most probable one ([`PartialParams::classify_unknown`]).
+    #[serde(default)]
+    pub probability: f64,
 }
 
 impl CategoryMatch {
@@ -589,6 +601,7 @@ impl CategoryMatch {
         source: FieldSource,
         relevant: bool,
         patches_missing: bool,
+        probability: f64,
         params: &PartialParams,
         wholeness: f64,
     ) -> Self {
@@ -605,6 +618,7 @@ impl CategoryMatch {
             relevant,
             patches_missing,
             score: judged * wholeness,
+            probability,
         }
     }
 
@@ -619,8 +633,9 @@ impl CategoryMatch {
 pub struct PartialMatch {
     /// Per scored category, in `kb.models` order.
     pub categories: Vec<CategoryMatch>,
-    /// Plausibility: the largest normalised score of the judged subsets of the shape's own
-    /// categories (of every scored category when none of them is scored).
+    /// Plausibility: the largest score ([`CategoryMatch::score`]) of the shape's own
+    /// categories; for a shape none of whose categories is scored, the score of its most
+    /// probable category ([`PartialParams::classify_unknown`], else the largest of all).
     pub plausibility: f64,
     /// Multi-functionality: the number of scored categories whose score exceeds 0.9.
     pub multi_functionality: usize,
@@ -632,19 +647,30 @@ pub struct PartialMatch {
 }
 
 impl PartialMatch {
-    /// Aggregates per-category matches: plausibility is the largest judged normalised score,
+    /// Aggregates per-category matches: plausibility is the largest score of the shape's own
+    /// categories (see [`Self::plausibility`] for a shape of no known category),
     /// multi-functionality the number of categories above [`MULTI_FUNCTIONALITY_THRESHOLD`].
     pub(crate) fn from_categories(
         categories: Vec<CategoryMatch>,
         subsets_scored: usize,
         wholeness: f64,
+        params: &PartialParams,
     ) -> Self {
         let any_relevant = categories.iter().any(|c| c.relevant);
-        let plausibility = categories
-            .iter()
-            .filter(|c| c.relevant || !any_relevant)
-            .map(|c| c.score)
-            .fold(0.0, f64::max);
+        let plausibility = if !any_relevant && params.classify_unknown {
+            // The first of the most probable (model order), so ties do not depend on floats'
+            // order of arrival.
+            categories
+                .iter()
+                .reduce(|a, b| if b.probability > a.probability { b } else { a })
+                .map_or(0.0, |c| c.score)
+        } else {
+            categories
+                .iter()
+                .filter(|c| c.relevant || !any_relevant)
+                .map(|c| c.score)
+                .fold(0.0, f64::max)
+        };
         let multi_functionality = categories
             .iter()
             .filter(|c| c.score > MULTI_FUNCTIONALITY_THRESHOLD)
@@ -822,6 +848,7 @@ impl KnowledgeBase {
                 stable: s.stable,
                 obstructed: s.obstructed,
             };
+            let probability = model.category_probability(whole.raw, view.source);
             categories.push(CategoryMatch::new(
                 model.category.clone(),
                 mk(best.unwrap_or(whole)),
@@ -829,6 +856,7 @@ impl KnowledgeBase {
                 view.source,
                 relevant.contains(&m),
                 view.patches_missing,
+                probability,
                 params,
                 wholeness,
             ));
@@ -837,6 +865,7 @@ impl KnowledgeBase {
             categories,
             search.verdicts.len(),
             wholeness,
+            params,
         ))
     }
 
@@ -904,6 +933,9 @@ impl KnowledgeBase {
                 continue;
             };
             let best_stable = free().filter(|s| s.2).max_by(by_raw).map(mk);
+            let probability = scored.first().map_or(0.0, |whole| {
+                model.category_probability(whole.1[c], view.source)
+            });
             categories.push(CategoryMatch::new(
                 model.category.clone(),
                 mk(best),
@@ -911,6 +943,7 @@ impl KnowledgeBase {
                 view.source,
                 relevant.contains(&m),
                 view.patches_missing,
+                probability,
                 params,
                 wholeness,
             ));
@@ -919,6 +952,7 @@ impl KnowledgeBase {
             categories,
             scored.len(),
             wholeness,
+            params,
         ))
     }
 }

@@ -9,14 +9,29 @@ use fame_func::{
 };
 use fame_geom::Shape;
 
-/// The shipped library, or `None` (with a printed reason) when absent.
+/// Shapes per category that the tests load (see [`library`]).
+const PER_CATEGORY: usize = 8;
+
+/// The shipped library, or `None` (with a printed reason) when absent: at most
+/// [`PER_CATEGORY`] shapes of each category folder, spread evenly over the folder's sorted
+/// files, so that every category is represented and the tests do not slow down as the
+/// library grows (120 of the 292 shapes).
 pub(crate) fn library() -> Option<&'static [Shape]> {
     static LIB: OnceLock<Vec<Shape>> = OnceLock::new();
     let lib = LIB.get_or_init(|| {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
         let files = fame_geom::io::find_glb_files(&root).unwrap_or_default();
-        files
-            .iter()
+        let mut by_folder: std::collections::BTreeMap<_, Vec<_>> = Default::default();
+        for file in &files {
+            by_folder.entry(file.parent()).or_default().push(file);
+        }
+        by_folder
+            .values()
+            .flat_map(|folder| {
+                let n = folder.len();
+                let k = n.min(PER_CATEGORY);
+                (0..k).map(move |i| folder[i * n / k])
+            })
             .map(|p| fame_geom::io::read_glb(p).unwrap_or_else(|e| panic!("{e}")))
             .collect()
     });
@@ -203,4 +218,46 @@ fn own_category_is_usually_the_best() {
     }
     // Chance is 1/16; shared labels (chair, bench, stool; bookcase, shelf, cabinet) confuse.
     assert!(best_hits * 3 > total, "{best_hits}/{total}");
+}
+
+/// A training shape scored with its ancestors left out (the default, as `fame score` scores
+/// it) gets its leave-one-out raw score, the one its category's normalisation was fitted on:
+/// library shapes, offspring and new shapes are on one scale.
+#[test]
+fn training_shapes_score_their_leave_one_out_score() {
+    let Some((kb, _)) = trained() else { return };
+    let lib = library().expect("library");
+    let mut checked = 0;
+    for shape in lib {
+        let Some(model) = shape.categories.first().and_then(|c| kb.model(c.as_str())) else {
+            continue;
+        };
+        let options = ScoreOptions {
+            patches: Patches::Labels,
+            categories: Categories::Only(vec![model.category.clone()]),
+            leave_out_ancestors: true,
+        };
+        let raw = kb.scores(shape, &options).expect("scores")[0].raw;
+        let scale = model.scale(FieldSource::Labels);
+        let nearest = scale
+            .in_scores
+            .iter()
+            .map(|s| (s - raw).abs())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 1e-9,
+            "{}: raw {raw} is not among {}'s leave-one-out scores {:?}",
+            shape.name,
+            model.category,
+            scale.in_scores
+        );
+        // In-sample (the shape in its own kNN) it scores higher: the gap leaving out closes.
+        let in_sample = ScoreOptions {
+            leave_out_ancestors: false,
+            ..options
+        };
+        assert!(kb.scores(shape, &in_sample).expect("scores")[0].raw >= raw - 1e-12);
+        checked += 1;
+    }
+    assert!(checked >= 50, "only {checked} shapes checked");
 }

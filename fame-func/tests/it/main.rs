@@ -5,6 +5,7 @@ mod library;
 mod partial;
 mod partial_props;
 mod predict;
+mod quality;
 mod reference;
 mod regression;
 mod units;
