@@ -4,7 +4,8 @@
 //! annotated labels in a second column), against broken variants of it.
 //!
 //! `cargo run --release -p fame-func --example quality -- [--every N] [--min-shapes M] [--whole]
-//! [--redescribe] [--no-stable] [--no-whole] [--best-of-all] [--normalisation NAME]
+//! [--redescribe] [--no-stable] [--no-whole] [--best-of-all] [--no-classifier]
+//! [--normalisation NAME]
 //! [--threads T]
 //! [--json FILE] [library dir]`
 //!
@@ -14,7 +15,8 @@
 //! the partial matching as a shape of its own; `--no-stable` and `--no-whole` drop the
 //! stability requirement and the connected-piece weighting of partial matching;
 //! `--best-of-all` judges a shape by the best score of every model instead of by its most
-//! probable category.
+//! probable category; `--no-classifier` drops the joint category classifier (each model's
+//! own calibration names the most probable category).
 
 use std::path::{Path, PathBuf};
 
@@ -40,6 +42,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             "--whole" => options.partial = false,
             "--best-of-all" => options.matching.classify_unknown = false,
+            "--no-classifier" => options.joint_classifier = false,
             "--redescribe" => options.matching.redescribe = true,
             "--no-stable" => options.matching.require_stable = false,
             "--no-whole" => options.matching.whole_object = false,

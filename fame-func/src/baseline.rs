@@ -250,6 +250,7 @@ pub fn partial_match(
     let full = graph.parts();
     let relevant = relevant_models(this, shape);
     let mut categories = Vec::with_capacity(this.models.len());
+    let mut whole_raw = Vec::with_capacity(this.models.len());
     for (c, model) in this.models.iter().enumerate() {
         let mk = |set: PartSet, raw: f64, stable: bool| SubsetScore {
             parts: set.iter().collect(),
@@ -260,6 +261,7 @@ pub fn partial_match(
         };
         let (raws, stable) = search.eval(full).clone();
         let probability = model.category_probability(raws[c], FieldSource::Labels);
+        whole_raw.push((raws[c], FieldSource::Labels));
         let mut best = (full, raws[c], stable);
         let mut best_stable = stable.then_some((full, raws[c]));
         let mut beam = vec![full];
@@ -306,6 +308,8 @@ pub fn partial_match(
             wholeness,
         ));
     }
+    let models: Vec<usize> = (0..this.models.len()).collect();
+    this.joint_probabilities(&models, &whole_raw, &mut categories);
     Ok(PartialMatch::from_categories(
         categories,
         search.cache.len(),

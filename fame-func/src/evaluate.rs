@@ -97,6 +97,9 @@ pub struct EvalOptions {
     /// The partial matching's options (its scoring options are set per source: every
     /// model, fields predicted or from labels, ancestors left out).
     pub matching: PartialParams,
+    /// Keep the knowledge base's joint category classifier ([`crate::classify`]); without
+    /// it, category probabilities are each model's own logistic calibration.
+    pub joint_classifier: bool,
 }
 
 impl Default for EvalOptions {
@@ -108,6 +111,7 @@ impl Default for EvalOptions {
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             seed: 0x5eed,
             matching: PartialParams::default(),
+            joint_classifier: true,
         }
     }
 }
@@ -393,7 +397,11 @@ fn evaluate_query(set: &TrainingSet<'_>, q: usize, options: &EvalOptions) -> Res
     let shapes = set.shapes();
     let shape = &shapes[q];
     let category = shape.categories[0].as_str().to_string();
-    let (kb, _) = set.train(&options.train, Some(q))?;
+    let (mut kb, _) = set.train(&options.train, Some(q))?;
+    if !options.joint_classifier {
+        kb.classifier = None;
+        kb.predicted_classifier = None;
+    }
     let seed = query_seed(options.seed, q);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     // The variants, from the annotated shape, before anything is stripped.

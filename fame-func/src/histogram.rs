@@ -1,7 +1,7 @@
 //! Patch histograms: how a shape's samples, their descriptors and a weight field become the
 //! unary and binary vectors of [`crate::hist`].
 //!
-//! **Binning is linear** ([`SoftBin`]): a value's mass is split between the two nearest bin
+//! **Binning is linear** (`SoftBin`): a value's mass is split between the two nearest bin
 //! centres, so histograms, and every score built from them, are continuous functions of the
 //! descriptors. Hard bin edges made scores jump when float rounding moved a value across an
 //! edge (a shape translated or scaled scored up to 6e-3 apart).

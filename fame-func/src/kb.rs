@@ -5,6 +5,7 @@ use std::path::Path;
 use fame_geom::{Label, Shape};
 use serde::{Deserialize, Serialize};
 
+use crate::classify::CategoryClassifier;
 use crate::error::{FuncError, Result};
 use crate::hist::{BINARY_LEN, UNARY_LEN, pair_count};
 use crate::model::{
@@ -26,10 +27,12 @@ pub struct CategoryScore {
     /// The normalised score in `[0, 1]` (the model's [`crate::Normalisation`]): how well
     /// the shape supports the category's functionality, against the category's own shapes.
     pub normalised: f64,
-    /// The probability that the shape is of the category, from its raw score alone: the
-    /// logistic calibration [`crate::Normalisation::Logistic`] of the score scale, fitted at
-    /// the training shapes' class frequencies. It answers "which category is this?" (the
-    /// highest probability), where [`Self::normalised`] answers "how plausible is it as one?".
+    /// The probability that the shape is of the category. It answers "which category is
+    /// this?" (the highest probability), where [`Self::normalised`] answers "how plausible
+    /// is it as one?". When every model scored the shape, it is the knowledge base's joint
+    /// classifier over all their raw scores ([`crate::classify`], classes equally likely a
+    /// priori); else the category's own logistic calibration of its raw score alone
+    /// ([`crate::Normalisation::Logistic`], at the training shapes' class frequencies).
     pub probability: f64,
     /// Where the weight fields came from.
     pub source: FieldSource,
@@ -58,6 +61,13 @@ pub struct KnowledgeBase {
     pub format: String,
     /// The models, in category-name order.
     pub models: Vec<CategoryModel>,
+    /// The joint category classifier over every model's raw score with label fields
+    /// ([`crate::classify`]); `None` for fewer than two models or a file without one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub classifier: Option<CategoryClassifier>,
+    /// The same with predicted fields.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predicted_classifier: Option<CategoryClassifier>,
 }
 
 impl KnowledgeBase {
@@ -66,6 +76,8 @@ impl KnowledgeBase {
         KnowledgeBase {
             format: FORMAT.to_string(),
             models,
+            classifier: None,
+            predicted_classifier: None,
         }
     }
 
@@ -86,7 +98,7 @@ impl KnowledgeBase {
     /// [`Self::models`]).
     pub fn query_scores(&self, query: &Query<'_>, models: &[usize]) -> Vec<CategoryScore> {
         let relevant = relevant_models(self, query.shape());
-        models
+        let mut scores: Vec<CategoryScore> = models
             .iter()
             .map(|&m| {
                 let model = &self.models[m];
@@ -105,7 +117,18 @@ impl KnowledgeBase {
                     patches_missing,
                 }
             })
-            .collect()
+            .collect();
+        let mut raw = vec![None; self.models.len()];
+        for (&m, s) in models.iter().zip(&scores) {
+            raw[m] = Some((s.raw, s.source));
+        }
+        let probabilities = self.category_probabilities(&raw);
+        for (&m, s) in models.iter().zip(&mut scores) {
+            if let Some(p) = probabilities[m] {
+                s.probability = p;
+            }
+        }
+        scores
     }
 
     /// Predicts every model's weight fields on `shape` from its geometry (ignoring its
@@ -241,7 +264,65 @@ impl KnowledgeBase {
                 }
             }
         }
+        let names: Vec<&str> = kb.models.iter().map(|m| m.category.as_str()).collect();
+        for (field, c) in [
+            ("classifier", &kb.classifier),
+            ("predicted_classifier", &kb.predicted_classifier),
+        ] {
+            let Some(c) = c else { continue };
+            let bad = |sub: &str, message: String| FuncError::Parse {
+                path: path.to_path_buf(),
+                field: format!("{field}.{sub}"),
+                message,
+            };
+            if c.categories
+                .iter()
+                .map(String::as_str)
+                .ne(names.iter().copied())
+            {
+                return Err(bad(
+                    "categories",
+                    "must name the models' categories, in model order".into(),
+                ));
+            }
+            c.check().map_err(|(sub, message)| bad(&sub, message))?;
+        }
         Ok(kb)
+    }
+
+    /// The joint classifier for fields from `source`, if the knowledge base has one.
+    pub fn classifier(&self, source: FieldSource) -> Option<&CategoryClassifier> {
+        match source {
+            FieldSource::Labels => self.classifier.as_ref(),
+            FieldSource::Predicted => self.predicted_classifier.as_ref(),
+        }
+    }
+
+    /// Every model's category probability for a shape whose raw score under model `m` is
+    /// `raw[m]` with fields from `source[m]`: the joint classifier's
+    /// ([`crate::classify`]) when every model scored the shape from one source and the
+    /// knowledge base has a classifier for it, else each model's own logistic calibration
+    /// (`None` where a model did not score the shape).
+    pub fn category_probabilities(&self, raw: &[Option<(f64, FieldSource)>]) -> Vec<Option<f64>> {
+        let joint = (|| {
+            let source = raw.first()?.as_ref()?.1;
+            let values: Vec<f64> = raw
+                .iter()
+                .map(|r| r.filter(|r| r.1 == source).map(|r| r.0))
+                .collect::<Option<_>>()?;
+            if values.len() != self.models.len() {
+                return None;
+            }
+            self.classifier(source)?.probabilities(&values)
+        })();
+        match joint {
+            Some(p) => p.into_iter().map(Some).collect(),
+            None => raw
+                .iter()
+                .zip(&self.models)
+                .map(|(r, model)| r.map(|(v, source)| model.category_probability(v, source)))
+                .collect(),
+        }
     }
 
     /// Writes the knowledge base as JSON to `path`, atomically (a temporary file in the same

@@ -23,6 +23,7 @@
 //! * [`query`]: how a shape is scored ([`ScoreOptions`]: which models, where the fields come
 //!   from, ancestors left out so that every score is on the leave-one-out scale) and
 //!   [`query::prepare`] for an imported shape.
+//! * [`classify`]: the joint category classifier over every model's raw score.
 //! * [`obstruction`]: the functional-space boxes per label.
 //! * [`evaluate`]: leave-one-shape-out quality figures, with labels removed and predicted.
 //! * [`reference`](mod@reference): a loader for the authors' published histograms, weights
@@ -75,6 +76,7 @@
 //! except [`evaluate::evaluate`], which spreads its queries over threads with the same result.
 
 pub mod baseline;
+pub mod classify;
 pub mod descriptor;
 mod error;
 pub mod evaluate;

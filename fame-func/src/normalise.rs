@@ -237,11 +237,15 @@ const LEARN_STEPS: usize = 60;
 /// Largest log-change of a block weight per step.
 const LEARN_RATE: f64 = 0.1;
 
-/// Learns 17 block weights (non-negative, summing to 1) so that the in-category distance
+/// Learns the block weights (non-negative, summing to 1) so that the in-category distance
 /// vectors `d_in` score above the out-of-category ones `d_out`: exponentiated-gradient descent
 /// on the mean pairwise logistic loss of `s_in - s_out = w.(d_out - d_in)`, from uniform
 /// weights, 60 deterministic steps of at most a factor e^0.1 per weight (early stopping keeps
-/// the weights from collapsing onto one block, which overfits small categories). Returns uniform weights when a set is empty.
+/// the weights from collapsing onto one block, which overfits small categories). The logistic
+/// loss is a surrogate of the AUC, and a step can lower the AUC itself (the sofas of the
+/// second-wave library: 0.957 after 60 steps, 0.987 uniform), so the weights returned are
+/// those of the step, the uniform start included, with the best pairwise AUC (the first
+/// of equals). Returns uniform weights when a set is empty.
 pub fn learn_block_weights(d_in: &[[f64; BLOCKS]], d_out: &[[f64; BLOCKS]]) -> [f64; BLOCKS] {
     let mut w = [1.0 / BLOCKS as f64; BLOCKS];
     if d_in.is_empty() || d_out.is_empty() {
@@ -262,17 +266,34 @@ pub fn learn_block_weights(d_in: &[[f64; BLOCKS]], d_out: &[[f64; BLOCKS]]) -> [
     // Temperature: the mean absolute margin under uniform weights.
     let tau =
         (deltas.iter().map(|d| margin(&w, d).abs()).sum::<f64>() / deltas.len() as f64).max(1e-12);
-    for _ in 0..LEARN_STEPS {
+    // Pairs ranked correctly (ties one half), doubled: the AUC times 2 |deltas|, exact.
+    let ranked = |m: f64| -> u64 {
+        if m > 0.0 {
+            2
+        } else if m == 0.0 {
+            1
+        } else {
+            0
+        }
+    };
+    let mut best = (0u64, w);
+    for step in 0..=LEARN_STEPS {
         let mut g = [0.0; BLOCKS];
+        let mut correct = 0u64;
         for d in &deltas {
-            let m = margin(&w, d) / tau;
+            let m = margin(&w, d);
+            correct += ranked(m);
+            let m = m / tau;
             let s = 1.0 / (1.0 + m.exp()); // sigmoid(-m)
             for t in 0..BLOCKS {
                 g[t] -= s * d[t] / tau;
             }
         }
+        if correct > best.0 {
+            best = (correct, w);
+        }
         let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        if gmax <= 0.0 {
+        if step == LEARN_STEPS || gmax <= 0.0 {
             break;
         }
         let mut sum = 0.0;
@@ -282,7 +303,7 @@ pub fn learn_block_weights(d_in: &[[f64; BLOCKS]], d_out: &[[f64; BLOCKS]]) -> [
         }
         w.iter_mut().for_each(|v| *v /= sum);
     }
-    w
+    best.1
 }
 
 /// The fraction of (in, out) pairs ranked correctly by weights `w` (ties count one half):

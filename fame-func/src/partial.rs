@@ -697,7 +697,7 @@ pub(crate) fn wholeness(shape: &Shape, graph: &RelationGraph, params: &PartialPa
         .map(|p| f64::from(p.mesh.area()))
         .collect();
     let total: f64 = area.iter().sum();
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return 1.0;
     }
     let largest = graph
@@ -747,6 +747,26 @@ struct Scored {
 }
 
 impl KnowledgeBase {
+    /// Replaces each match's per-model probability by the joint classifier's when every
+    /// model scored the shape (see [`KnowledgeBase::category_probabilities`]).
+    pub(crate) fn joint_probabilities(
+        &self,
+        models: &[usize],
+        whole_raw: &[(f64, FieldSource)],
+        categories: &mut [CategoryMatch],
+    ) {
+        let mut raw = vec![None; self.models.len()];
+        for (&m, &r) in models.iter().zip(whole_raw) {
+            raw[m] = Some(r);
+        }
+        let p = self.category_probabilities(&raw);
+        for (&m, c) in models.iter().zip(categories.iter_mut()) {
+            if let Some(p) = p[m] {
+                c.probability = p;
+            }
+        }
+    }
+
     /// Reverse beam-search partial matching of `shape` against every category (see the module
     /// docs). Errors when the shape's relation graph cannot be built.
     pub fn partial_match(&self, shape: &Shape, params: &PartialParams) -> Result<PartialMatch> {
@@ -779,6 +799,7 @@ impl KnowledgeBase {
         };
         let full = graph.parts();
         let mut categories = Vec::with_capacity(models.len());
+        let mut whole_raw = Vec::with_capacity(models.len());
         for (c, &m) in models.iter().enumerate() {
             let model = &self.models[m];
             let view = &scorer.cats[c];
@@ -849,6 +870,7 @@ impl KnowledgeBase {
                 obstructed: s.obstructed,
             };
             let probability = model.category_probability(whole.raw, view.source);
+            whole_raw.push((whole.raw, view.source));
             categories.push(CategoryMatch::new(
                 model.category.clone(),
                 mk(best.unwrap_or(whole)),
@@ -861,6 +883,7 @@ impl KnowledgeBase {
                 wholeness,
             ));
         }
+        self.joint_probabilities(&models, &whole_raw, &mut categories);
         Ok(PartialMatch::from_categories(
             categories,
             search.verdicts.len(),
@@ -909,6 +932,7 @@ impl KnowledgeBase {
             })
             .collect();
         let mut categories = Vec::new();
+        let mut whole_raw = Vec::with_capacity(models.len());
         for (c, &m) in models.iter().enumerate() {
             let model = &self.models[m];
             let view = &scorer.cats[c];
@@ -933,9 +957,9 @@ impl KnowledgeBase {
                 continue;
             };
             let best_stable = free().filter(|s| s.2).max_by(by_raw).map(mk);
-            let probability = scored.first().map_or(0.0, |whole| {
-                model.category_probability(whole.1[c], view.source)
-            });
+            let whole = scored.first().map_or(f64::NAN, |whole| whole.1[c]);
+            let probability = model.category_probability(whole, view.source);
+            whole_raw.push((whole, view.source));
             categories.push(CategoryMatch::new(
                 model.category.clone(),
                 mk(best),
@@ -948,6 +972,7 @@ impl KnowledgeBase {
                 wholeness,
             ));
         }
+        self.joint_probabilities(&models, &whole_raw, &mut categories);
         Ok(PartialMatch::from_categories(
             categories,
             scored.len(),

@@ -2,28 +2,32 @@
 //!
 //! The paper predicts the proto-patch weight fields of a new shape with the regression models
 //! of Hu et al.; the authors' models (MATLAB `loadAllRegressionModels`) were never published.
-//! **Our method: k-nearest-neighbour classification over the 18 per-point descriptors.** Each
-//! category model keeps a fixed subsample of its training shapes' points
-//! ([`PREDICTOR_POINTS_PER_SHAPE`] per shape, by a fixed stride over the samples, which are
-//! apportioned by area, so every surface is represented in proportion), each with its 18
-//! descriptors quantised to a byte and its class: the proto-patch its weight field puts it in,
-//! or "no patch" (an unlabelled part). The weight of patch `p` at a query point is the
-//! fraction of its [`PREDICTOR_K`] nearest stored points (squared Euclidean distance over the
-//! 18 columns) in class `p`.
+//! **Our method: a small network per category over point and part features.** Each
+//! category model holds a [`PatchPredictor`]: a multilayer perceptron (ReLU, hidden layers
+//! [`PREDICTOR_HIDDEN`], softmax over the category's proto-patches and "no patch") from a
+//! point's [`predictor_features`] (its 18 descriptors and 7 features of the part it lies on)
+//! to the probability of each patch. It is trained on [`PREDICTOR_POINTS_PER_SHAPE`] points
+//! per training shape (a fixed stride over the area-apportioned samples), each labelled with
+//! the patch its weight field puts it in, by Adam with a seeded shuffle, so training is
+//! deterministic.
 //!
 //! Why this method:
-//! * the descriptors are already in `[0, 1]` and commensurate, so no feature scaling has to
-//!   be learned, and the shape-relative columns (height, normal angle, distances to the
-//!   symmetry plane and the centres) separate a seat from a back rest or a top from a leg only
-//!   in combination (a horizontal surface *at mid height*), which a nearest-neighbour rule
-//!   captures and a linear model over the columns does not;
-//! * it has no training step to tune or to make deterministic, and leave-one-shape-out
-//!   evaluation only drops the shape's points;
-//! * the cost is bounded: about `2000 x 128 x N` distance evaluations for a shape against a
-//!   category of `N` training shapes (well under a second for the shipped library), and the
-//!   stored points take `19 x 128` bytes per training shape in the knowledge base. The
-//!   search is brute force: at this size a k-d tree would not repay its build, and it keeps
-//!   the dependency tree unchanged.
+//! * function is carried by parts: a leg is a thin vertical part that reaches the ground, a
+//!   seat a flat part at mid height. The point descriptors see a neighbourhood of a tenth
+//!   of the shape; the part features give the predictor the part the point belongs to. The
+//!   earlier k-nearest-neighbour rule over the 18 descriptors alone reached 58-60 % part-label
+//!   accuracy whatever its k and its stored points; with part features the network reaches
+//!   over 80 % (`docs/algorithms.md`, measured leave-one-shape-out);
+//! * the columns separate a seat from a back rest or a top from a leg only in combination (a
+//!   horizontal surface *at mid height*), which a network captures and a linear model over
+//!   the columns does not;
+//! * it is small: about 2,000 weights per category in the knowledge base, and a prediction
+//!   costs one pass per sample point, so predicting a shape's fields for every model fits in
+//!   the evolution's budget.
+//!
+//! Leave-one-shape-out scores with predicted fields need a predictor that never saw the
+//! shape: training cross-fits [`crate::TrainParams::folds`] predictors for the category's
+//! own shapes (see [`crate::CategoryModel::predicted`]).
 //!
 //! **Part labels** ([`part_labels`]) follow the paper's rule: a part takes the label of the
 //! patch with the largest weight sum in the part, and stays unlabelled when every sum is

@@ -22,11 +22,12 @@
 //! shape, which gives exactly what training from scratch without it would.
 
 use std::cell::RefCell;
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 use fame_geom::Shape;
 use serde::{Deserialize, Serialize};
 
+use crate::classify::CategoryClassifier;
 use crate::error::{FuncError, Result};
 use crate::hist::{BLOCKS, KNN_K, PatchHistograms, pair_index};
 use crate::kb::KnowledgeBase;
@@ -94,6 +95,15 @@ pub struct CategoryTrainReport {
 /// `(shape, block distances)` of a category's own shapes (each left out of the kNN) and of
 /// the other shapes.
 type Distances = (Vec<(usize, [f64; BLOCKS])>, Vec<(usize, [f64; BLOCKS])>);
+
+/// A trained category: its model, its report, and the distances its scales were fitted on
+/// (label fields, predicted fields).
+type TrainedCategory = (
+    CategoryModel,
+    CategoryTrainReport,
+    Distances,
+    Option<Distances>,
+);
 
 /// Everything training a category costs, kept for refits without a shape.
 #[derive(Clone, Debug)]
@@ -220,10 +230,14 @@ impl<'a> TrainingSet<'a> {
             .collect();
         let mut models = Vec::new();
         let mut reports = Vec::new();
+        let mut fits = Vec::new();
         for cat in names {
-            if let Some((model, report)) = self.train_category(cat, params, leave_out)? {
+            if let Some((model, report, labelled, predicted)) =
+                self.train_category(cat, params, leave_out)?
+            {
                 models.push(model);
                 reports.push(report);
+                fits.push((labelled, predicted));
             }
         }
         if models.is_empty() {
@@ -231,7 +245,61 @@ impl<'a> TrainingSet<'a> {
                 "no category has enough labelled shapes".into(),
             ));
         }
-        Ok((KnowledgeBase::from_models(models), reports))
+        let labelled: Vec<(&ScoreScale, &Distances)> = models
+            .iter()
+            .zip(&fits)
+            .map(|(m, f)| (&m.labelled, &f.0))
+            .collect();
+        let classifier = self.fit_classifier(&models, &labelled);
+        let predicted: Option<Vec<(&ScoreScale, &Distances)>> = models
+            .iter()
+            .zip(&fits)
+            .map(|(m, f)| Some((m.predicted.as_ref()?, f.1.as_ref()?)))
+            .collect();
+        let predicted_classifier = predicted.and_then(|p| self.fit_classifier(&models, &p));
+        let mut kb = KnowledgeBase::from_models(models);
+        kb.classifier = classifier;
+        kb.predicted_classifier = predicted_classifier;
+        Ok((kb, reports))
+    }
+
+    /// The joint category classifier ([`crate::classify`]) fitted on the training shapes'
+    /// honest raw scores under every model: `scales[m]` and its in- and out-of-category
+    /// distances (own category left out, other categories as out-of-category shapes).
+    fn fit_classifier(
+        &self,
+        models: &[CategoryModel],
+        scales: &[(&ScoreScale, &Distances)],
+    ) -> Option<CategoryClassifier> {
+        let raw: Vec<BTreeMap<usize, f64>> = scales
+            .iter()
+            .map(|(scale, (d_in, d_out))| {
+                d_in.iter()
+                    .chain(d_out)
+                    .map(|(i, d)| (*i, scale.raw(d)))
+                    .collect()
+            })
+            .collect();
+        let mut features = Vec::new();
+        let mut targets = Vec::new();
+        for i in 0..self.shapes.len() {
+            let Some(t) = self.cat_of[i]
+                .as_deref()
+                .and_then(|c| models.iter().position(|m| m.category == c))
+            else {
+                continue;
+            };
+            let Some(f) = raw.iter().map(|r| r.get(&i).copied()).collect() else {
+                continue;
+            };
+            features.push(f);
+            targets.push(t);
+        }
+        CategoryClassifier::fit(
+            models.iter().map(|m| m.category.clone()).collect(),
+            &features,
+            &targets,
+        )
     }
 
     /// The model of `cat` trained without `leave_out`, or `None` when the category has too
@@ -241,7 +309,7 @@ impl<'a> TrainingSet<'a> {
         cat: &str,
         params: &TrainParams,
         leave_out: Option<usize>,
-    ) -> Result<Option<(CategoryModel, CategoryTrainReport)>> {
+    ) -> Result<Option<TrainedCategory>> {
         let all_members: Vec<usize> = (0..self.shapes.len())
             .filter(|&i| self.cat_of[i].as_deref() == Some(cat))
             .collect();
@@ -297,7 +365,7 @@ impl<'a> TrainingSet<'a> {
         };
         let mut model = fit.model;
         model.normalisation = params.normalisation;
-        Ok(Some((model, report)))
+        Ok(Some((model, report, fit.labelled, fit.predicted)))
     }
 
     /// Trains the model of `cat` from `members`; the shape `leave_out` is no out-of-category

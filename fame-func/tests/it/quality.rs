@@ -75,29 +75,29 @@ fn quality_figures_hold_their_floors() {
     );
 }
 
-// Measured when the floors were set (28 queries; 2026-12-17): predicted top-1 7.1 %, top-3
-// 32.1 %, AUC 0.751, saturated 0 %, median gap 0.372; annotated top-1 35.7 %, top-3 57.1 %,
-// AUC 0.727, saturated 0 %, gap 0.268; part labels 81.8 %. The floors sit about one query
-// (1/28) under them. Eight shapes per category train weak models: the full library's
-// figures are the quality example's (docs/algorithms.md).
+// Measured when the floors were set (24 queries; 2026-12-17): predicted top-1 45.8 %, top-3
+// 70.8 %, AUC 0.631, saturated 0 %, median gap 0.185; annotated top-1 37.5 %, top-3 75.0 %,
+// AUC 0.733, saturated 4.2 % (1 of 24), gap 0.256; part labels 84.8 %. The floors sit about
+// one query (1/24) under them. Eight shapes per category train weak models: the full
+// library's figures are the quality example's (docs/algorithms.md).
 
 /// Predicted fields (labels removed).
 const PREDICTED: Floors = Floors {
-    top_1: 0.035,
-    top_3: 0.28,
-    auc: 0.73,
-    saturated_at_most: 0.04,
-    median_gap: 0.33,
+    top_1: 0.41,
+    top_3: 0.66,
+    auc: 0.61,
+    saturated_at_most: 0.05,
+    median_gap: 0.16,
 };
 
 /// Annotated labels.
 const LABELS: Floors = Floors {
-    top_1: 0.32,
-    top_3: 0.53,
-    auc: 0.70,
-    saturated_at_most: 0.04,
+    top_1: 0.33,
+    top_3: 0.70,
+    auc: 0.71,
+    saturated_at_most: 0.05,
     median_gap: 0.23,
 };
 
 /// Part-label accuracy by area of the own category's predictor.
-const LABEL_ACCURACY: f64 = 0.79;
+const LABEL_ACCURACY: f64 = 0.82;
