@@ -261,3 +261,27 @@ fn training_shapes_score_their_leave_one_out_score() {
     }
     assert!(checked >= 50, "only {checked} shapes checked");
 }
+
+/// The shipped knowledge base carries both joint classifiers, over its models in order, and
+/// a file whose classifier does not match its models is refused, naming the field.
+#[test]
+fn classifiers_match_the_models_and_a_mismatch_is_refused() {
+    let kb = default_kb();
+    let names: Vec<&str> = kb.models.iter().map(|m| m.category.as_str()).collect();
+    for c in [&kb.classifier, &kb.predicted_classifier] {
+        let c = c
+            .as_ref()
+            .expect("the shipped knowledge base has both classifiers");
+        assert_eq!(c.categories, names);
+        assert!(c.check().is_ok());
+    }
+    let mut bad = kb.clone();
+    if let Some(c) = &mut bad.classifier {
+        c.categories.swap(0, 1);
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("swapped.kb.json");
+    bad.save(&path).expect("save");
+    let err = KnowledgeBase::load(&path).expect_err("a mismatched classifier is refused");
+    assert!(err.to_string().contains("classifier.categories"), "{err}");
+}
