@@ -30,9 +30,9 @@ pub struct CategoryScore {
     /// The probability that the shape is of the category. It answers "which category is
     /// this?" (the highest probability), where [`Self::normalised`] answers "how plausible
     /// is it as one?". When every model scored the shape, it is the knowledge base's joint
-    /// classifier over all their raw scores ([`crate::classify`], classes equally likely a
-    /// priori); else the category's own logistic calibration of its raw score alone
-    /// ([`crate::Normalisation::Logistic`], at the training shapes' class frequencies).
+    /// classifier over all their raw scores ([`crate::classify`]); else the category's own
+    /// logistic calibration of its raw score alone ([`crate::Normalisation::Logistic`]).
+    /// Both take the training shapes' category frequencies as the prior.
     pub probability: f64,
     /// Where the weight fields came from.
     pub source: FieldSource,
@@ -298,8 +298,9 @@ impl KnowledgeBase {
         }
     }
 
-    /// Every model's category probability for a shape whose raw score under model `m` is
-    /// `raw[m]` with fields from `source[m]`: the joint classifier's
+    /// Every model's category probability for a shape whose raw score under model `m`, and
+    /// where its fields came from, are `raw[m]` (`None` where the model did not score it):
+    /// the joint classifier's
     /// ([`crate::classify`]) when every model scored the shape from one source and the
     /// knowledge base has a classifier for it, else each model's own logistic calibration
     /// (`None` where a model did not score the shape).

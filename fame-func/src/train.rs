@@ -16,6 +16,11 @@
 //!    So every raw score behind the normalisation was computed as a new user's shape would
 //!    be: by a model that never saw it.
 //!
+//! Then, over all categories: **the joint category classifiers**
+//! ([`crate::classify::CategoryClassifier`], one for label fields and one for predicted
+//! ones), fitted on each training shape's raw scores under every model, the same honest
+//! scores the scales were fitted on.
+//!
 //! A [`TrainingSet`] keeps what a category costs to train (descriptors, histograms,
 //! predictors, distances), so that leaving one shape out retrains only that shape's own
 //! category; every other category's model is refitted from its cached distances without the
