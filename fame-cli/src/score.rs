@@ -115,7 +115,8 @@ struct ShapeScore {
     wholeness: f64,
     /// The threshold.
     threshold: f64,
-    /// The best partial match (among the shape's own categories when it declares any).
+    /// The partial match plausibility is taken from: the best of the shape's own categories,
+    /// or, for a shape of no known category, that of its most probable category.
     best: Option<BestMatch>,
     /// The category the shape most probably belongs to, by its whole-shape score
     /// (`fame_func::CategoryScore::probability`), and that probability.
@@ -203,31 +204,23 @@ fn score(
             .then(b.score.total_cmp(&a.score))
             .then_with(|| a.category.cmp(&b.category))
     });
-    let any_own = matched.categories.iter().any(|c| c.relevant);
-    let best = matched
-        .categories
-        .iter()
-        .filter(|c| c.relevant || !any_own)
-        .max_by(|a, b| {
-            a.score
-                .total_cmp(&b.score)
-                .then_with(|| b.category.cmp(&a.category))
-        })
-        .map(|c| {
-            let judged = c.judged();
-            BestMatch {
-                category: c.category.clone(),
-                score: c.score,
-                parts: names(&judged.parts),
-                left_out: shape
-                    .parts
-                    .iter()
-                    .enumerate()
-                    .filter(|(i, _)| !judged.parts.contains(i))
-                    .map(|(_, p)| p.name.clone())
-                    .collect(),
-            }
-        });
+    // The category plausibility is taken from: the best own one, or the most probable one
+    // for a shape of no known category.
+    let best = matched.judged.map(|i| &matched.categories[i]).map(|c| {
+        let judged = c.judged();
+        BestMatch {
+            category: c.category.clone(),
+            score: c.score,
+            parts: names(&judged.parts),
+            left_out: shape
+                .parts
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| !judged.parts.contains(i))
+                .map(|(_, p)| p.name.clone())
+                .collect(),
+        }
+    });
     let ancestors = fame_func::query::ancestors(shape);
     let left_out = kb
         .models
@@ -335,7 +328,12 @@ pub(crate) fn run(args: &ScoreArgs, data: &DataDir, json: bool) -> CliResult {
         }
         if let Some(best) = &r.best {
             println!(
-                "  best match: {} {:.3} on {} of {} parts ({}){}",
+                "  best match{}: {} {:.3} on {} of {} parts ({}){}",
+                if r.categories.iter().any(|c| c.own) {
+                    ""
+                } else {
+                    " (judged as its most probable category)"
+                },
                 best.category,
                 best.score,
                 best.parts.len(),

@@ -637,6 +637,10 @@ pub struct PartialMatch {
     /// categories; for a shape none of whose categories is scored, the score of its most
     /// probable category ([`PartialParams::classify_unknown`], else the largest of all).
     pub plausibility: f64,
+    /// The index into [`Self::categories`] of the category plausibility is taken from (its
+    /// best own category, or its most probable one), `None` when no category was scored.
+    #[serde(default)]
+    pub judged: Option<usize>,
     /// Multi-functionality: the number of scored categories whose score exceeds 0.9.
     pub multi_functionality: usize,
     /// The share of the shape's surface area in its largest connected piece (1 when
@@ -657,20 +661,22 @@ impl PartialMatch {
         params: &PartialParams,
     ) -> Self {
         let any_relevant = categories.iter().any(|c| c.relevant);
-        let plausibility = if !any_relevant && params.classify_unknown {
-            // The first of the most probable (model order), so ties do not depend on floats'
-            // order of arrival.
+        // The first of equals (model order), so ties do not depend on floats' order of arrival.
+        let first_max = |key: &dyn Fn(&CategoryMatch) -> f64,
+                         candidates: &dyn Fn(&CategoryMatch) -> bool| {
             categories
                 .iter()
-                .reduce(|a, b| if b.probability > a.probability { b } else { a })
-                .map_or(0.0, |c| c.score)
-        } else {
-            categories
-                .iter()
-                .filter(|c| c.relevant || !any_relevant)
-                .map(|c| c.score)
-                .fold(0.0, f64::max)
+                .enumerate()
+                .filter(|(_, c)| candidates(c))
+                .reduce(|a, b| if key(b.1) > key(a.1) { b } else { a })
+                .map(|(i, _)| i)
         };
+        let judged = if !any_relevant && params.classify_unknown {
+            first_max(&|c| c.probability, &|_| true)
+        } else {
+            first_max(&|c| c.score, &|c| c.relevant || !any_relevant)
+        };
+        let plausibility = judged.map_or(0.0, |i| categories[i].score.max(0.0));
         let multi_functionality = categories
             .iter()
             .filter(|c| c.score > MULTI_FUNCTIONALITY_THRESHOLD)
@@ -678,6 +684,7 @@ impl PartialMatch {
         PartialMatch {
             categories,
             plausibility,
+            judged,
             multi_functionality,
             subsets_scored,
             wholeness,

@@ -285,3 +285,46 @@ fn classifiers_match_the_models_and_a_mismatch_is_refused() {
     let err = KnowledgeBase::load(&path).expect_err("a mismatched classifier is refused");
     assert!(err.to_string().contains("classifier.categories"), "{err}");
 }
+
+/// Plausibility comes from the judged category: the best own category of a shape that
+/// declares one, the most probable category of a shape that declares none.
+#[test]
+fn plausibility_is_the_judged_categorys_score() {
+    let kb = default_kb();
+    let lib = library().expect("library");
+    let shape = lib
+        .iter()
+        .find(|s| s.name == "chair_agam_0005")
+        .expect("the chair");
+    let own = kb
+        .partial_match(shape, &PartialParams::default())
+        .expect("match");
+    let i = own.judged.expect("a judged category");
+    assert_eq!(own.categories[i].category, "chair");
+    assert_eq!(own.plausibility, own.categories[i].score);
+    let mut unknown = shape.clone();
+    unknown.categories.clear();
+    let m = kb
+        .partial_match(&unknown, &PartialParams::default())
+        .expect("match");
+    assert_eq!(m.categories.len(), kb.models.len(), "every model scores it");
+    let i = m.judged.expect("a judged category");
+    let top = m
+        .categories
+        .iter()
+        .map(|c| c.probability)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(m.categories[i].probability, top);
+    assert_eq!(m.plausibility, m.categories[i].score);
+    let best_of_all = kb
+        .partial_match(
+            &unknown,
+            &PartialParams {
+                classify_unknown: false,
+                ..PartialParams::default()
+            },
+        )
+        .expect("match");
+    let max = m.categories.iter().map(|c| c.score).fold(0.0, f64::max);
+    assert_eq!(best_of_all.plausibility, max);
+}
