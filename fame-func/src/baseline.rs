@@ -260,7 +260,6 @@ pub fn partial_match(
             obstructed: false,
         };
         let (raws, stable) = search.eval(full).clone();
-        let probability = model.category_probability(raws[c], FieldSource::Labels);
         whole_raw.push((raws[c], FieldSource::Labels));
         let mut best = (full, raws[c], stable);
         let mut best_stable = stable.then_some((full, raws[c]));
@@ -303,14 +302,14 @@ pub fn partial_match(
                 .mass
                 .iter()
                 .all(|m| m.iter().all(|&v| v == 0.0)),
-            probability,
             params,
             wholeness,
         ));
     }
     let models: Vec<usize> = (0..this.models.len()).collect();
-    this.joint_probabilities(&models, &whole_raw, &mut categories);
-    Ok(PartialMatch::from_categories(
+    Ok(this.finish_match(
+        &models,
+        &whole_raw,
         categories,
         search.cache.len(),
         wholeness,

@@ -419,14 +419,11 @@ fn evaluate_query(set: &TrainingSet<'_>, q: usize, options: &EvalOptions) -> Res
         .collect();
     let record = |source: FieldSource| -> Result<SourceRecord> {
         let strip = |s: &Shape| {
-            let mut s = s.clone();
             if source == FieldSource::Predicted {
-                for p in &mut s.parts {
-                    p.label = None;
-                    p.sample_fields.clear();
-                }
+                without_labels(s)
+            } else {
+                s.clone()
             }
-            s
         };
         let score = ScoreOptions {
             patches: match source {
@@ -489,11 +486,7 @@ fn evaluate_query(set: &TrainingSet<'_>, q: usize, options: &EvalOptions) -> Res
     let labels = record(FieldSource::Labels)?;
     let label_accuracy = match kb.model(&category) {
         Some(model) => {
-            let mut bare = real.clone();
-            for p in &mut bare.parts {
-                p.label = None;
-                p.sample_fields.clear();
-            }
+            let bare = without_labels(&real);
             let fields = model.predict_weight_fields(&bare);
             let predicted = part_labels(&bare, &fields, &model.patch_labels, LabelRule::default());
             area_agreement(&real, &predicted)
@@ -507,6 +500,17 @@ fn evaluate_query(set: &TrainingSet<'_>, q: usize, options: &EvalOptions) -> Res
         labels,
         label_accuracy,
     })
+}
+
+/// `shape` with its part labels and stored weight fields removed, as a user's unlabelled
+/// shape arrives.
+fn without_labels(shape: &Shape) -> Shape {
+    let mut s = shape.clone();
+    for p in &mut s.parts {
+        p.label = None;
+        p.sample_fields.clear();
+    }
+    s
 }
 
 /// The share of the shape's area whose part label is `labels`' (one per part).

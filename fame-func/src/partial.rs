@@ -601,7 +601,6 @@ impl CategoryMatch {
         source: FieldSource,
         relevant: bool,
         patches_missing: bool,
-        probability: f64,
         params: &PartialParams,
         wholeness: f64,
     ) -> Self {
@@ -618,7 +617,7 @@ impl CategoryMatch {
             relevant,
             patches_missing,
             score: judged * wholeness,
-            probability,
+            probability: 0.0,
         }
     }
 
@@ -754,24 +753,28 @@ struct Scored {
 }
 
 impl KnowledgeBase {
-    /// Replaces each match's per-model probability by the joint classifier's when every
-    /// model scored the shape (see [`KnowledgeBase::category_probabilities`]).
-    pub(crate) fn joint_probabilities(
+    /// The shape's match from the per-category matches of `models` (indices into
+    /// [`Self::models`]): each gets its category probability from the whole-shape raw
+    /// scores `whole_raw` ([`KnowledgeBase::category_probabilities`]), then plausibility and
+    /// multi-functionality are aggregated ([`PartialMatch::from_categories`]).
+    pub(crate) fn finish_match(
         &self,
         models: &[usize],
         whole_raw: &[(f64, FieldSource)],
-        categories: &mut [CategoryMatch],
-    ) {
+        mut categories: Vec<CategoryMatch>,
+        subsets_scored: usize,
+        wholeness: f64,
+        params: &PartialParams,
+    ) -> PartialMatch {
         let mut raw = vec![None; self.models.len()];
         for (&m, &r) in models.iter().zip(whole_raw) {
             raw[m] = Some(r);
         }
         let p = self.category_probabilities(&raw);
         for (&m, c) in models.iter().zip(categories.iter_mut()) {
-            if let Some(p) = p[m] {
-                c.probability = p;
-            }
+            c.probability = p[m].unwrap_or(0.0);
         }
+        PartialMatch::from_categories(categories, subsets_scored, wholeness, params)
     }
 
     /// Reverse beam-search partial matching of `shape` against every category (see the module
@@ -876,7 +879,6 @@ impl KnowledgeBase {
                 stable: s.stable,
                 obstructed: s.obstructed,
             };
-            let probability = model.category_probability(whole.raw, view.source);
             whole_raw.push((whole.raw, view.source));
             categories.push(CategoryMatch::new(
                 model.category.clone(),
@@ -885,13 +887,13 @@ impl KnowledgeBase {
                 view.source,
                 relevant.contains(&m),
                 view.patches_missing,
-                probability,
                 params,
                 wholeness,
             ));
         }
-        self.joint_probabilities(&models, &whole_raw, &mut categories);
-        Ok(PartialMatch::from_categories(
+        Ok(self.finish_match(
+            &models,
+            &whole_raw,
             categories,
             search.verdicts.len(),
             wholeness,
@@ -965,7 +967,6 @@ impl KnowledgeBase {
             };
             let best_stable = free().filter(|s| s.2).max_by(by_raw).map(mk);
             let whole = scored.first().map_or(f64::NAN, |whole| whole.1[c]);
-            let probability = model.category_probability(whole, view.source);
             whole_raw.push((whole, view.source));
             categories.push(CategoryMatch::new(
                 model.category.clone(),
@@ -974,13 +975,13 @@ impl KnowledgeBase {
                 view.source,
                 relevant.contains(&m),
                 view.patches_missing,
-                probability,
                 params,
                 wholeness,
             ));
         }
-        self.joint_probabilities(&models, &whole_raw, &mut categories);
-        Ok(PartialMatch::from_categories(
+        Ok(self.finish_match(
+            &models,
+            &whole_raw,
             categories,
             scored.len(),
             wholeness,
