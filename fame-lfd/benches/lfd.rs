@@ -1,5 +1,6 @@
 //! Benchmarks: the descriptor of a real IKEA mesh and of the 35k-triangle library chair
-//! `stool_agne_0007` (the size of an evolved offspring), one distance (single thread), the
+//! `stool_agne_0007` (the size of an evolved offspring), one distance and 400 distances
+//! between library shapes (single thread), the
 //! distance matrix of 100 shapes of the shipped library, and farthest-point selection of
 //! half of them through the matrix and with capped distances.
 //!
@@ -81,6 +82,19 @@ fn bench(c: &mut Criterion) {
     });
 
     let set = library_descriptors();
+    // 20 × 20 = 400 pairs of different library shapes: the time per pair is the iteration
+    // time over 400 (`scripts/bench.sh` divides it).
+    c.bench_function("distance/400_library_pairs", |b| {
+        b.iter(|| {
+            let mut sum = 0u64;
+            for x in &set[..20] {
+                for y in &set[50..70] {
+                    sum += u64::from(black_box(x).distance(black_box(y)));
+                }
+            }
+            sum
+        })
+    });
     let mut g = c.benchmark_group("matrix");
     g.sample_size(10);
     g.bench_function("100_library_shapes", |b| {

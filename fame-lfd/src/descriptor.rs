@@ -17,35 +17,37 @@ const RAW_BYTES: usize = ART_COEFFS + FD_COEFFS + 2;
 const FD_AT: usize = ART_COEFFS;
 const CIR_AT: usize = FD_AT + FD_COEFFS;
 const ECC_AT: usize = CIR_AT + 1;
-/// Images padded to a multiple of 16 for the transposed layout.
-const LANES: usize = 112;
-/// Weighted slots of a view: the bytes of weight 1 (35 ART, eccentricity), then those of
-/// weight 2 (10 FD, circularity).
-const SLOTS: usize = RAW_BYTES;
-const WEIGHT1: usize = ART_COEFFS + 1;
-/// For each slot, the raw byte it holds.
-const SLOT_SRC: [usize; SLOTS] = {
-    let mut t = [0; SLOTS];
+/// Bytes of one image in the distance layout ([`Sad`]).
+const SAD_BYTES: usize = 64;
+/// Where each byte of the distance layout comes from: the 35 ART coefficients and the
+/// eccentricity (weight 1), then the 10 Fourier coefficients and the circularity twice
+/// (weight 2, as two bytes of weight 1), then zeros.
+const SAD_SRC: [Option<usize>; SAD_BYTES] = {
+    let mut t = [None; SAD_BYTES];
     let mut k = 0;
     while k < ART_COEFFS {
-        t[k] = k;
+        t[k] = Some(k);
         k += 1;
     }
-    t[ART_COEFFS] = ECC_AT;
+    t[ART_COEFFS] = Some(ECC_AT);
+    let weight2 = ART_COEFFS + 1;
     let mut f = 0;
     while f < FD_COEFFS {
-        t[WEIGHT1 + f] = FD_AT + f;
+        t[weight2 + f] = Some(FD_AT + f);
+        t[weight2 + FD_COEFFS + 1 + f] = Some(FD_AT + f);
         f += 1;
     }
-    t[WEIGHT1 + FD_COEFFS] = CIR_AT;
+    t[weight2 + FD_COEFFS] = Some(CIR_AT);
+    t[weight2 + 2 * FD_COEFFS + 1] = Some(CIR_AT);
     t
 };
 
 type Raw = [u8; RAW_BYTES];
-/// One byte slot of every image, `[image]`, zero padded: the view distance of one image of
-/// another model against all images of this one is then a loop over lanes that the
-/// compiler vectorises.
-type Column = [u8; LANES];
+/// One image laid out for the distance ([`SAD_SRC`]): the weighted v1.8 view distance of
+/// two images is then the plain sum of absolute differences of their 64 bytes, which
+/// compiles to packed SAD instructions (`psadbw` on x86-64, 16 bytes each) without
+/// `unsafe` or target-specific code.
+type Sad = [[u8; 16]; SAD_BYTES / 16];
 
 /// The Light Field Descriptor of a model, quantised to bytes exactly as v1.8 stores it.
 ///
@@ -64,8 +66,8 @@ type Column = [u8; LANES];
 pub struct LightFieldDescriptor {
     /// `IMAGES` images in v1.8 byte order, camera set major.
     raw: Vec<Raw>,
-    /// The same bytes transposed for the distance: `[slot][image]` ([`SLOT_SRC`]).
-    columns: Box<[Column; SLOTS]>,
+    /// The same bytes laid out for the distance ([`Sad`]), view major: `[view * 10 + set]`.
+    sad: Box<[Sad; IMAGES]>,
 }
 
 impl std::fmt::Debug for LightFieldDescriptor {
@@ -106,7 +108,7 @@ impl TryFrom<DescriptorBytes> for LightFieldDescriptor {
     }
 }
 
-/// The 60 rotations as flat indices into a camera-set pair's 10 × 10 cost block:
+/// The 60 rotations as row indices of a [`CostTable`]:
 /// `[rotation][m]` = `m * 10 + view of the first model matched to view m of the second`.
 fn rotation_indices() -> &'static [[u8; VIEWS]; ROTATIONS] {
     static P: OnceLock<[[u8; VIEWS]; ROTATIONS]> = OnceLock::new();
@@ -115,10 +117,6 @@ fn rotation_indices() -> &'static [[u8; VIEWS]; ROTATIONS] {
         std::array::from_fn(|r| std::array::from_fn(|m| (m * VIEWS) as u8 + t[r][m]))
     })
 }
-
-/// A camera-set pair's view costs, `[m * 10 + i]`: view `i` of the first model against
-/// view `m` of the second; padded to 128 so that `u8 & 127` indices need no bounds check.
-type Block = [u16; 128];
 
 impl LightFieldDescriptor {
     /// The descriptor of a mesh: normalised, rendered from the 100 cameras, featurised.
@@ -194,13 +192,18 @@ impl LightFieldDescriptor {
     }
 
     fn from_raw(raw: Vec<Raw>) -> Self {
-        let mut columns = Box::new([[0u8; LANES]; SLOTS]);
-        for (i, r) in raw.iter().enumerate() {
-            for (col, &src) in columns.iter_mut().zip(&SLOT_SRC) {
-                col[i] = r[src];
+        let mut sad = Box::new([[[0u8; 16]; SAD_BYTES / 16]; IMAGES]);
+        for (image, r) in raw.iter().enumerate() {
+            let (set, view) = (image / VIEWS, image % VIEWS);
+            for (b, src) in sad[view * CAMERA_SETS + set]
+                .iter_mut()
+                .flatten()
+                .zip(SAD_SRC)
+            {
+                *b = src.map_or(0, |k| r[k]);
             }
         }
-        LightFieldDescriptor { raw, columns }
+        LightFieldDescriptor { raw, sad }
     }
 
     /// The quantised ART coefficients of one image (`set` and `view` below 10).
@@ -244,109 +247,195 @@ impl LightFieldDescriptor {
         self.distance_capped(other, u32::MAX)
     }
 
-    /// `min(self.distance(other), cap)`, exactly, and faster the smaller `cap` is: the search
-    /// over camera-set pairs and rotations stops as soon as no pair can beat `cap`. For
-    /// questions such as "is `other` nearer than `cap`?" (farthest-point sampling asks it of
-    /// every candidate).
+    /// `min(self.distance(other), cap)`, exactly. For questions such as "is `other` nearer
+    /// than `cap`?" (farthest-point sampling asks it of every candidate); the cost does not
+    /// depend on `cap`.
     pub fn distance_capped(&self, other: &Self, cap: u32) -> u32 {
-        let rots = rotation_indices();
-        // cost[j][i]: view i of self against view j of other (camera set major), at most
-        // 58 × 255 < 2^16.
-        let mut cost = [[0u16; LANES]; IMAGES];
-        for (row, b) in cost.iter_mut().zip(&other.raw) {
-            view_costs(&self.columns, b, row);
+        let table = self.cost_table(other);
+        let best = best_alignment(&table);
+        if best < u16::MAX {
+            u32::from(best).min(cap)
+        } else {
+            // Some sum saturated: no alignment costs less than 2^16 - 1 (two very different
+            // models), so sum again in u32.
+            best_alignment_u32(&table).min(cap)
         }
-        // A lower bound of each camera-set pair: every matched view costs at least the
-        // smallest cost of its row.
-        let mut order = [(0u32, 0u8, 0u8); CAMERA_SETS * CAMERA_SETS];
-        for sb in 0..CAMERA_SETS {
-            for sa in 0..CAMERA_SETS {
-                let mut bound = 0u32;
-                for row in &cost[sb * VIEWS..(sb + 1) * VIEWS] {
-                    let r = &row[sa * VIEWS..(sa + 1) * VIEWS];
-                    bound += u32::from(r.iter().copied().min().unwrap_or(0));
-                }
-                order[sb * CAMERA_SETS + sa] = (bound, sb as u8, sa as u8);
+    }
+
+    /// The view costs of every image pair, laid out for the rotation search ([`CostTable`]).
+    fn cost_table(&self, other: &Self) -> CostTable {
+        let mut table = CostTable([[u16::MAX; PAIR_LANES]; VIEWS * VIEWS]);
+        // `row[i * 10 + sa]`: image `b` of the other model against view `i` of set `sa`;
+        // the ten sets of one view go to ten adjacent lanes of one table row.
+        let mut row = [0u16; IMAGES];
+        for (j, b) in other.sad.iter().enumerate() {
+            view_costs(&self.sad, b, &mut row);
+            let (m, sb) = (j / CAMERA_SETS, j % CAMERA_SETS);
+            for (i, costs) in row.chunks_exact(CAMERA_SETS).enumerate() {
+                table.0[m * VIEWS + i][sb * CAMERA_SETS..(sb + 1) * CAMERA_SETS]
+                    .copy_from_slice(costs);
             }
         }
-        order.sort_unstable();
-        // Most promising camera-set pairs first, until the bound reaches the best found.
-        let mut best = cap;
-        let mut block: Block = [0; 128];
-        for &(bound, sb, sa) in &order {
-            if bound >= best {
-                break;
+        table
+    }
+}
+
+/// Camera-set pairs, `sb * 10 + sa` (set `sb` of the second model, `sa` of the first).
+const SET_PAIRS: usize = CAMERA_SETS * CAMERA_SETS;
+/// Camera-set pairs padded to a multiple of 8 lanes; the padding holds `u16::MAX`.
+const PAIR_LANES: usize = SET_PAIRS.next_multiple_of(8);
+
+/// The view costs of two descriptors, `[m * 10 + i][sb * 10 + sa]`: view `i` of camera set
+/// `sa` of the first model against view `m` of set `sb` of the second. One rotation then
+/// sums ten rows, every camera-set pair at once, in u16 lanes.
+#[repr(align(16))]
+struct CostTable([[u16; PAIR_LANES]; VIEWS * VIEWS]);
+
+/// The smallest summed cost over all camera-set pairs and rotations, saturated at
+/// `u16::MAX`: the sums of one rotation are saturating u16 additions of ten table rows
+/// (vectorised as `paddusw`), so every sum is `min(true sum, 65535)` and the result is exact
+/// whenever it is below 65535.
+fn best_alignment(table: &CostTable) -> u16 {
+    let mut best = [u16::MAX; PAIR_LANES];
+    for idx in rotation_indices() {
+        let mut acc = table.0[usize::from(idx[0])];
+        for &k in &idx[1..] {
+            let row = &table.0[usize::from(k)];
+            for (a, &c) in acc.iter_mut().zip(row) {
+                *a = a.saturating_add(c);
             }
-            let (sb, sa) = (usize::from(sb), usize::from(sa));
-            for m in 0..VIEWS {
-                let row = &cost[sb * VIEWS + m][sa * VIEWS..(sa + 1) * VIEWS];
-                block[m * VIEWS..(m + 1) * VIEWS].copy_from_slice(row);
-            }
-            best = best.min(best_rotation(&block, rots, best));
         }
-        best
-    }
-}
-
-/// The weighted v1.8 view distances of one image `b` (raw bytes) against every image of a
-/// descriptor (its columns), into `out[image]`.
-#[inline]
-fn view_costs(columns: &[Column; SLOTS], b: &Raw, out: &mut [u16; LANES]) {
-    let bs: [u8; SLOTS] = std::array::from_fn(|k| b[SLOT_SRC[k]]);
-    let mut w1 = [0u16; LANES];
-    let mut w2 = [0u16; LANES];
-    add_diffs(&mut w1, &columns[..WEIGHT1], &bs[..WEIGHT1]);
-    add_diffs(&mut w2, &columns[WEIGHT1..], &bs[WEIGHT1..]);
-    for ((o, &x), &y) in out.iter_mut().zip(&w1).zip(&w2) {
-        *o = x + 2 * y;
-    }
-}
-
-/// |a - b| of bytes as saturating differences (stays in u8 lanes; `abs_diff` widens).
-#[inline(always)]
-fn diff(a: u8, b: u8) -> u16 {
-    u16::from(a.saturating_sub(b) | b.saturating_sub(a))
-}
-
-/// `acc[i] += Σ_k |columns[k][i] - bs[k]|`, four slots per pass over the accumulator.
-#[inline]
-fn add_diffs(acc: &mut [u16; LANES], columns: &[Column], bs: &[u8]) {
-    let quads = columns.chunks_exact(4).zip(bs.chunks_exact(4));
-    for (c, b) in quads {
-        let (c0, c1, c2, c3) = (&c[0], &c[1], &c[2], &c[3]);
-        for i in 0..LANES {
-            acc[i] += diff(c0[i], b[0]) + diff(c1[i], b[1]) + diff(c2[i], b[2]) + diff(c3[i], b[3]);
+        for (b, &a) in best.iter_mut().zip(&acc) {
+            *b = (*b).min(a);
         }
     }
-    let done = columns.len() / 4 * 4;
-    for (col, &bk) in columns[done..].iter().zip(&bs[done..]) {
-        for (x, &a) in acc.iter_mut().zip(col) {
-            *x += diff(a, bk);
-        }
-    }
+    best.into_iter().min().unwrap_or(u16::MAX)
 }
 
-/// The smallest summed cost over the 60 rotations of one camera-set pair's view costs, or
-/// any value of at least `limit` when none is below it (a rotation is abandoned as soon as
-/// its first half reaches `limit`).
-#[inline]
-fn best_rotation(block: &Block, rots: &[[u8; VIEWS]; ROTATIONS], limit: u32) -> u32 {
-    let mut best = limit;
-    for idx in rots {
-        let (first, second) = idx.split_at(VIEWS / 2);
-        let mut s = 0u32;
-        for &k in first {
-            s += u32::from(block[usize::from(k & 127)]);
+/// [`best_alignment`] summed in u32, for the rare pair whose every alignment costs at least
+/// `u16::MAX`.
+fn best_alignment_u32(table: &CostTable) -> u32 {
+    let mut best = u32::MAX;
+    for idx in rotation_indices() {
+        for pair in 0..SET_PAIRS {
+            let s: u32 = idx
+                .iter()
+                .map(|&k| u32::from(table.0[usize::from(k)][pair]))
+                .sum();
+            best = best.min(s);
         }
-        if s >= best {
-            continue;
-        }
-        for &k in second {
-            s += u32::from(block[usize::from(k & 127)]);
-        }
-        best = best.min(s);
     }
     best
+}
+
+/// The weighted v1.8 view distances of one image `b` against every image of a descriptor,
+/// into `out[image]`: at most 58 × 255 < 2^16 each. On x86 and x86-64 four SSE2 `psadbw`
+/// per image pair, through `safe_arch`'s safe wrappers.
+#[cfg(all(
+    any(target_arch = "x86", target_arch = "x86_64"),
+    target_feature = "sse2",
+    not(target_feature = "avx2")
+))]
+#[inline]
+fn view_costs(images: &[Sad; IMAGES], b: &Sad, out: &mut [u16; IMAGES]) {
+    use safe_arch::{
+        add_i16_m128i, add_i64_m128i, byte_shr_imm_u128_m128i, get_i64_from_m128i_s,
+        load_unaligned_m128i, m128i, shl_imm_u64_m128i, sum_of_u8_abs_diff_m128i,
+    };
+    let [b0, b1, b2, b3] = b.each_ref().map(load_unaligned_m128i);
+    // Two u64 lanes, the sums of bytes 0-7 and 8-15 of each 16-byte chunk: at most
+    // 32 × 255 < 2^16 each.
+    let sad = |a: &Sad| -> m128i {
+        let [a0, a1, a2, a3] = a.each_ref().map(load_unaligned_m128i);
+        add_i64_m128i(
+            add_i64_m128i(
+                sum_of_u8_abs_diff_m128i(a0, b0),
+                sum_of_u8_abs_diff_m128i(a1, b1),
+            ),
+            add_i64_m128i(
+                sum_of_u8_abs_diff_m128i(a2, b2),
+                sum_of_u8_abs_diff_m128i(a3, b3),
+            ),
+        )
+    };
+    // Four images at a time: their lane sums packed into the four u16 fields of each u64
+    // lane, then the two lanes added as u16s (each total is below 2^16), so one 64-bit
+    // move yields four costs.
+    for (o, a) in out.chunks_exact_mut(4).zip(images.chunks_exact(4)) {
+        let p = add_i64_m128i(
+            add_i64_m128i(sad(&a[0]), shl_imm_u64_m128i::<16>(sad(&a[1]))),
+            add_i64_m128i(
+                shl_imm_u64_m128i::<32>(sad(&a[2])),
+                shl_imm_u64_m128i::<48>(sad(&a[3])),
+            ),
+        );
+        let q = add_i16_m128i(p, byte_shr_imm_u128_m128i::<8>(p));
+        let v = get_i64_from_m128i_s(q).to_le_bytes();
+        for (c, pair) in o.iter_mut().zip(v.chunks_exact(2)) {
+            *c = u16::from_le_bytes([pair[0], pair[1]]);
+        }
+    }
+}
+
+/// [`view_costs`] with AVX2 (two 32-byte `vpsadbw` per image pair), when the build enables
+/// it (for example `RUSTFLAGS="-C target-cpu=native"` on a CPU that has it).
+#[cfg(all(
+    any(target_arch = "x86", target_arch = "x86_64"),
+    target_feature = "avx2"
+))]
+#[inline]
+fn view_costs(images: &[Sad; IMAGES], b: &Sad, out: &mut [u16; IMAGES]) {
+    use safe_arch::{
+        add_i16_m128i, add_i64_m256i, byte_shr_imm_u128_m128i, cast_to_m128i_from_m256i,
+        extract_m128i_m256i, get_i64_from_m128i_s, m256i, shl_imm_u64_m256i,
+        sum_of_u8_abs_diff_m256i,
+    };
+    let load = |lo: &[u8; 16], hi: &[u8; 16]| -> m256i {
+        let mut x = [0u8; 32];
+        x[..16].copy_from_slice(lo);
+        x[16..].copy_from_slice(hi);
+        m256i::from(x)
+    };
+    let (b01, b23) = (load(&b[0], &b[1]), load(&b[2], &b[3]));
+    // Four u64 lanes of at most 16 × 255 < 2^16 each.
+    let sad = |a: &Sad| -> m256i {
+        add_i64_m256i(
+            sum_of_u8_abs_diff_m256i(load(&a[0], &a[1]), b01),
+            sum_of_u8_abs_diff_m256i(load(&a[2], &a[3]), b23),
+        )
+    };
+    for (o, a) in out.chunks_exact_mut(4).zip(images.chunks_exact(4)) {
+        let p = add_i64_m256i(
+            add_i64_m256i(sad(&a[0]), shl_imm_u64_m256i::<16>(sad(&a[1]))),
+            add_i64_m256i(
+                shl_imm_u64_m256i::<32>(sad(&a[2])),
+                shl_imm_u64_m256i::<48>(sad(&a[3])),
+            ),
+        );
+        let q = add_i16_m128i(cast_to_m128i_from_m256i(p), extract_m128i_m256i::<1>(p));
+        let q = add_i16_m128i(q, byte_shr_imm_u128_m128i::<8>(q));
+        let v = get_i64_from_m128i_s(q).to_le_bytes();
+        for (c, pair) in o.iter_mut().zip(v.chunks_exact(2)) {
+            *c = u16::from_le_bytes([pair[0], pair[1]]);
+        }
+    }
+}
+
+/// The weighted v1.8 view distances of one image `b` against every image of a descriptor,
+/// into `out[image]` (portable form).
+#[cfg(not(all(
+    any(target_arch = "x86", target_arch = "x86_64"),
+    target_feature = "sse2"
+)))]
+#[inline]
+fn view_costs(images: &[Sad; IMAGES], b: &Sad, out: &mut [u16; IMAGES]) {
+    for (o, a) in out.iter_mut().zip(images) {
+        let mut s = 0u16;
+        for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
+            s += u16::from(x.abs_diff(*y));
+        }
+        *o = s;
+    }
 }
 
 fn raw_image(art: &[u8], fd: &[u8], cir: u8, ecc: u8) -> Raw {

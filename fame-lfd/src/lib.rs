@@ -53,20 +53,16 @@
 //!   quantised byte can differ when a value falls within rounding of a step.
 //! - v1.8 divides ART coefficients by `|F00|` in a loop that overwrites `|F00|` with 1 first,
 //!   so the division has no effect; this crate reproduces that.
-//! - Measured against the reference build on 58 meshes, 24 of them from the shipped
-//!   library (`baseline` example, one run): 99.9 % of images have identical bytes, 51 of 58
-//!   descriptors are byte-identical, our distance on the reference descriptors reproduces
-//!   its matrix exactly, and the Spearman correlation of the two matrices is 1.0000 (also
-//!   over the 24 library shapes alone). Speed in that run: 51 ms per descriptor against
-//!   577 ms (11.4×, short of the 30× goal: rasterizing every triangle 100 times is about
-//!   half of it, ART and the contour flood most of the rest) and 58 µs per distance pair on
-//!   one thread against 2.4 ms (40×; 54× in a run where the reference took 3.2 ms a pair;
-//!   the 50× goal needs about 46 µs). Criterion (`benches/lfd.rs`): 58 ms for the 19 350
-//!   triangles of IKEA `chair_agam_0005`, 58 µs a pair, 263 ms for the matrix of 100
-//!   library shapes on this shared 2-core machine.
-//! - The distance keeps each descriptor transposed (`[byte slot][image]`), so one image of
-//!   the other model is compared with all 100 images at once in u8/u16 lanes; camera-set
-//!   pairs are visited in the order of a lower bound and skipped once it reaches the best.
+//! - Agreement with the reference build and speed are measured, not stated here: see
+//!   `docs/benchmarks.md`, written by `scripts/bench.sh` (the `baseline` example compares
+//!   our descriptors and distances with Chen's program on the same meshes).
+//! - The distance lays each image out as 64 bytes (the 35 ART coefficients and the
+//!   eccentricity once, the 10 Fourier coefficients and the circularity twice, so that the
+//!   weights 1 and 2 become a plain sum of absolute differences). The 100 × 100 image
+//!   costs are SSE2 `psadbw` sums (AVX2 `vpsadbw` when the build enables it, e.g.
+//!   `RUSTFLAGS="-C target-cpu=native"`), through `safe_arch`'s safe wrappers; the 60
+//!   rotations are then summed for all 100 camera-set pairs at once in saturating u16 lanes,
+//!   with an exact u32 pass for the rare pair whose every alignment costs 2^16 or more.
 //! - The 4-bit ART file (`_q4_v1.8.art`) is not produced: no distance program reads it.
 //!
 //! # Crate features

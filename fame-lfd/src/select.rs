@@ -185,7 +185,7 @@ fn farthest_points(
 /// After each pick only the distances from the new pick to the shapes not yet picked are
 /// needed, and only whether they are below each shape's current nearest distance
 /// ([`LightFieldDescriptor::distance_capped`]), so this computes fewer distances than the
-/// matrix's `n (n - 1) / 2` and most of them stop early. With the `parallel` feature the
+/// matrix's `n (n - 1) / 2`. With the `parallel` feature the
 /// candidates are updated in parallel; the result does not depend on threading.
 pub fn farthest_point_selection_of(
     descriptors: &[LightFieldDescriptor],

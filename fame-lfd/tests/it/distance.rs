@@ -120,3 +120,26 @@ proptest! {
         prop_assert_eq!(a.distance(&a), 0);
     }
 }
+
+/// Every alignment of these two costs more than `u16::MAX`: the saturating u16 search
+/// hands over to the exact u32 sum, and `distance_capped` still cuts at the cap.
+#[test]
+fn distances_beyond_u16_are_exact() {
+    let zeros = descriptor_from(&[0; DESCRIPTOR_BYTES]);
+    let full = descriptor_from(&[255; DESCRIPTOR_BYTES]);
+    // Ten views of 35 + 1 bytes of weight 1 and 10 + 1 of weight 2, all 255 apart.
+    let expected = 10 * (36 + 2 * 11) * 255;
+    assert!(expected > u32::from(u16::MAX));
+    assert_eq!(zeros.distance(&full), expected);
+    assert_eq!(full.distance(&zeros), expected);
+    assert_eq!(reference_distance(&zeros, &full), expected);
+    assert_eq!(zeros.distance_capped(&full, 70_000), 70_000);
+    // Half the bytes far apart: sums on both sides of 2^16 - 1 across alignments.
+    let mut half = [0u8; DESCRIPTOR_BYTES];
+    for (i, b) in half.iter_mut().enumerate() {
+        *b = if i % 3 == 0 { 255 } else { (i % 7) as u8 };
+    }
+    let half = descriptor_from(&half);
+    assert_eq!(half.distance(&full), reference_distance(&half, &full));
+    assert_eq!(half.distance(&zeros), reference_distance(&half, &zeros));
+}
