@@ -281,7 +281,7 @@ fn populations_name_library_shapes() {
 /// a missing source a failure.
 #[test]
 fn library_rebuild_reproduces_every_committed_file() {
-    let required = std::env::var("FAME_REQUIRE_SHARED").is_ok_and(|v| v == "1");
+    let required = crate::require_shared();
     let Some(shared) = crate::shared_dir() else {
         assert!(!required, "FAME_REQUIRE_SHARED=1 but ../shared is missing");
         return;

@@ -21,10 +21,21 @@ pub(crate) fn shared_dir() -> Option<PathBuf> {
     if dir.join("data").is_dir() {
         Some(dir)
     } else {
+        assert!(
+            !require_shared(),
+            "FAME_REQUIRE_SHARED=1 but {} is missing (set FAME_SHARED to the shared folder)",
+            dir.display()
+        );
         eprintln!(
             "skipping: {} not found (set FAME_SHARED to the shared folder)",
             dir.display()
         );
         None
     }
+}
+
+/// Whether tests that need `../shared` must fail instead of skipping when it is missing
+/// (`FAME_REQUIRE_SHARED=1`, set by `.ci/run` whenever `../shared` is present).
+pub(crate) fn require_shared() -> bool {
+    std::env::var("FAME_REQUIRE_SHARED").is_ok_and(|v| v == "1")
 }

@@ -20,6 +20,11 @@ pub(crate) fn shared_dir() -> Option<PathBuf> {
     if dir.join("reference/fame-icon-data/lfd").is_dir() {
         Some(dir)
     } else {
+        assert!(
+            !require_shared(),
+            "FAME_REQUIRE_SHARED=1 but {} is missing (set FAME_SHARED to the shared folder)",
+            dir.display()
+        );
         eprintln!(
             "skipping: {} not found (set FAME_SHARED to the shared folder)",
             dir.display()
@@ -61,4 +66,10 @@ pub(crate) fn descriptors() -> &'static [LightFieldDescriptor; 3] {
         [box_chair(), chair2(), box_table()]
             .map(|s| LightFieldDescriptor::from_shape(&s).expect("descriptor"))
     })
+}
+
+/// Whether tests that need `../shared` must fail instead of skipping when it is missing
+/// (`FAME_REQUIRE_SHARED=1`, set by `.ci/run` whenever `../shared` is present).
+pub(crate) fn require_shared() -> bool {
+    std::env::var("FAME_REQUIRE_SHARED").is_ok_and(|v| v == "1")
 }
