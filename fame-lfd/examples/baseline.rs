@@ -2,7 +2,7 @@
 //!
 //! ```sh
 //! shared/tools/lfd-baseline/lfd-baseline setup --fixed      # once
-//! cargo run --release -p fame-lfd --example baseline -- /tmp/lfd-compare
+//! cargo run --release -p fame-lfd --example baseline -- /tmp/lfd-compare [RESULT.json]
 //! ```
 //!
 //! Meshes: 24 shapes of the shipped library (`data/library/**/*.glb`, every fifth in path
@@ -12,9 +12,12 @@
 //! by this crate from the same file. Printed: the share of images whose quantised bytes are
 //! identical (all 47, and per feature), whether our distance on the baseline's descriptors
 //! reproduces its matrix, the Spearman rank correlation of the two distance matrices (over
-//! all meshes and over the library shapes alone), and timings measured in the same run: the
-//! descriptor per mesh and the distance per pair on one thread, each with its ratio to the
-//! baseline. `FAME_SHARED` overrides the shared folder (default `../shared` from the
+//! all meshes and over the library shapes alone), and timings measured in the same run, like
+//! for like: the descriptor per mesh on one thread against one Chen process, file reading
+//! and writing counted on both sides, and on two threads against two Chen processes at
+//! once; the distance per pair on one thread against Chen's matching in one process
+//! (`lfd-match-bench`, no process start). With a second argument the figures are also
+//! written to that JSON file (`scripts/bench.sh` reads it). `FAME_SHARED` overrides the shared folder (default `../shared` from the
 //! workspace).
 
 use fame_geom::math::Vector;
@@ -25,7 +28,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-type Res<T> = Result<T, Box<dyn std::error::Error>>;
+type Res<T> = Result<T, Box<dyn std::error::Error + Send + Sync>>;
 
 /// Number of shipped library shapes in the comparison.
 const LIBRARY_SHAPES: usize = 24;
@@ -110,14 +113,9 @@ fn read_keep(keep: &Path, stem: &str) -> Res<LightFieldDescriptor> {
         }
     }
     let p = prefix.ok_or(format!("no kept descriptor for {stem}"))?;
-    let read = |ext: &str| std::fs::read(keep.join(format!("{p}_q8_v1.8.{ext}")));
-    let bytes = DescriptorBytes {
-        art: read("art")?,
-        fd: read("fd")?,
-        cir: read("cir")?,
-        ecc: read("ecc")?,
-    };
-    Ok(LightFieldDescriptor::from_bytes(&bytes)?)
+    Ok(LightFieldDescriptor::from_bytes(
+        &DescriptorBytes::read_v18(&keep.join(p))?,
+    )?)
 }
 
 fn ranks(v: &[f64]) -> Vec<f64> {
@@ -234,14 +232,42 @@ fn main() -> Res<()> {
         .filter_map(|l| l.split('\t').nth(4).and_then(|t| t.parse().ok()))
         .collect();
 
-    let mut ours = Vec::new();
-    let mut our_secs = Vec::new();
-    for p in &normalised {
-        let mesh = read_plain_obj(p)?;
+    // Ours on one thread, per mesh: read the OBJ, describe it, write the four v1.8 files,
+    // as one 3DAlignment process does (its time in times.tsv includes its file I/O).
+    let ours_dir = out.join("ours");
+    std::fs::create_dir_all(&ours_dir)?;
+    let describe = |p: &PathBuf| -> Res<(LightFieldDescriptor, f64)> {
         let t = Instant::now();
-        ours.push(LightFieldDescriptor::from_mesh(&mesh)?);
-        our_secs.push(t.elapsed().as_secs_f64());
-    }
+        let d = LightFieldDescriptor::from_mesh(&read_plain_obj(p)?)?;
+        let stem = p
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
+        let b = d.to_bytes();
+        for (ext, bytes) in [
+            ("art", &b.art),
+            ("fd", &b.fd),
+            ("cir", &b.cir),
+            ("ecc", &b.ecc),
+        ] {
+            std::fs::write(ours_dir.join(format!("{stem}_q8_v1.8.{ext}")), bytes)?;
+        }
+        Ok((d, t.elapsed().as_secs_f64()))
+    };
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    let (ours, our_secs): (Vec<LightFieldDescriptor>, Vec<f64>) = one
+        .install(|| normalised.iter().map(describe).collect::<Res<Vec<_>>>())?
+        .into_iter()
+        .unzip();
+    // Ours on two threads: the same work for every mesh, wall time.
+    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build()?;
+    let t = Instant::now();
+    two.install(|| {
+        use rayon::prelude::*;
+        normalised.par_iter().map(describe).collect::<Res<Vec<_>>>()
+    })?;
+    let ours_two = t.elapsed().as_secs_f64();
     let theirs: Vec<LightFieldDescriptor> = normalised
         .iter()
         .map(|p| read_keep(&keep, &p.file_stem().unwrap_or_default().to_string_lossy()))
@@ -343,51 +369,119 @@ fn main() -> Res<()> {
         / xa.len() as f64;
     println!("mean relative distance difference: {:.2} %", 100.0 * rel);
 
-    let ours_total: f64 = our_secs.iter().sum();
-    let base_total: f64 = base_secs.iter().sum();
+    // Chen's program as two processes at once: the meshes in two interleaved halves, each
+    // half described by its own `matrix` run (its own Xvfb); the time per mesh is the
+    // longer half's summed process time over all meshes.
+    let mut halves = Vec::new();
+    for h in 0..2 {
+        let list: String = normalised
+            .iter()
+            .skip(h)
+            .step_by(2)
+            .map(|p| format!("{}\n", p.display()))
+            .collect();
+        let list_path = out.join(format!("half{h}.txt"));
+        std::fs::write(&list_path, list)?;
+        let times = out.join(format!("times{h}.tsv"));
+        let child = Command::new(&tool)
+            .arg("matrix")
+            .arg(&list_path)
+            .arg("--times")
+            .arg(&times)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()?;
+        halves.push((child, times));
+    }
+    let mut half_secs = Vec::new();
+    for (mut child, times) in halves {
+        if !child.wait()?.success() {
+            return Err("a baseline half failed".into());
+        }
+        let text = std::fs::read_to_string(&times)?;
+        half_secs.push(
+            text.lines()
+                .skip(1)
+                .filter_map(|l| l.split('\t').nth(4).and_then(|t| t.parse::<f64>().ok()))
+                .sum::<f64>(),
+        );
+    }
+    let base_two = half_secs.iter().copied().fold(0.0, f64::max) / n as f64;
+
+    let ours_one = our_secs.iter().sum::<f64>() / n as f64;
+    let base_one = base_secs.iter().sum::<f64>() / n.max(1) as f64;
+    let ours_two = ours_two / n as f64;
     println!(
-        "descriptor time: ours {:.1} ms per mesh, baseline {:.0} ms per mesh, ratio {:.1}x",
-        1e3 * ours_total / n as f64,
-        1e3 * base_total / n.max(1) as f64,
-        base_total / ours_total
+        "descriptor, one thread vs one process (file reading and writing on both sides): ours {:.1} ms per mesh, Chen {:.0} ms, ratio {:.1}x",
+        1e3 * ours_one,
+        1e3 * base_one,
+        base_one / ours_one
+    );
+    println!(
+        "descriptor, two threads vs two processes at once: ours {:.1} ms per mesh, Chen {:.0} ms, ratio {:.1}x",
+        1e3 * ours_two,
+        1e3 * base_two,
+        base_two / ours_two
     );
     let pairs = (n * (n - 1) / 2) as f64;
-    // One thread: every pair of the upper triangle, in turn.
-    let t = Instant::now();
+    // One thread: every pair of the upper triangle, in turn (both orders), best of 5.
+    let mut single = f64::MAX;
     let mut check = 0u64;
-    for i in 0..n {
-        for j in i + 1..n {
-            check += u64::from(ours[i].distance(&ours[j]));
+    for _ in 0..5 {
+        check = 0;
+        let t = Instant::now();
+        for i in 0..n {
+            for j in 0..n {
+                if i != j {
+                    check += u64::from(ours[i].distance(&ours[j]));
+                }
+            }
         }
+        single = single.min(t.elapsed().as_secs_f64() / (2.0 * pairs));
     }
-    let single = t.elapsed().as_secs_f64() / pairs;
+    // Chen's matching in one process (lfd-match-bench), as `matrix` reports it.
     let base_pair = stderr
-        .lines()
-        .find_map(|l| {
-            let (head, _) = l.split_once(" us a pair")?;
-            head.rsplit(' ')
-                .next()?
-                .trim_start_matches('(')
-                .parse::<f64>()
-                .ok()
-        })
+        .split("in-process matching ")
+        .nth(1)
+        .and_then(|rest| rest.split(" us a pair").next())
+        .and_then(|us| us.trim().parse::<f64>().ok())
         .map(|us| us * 1e-6);
     println!(
-        "distance time: ours {:.1} us per pair on one thread (checksum {check}), {} threads' matrix {:.1} ms ({:.1} us per pair; on baseline descriptors {:.1} ms)",
+        "distance, in-process, one thread: ours {:.2} us per pair (checksum {check}), Chen's MatchLF {}",
         1e6 * single,
+        base_pair.map_or("not reported".into(), |b| format!(
+            "{:.1} us per pair, ratio {:.1}x",
+            1e6 * b,
+            b / single
+        ))
+    );
+    println!(
+        "distance matrix on {} threads: {:.1} ms ({:.2} us per pair; on Chen's descriptors {:.1} ms)",
         rayon_threads(),
         1e3 * t_ours,
         1e6 * t_ours / pairs,
         1e3 * t_theirs
     );
-    if let Some(bp) = base_pair {
-        println!(
-            "distance ratio (baseline per pair / ours on one thread): {:.1}x",
-            bp / single
-        );
-    }
     if let Some(line) = stderr.lines().find(|l| l.contains("a pair")) {
         println!("baseline: {}", line.trim());
+    }
+    if let Some(json) = std::env::args().nth(2) {
+        let value = serde_json::json!({
+            "meshes": n,
+            "library_meshes": library,
+            "identical_descriptors": exact_desc,
+            "identical_images_percent": 100.0 * same as f64 / images,
+            "distance_agreement": agree == n * n,
+            "descriptor_ms_one_thread": 1e3 * ours_one,
+            "chen_descriptor_ms_one_process": 1e3 * base_one,
+            "descriptor_ms_two_threads": 1e3 * ours_two,
+            "chen_descriptor_ms_two_processes": 1e3 * base_two,
+            "distance_us_one_thread": 1e6 * single,
+            "chen_match_us_in_process": base_pair.map(|b| 1e6 * b),
+        });
+        let tmp = PathBuf::from(format!("{json}.tmp"));
+        std::fs::write(&tmp, serde_json::to_string_pretty(&value)?)?;
+        std::fs::rename(&tmp, &json)?;
     }
     Ok(())
 }

@@ -95,6 +95,35 @@ pub struct DescriptorBytes {
     pub ecc: Vec<u8>,
 }
 
+impl DescriptorBytes {
+    /// Reads the four files that v1.8's `3DAlignment` writes for one model:
+    /// `<prefix>_q8_v1.8.art`, `.fd`, `.cir` and `.ecc` (raw bytes, no header). The 4-bit
+    /// `_q4_v1.8.art` file is not read.
+    ///
+    /// # Errors
+    /// [`LfdError::Io`] naming the file that cannot be read, or
+    /// [`LfdError::InvalidLength`] naming the array whose length is wrong.
+    pub fn read_v18(prefix: &std::path::Path) -> Result<Self, LfdError> {
+        let read = |ext: &str| {
+            let mut name = prefix.as_os_str().to_owned();
+            name.push(format!("_q8_v1.8.{ext}"));
+            let path = std::path::PathBuf::from(name);
+            std::fs::read(&path).map_err(|e| LfdError::Io {
+                message: e.to_string(),
+                path,
+            })
+        };
+        let bytes = DescriptorBytes {
+            art: read("art")?,
+            fd: read("fd")?,
+            cir: read("cir")?,
+            ecc: read("ecc")?,
+        };
+        LightFieldDescriptor::from_bytes(&bytes)?;
+        Ok(bytes)
+    }
+}
+
 impl From<LightFieldDescriptor> for DescriptorBytes {
     fn from(d: LightFieldDescriptor) -> Self {
         d.to_bytes()

@@ -25,6 +25,14 @@ pub enum LfdError {
         /// The length given.
         found: usize,
     },
+    /// A descriptor file could not be read.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What went wrong.
+        message: String,
+    },
     /// A selection fraction outside (0, 1].
     #[error("selection fraction must be in (0, 1], got {0}")]
     InvalidFraction(f64),

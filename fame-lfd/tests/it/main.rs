@@ -1,5 +1,6 @@
 //! Integration tests of fame-lfd: reference camera data, descriptors, the distance, selection.
 
+mod chen;
 mod descriptor;
 mod distance;
 mod reference;
