@@ -140,9 +140,9 @@ fn descriptors_match_chens_program() {
     assert_eq!(base.len(), n);
 
     // Our distance on Chen's descriptors is Chen's distance, entry for entry.
-    for i in 0..n {
-        for j in 0..n {
-            assert_eq!(theirs[i].distance(&theirs[j]), base[i][j], "({i}, {j})");
+    for (i, (a, row)) in theirs.iter().zip(&base).enumerate() {
+        for (j, (b, &d)) in theirs.iter().zip(row).enumerate() {
+            assert_eq!(a.distance(b), d, "({i}, {j})");
         }
     }
 
@@ -152,19 +152,18 @@ fn descriptors_match_chens_program() {
     let mut bytes_differ = 0;
     let mut worst_byte = 0u8;
     let mut worst_gap = 0.0f64;
-    let mut inter: Vec<u32> = Vec::new();
-    for i in 0..n {
-        for j in i + 1..n {
-            inter.push(base[i][j]);
-        }
-    }
+    let mut inter: Vec<u32> = base
+        .iter()
+        .enumerate()
+        .flat_map(|(i, row)| row[i + 1..].iter().copied())
+        .collect();
     inter.sort_unstable();
     let median = f64::from(inter[inter.len() / 2]);
     println!(
         "{:<28} {:>7} {:>10} {:>9} {:>10}",
         "mesh", "images", "bytes off", "max |d|", "d(ours,C)"
     );
-    for (k, ((name, _), (a, b))) in shapes.iter().zip(ours.iter().zip(&theirs)).enumerate() {
+    for ((name, _), (a, b)) in shapes.iter().zip(ours.iter().zip(&theirs)) {
         let (ab, bb) = (a.to_bytes(), b.to_bytes());
         let pairs = ab
             .art
@@ -199,7 +198,6 @@ fn descriptors_match_chens_program() {
         bytes_differ += off;
         worst_byte = worst_byte.max(max);
         worst_gap = worst_gap.max(f64::from(gap) / median);
-        let _ = k;
     }
     println!(
         "{identical} of {n} descriptors byte-identical; {:.2} % of images identical; {bytes_differ} bytes differ, by at most {worst_byte}; largest d(ours, Chen's) is {:.2} % of the median distance between different meshes ({median})",
