@@ -279,8 +279,23 @@ impl LightFieldDescriptor {
     /// `min(self.distance(other), cap)`, exactly. For questions such as "is `other` nearer
     /// than `cap`?" (farthest-point sampling asks it of every candidate); the cost does not
     /// depend on `cap`.
+    ///
+    /// On x86-64 CPUs with AVX2 (detected at run time, through `pulp`) the image costs are
+    /// 32-byte `vpsadbw`, elsewhere on x86 16-byte SSE2 `psadbw` (`safe_arch`), else
+    /// portable code; all give the same distances.
     pub fn distance_capped(&self, other: &Self, cap: u32) -> u32 {
-        let table = self.cost_table(other);
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        if let Some(simd) = pulp::x86::V3::try_new() {
+            return simd.vectorize(move || self.distance_with(other, cap, Avx2(simd)));
+        }
+        self.distance_with(other, cap, Baseline)
+    }
+
+    /// [`Self::distance_capped`] with one image-cost kernel; inlined into the caller, so
+    /// that under AVX2 the rotation search is compiled for it too.
+    #[inline(always)]
+    fn distance_with<K: CostKernel>(&self, other: &Self, cap: u32, kernel: K) -> u32 {
+        let table = self.cost_table(other, kernel);
         let best = best_alignment(&table);
         if best < u16::MAX {
             u32::from(best).min(cap)
@@ -292,13 +307,14 @@ impl LightFieldDescriptor {
     }
 
     /// The view costs of every image pair, laid out for the rotation search ([`CostTable`]).
-    fn cost_table(&self, other: &Self) -> CostTable {
+    #[inline(always)]
+    fn cost_table<K: CostKernel>(&self, other: &Self, kernel: K) -> CostTable {
         let mut table = CostTable([[u16::MAX; PAIR_LANES]; VIEWS * VIEWS]);
         // `row[i * 10 + sa]`: image `b` of the other model against view `i` of set `sa`;
         // the ten sets of one view go to ten adjacent lanes of one table row.
         let mut row = [0u16; IMAGES];
         for (j, b) in other.sad.iter().enumerate() {
-            view_costs(&self.sad, b, &mut row);
+            kernel.view_costs(&self.sad, b, &mut row);
             let (m, sb) = (j / CAMERA_SETS, j % CAMERA_SETS);
             for (i, costs) in row.chunks_exact(CAMERA_SETS).enumerate() {
                 table.0[m * VIEWS + i][sb * CAMERA_SETS..(sb + 1) * CAMERA_SETS]
@@ -308,6 +324,21 @@ impl LightFieldDescriptor {
         table
     }
 }
+
+/// The weighted v1.8 view distances of one image `b` against every image of a descriptor,
+/// into `out[image]`: at most 58 × 255 < 2^16 each.
+trait CostKernel: Copy {
+    fn view_costs(self, images: &[Sad; IMAGES], b: &Sad, out: &mut [u16; IMAGES]);
+}
+
+/// The kernel every build has: SSE2 on x86 and x86-64, else portable code.
+#[derive(Clone, Copy)]
+struct Baseline;
+
+/// The AVX2 kernel, with the token that proves the CPU has it.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+#[derive(Clone, Copy)]
+struct Avx2(pulp::x86::V3);
 
 /// Camera-set pairs, `sb * 10 + sa` (set `sb` of the second model, `sa` of the first).
 const SET_PAIRS: usize = CAMERA_SETS * CAMERA_SETS;
@@ -324,6 +355,7 @@ struct CostTable([[u16; PAIR_LANES]; VIEWS * VIEWS]);
 /// `u16::MAX`: the sums of one rotation are saturating u16 additions of ten table rows
 /// (vectorised as `paddusw`), so every sum is `min(true sum, 65535)` and the result is exact
 /// whenever it is below 65535.
+#[inline(always)]
 fn best_alignment(table: &CostTable) -> u16 {
     let mut best = [u16::MAX; PAIR_LANES];
     for idx in rotation_indices() {
@@ -343,6 +375,7 @@ fn best_alignment(table: &CostTable) -> u16 {
 
 /// [`best_alignment`] summed in u32, for the rare pair whose every alignment costs at least
 /// `u16::MAX`.
+#[inline(always)]
 fn best_alignment_u32(table: &CostTable) -> u32 {
     let mut best = u32::MAX;
     for idx in rotation_indices() {
@@ -357,113 +390,106 @@ fn best_alignment_u32(table: &CostTable) -> u32 {
     best
 }
 
-/// The weighted v1.8 view distances of one image `b` against every image of a descriptor,
-/// into `out[image]`: at most 58 × 255 < 2^16 each. On x86 and x86-64 four SSE2 `psadbw`
-/// per image pair, through `safe_arch`'s safe wrappers.
+/// Four SSE2 `psadbw` per image pair, through `safe_arch`'s safe wrappers.
 #[cfg(all(
     any(target_arch = "x86", target_arch = "x86_64"),
-    target_feature = "sse2",
-    not(target_feature = "avx2")
+    target_feature = "sse2"
 ))]
-#[inline]
-fn view_costs(images: &[Sad; IMAGES], b: &Sad, out: &mut [u16; IMAGES]) {
-    use safe_arch::{
-        add_i16_m128i, add_i64_m128i, byte_shr_imm_u128_m128i, get_i64_from_m128i_s,
-        load_unaligned_m128i, m128i, shl_imm_u64_m128i, sum_of_u8_abs_diff_m128i,
-    };
-    let [b0, b1, b2, b3] = b.each_ref().map(load_unaligned_m128i);
-    // Two u64 lanes, the sums of bytes 0-7 and 8-15 of each 16-byte chunk: at most
-    // 32 × 255 < 2^16 each.
-    let sad = |a: &Sad| -> m128i {
-        let [a0, a1, a2, a3] = a.each_ref().map(load_unaligned_m128i);
-        add_i64_m128i(
+impl CostKernel for Baseline {
+    #[inline(always)]
+    fn view_costs(self, images: &[Sad; IMAGES], b: &Sad, out: &mut [u16; IMAGES]) {
+        use safe_arch::{
+            add_i16_m128i, add_i64_m128i, byte_shr_imm_u128_m128i, get_i64_from_m128i_s,
+            load_unaligned_m128i, m128i, shl_imm_u64_m128i, sum_of_u8_abs_diff_m128i,
+        };
+        let [b0, b1, b2, b3] = b.each_ref().map(load_unaligned_m128i);
+        // Two u64 lanes, the sums of bytes 0-7 and 8-15 of each 16-byte chunk: at most
+        // 32 × 255 < 2^16 each.
+        let sad = |a: &Sad| -> m128i {
+            let [a0, a1, a2, a3] = a.each_ref().map(load_unaligned_m128i);
             add_i64_m128i(
-                sum_of_u8_abs_diff_m128i(a0, b0),
-                sum_of_u8_abs_diff_m128i(a1, b1),
-            ),
-            add_i64_m128i(
-                sum_of_u8_abs_diff_m128i(a2, b2),
-                sum_of_u8_abs_diff_m128i(a3, b3),
-            ),
-        )
-    };
-    // Four images at a time: their lane sums packed into the four u16 fields of each u64
-    // lane, then the two lanes added as u16s (each total is below 2^16), so one 64-bit
-    // move yields four costs.
-    for (o, a) in out.chunks_exact_mut(4).zip(images.chunks_exact(4)) {
-        let p = add_i64_m128i(
-            add_i64_m128i(sad(&a[0]), shl_imm_u64_m128i::<16>(sad(&a[1]))),
-            add_i64_m128i(
-                shl_imm_u64_m128i::<32>(sad(&a[2])),
-                shl_imm_u64_m128i::<48>(sad(&a[3])),
-            ),
-        );
-        let q = add_i16_m128i(p, byte_shr_imm_u128_m128i::<8>(p));
-        let v = get_i64_from_m128i_s(q).to_le_bytes();
-        for (c, pair) in o.iter_mut().zip(v.chunks_exact(2)) {
-            *c = u16::from_le_bytes([pair[0], pair[1]]);
+                add_i64_m128i(
+                    sum_of_u8_abs_diff_m128i(a0, b0),
+                    sum_of_u8_abs_diff_m128i(a1, b1),
+                ),
+                add_i64_m128i(
+                    sum_of_u8_abs_diff_m128i(a2, b2),
+                    sum_of_u8_abs_diff_m128i(a3, b3),
+                ),
+            )
+        };
+        // Four images at a time: their lane sums packed into the four u16 fields of each
+        // u64 lane, then the two lanes added as u16s (each total is below 2^16), so one
+        // 64-bit move yields four costs.
+        for (o, a) in out.chunks_exact_mut(4).zip(images.chunks_exact(4)) {
+            let p = add_i64_m128i(
+                add_i64_m128i(sad(&a[0]), shl_imm_u64_m128i::<16>(sad(&a[1]))),
+                add_i64_m128i(
+                    shl_imm_u64_m128i::<32>(sad(&a[2])),
+                    shl_imm_u64_m128i::<48>(sad(&a[3])),
+                ),
+            );
+            let q = add_i16_m128i(p, byte_shr_imm_u128_m128i::<8>(p));
+            unpack4(get_i64_from_m128i_s(q) as u64, o);
         }
     }
 }
 
-/// [`view_costs`] with AVX2 (two 32-byte `vpsadbw` per image pair), when the build enables
-/// it (for example `RUSTFLAGS="-C target-cpu=native"` on a CPU that has it).
-#[cfg(all(
-    any(target_arch = "x86", target_arch = "x86_64"),
-    target_feature = "avx2"
-))]
-#[inline]
-fn view_costs(images: &[Sad; IMAGES], b: &Sad, out: &mut [u16; IMAGES]) {
-    use safe_arch::{
-        add_i16_m128i, add_i64_m256i, byte_shr_imm_u128_m128i, cast_to_m128i_from_m256i,
-        extract_m128i_m256i, get_i64_from_m128i_s, m256i, shl_imm_u64_m256i,
-        sum_of_u8_abs_diff_m256i,
-    };
-    let load = |lo: &[u8; 16], hi: &[u8; 16]| -> m256i {
-        let mut x = [0u8; 32];
-        x[..16].copy_from_slice(lo);
-        x[16..].copy_from_slice(hi);
-        m256i::from(x)
-    };
-    let (b01, b23) = (load(&b[0], &b[1]), load(&b[2], &b[3]));
-    // Four u64 lanes of at most 16 × 255 < 2^16 each.
-    let sad = |a: &Sad| -> m256i {
-        add_i64_m256i(
-            sum_of_u8_abs_diff_m256i(load(&a[0], &a[1]), b01),
-            sum_of_u8_abs_diff_m256i(load(&a[2], &a[3]), b23),
-        )
-    };
-    for (o, a) in out.chunks_exact_mut(4).zip(images.chunks_exact(4)) {
-        let p = add_i64_m256i(
-            add_i64_m256i(sad(&a[0]), shl_imm_u64_m256i::<16>(sad(&a[1]))),
-            add_i64_m256i(
-                shl_imm_u64_m256i::<32>(sad(&a[2])),
-                shl_imm_u64_m256i::<48>(sad(&a[3])),
-            ),
-        );
-        let q = add_i16_m128i(cast_to_m128i_from_m256i(p), extract_m128i_m256i::<1>(p));
-        let q = add_i16_m128i(q, byte_shr_imm_u128_m128i::<8>(q));
-        let v = get_i64_from_m128i_s(q).to_le_bytes();
-        for (c, pair) in o.iter_mut().zip(v.chunks_exact(2)) {
-            *c = u16::from_le_bytes([pair[0], pair[1]]);
-        }
-    }
-}
-
-/// The weighted v1.8 view distances of one image `b` against every image of a descriptor,
-/// into `out[image]` (portable form).
+/// Portable code, for targets without SSE2.
 #[cfg(not(all(
     any(target_arch = "x86", target_arch = "x86_64"),
     target_feature = "sse2"
 )))]
-#[inline]
-fn view_costs(images: &[Sad; IMAGES], b: &Sad, out: &mut [u16; IMAGES]) {
-    for (o, a) in out.iter_mut().zip(images) {
-        let mut s = 0u16;
-        for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
-            s += u16::from(x.abs_diff(*y));
+impl CostKernel for Baseline {
+    #[inline(always)]
+    fn view_costs(self, images: &[Sad; IMAGES], b: &Sad, out: &mut [u16; IMAGES]) {
+        for (o, a) in out.iter_mut().zip(images) {
+            let mut s = 0u16;
+            for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
+                s += u16::from(x.abs_diff(*y));
+            }
+            *o = s;
         }
-        *o = s;
+    }
+}
+
+/// Two 32-byte `vpsadbw` per image pair.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+impl CostKernel for Avx2 {
+    #[inline(always)]
+    fn view_costs(self, images: &[Sad; IMAGES], b: &Sad, out: &mut [u16; IMAGES]) {
+        use pulp::{bytemuck::cast, u8x32, u64x4};
+        let simd = self.0;
+        let load = |lo: [u8; 16], hi: [u8; 16]| -> u8x32 { cast([lo, hi]) };
+        let (b01, b23) = (load(b[0], b[1]), load(b[2], b[3]));
+        // Four u64 lanes of at most 16 × 255 < 2^16 each.
+        let sad = |a: &Sad| -> u64x4 {
+            simd.wrapping_add_u64x4(
+                simd.sum_of_absolute_differences_u8x32(load(a[0], a[1]), b01),
+                simd.sum_of_absolute_differences_u8x32(load(a[2], a[3]), b23),
+            )
+        };
+        // As the SSE2 kernel: four images' lane sums in the four u16 fields of each lane,
+        // then the lanes added (no field carries: each total is below 2^16).
+        for (o, a) in out.chunks_exact_mut(4).zip(images.chunks_exact(4)) {
+            let p = simd.wrapping_add_u64x4(
+                simd.wrapping_add_u64x4(sad(&a[0]), simd.shl_const_u64x4::<16>(sad(&a[1]))),
+                simd.wrapping_add_u64x4(
+                    simd.shl_const_u64x4::<32>(sad(&a[2])),
+                    simd.shl_const_u64x4::<48>(sad(&a[3])),
+                ),
+            );
+            let u64x4(w0, w1, w2, w3) = p;
+            unpack4(w0.wrapping_add(w1).wrapping_add(w2).wrapping_add(w3), o);
+        }
+    }
+}
+
+/// The four u16 fields of `v`, low first, into `out`.
+#[inline(always)]
+fn unpack4(v: u64, out: &mut [u16]) {
+    for (k, c) in out.iter_mut().enumerate() {
+        *c = (v >> (16 * k)) as u16;
     }
 }
 
@@ -562,4 +588,48 @@ pub fn render_silhouettes(mesh: &Mesh) -> Result<Vec<Vec<u8>>, LfdError> {
         render_set(&mut raster, &m, set, chunk, &mut extents);
     }
     Ok(images)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn descriptor(bytes: &[u8]) -> LightFieldDescriptor {
+        LightFieldDescriptor::from_raw(
+            bytes
+                .chunks_exact(RAW_BYTES)
+                .map(|c| std::array::from_fn(|k| c[k]))
+                .collect(),
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+
+        /// Every kernel this CPU can run gives the same distance (the integration tests
+        /// reach only the one `distance` picks here).
+        #[test]
+        fn kernels_agree(
+            a in proptest::collection::vec(any::<u8>(), IMAGES * RAW_BYTES),
+            noise in proptest::collection::vec((0usize..IMAGES * RAW_BYTES, any::<u8>()), 0..300),
+            far in any::<bool>(),
+        ) {
+            let mut b = a.clone();
+            if far {
+                b.iter_mut().for_each(|x| *x = 255 - *x);
+            }
+            for (i, v) in noise {
+                b[i] = v;
+            }
+            let (a, b) = (descriptor(&a), descriptor(&b));
+            let base = a.distance_with(&b, u32::MAX, Baseline);
+            prop_assert_eq!(base, b.distance_with(&a, u32::MAX, Baseline));
+            prop_assert_eq!(base, a.distance(&b));
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            if let Some(simd) = pulp::x86::V3::try_new() {
+                prop_assert_eq!(base, simd.vectorize(|| a.distance_with(&b, u32::MAX, Avx2(simd))));
+            }
+        }
+    }
 }
