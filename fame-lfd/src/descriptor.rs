@@ -280,10 +280,15 @@ impl LightFieldDescriptor {
     /// than `cap`?" (farthest-point sampling asks it of every candidate); the cost does not
     /// depend on `cap`.
     ///
-    /// On x86-64 CPUs with AVX2 (detected at run time, through `pulp`) the image costs are
-    /// 32-byte `vpsadbw`, elsewhere on x86 16-byte SSE2 `psadbw` (`safe_arch`), else
-    /// portable code; all give the same distances.
+    /// The image costs are 64-byte `vpsadbw` on x86-64 CPUs with AVX-512 (F, BW, CD, DQ,
+    /// VL), 32-byte `vpsadbw` with AVX2 (both detected at run time, through `pulp`),
+    /// elsewhere on x86 16-byte SSE2 `psadbw` (`safe_arch`), else portable code; all give
+    /// the same distances.
     pub fn distance_capped(&self, other: &Self, cap: u32) -> u32 {
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        if let Some(simd) = pulp::x86::V4::try_new() {
+            return simd.vectorize(move || self.distance_with(other, cap, Avx512(simd)));
+        }
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         if let Some(simd) = pulp::x86::V3::try_new() {
             return simd.vectorize(move || self.distance_with(other, cap, Avx2(simd)));
@@ -339,6 +344,11 @@ struct Baseline;
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 #[derive(Clone, Copy)]
 struct Avx2(pulp::x86::V3);
+
+/// The AVX-512 kernel, with the token that proves the CPU has AVX-512 F/BW/CD/DQ/VL.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+#[derive(Clone, Copy)]
+struct Avx512(pulp::x86::V4);
 
 /// Camera-set pairs, `sb * 10 + sa` (set `sb` of the second model, `sa` of the first).
 const SET_PAIRS: usize = CAMERA_SETS * CAMERA_SETS;
@@ -481,6 +491,78 @@ impl CostKernel for Avx2 {
             );
             let u64x4(w0, w1, w2, w3) = p;
             unpack4(w0.wrapping_add(w1).wrapping_add(w2).wrapping_add(w3), o);
+        }
+    }
+}
+
+/// One 64-byte `vpsadbw` per image pair; 32 images' costs leave the vector unit in one
+/// 64-byte store.
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+impl CostKernel for Avx512 {
+    #[inline(always)]
+    fn view_costs(self, images: &[Sad; IMAGES], b: &Sad, out: &mut [u16; IMAGES]) {
+        use pulp::{bytemuck::cast, u8x64, u64x8};
+        let simd = self.0;
+        let b: u8x64 = cast(*b);
+        let (f, add) = (simd.avx512f, |x, y| simd.wrapping_add_u64x8(x, y));
+        // Eight u64 lanes of at most 8 × 255 < 2^16 each.
+        let sad = |a: &Sad| simd.sum_of_absolute_differences_u8x64(cast(*a), b);
+        // As the SSE2 kernel: four images' lane sums in the four u16 fields of each lane
+        // (no field carries: each total is below 2^16).
+        let packed = |a: &[Sad]| -> u64x8 {
+            add(
+                add(sad(&a[0]), simd.shl_const_u64x8::<16>(sad(&a[1]))),
+                add(
+                    simd.shl_const_u64x8::<32>(sad(&a[2])),
+                    simd.shl_const_u64x8::<48>(sad(&a[3])),
+                ),
+            )
+        };
+        // Lane `2l` and `2l + 1` sums of `x` and of `y`, interleaved: the lanes of 128-bit
+        // block `l` are (x's, y's).
+        let pairs = |x: u64x8, y: u64x8| -> u64x8 {
+            let (x, y) = (cast(x), cast(y));
+            add(
+                cast(f._mm512_unpacklo_epi64(x, y)),
+                cast(f._mm512_unpackhi_epi64(x, y)),
+            )
+        };
+        // Blocks (0, 2) of `x` then of `y`, plus blocks (1, 3) of each.
+        let blocks = |x: u64x8, y: u64x8| -> u64x8 {
+            let (x, y) = (cast(x), cast(y));
+            add(
+                cast(f._mm512_shuffle_i64x2::<0x88>(x, y)),
+                cast(f._mm512_shuffle_i64x2::<0xdd>(x, y)),
+            )
+        };
+        let (head, tail) = out.split_at_mut(IMAGES / 32 * 32);
+        for (o, a) in head.chunks_exact_mut(32).zip(images.chunks_exact(32)) {
+            // (Written out: a closure passed to `array::from_fn` would be compiled without
+            // AVX-512 and call the intrinsics out of line.)
+            let p = [
+                packed(&a[0..4]),
+                packed(&a[4..8]),
+                packed(&a[8..12]),
+                packed(&a[12..16]),
+                packed(&a[16..20]),
+                packed(&a[20..24]),
+                packed(&a[24..28]),
+                packed(&a[28..32]),
+            ];
+            // A transposing reduction: lane `k` of `r` is the sum of the lanes of `p[k]`,
+            // that is the costs of images `4k..4k + 4` in its u16 fields, so `r` holds the
+            // 32 costs in order.
+            let r = blocks(
+                blocks(pairs(p[0], p[1]), pairs(p[2], p[3])),
+                blocks(pairs(p[4], p[5]), pairs(p[6], p[7])),
+            );
+            let costs: [u16; 32] = cast(r);
+            o.copy_from_slice(&costs);
+        }
+        let rest = &images[IMAGES / 32 * 32..];
+        for (o, a) in tail.chunks_exact_mut(4).zip(rest.chunks_exact(4)) {
+            let lanes: [u64; 8] = cast(packed(a));
+            unpack4(lanes.into_iter().fold(0u64, u64::wrapping_add), o);
         }
     }
 }
@@ -629,6 +711,10 @@ mod tests {
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             if let Some(simd) = pulp::x86::V3::try_new() {
                 prop_assert_eq!(base, simd.vectorize(|| a.distance_with(&b, u32::MAX, Avx2(simd))));
+            }
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            if let Some(simd) = pulp::x86::V4::try_new() {
+                prop_assert_eq!(base, simd.vectorize(|| a.distance_with(&b, u32::MAX, Avx512(simd))));
             }
         }
     }

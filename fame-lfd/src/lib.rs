@@ -59,8 +59,9 @@
 //! - The distance lays each image out as 64 bytes (the 35 ART coefficients and the
 //!   eccentricity once, the 10 Fourier coefficients and the circularity twice, so that the
 //!   weights 1 and 2 become a plain sum of absolute differences). The 100 × 100 image
-//!   costs are `psadbw` sums: AVX2 `vpsadbw` when the CPU has it (detected at run time
-//!   through `pulp`), SSE2 through `safe_arch` otherwise, portable code off x86; the 60
+//!   costs are `psadbw` sums: 64-byte AVX-512 or 32-byte AVX2 `vpsadbw` when the CPU has
+//!   them (detected at run time through `pulp`), SSE2 through `safe_arch` otherwise,
+//!   portable code off x86; the 60
 //!   rotations are then summed for all 100 camera-set pairs at once in saturating u16 lanes,
 //!   with an exact u32 pass for the rare pair whose every alignment costs 2^16 or more.
 //! - The 4-bit ART file (`_q4_v1.8.art`) is not produced: no distance program reads it.
