@@ -85,19 +85,31 @@ def machine():
         except (OSError, subprocess.CalledProcessError):
             return "unknown"
 
-    cpu = "unknown"
+    cpu, flags = "unknown", set()
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
+            if line.startswith("model name") and cpu == "unknown":
                 cpu = line.split(":", 1)[1].strip()
-                break
+            if line.startswith("flags") and not flags:
+                flags = set(line.split(":", 1)[1].split())
     except OSError:
         pass
+    # The LFD distance kernel fame-lfd picks at run time on this CPU (pulp's x86-v4 needs
+    # these AVX-512 subsets, x86-v3 AVX2 with FMA, BMI1/2, LZCNT, MOVBE).
+    if {"avx512f", "avx512bw", "avx512cd", "avx512dq", "avx512vl"} <= flags:
+        simd = "AVX-512"
+    elif {"avx2", "fma", "bmi1", "bmi2"} <= flags:
+        simd = "AVX2"
+    elif "sse2" in flags:
+        simd = "SSE2"
+    else:
+        simd = "portable"
     dirty = cmd("git", "status", "--porcelain", "--untracked-files=no")
     return {
         "commit": cmd("git", "rev-parse", "--short=12", "HEAD") + (" (with uncommitted changes)" if dirty else ""),
         "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "cpu": cpu,
+        "lfd_kernel": simd,
         "threads": os.cpu_count(),
         "rustc": cmd("rustc", "--version"),
         "os": platform.platform(),
@@ -189,8 +201,8 @@ def main():
     page.append("Written by `scripts/bench.sh` (do not edit by hand: rerun it). Every figure below was measured "
                 "in that one run, on this machine; a ratio compares like with like in the same run. "
                 "Criterion figures are medians. The same figures are in `docs/benchmarks.json`.\n")
-    page.append(f"- commit: `{m['commit']}`\n- date: {m['date']}\n- CPU: {m['cpu']}, {m['threads']} hardware threads\n"
-                f"- {m['rustc']}; default target features (SSE2 on x86-64: no `-C target-cpu`)\n- OS: {m['os']}\n")
+    page.append(f"- commit: `{m['commit']}`\n- date: {m['date']}\n- CPU: {m['cpu']}, {m['threads']} hardware threads (LFD distance kernel: {m['lfd_kernel']})\n"
+                f"- {m['rustc']}; default target features (no `-C target-cpu`; the distance picks its kernel at run time), as Chen's program is built (`-O2`, no `-march`)\n- OS: {m['os']}\n")
     section = None
     for r in rows:
         if r["section"] != section:
