@@ -147,6 +147,49 @@ fn lut_index(t: f64) -> usize {
     (t as i32).clamp(0, LUT_SIZE as i32 - 1) as usize
 }
 
+/// Per basis lane, the sum over the touched cells in order of weight × basis value: the
+/// widest vectors the CPU has (AVX-512 or AVX2, detected at run time through `pulp`, else
+/// SSE2), with the same result on each, since every lane's multiplications and additions
+/// are the same and in the same order (Rust never fuses them).
+fn basis_sums(touched: &[u32], weights: &[f64], lut: &ArtLut) -> [f64; 2 * ART_BASIS] {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    {
+        if let Some(simd) = pulp::x86::V4::try_new() {
+            return simd.vectorize(|| basis_sums_with::<72>(touched, weights, lut));
+        }
+        if let Some(simd) = pulp::x86::V3::try_new() {
+            return simd.vectorize(|| basis_sums_with::<36>(touched, weights, lut));
+        }
+    }
+    basis_sums_with::<24>(touched, weights, lut)
+}
+
+/// [`basis_sums`], inlined into each caller so that it is compiled for its vector width, in
+/// blocks of `BLOCK` lanes that stay in registers (each lane's order of additions is
+/// unchanged): as many as the registers hold, since each lane is a chain of dependent
+/// additions and only independent lanes hide their latency (nine 8-lane AVX-512 registers
+/// for all 72, nine 4-lane AVX2 registers for half, twelve SSE2 registers for a third).
+#[inline(always)]
+fn basis_sums_with<const BLOCK: usize>(
+    touched: &[u32],
+    weights: &[f64],
+    lut: &ArtLut,
+) -> [f64; 2 * ART_BASIS] {
+    let mut acc = [0.0f64; 2 * ART_BASIS];
+    for (b, acc) in acc.chunks_exact_mut(BLOCK).enumerate() {
+        let mut sum = [0.0f64; BLOCK];
+        for &cell in touched {
+            let w = weights[cell as usize];
+            let basis = &lut.cells[cell as usize][b * BLOCK..(b + 1) * BLOCK];
+            for (a, &v) in sum.iter_mut().zip(basis) {
+                *a += w * v;
+            }
+        }
+        acc.copy_from_slice(&sum);
+    }
+    acc
+}
+
 /// The 35 ART magnitudes in MPEG-7 order, unquantised.
 ///
 /// v1.8 divides every coefficient by `m_Coeff[0][0]` in a loop that first sets that entry to
@@ -212,21 +255,7 @@ pub(crate) fn art(
             count += 1;
         }
     }
-    // Per basis lane, the sum over the touched cells in order; in blocks of lanes that stay
-    // in registers (each lane's order of additions is unchanged).
-    const BLOCK: usize = 24;
-    let mut acc = [0.0f64; 2 * ART_BASIS];
-    for (b, acc) in acc.chunks_exact_mut(BLOCK).enumerate() {
-        let mut sum = [0.0f64; BLOCK];
-        for &cell in touched.iter() {
-            let w = weights[cell as usize];
-            let basis = &lut.cells[cell as usize][b * BLOCK..(b + 1) * BLOCK];
-            for (a, &v) in sum.iter_mut().zip(basis) {
-                *a += w * v;
-            }
-        }
-        acc.copy_from_slice(&sum);
-    }
+    let acc = basis_sums(touched, weights, lut);
     for &cell in touched.iter() {
         weights[cell as usize] = 0.0;
         marked[cell as usize] = false;
@@ -797,6 +826,51 @@ pub(crate) fn quantise(c: f64, scale: f64) -> u8 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every vector width this CPU runs gives the ART basis sums bit for bit, in the order
+    /// of the plain per-cell loop.
+    #[test]
+    fn basis_sums_agree_across_widths() {
+        let lut = art_lut();
+        let mut weights = vec![0.0f64; LUT_PAD * LUT_PAD];
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let touched: Vec<u32> = (0..3000)
+            .map(|_| (next() % (LUT_SIZE * LUT_PAD) as u64) as u32)
+            .collect();
+        for &cell in &touched {
+            weights[cell as usize] = (next() % 10_000) as f64 / 3.7;
+        }
+        let mut plain = [0.0f64; 2 * ART_BASIS];
+        for &cell in &touched {
+            let w = weights[cell as usize];
+            for (a, &v) in plain.iter_mut().zip(&lut.cells[cell as usize]) {
+                *a += w * v;
+            }
+        }
+        let bits = |v: [f64; 2 * ART_BASIS]| v.map(f64::to_bits);
+        assert_eq!(bits(basis_sums(&touched, &weights, lut)), bits(plain));
+        assert_eq!(
+            bits(basis_sums_with::<24>(&touched, &weights, lut)),
+            bits(plain)
+        );
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        {
+            if let Some(simd) = pulp::x86::V3::try_new() {
+                let v3 = simd.vectorize(|| basis_sums_with::<36>(&touched, &weights, lut));
+                assert_eq!(bits(v3), bits(plain));
+            }
+            if let Some(simd) = pulp::x86::V4::try_new() {
+                let v4 = simd.vectorize(|| basis_sums_with::<72>(&touched, &weights, lut));
+                assert_eq!(bits(v4), bits(plain));
+            }
+        }
+    }
 
     /// v1.8's `IsMultiPart` as written: floods the outside of the traced contour (4-connected, from the
     /// image border) and reports whether at most 95 % of the foreground lies inside it.
