@@ -12,7 +12,7 @@ use parry3d::query::{PointQuery, Ray, RayCast};
 use parry3d::shape::TriMesh;
 
 use crate::error::{EvolveError, Result};
-use crate::generation::{EvolveConfig, map_in_order};
+use crate::generation::EvolveConfig;
 
 /// How an offspring was made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -179,7 +179,8 @@ pub struct CrossoverCounts {
 }
 
 impl CrossoverCounts {
-    fn count(&mut self, rejection: Rejection) {
+    /// Counts one offspring removed for `rejection`.
+    pub(crate) fn count(&mut self, rejection: Rejection) {
         match rejection {
             Rejection::Failed => self.failed += 1,
             Rejection::MissingLabel => self.missing_label += 1,
@@ -192,10 +193,10 @@ impl CrossoverCounts {
 }
 
 /// One crossover to perform.
-#[derive(Clone, Copy, Debug)]
-struct Candidate {
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Candidate {
     /// Position in the full enumeration (seeds the random picks of further insertions).
-    index: usize,
+    pub(crate) index: usize,
     target: usize,
     donor: usize,
     /// Index of the target's group to replace; `None` for an insertion.
@@ -757,13 +758,12 @@ fn within(
     parry3d::query::distance(&id, mesh_a, &id, mesh_b).is_ok_and(|d| d.distance <= tolerance)
 }
 
+/// One step of a duplicate key: the donor, the sorted names removed and brought in.
+pub(crate) type StepKey = (String, Vec<String>, Vec<String>);
+
 /// The key by which duplicates are recognised: the parents and the sorted names of the
 /// parts that came in and went out (the authors reject duplicates by part-name set).
-/// One step of a duplicate key: the donor, the sorted names removed and brought in.
-type StepKey = (String, Vec<String>, Vec<String>);
-
-fn duplicate_key(offspring: &Offspring) -> (String, Vec<StepKey>) {
-    let lineage = &offspring.lineage;
+pub(crate) fn duplicate_key(lineage: &Lineage) -> (String, Vec<StepKey>) {
     let sorted = |names: &[String]| {
         let mut names = names.to_vec();
         names.sort();
@@ -783,12 +783,19 @@ fn duplicate_key(offspring: &Offspring) -> (String, Vec<StepKey>) {
     (lineage.target.clone(), steps)
 }
 
-/// Runs every crossover of one generation and the validity filters; returns the kept
-/// offspring in enumeration order and the counts.
-pub(crate) fn crossovers(
-    parents: &[Shape],
-    settings: &CrossoverSettings<'_>,
-) -> Result<(Vec<Offspring>, CrossoverCounts)> {
+/// The crossovers of one generation, enumerated and capped, with the parents' part groups
+/// they draw on.
+pub(crate) struct Plan {
+    /// Every parent's part groups, in parent order.
+    pub(crate) groups: Vec<Enumeration>,
+    /// The crossovers to perform, in enumeration order.
+    pub(crate) candidates: Vec<Candidate>,
+    /// The counts so far: candidates, cap and generated.
+    pub(crate) counts: CrossoverCounts,
+}
+
+/// Enumerates the crossovers of one generation and applies the cap.
+pub(crate) fn plan(parents: &[Shape], settings: &CrossoverSettings<'_>) -> Result<Plan> {
     if parents.len() < 2 {
         return Err(EvolveError::Invalid {
             message: format!(
@@ -819,35 +826,96 @@ pub(crate) fn crossovers(
         all = (0..cap).map(|i| all[i * n / cap]).collect();
     }
     counts.generated = all.len();
-    let made: Vec<std::result::Result<Offspring, Rejection>> = map_in_order(&all, |candidate| {
-        let offspring = perform(candidate, parents, &groups, settings)?;
-        let labels = offspring.shape.labels();
-        if settings.user_labels.iter().any(|l| !labels.contains(l)) {
-            return Err(Rejection::MissingLabel);
-        }
-        match check_validity(&offspring, settings.validity) {
-            Some(rejection) => Err(rejection),
-            None => Ok(offspring),
-        }
-    });
-    let mut seen = HashSet::new();
-    let mut kept = Vec::new();
-    for result in made {
-        match result {
-            Ok(offspring) => {
-                if seen.insert(duplicate_key(&offspring)) {
-                    counts.symmetry_breaking += usize::from(offspring.lineage.breaks_symmetry);
-                    counts.multi_insertion += usize::from(!offspring.lineage.further.is_empty());
-                    kept.push(offspring);
-                } else {
-                    counts.count(Rejection::Duplicate);
-                }
-            }
-            Err(rejection) => counts.count(rejection),
+    Ok(Plan {
+        groups,
+        candidates: all,
+        counts,
+    })
+}
+
+/// Performs one crossover and applies the label and validity filters (not the duplicate
+/// filter, which depends on the offspring before it; see [`Tally`]).
+pub(crate) fn make_valid(
+    candidate: &Candidate,
+    parents: &[Shape],
+    groups: &[Enumeration],
+    settings: &CrossoverSettings<'_>,
+) -> std::result::Result<Offspring, Rejection> {
+    let offspring = perform(candidate, parents, groups, settings)?;
+    let labels = offspring.shape.labels();
+    if settings.user_labels.iter().any(|l| !labels.contains(l)) {
+        return Err(Rejection::MissingLabel);
+    }
+    match check_validity(&offspring, settings.validity) {
+        Some(rejection) => Err(rejection),
+        None => Ok(offspring),
+    }
+}
+
+/// Makes again the offspring of a crossover that passed [`make_valid`] with `lineage`:
+/// crossover is a pure function of the crossover, the parents and the settings, so this gives
+/// the same shape. A different outcome is reported as an error, not hidden.
+pub(crate) fn rebuild(
+    candidate: &Candidate,
+    lineage: &Lineage,
+    parents: &[Shape],
+    groups: &[Enumeration],
+    settings: &CrossoverSettings<'_>,
+) -> Result<Offspring> {
+    match perform(candidate, parents, groups, settings) {
+        Ok(offspring) if offspring.lineage == *lineage => Ok(offspring),
+        Ok(_) => Err(EvolveError::Invalid {
+            message: format!(
+                "crossover {}: made again, it gives a different lineage",
+                candidate.index
+            ),
+        }),
+        Err(rejection) => Err(EvolveError::Invalid {
+            message: format!(
+                "crossover {}: made again, it is rejected ({rejection:?})",
+                candidate.index
+            ),
+        }),
+    }
+}
+
+/// The filter counts of a generation, fed the crossovers' outcomes in enumeration order: it
+/// removes duplicates (the same parts from the same parents as an earlier offspring).
+pub(crate) struct Tally {
+    seen: HashSet<(String, Vec<StepKey>)>,
+    /// The counts.
+    pub(crate) counts: CrossoverCounts,
+}
+
+impl Tally {
+    /// A tally that continues `counts`.
+    pub(crate) fn new(counts: CrossoverCounts) -> Self {
+        Tally {
+            seen: HashSet::new(),
+            counts,
         }
     }
-    counts.kept = kept.len();
-    Ok((kept, counts))
+
+    /// Counts the next outcome; whether the offspring is kept (valid and no duplicate).
+    pub(crate) fn admit(&mut self, outcome: std::result::Result<&Lineage, Rejection>) -> bool {
+        match outcome {
+            Ok(lineage) => {
+                if self.seen.insert(duplicate_key(lineage)) {
+                    self.counts.symmetry_breaking += usize::from(lineage.breaks_symmetry);
+                    self.counts.multi_insertion += usize::from(!lineage.further.is_empty());
+                    self.counts.kept += 1;
+                    true
+                } else {
+                    self.counts.count(Rejection::Duplicate);
+                    false
+                }
+            }
+            Err(rejection) => {
+                self.counts.count(rejection);
+                false
+            }
+        }
+    }
 }
 
 #[cfg(test)]

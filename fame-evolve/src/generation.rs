@@ -4,11 +4,14 @@
 use std::collections::BTreeSet;
 
 use fame_geom::{ExchangeParams, InsertParams, Label, Shape};
-use fame_graph::GroupParams;
+use fame_graph::{Enumeration, GroupParams};
 
-use crate::crossover::{CrossoverCounts, CrossoverSettings, Offspring, ValidityParams, crossovers};
-use crate::error::Result;
-use crate::traits::{Diversity, Fitness, Scores};
+use crate::crossover::{
+    Candidate, CrossoverCounts, CrossoverSettings, Lineage, Offspring, Rejection, Tally,
+    ValidityParams, make_valid, plan, rebuild,
+};
+use crate::error::{EvolveError, Result};
+use crate::traits::{Diversity, DiversityKey, Fitness, Scores};
 
 /// How offspring are ranked (paper, "Ranking scores").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -74,6 +77,105 @@ pub struct Generation {
     pub kept_after_diversity: usize,
 }
 
+/// A ranked offspring held as the crossover that makes it: its lineage and scores, not its
+/// shape ([`CompactGeneration::offspring`] makes the shape again).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Recipe {
+    /// The offspring's position in the generation's full enumeration of crossovers (before
+    /// the cap).
+    pub crossover: usize,
+    /// Where it came from.
+    pub lineage: Lineage,
+    /// Its scores.
+    pub scores: Scores,
+    candidate: Candidate,
+}
+
+/// One generation with its offspring held compactly ([`evolve_compact`]): the ranked
+/// recipes, best first, and what the generation needs to make any offspring again, so that
+/// the shapes are built one at a time (a run writes each and drops it) instead of all at once.
+#[derive(Debug)]
+pub struct CompactGeneration<'a> {
+    parents: &'a [Shape],
+    config: &'a EvolveConfig,
+    seed: u64,
+    groups: Vec<Enumeration>,
+    ranked: Vec<Recipe>,
+    counts: CrossoverCounts,
+}
+
+impl<'a> CompactGeneration<'a> {
+    /// The ranked offspring, best first.
+    pub fn ranked(&self) -> &[Recipe] {
+        &self.ranked
+    }
+
+    /// How many offspring survived diversity selection.
+    pub fn len(&self) -> usize {
+        self.ranked.len()
+    }
+
+    /// Whether no offspring survived.
+    pub fn is_empty(&self) -> bool {
+        self.ranked.is_empty()
+    }
+
+    /// What the crossovers produced and what each filter removed.
+    pub fn counts(&self) -> &CrossoverCounts {
+        &self.counts
+    }
+
+    /// How many valid offspring diversity selection kept (the number ranked).
+    pub fn kept_after_diversity(&self) -> usize {
+        self.ranked.len()
+    }
+
+    /// The parents the generation was evolved from.
+    pub fn parents(&self) -> &'a [Shape] {
+        self.parents
+    }
+
+    /// The offspring at `rank` (0 = best), made again from its crossover: the same shape and
+    /// lineage as the generation judged. An out-of-range rank is an error.
+    pub fn offspring(&self, rank: usize) -> Result<Offspring> {
+        let recipe = self.ranked.get(rank).ok_or_else(|| EvolveError::Invalid {
+            message: format!(
+                "rank {rank}: the generation has {} offspring",
+                self.ranked.len()
+            ),
+        })?;
+        let settings = settings(self.config, self.seed);
+        rebuild(
+            &recipe.candidate,
+            &recipe.lineage,
+            self.parents,
+            &self.groups,
+            &settings,
+        )
+    }
+
+    /// Every offspring made again, best first, with its scores: the [`Generation`] of the
+    /// same parents, settings and seed (it holds every shape at once).
+    pub fn into_generation(self) -> Result<Generation> {
+        let ranks: Vec<usize> = (0..self.ranked.len()).collect();
+        let offspring = map_in_order(&ranks, |&rank| self.offspring(rank))
+            .into_iter()
+            .collect::<Result<Vec<Offspring>>>()?;
+        Ok(Generation {
+            kept_after_diversity: self.ranked.len(),
+            offspring: offspring
+                .into_iter()
+                .zip(self.ranked)
+                .map(|(offspring, recipe)| Ranked {
+                    offspring,
+                    scores: recipe.scores,
+                })
+                .collect(),
+            counts: self.counts,
+        })
+    }
+}
+
 pub(crate) fn map_in_order<T: Sync, U: Send>(
     items: &[T],
     f: impl Fn(&T) -> U + Sync + Send,
@@ -89,21 +191,8 @@ pub(crate) fn map_in_order<T: Sync, U: Send>(
     }
 }
 
-/// Runs one generation of Algorithm 1 on `parents`: every ordered pair of distinct parents
-/// is crossed (exchange when no user label is missing, insertion of groups with a missing
-/// label otherwise), offspring that miss a user label or fail a validity filter are dropped,
-/// `diversity` thins the rest, `fitness` scores them and they are ranked. An offspring that
-/// still misses user labels after its insertion gets one further insertion per missing
-/// label, of a group drawn (seeded by `seed`) from all parents' groups carrying it
-/// ([`crate::Lineage::further`]). The result is the same for any number of threads.
-pub fn evolve_generation(
-    parents: &[Shape],
-    config: &EvolveConfig,
-    fitness: &dyn Fitness,
-    diversity: &dyn Diversity,
-    seed: u64,
-) -> Result<Generation> {
-    let settings = CrossoverSettings {
+fn settings(config: &EvolveConfig, seed: u64) -> CrossoverSettings<'_> {
+    CrossoverSettings {
         user_labels: &config.user_labels,
         groups: &config.groups,
         exchange: &config.exchange,
@@ -111,39 +200,123 @@ pub fn evolve_generation(
         validity: &config.validity,
         max_offspring: config.max_offspring,
         seed,
-    };
-    let (valid, counts) = crossovers(parents, &settings)?;
-    let shapes: Vec<&Shape> = valid.iter().map(|o| &o.shape).collect();
-    let mut picked = diversity.select(&shapes, seed)?;
+    }
+}
+
+/// A valid offspring as the generation streams on: its crossover, lineage and diversity key.
+struct Streamed {
+    candidate: Candidate,
+    lineage: Lineage,
+    key: Result<DiversityKey>,
+}
+
+/// Runs one generation of Algorithm 1 on `parents`: every ordered pair of distinct parents
+/// is crossed (exchange when no user label is missing, insertion of groups with a missing
+/// label otherwise), offspring that miss a user label or fail a validity filter are dropped,
+/// `diversity` thins the rest, `fitness` scores them and they are ranked. An offspring that
+/// still misses user labels after its insertion gets one further insertion per missing
+/// label, of a group drawn (seeded by `seed`) from all parents' groups carrying it
+/// ([`crate::Lineage::further`]). The result is the same for any number of threads.
+///
+/// This holds every kept offspring's shape; [`evolve_compact`] gives the same generation
+/// holding none.
+pub fn evolve_generation(
+    parents: &[Shape],
+    config: &EvolveConfig,
+    fitness: &dyn Fitness,
+    diversity: &dyn Diversity,
+    seed: u64,
+) -> Result<Generation> {
+    evolve_compact(parents, config, fitness, diversity, seed)?.into_generation()
+}
+
+/// [`evolve_generation`], streamed: each crossover's offspring goes through the filters as it
+/// is made and only its lineage and diversity key ([`Diversity::describe`]) are kept; the
+/// offspring diversity selection keeps are made again, one at a time, to be scored. Memory
+/// then grows with the number of valid offspring by a few kilobytes each (a Light Field
+/// Descriptor), not by their shapes. [`CompactGeneration::into_generation`] gives exactly
+/// [`evolve_generation`]'s result, for any number of threads.
+pub fn evolve_compact<'a>(
+    parents: &'a [Shape],
+    config: &'a EvolveConfig,
+    fitness: &dyn Fitness,
+    diversity: &dyn Diversity,
+    seed: u64,
+) -> Result<CompactGeneration<'a>> {
+    let settings = settings(config, seed);
+    let plan = plan(parents, &settings)?;
+    let made: Vec<std::result::Result<Streamed, Rejection>> =
+        map_in_order(&plan.candidates, |candidate| {
+            let offspring = make_valid(candidate, parents, &plan.groups, &settings)?;
+            let key = diversity.describe(&offspring.shape);
+            Ok(Streamed {
+                candidate: *candidate,
+                lineage: offspring.lineage,
+                key,
+            })
+        });
+    // Duplicates depend on the offspring before them: they are removed in enumeration order.
+    let mut tally = Tally::new(plan.counts);
+    let mut keys = Vec::new();
+    let mut kept = Vec::new();
+    for outcome in made {
+        let streamed = match outcome {
+            Ok(streamed) => streamed,
+            Err(rejection) => {
+                tally.admit(Err(rejection));
+                continue;
+            }
+        };
+        if tally.admit(Ok(&streamed.lineage)) {
+            // The first failure in enumeration order, as describing the valid shapes in order
+            // gives.
+            keys.push(streamed.key?);
+            kept.push((streamed.candidate, streamed.lineage));
+        }
+    }
+    let mut picked = diversity.select_described(keys, seed)?;
     picked.sort_unstable();
     picked.dedup();
-    let chosen: Vec<&Offspring> = picked.iter().filter_map(|&i| valid.get(i)).collect();
-    let scores = map_in_order(&chosen, |o| fitness.score(o));
-    let mut ranked: Vec<(usize, Ranked)> = chosen
+    let chosen: Vec<&(Candidate, Lineage)> = picked.iter().filter_map(|&i| kept.get(i)).collect();
+    let scores = map_in_order(&chosen, |(candidate, lineage)| {
+        let offspring = rebuild(candidate, lineage, parents, &plan.groups, &settings)?;
+        Ok(fitness.score(&offspring))
+    })
+    .into_iter()
+    .collect::<Result<Vec<Scores>>>()?;
+    let mut ranked: Vec<(usize, Recipe)> = chosen
         .into_iter()
         .zip(scores)
         .enumerate()
-        .map(|(i, (offspring, scores))| {
+        .map(|(i, ((candidate, lineage), scores))| {
             (
                 i,
-                Ranked {
-                    offspring: offspring.clone(),
+                Recipe {
+                    crossover: candidate.index,
+                    lineage: lineage.clone(),
                     scores,
+                    candidate: *candidate,
                 },
             )
         })
         .collect();
     ranked.sort_by(|(ia, a), (ib, b)| {
-        let key = |r: &Ranked| match config.ranking {
+        let key = |r: &Recipe| match config.ranking {
             Ranking::Plausibility => (0, r.scores.plausibility),
             Ranking::MultiFunctionality => (r.scores.multi_functionality, r.scores.plausibility),
         };
         let (ka, kb) = (key(a), key(b));
         kb.0.cmp(&ka.0).then(kb.1.total_cmp(&ka.1)).then(ia.cmp(ib))
     });
-    Ok(Generation {
-        kept_after_diversity: ranked.len(),
-        offspring: ranked.into_iter().map(|(_, r)| r).collect(),
-        counts,
+    Ok(CompactGeneration {
+        parents,
+        config,
+        seed,
+        groups: plan.groups,
+        ranked: ranked.into_iter().map(|(_, r)| r).collect(),
+        counts: tally.counts,
     })
 }
+
+#[cfg(test)]
+mod tests;

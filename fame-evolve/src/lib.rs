@@ -52,7 +52,11 @@ pub use crate::crossover::{
 };
 pub use crate::error::{EvolveError, Result};
 pub use crate::fitness::{FunctionalFitness, Matcher, population_categories};
-pub use crate::generation::{EvolveConfig, Generation, Ranked, Ranking, evolve_generation};
+pub use crate::generation::{
+    CompactGeneration, EvolveConfig, Generation, Ranked, Ranking, Recipe, evolve_compact,
+    evolve_generation,
+};
 pub use crate::traits::{
-    BoxDiversity, Diversity, Explicit, Fitness, LfdDiversity, ParentSelector, Scores, TopK,
+    BoxDiversity, Diversity, DiversityKey, Explicit, Fitness, LfdDiversity, ParentSelector, Scores,
+    TopK,
 };

@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::crossover::{CrossoverCounts, Lineage, Operation, Step};
 use crate::error::{EvolveError, Result};
-use crate::generation::{EvolveConfig, Ranking, evolve_generation};
+use crate::generation::{EvolveConfig, Ranking, Recipe, evolve_compact, map_in_order};
 use crate::traits::{Diversity, Fitness, ParentSelector};
 
 /// The format tag of `run.json`.
@@ -147,6 +147,60 @@ fn placement_name(mode: Option<PlacementMode>) -> Option<String> {
         PlacementMode::Refined => "refined".to_owned(),
         PlacementMode::Initial => "initial".to_owned(),
     })
+}
+
+/// How many offspring [`Run::step`] makes again at once to write them: enough to keep every
+/// thread busy, few enough that their shapes take little memory.
+const WRITE_BATCH: usize = 32;
+
+/// The record of the offspring `recipe` of `rank`, written to `file` as `name`; appends its
+/// line of `scores.csv` to `csv`.
+fn offspring_record(
+    rank: usize,
+    recipe: &Recipe,
+    file: String,
+    name: String,
+    csv: &mut String,
+) -> OffspringRecord {
+    let lineage = &recipe.lineage;
+    csv.push_str(&format!(
+        "{rank},{name},{},{},{},{},{}\n",
+        recipe.scores.plausibility,
+        recipe.scores.multi_functionality,
+        lineage.operation.as_str(),
+        lineage.target,
+        lineage.donor
+    ));
+    OffspringRecord {
+        file,
+        name,
+        target: lineage.target.clone(),
+        donor: lineage.donor.clone(),
+        operation: lineage.operation.as_str().to_owned(),
+        removed: lineage.removed.clone(),
+        incoming: lineage.incoming.clone(),
+        placement: placement_name(lineage.placement),
+        plausibility: recipe.scores.plausibility,
+        multi_functionality: recipe.scores.multi_functionality,
+        per_category: recipe
+            .scores
+            .per_category
+            .iter()
+            .map(|(c, s)| (c.to_string(), *s))
+            .collect(),
+        further: lineage
+            .further
+            .iter()
+            .map(|step| StepRecord {
+                donor: step.donor.clone(),
+                operation: step.operation.as_str().to_owned(),
+                removed: step.removed.clone(),
+                incoming: step.incoming.clone(),
+                placement: placement_name(step.placement),
+            })
+            .collect(),
+        breaks_symmetry: lineage.breaks_symmetry,
+    }
 }
 
 fn parse_operation(name: &str, field: &str) -> Result<Operation> {
@@ -519,65 +573,36 @@ impl Run {
         }
         let config = self.record.config.evolve_config();
         let seed = generation_seed(self.record.config.seed, index);
-        let mut generation = evolve_generation(&parents, &config, fitness, diversity, seed)?;
+        let generation = evolve_compact(&parents, &config, fitness, diversity, seed)?;
         let folder = format!("gen-{index:03}");
         std::fs::create_dir_all(self.dir.join(&folder))
             .map_err(|e| io_error(&self.dir.join(&folder), e))?;
-        let mut records = Vec::with_capacity(generation.offspring.len());
+        let mut records = Vec::with_capacity(generation.len());
         let mut csv =
             String::from("rank,name,plausibility,multi_functionality,operation,target,donor\n");
-        for (rank, ranked) in generation.offspring.iter_mut().enumerate() {
-            let name = format!("g{index:03}_{rank:04}");
-            ranked.offspring.shape.name = name.clone();
-            let file = format!("{folder}/{rank:04}.glb");
-            io::write_glb(&ranked.offspring.shape, &self.dir.join(&file))?;
-            let lineage = &ranked.offspring.lineage;
-            csv.push_str(&format!(
-                "{rank},{name},{},{},{},{},{}\n",
-                ranked.scores.plausibility,
-                ranked.scores.multi_functionality,
-                lineage.operation.as_str(),
-                lineage.target,
-                lineage.donor
-            ));
-            records.push(OffspringRecord {
-                file,
-                name,
-                target: lineage.target.clone(),
-                donor: lineage.donor.clone(),
-                operation: lineage.operation.as_str().to_owned(),
-                removed: lineage.removed.clone(),
-                incoming: lineage.incoming.clone(),
-                placement: placement_name(lineage.placement),
-                plausibility: ranked.scores.plausibility,
-                multi_functionality: ranked.scores.multi_functionality,
-                per_category: ranked
-                    .scores
-                    .per_category
-                    .iter()
-                    .map(|(c, s)| (c.to_string(), *s))
-                    .collect(),
-                further: lineage
-                    .further
-                    .iter()
-                    .map(|step| StepRecord {
-                        donor: step.donor.clone(),
-                        operation: step.operation.as_str().to_owned(),
-                        removed: step.removed.clone(),
-                        incoming: step.incoming.clone(),
-                        placement: placement_name(step.placement),
-                    })
-                    .collect(),
-                breaks_symmetry: lineage.breaks_symmetry,
-            });
+        // The shapes are made again a batch at a time (in parallel), written and dropped, so
+        // the generation never holds them all.
+        let ranks: Vec<usize> = (0..generation.len()).collect();
+        for batch in ranks.chunks(WRITE_BATCH) {
+            let shapes = map_in_order(batch, |&rank| generation.offspring(rank));
+            for (&rank, offspring) in batch.iter().zip(shapes) {
+                let mut shape = offspring?.shape;
+                let name = format!("g{index:03}_{rank:04}");
+                shape.name = name.clone();
+                let file = format!("{folder}/{rank:04}.glb");
+                io::write_glb(&shape, &self.dir.join(&file))?;
+                drop(shape);
+                let recipe = &generation.ranked()[rank];
+                records.push(offspring_record(rank, recipe, file, name, &mut csv));
+            }
         }
         io::write_atomic(&self.dir.join(&folder).join("scores.csv"), csv.as_bytes())?;
         let selected = selector.select(&generation);
         self.record.generations.push(GenerationRecord {
             index,
             counts: CountsRecord {
-                crossovers: generation.counts.clone(),
-                kept_after_diversity: generation.kept_after_diversity,
+                crossovers: generation.counts().clone(),
+                kept_after_diversity: generation.kept_after_diversity(),
             },
             offspring: records,
             selected,

@@ -4,7 +4,7 @@ use fame_geom::{Category, Shape};
 use fame_lfd::{LightFieldDescriptor, Selection};
 
 use crate::crossover::Offspring;
-use crate::error::Result;
+use crate::error::{EvolveError, Result};
 
 /// An offspring's functional scores.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,15 +32,74 @@ impl<T: Fitness + ?Sized> Fitness for &T {
     }
 }
 
+/// What diversity selection keeps of one offspring while a generation streams through its
+/// filters ([`Diversity::describe`]): a few kilobytes instead of the shape, so that a
+/// generation does not hold every valid offspring's geometry at once.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum DiversityKey {
+    /// The whole shape (the provided [`Diversity::describe`], for selections that need the
+    /// geometry itself; it saves no memory).
+    Shape(Box<Shape>),
+    /// The shape's Light Field Descriptor ([`LfdDiversity`]).
+    Lfd(Box<LightFieldDescriptor>),
+    /// A small feature vector ([`BoxDiversity`]).
+    Features(Vec<f32>),
+}
+
 /// Picks a geometrically diverse subset of a generation.
+///
+/// A generation describes each valid offspring as it is made ([`Diversity::describe`]) and
+/// selects from the descriptions ([`Diversity::select_described`]), so only the keys are held,
+/// never every offspring's shape. An implementation that overrides one of the two overrides
+/// both, so that `select_described` on the keys of `describe` picks what `select` picks.
 pub trait Diversity: Sync {
     /// The indices of the shapes to keep, in the order picked. Deterministic for a seed.
     fn select(&self, shapes: &[&Shape], seed: u64) -> Result<Vec<usize>>;
+
+    /// What [`Self::select_described`] needs of one shape. The provided method keeps the
+    /// whole shape.
+    fn describe(&self, shape: &Shape) -> Result<DiversityKey> {
+        Ok(DiversityKey::Shape(Box::new(shape.clone())))
+    }
+
+    /// [`Self::select`] on the shapes that `keys` describe (in order): the same indices for
+    /// the same seed. The provided method accepts [`DiversityKey::Shape`] keys only.
+    fn select_described(&self, keys: Vec<DiversityKey>, seed: u64) -> Result<Vec<usize>> {
+        let shapes = keys
+            .iter()
+            .map(|key| match key {
+                DiversityKey::Shape(shape) => Ok(shape.as_ref()),
+                other => Err(unexpected_key(other)),
+            })
+            .collect::<Result<Vec<&Shape>>>()?;
+        self.select(&shapes, seed)
+    }
 }
 
 impl<T: Diversity + ?Sized> Diversity for &T {
     fn select(&self, shapes: &[&Shape], seed: u64) -> Result<Vec<usize>> {
         (**self).select(shapes, seed)
+    }
+
+    fn describe(&self, shape: &Shape) -> Result<DiversityKey> {
+        (**self).describe(shape)
+    }
+
+    fn select_described(&self, keys: Vec<DiversityKey>, seed: u64) -> Result<Vec<usize>> {
+        (**self).select_described(keys, seed)
+    }
+}
+
+/// The error for a key that the selection did not make.
+fn unexpected_key(key: &DiversityKey) -> EvolveError {
+    let kind = match key {
+        DiversityKey::Shape(_) => "shape",
+        DiversityKey::Lfd(_) => "light field descriptor",
+        DiversityKey::Features(_) => "feature vector",
+    };
+    EvolveError::Invalid {
+        message: format!("diversity selection: unexpected {kind} key"),
     }
 }
 
@@ -54,13 +113,29 @@ pub struct LfdDiversity {
 
 impl Diversity for LfdDiversity {
     fn select(&self, shapes: &[&Shape], seed: u64) -> Result<Vec<usize>> {
-        if shapes.is_empty() {
+        let keys = crate::generation::map_in_order(shapes, |s| self.describe(s))
+            .into_iter()
+            .collect::<Result<Vec<_>>>()?;
+        self.select_described(keys, seed)
+    }
+
+    fn describe(&self, shape: &Shape) -> Result<DiversityKey> {
+        Ok(DiversityKey::Lfd(Box::new(
+            LightFieldDescriptor::from_shape(shape)?,
+        )))
+    }
+
+    fn select_described(&self, keys: Vec<DiversityKey>, seed: u64) -> Result<Vec<usize>> {
+        if keys.is_empty() {
             return Ok(Vec::new());
         }
-        let descriptors =
-            crate::generation::map_in_order(shapes, |s| LightFieldDescriptor::from_shape(s))
-                .into_iter()
-                .collect::<std::result::Result<Vec<_>, _>>()?;
+        let descriptors = keys
+            .into_iter()
+            .map(|key| match key {
+                DiversityKey::Lfd(descriptor) => Ok(*descriptor),
+                other => Err(unexpected_key(&other)),
+            })
+            .collect::<Result<Vec<LightFieldDescriptor>>>()?;
         Ok(self.selection.select_descriptors(&descriptors, seed)?)
     }
 }
@@ -75,13 +150,31 @@ pub struct BoxDiversity {
 
 impl Diversity for BoxDiversity {
     fn select(&self, shapes: &[&Shape], seed: u64) -> Result<Vec<usize>> {
-        let features: Vec<[f32; 4]> = shapes
+        let keys = shapes
             .iter()
-            .map(|s| {
-                let e = s.aabb().extent() / s.diagonal().max(f32::MIN_POSITIVE);
-                [e.x, e.y, e.z, s.parts.len() as f32 / 10.0]
+            .map(|s| self.describe(s))
+            .collect::<Result<Vec<_>>>()?;
+        self.select_described(keys, seed)
+    }
+
+    fn describe(&self, shape: &Shape) -> Result<DiversityKey> {
+        let e = shape.aabb().extent() / shape.diagonal().max(f32::MIN_POSITIVE);
+        Ok(DiversityKey::Features(vec![
+            e.x,
+            e.y,
+            e.z,
+            shape.parts.len() as f32 / 10.0,
+        ]))
+    }
+
+    fn select_described(&self, keys: Vec<DiversityKey>, seed: u64) -> Result<Vec<usize>> {
+        let features = keys
+            .into_iter()
+            .map(|key| match key {
+                DiversityKey::Features(features) => Ok(features),
+                other => Err(unexpected_key(&other)),
             })
-            .collect();
+            .collect::<Result<Vec<Vec<f32>>>>()?;
         let n = features.len();
         let mut entries = vec![0u32; n * n];
         for i in 0..n {
@@ -105,8 +198,9 @@ impl Diversity for BoxDiversity {
 
 /// The user in the loop: which offspring of a generation become the next parents.
 pub trait ParentSelector {
-    /// Indices into the ranked offspring of `generation`.
-    fn select(&mut self, generation: &crate::Generation) -> Vec<usize>;
+    /// Indices into the ranked offspring of `generation` (its lineages and scores are at
+    /// hand; [`crate::CompactGeneration::offspring`] makes a shape when one is needed).
+    fn select(&mut self, generation: &crate::CompactGeneration<'_>) -> Vec<usize>;
 }
 
 /// Automatic selection of the `k` best-ranked offspring.
@@ -114,8 +208,8 @@ pub trait ParentSelector {
 pub struct TopK(pub usize);
 
 impl ParentSelector for TopK {
-    fn select(&mut self, generation: &crate::Generation) -> Vec<usize> {
-        (0..generation.offspring.len().min(self.0)).collect()
+    fn select(&mut self, generation: &crate::CompactGeneration<'_>) -> Vec<usize> {
+        (0..generation.len().min(self.0)).collect()
     }
 }
 
@@ -125,11 +219,11 @@ impl ParentSelector for TopK {
 pub struct Explicit(pub Vec<usize>);
 
 impl ParentSelector for Explicit {
-    fn select(&mut self, generation: &crate::Generation) -> Vec<usize> {
+    fn select(&mut self, generation: &crate::CompactGeneration<'_>) -> Vec<usize> {
         self.0
             .iter()
             .copied()
-            .filter(|&i| i < generation.offspring.len())
+            .filter(|&i| i < generation.len())
             .collect()
     }
 }
