@@ -54,11 +54,9 @@ pub fn load_population(name: &str) -> anyhow::Result<Vec<Shape>> {
         .collect()
 }
 
-/// The default knowledge base (`data/models/default-kb.json`).
+/// The default knowledge base (built into fame-func, [`KnowledgeBase::default_model`]).
 pub fn load_kb() -> anyhow::Result<KnowledgeBase> {
-    Ok(KnowledgeBase::load(
-        &data_dir().join("models/default-kb.json"),
-    )?)
+    Ok(KnowledgeBase::default_model()?)
 }
 
 /// The process's peak resident memory in KiB (`VmHWM` of `/proc/self/status`), where the

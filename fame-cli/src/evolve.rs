@@ -81,7 +81,8 @@ pub(crate) struct EvolveArgs {
     /// At most this many crossovers per generation.
     #[arg(long, default_value_t = 400)]
     max_offspring: usize,
-    /// The knowledge base (default: the data folder's `models/default-kb.json`).
+    /// The knowledge base (default: the one built into fame-func, trained on the shipped
+    /// library).
     #[arg(long, value_name = "MODEL")]
     model: Option<PathBuf>,
     /// Do not write the gallery.
@@ -196,9 +197,16 @@ pub(crate) fn train(args: &TrainArgs, data: &DataDir, json: bool) -> CliResult {
     Ok(())
 }
 
-/// The default knowledge base of the data folder.
-pub(crate) fn default_model(data: &DataDir) -> PathBuf {
-    data.root().join("models/default-kb.json")
+/// The knowledge base `--model` names, else the one built into fame-func
+/// ([`KnowledgeBase::default_model`]), with how messages name it.
+pub(crate) fn knowledge_base(model: Option<&Path>) -> anyhow::Result<(KnowledgeBase, String)> {
+    Ok(match model {
+        Some(path) => (KnowledgeBase::load(path)?, path.display().to_string()),
+        None => (
+            KnowledgeBase::default_model()?,
+            "the built-in knowledge base".to_owned(),
+        ),
+    })
 }
 
 /// Reads the initial population named on the command line.
@@ -329,12 +337,11 @@ pub(crate) struct BestSummary {
 
 /// Runs `fame evolve` (also the engine of `fame demo`). Returns the run directory.
 pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult<PathBuf> {
-    let model = args.model.clone().unwrap_or_else(|| default_model(data));
     let selection = match args.parents.as_str() {
         "auto" => None,
         file => Some(Selection::read(Path::new(file))?),
     };
-    let kb = KnowledgeBase::load(&model)?;
+    let (kb, _) = knowledge_base(args.model.as_deref())?;
     let started = Instant::now();
     let mut run = match &args.resume {
         Some(dir) => {

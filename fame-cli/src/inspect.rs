@@ -2,14 +2,13 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 use clap::Args;
 use fame_func::KnowledgeBase;
-use fame_geom::{ContactParams, Shape, StabilityParams, io};
+use fame_geom::{Shape, StabilityParams, io};
 use serde::Serialize;
 
 use crate::CliResult;
-use crate::data::DataDir;
 
 /// Arguments of `fame info`.
 #[derive(Args, Debug)]
@@ -38,8 +37,8 @@ pub(crate) struct ImportArgs {
     /// Replace existing output files (otherwise an existing file is an error).
     #[arg(long)]
     force: bool,
-    /// The knowledge base whose patch predictor labels unlabelled parts (default: the data
-    /// folder's `models/default-kb.json`).
+    /// The knowledge base whose patch predictor labels unlabelled parts (default: the one
+    /// built into fame-func, trained on the shipped library).
     #[arg(long, value_name = "MODEL")]
     model: Option<PathBuf>,
     /// The category whose model predicts the labels (default: the shape's own category when
@@ -51,41 +50,11 @@ pub(crate) struct ImportArgs {
     no_predict: bool,
 }
 
-/// Reads a shape from any supported file, by extension, with the loader's notes.
+/// Reads a shape from any supported file, by extension, with the loader's notes
+/// ([`fame_geom::io::read_any`]).
 pub(crate) fn load_any(path: &Path) -> anyhow::Result<(Shape, Vec<String>)> {
-    let extension = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match extension.as_deref() {
-        Some("glb" | "gltf") => Ok((io::read_glb(path)?, Vec::new())),
-        Some("obj") => {
-            let import = io::read_obj(path, None)?;
-            let mut notes = import.report.warnings.clone();
-            for group in &import.report.unlisted_groups {
-                notes.push(format!(
-                    "group {group:?} became an unlabelled part (name it in the sidecar)"
-                ));
-            }
-            Ok((import.shape, notes))
-        }
-        Some("xml") => {
-            let import = io::read_mjcf(path)?;
-            Ok((import.shape, import.report.warnings.clone()))
-        }
-        Some("off") => {
-            let seg = path.with_extension("seg");
-            let seg = seg.is_file().then_some(seg);
-            Ok((
-                io::read_off(path, seg.as_deref(), &io::Limits::default())?,
-                Vec::new(),
-            ))
-        }
-        _ => bail!(
-            "{}: unknown file type (expected .glb, .gltf, .obj, .xml or .off)",
-            path.display()
-        ),
-    }
+    let loaded = io::read_any(path)?;
+    Ok((loaded.shape, loaded.notes))
 }
 
 #[derive(Serialize)]
@@ -189,16 +158,10 @@ pub(crate) fn info(args: &InfoArgs, json: bool) -> CliResult {
 }
 
 /// Detects contacts (keeping given ones), samples the surface, validates: what every import
-/// does after loading.
+/// does after loading ([`fame_func::query::prepare_with_samples`]).
 pub(crate) fn finish_shape(shape: &mut Shape, samples: usize, seed: u64) -> anyhow::Result<usize> {
-    let added = fame_geom::add_detected_contacts(shape, &ContactParams::default());
-    if shape.parts.iter().all(|p| p.samples.is_empty()) {
-        fame_geom::sample_surface(shape, samples, seed);
-    }
-    shape
-        .validate()
-        .with_context(|| format!("shape {:?}", shape.name))?;
-    Ok(added)
+    fame_func::query::prepare_with_samples(shape, samples, seed)
+        .with_context(|| format!("shape {:?}", shape.name))
 }
 
 /// Labels the unlabelled parts of `shape` with the patch predictor of the knowledge base
@@ -258,22 +221,18 @@ fn predict_labels(
 }
 
 /// Runs `fame import`.
-pub(crate) fn import(args: &ImportArgs, data: &DataDir, json: bool) -> CliResult {
+pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
     // Read and check everything before writing anything: a bad source leaves no output.
     let kb = if args.no_predict {
         None
     } else {
-        let model = args
-            .model
-            .clone()
-            .unwrap_or_else(|| crate::evolve::default_model(data));
-        let kb = KnowledgeBase::load(&model)?;
+        let (kb, model) = crate::evolve::knowledge_base(args.model.as_deref())?;
         if let Some(category) = &args.category
             && kb.model(category).is_none()
         {
             return Err(anyhow::anyhow!(
                 "--category: {} has no model of {category:?}; it has {}",
-                model.display(),
+                model,
                 kb.models
                     .iter()
                     .map(|m| m.category.as_str())

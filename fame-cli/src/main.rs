@@ -128,12 +128,12 @@ fn main() -> ExitCode {
         Command::Info(args) => inspect::info(args, cli.json),
         Command::Evolve(args) => evolve::evolve(args, &data, cli.json).map(|_| ()),
         Command::Train(args) => evolve::train(args, &data, cli.json),
-        Command::Import(args) => inspect::import(args, &data, cli.json),
+        Command::Import(args) => inspect::import(args, cli.json),
         Command::Library(args) => library::run(args, &data, cli.json),
         Command::Render(args) => render::run(args),
-        Command::Score(args) => score::run(args, &data, cli.json),
+        Command::Score(args) => score::run(args, cli.json),
         Command::Export(args) => export::run(args, cli.json),
-        Command::Serve(args) => serve::run(args, &data, cli.json),
+        Command::Serve(args) => serve::run(args, cli.json),
     });
     match outcome {
         Ok(Ok(())) => ExitCode::SUCCESS,

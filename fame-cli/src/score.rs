@@ -12,7 +12,6 @@ use indicatif::ParallelProgressIterator;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::data::DataDir;
 use crate::{CliError, CliResult};
 
 /// Arguments of `fame score`.
@@ -22,7 +21,8 @@ pub(crate) struct ScoreArgs {
     /// detected contacts and surface samples first).
     #[arg(required = true, value_name = "SHAPE")]
     shapes: Vec<PathBuf>,
-    /// The knowledge base (default: the data folder's `models/default-kb.json`).
+    /// The knowledge base (default: the one built into fame-func, trained on the shipped
+    /// library).
     #[arg(long, value_name = "MODEL")]
     model: Option<PathBuf>,
     /// Use the simplified partial matching (the whole shape and each origin's parts) instead
@@ -133,16 +133,7 @@ struct ShapeScore {
 /// Reads a shape for scoring: canonical GLBs as they are, other formats finished as
 /// `fame import` finishes them.
 fn load(path: &Path) -> anyhow::Result<Shape> {
-    let (mut shape, _) = crate::inspect::load_any(path)?;
-    let canonical = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
-    if !canonical || shape.parts.iter().all(|p| p.samples.is_empty()) {
-        crate::inspect::finish_shape(&mut shape, fame_geom::DEFAULT_SAMPLES_PER_SHAPE, 0)
-            .map_err(|e| anyhow::anyhow!("{}: {e:#}", path.display()))?;
-    }
-    Ok(shape)
+    Ok(fame_func::load(path)?)
 }
 
 /// Scores one shape.
@@ -256,22 +247,16 @@ fn score(
 }
 
 /// Runs `fame score`.
-pub(crate) fn run(args: &ScoreArgs, data: &DataDir, json: bool) -> CliResult {
-    let model = args
-        .model
-        .clone()
-        .unwrap_or_else(|| crate::evolve::default_model(data));
+pub(crate) fn run(args: &ScoreArgs, json: bool) -> CliResult {
     // Read everything first: a bad file fails before any work.
     let shapes: Vec<Shape> = args
         .shapes
         .iter()
         .map(|p| load(p))
         .collect::<anyhow::Result<_>>()?;
-    let kb = KnowledgeBase::load(&model)?;
+    let (kb, model) = crate::evolve::knowledge_base(args.model.as_deref())?;
     if kb.models.is_empty() {
-        return Err(
-            anyhow::anyhow!("{}: models: the knowledge base is empty", model.display()).into(),
-        );
+        return Err(anyhow::anyhow!("{model}: models: the knowledge base is empty").into());
     }
     let bar = crate::progress::bar(shapes.len(), "scoring", json);
     let reports: Vec<ShapeScore> = args

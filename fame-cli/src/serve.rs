@@ -21,7 +21,6 @@ use fame_evolve::run::Run;
 use fame_func::KnowledgeBase;
 use tower_http::services::ServeDir;
 
-use crate::data::DataDir;
 use crate::evolve::{Selection, StepOptions};
 use crate::render::View;
 use crate::{CliError, CliResult};
@@ -35,7 +34,8 @@ pub(crate) struct ServeArgs {
     /// The port on 127.0.0.1 (0: any free port; the address is printed).
     #[arg(long, default_value_t = 8765)]
     port: u16,
-    /// The knowledge base (default: the data folder's `models/default-kb.json`).
+    /// The knowledge base (default: the one built into fame-func, trained on the shipped
+    /// library).
     #[arg(long, value_name = "MODEL")]
     model: Option<PathBuf>,
     /// Accepted when the run was created with `fame evolve --simplified`: a served run keeps
@@ -151,11 +151,7 @@ fn evolve_next(served: &Served, body: &str) -> Result<String, (StatusCode, Strin
 }
 
 /// Runs `fame serve` (until the process is stopped).
-pub(crate) fn run(args: &ServeArgs, data: &DataDir, json: bool) -> CliResult {
-    let model = args
-        .model
-        .clone()
-        .unwrap_or_else(|| crate::evolve::default_model(data));
+pub(crate) fn run(args: &ServeArgs, json: bool) -> CliResult {
     // Check the run and the model, and bring the gallery up to date, before listening.
     let options = {
         let run = Run::open(&args.run)?;
@@ -168,7 +164,7 @@ pub(crate) fn run(args: &ServeArgs, data: &DataDir, json: bool) -> CliResult {
         }
         StepOptions::of(&run)
     };
-    let kb = KnowledgeBase::load(&model)?;
+    let (kb, _) = crate::evolve::knowledge_base(args.model.as_deref())?;
     crate::gallery::write_gallery(&args.run, &View::default(), false, json)?;
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_io()

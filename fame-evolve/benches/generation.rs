@@ -78,10 +78,7 @@ fn bench(c: &mut Criterion) {
         eprintln!("skipping: the shipped populations are missing");
         return;
     };
-    let Ok(kb) = KnowledgeBase::load(&data().join("models/default-kb.json")) else {
-        eprintln!("skipping: the default knowledge base is missing");
-        return;
-    };
+    let kb = KnowledgeBase::default_model().expect("the built-in knowledge base parses");
     let fitness = FunctionalFitness::for_population(&kb, &mixed4);
     let lfd = LfdDiversity::default();
     // The shipped mixed set enumerates about 3000 crossovers (the paper's pool of 17 groups

@@ -11,23 +11,8 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use fame_func::descriptor::{ShapePoints, point_descriptors, point_descriptors_all_pairs};
-use fame_func::{
-    Categories, KnowledgeBase, PartialParams, Patches, SubsetScorer, TrainParams, baseline,
-};
+use fame_func::{Categories, KnowledgeBase, PartialParams, Patches, SubsetScorer, baseline};
 use fame_geom::Shape;
-
-fn knowledge_base(root: &Path, shapes: &[Shape]) -> KnowledgeBase {
-    let path = root.join("data/models/default-kb.json");
-    match KnowledgeBase::load(&path) {
-        Ok(kb) => kb,
-        Err(e) => {
-            eprintln!("{e}: training on the library instead");
-            KnowledgeBase::train(shapes, &TrainParams::default())
-                .expect("training")
-                .0
-        }
-    }
-}
 
 fn bench(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -40,7 +25,7 @@ fn bench(c: &mut Criterion) {
         .iter()
         .filter_map(|p| fame_geom::io::read_glb(p).ok())
         .collect();
-    let kb = knowledge_base(&root, &shapes);
+    let kb = KnowledgeBase::default_model().expect("the built-in knowledge base parses");
     let Some(shape) = shapes.iter().find(|s| s.name == "chair_agam_0005") else {
         eprintln!("skipping: chair_agam_0005 is not in the library");
         return;

@@ -53,7 +53,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let name = args.next().unwrap_or_else(|| "chair_agam_0005".to_string());
     let iters: usize = args.next().map(|a| a.parse()).transpose()?.unwrap_or(40);
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let kb = KnowledgeBase::load(&root.join("data/models/default-kb.json"))?;
+    let kb = KnowledgeBase::default_model()?;
     let files = fame_geom::io::find_glb_files(&root.join("data/library"))?;
     let shapes: Vec<_> = files
         .iter()

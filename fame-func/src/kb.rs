@@ -11,8 +11,9 @@ use crate::hist::{BINARY_LEN, UNARY_LEN, pair_count};
 use crate::model::{
     CategoryModel, DescribedShape, FieldSource, FunctionalityModel, weight_field_key,
 };
+use crate::partial::{PartialMatch, PartialParams};
 use crate::predict::PatchPredictor;
-use crate::query::{Query, ScoreOptions, relevant_models};
+use crate::query::{Categories, Query, ScoreOptions, relevant_models};
 
 /// The format written by [`KnowledgeBase::to_json`] and the only one read.
 pub const FORMAT: &str = "fame-kb/2";
@@ -345,4 +346,47 @@ impl KnowledgeBase {
         })?;
         Self::from_json(&text, path)
     }
+
+    /// The knowledge base this crate ships: [`Self::train`] on the shipped shape library
+    /// (`fame train`, which reproduces it byte for byte), one model per category with enough
+    /// shapes, with their patch predictors and the category classifiers. Built into the crate
+    /// by the default-on `default-model` feature, so scoring needs no file; parsed on every
+    /// call (tens of milliseconds), so keep the result.
+    ///
+    /// ```
+    /// let kb = fame_func::KnowledgeBase::default_model()?;
+    /// assert!(kb.model("chair").is_some());
+    /// # Ok::<(), fame_func::FuncError>(())
+    /// ```
+    #[cfg(feature = "default-model")]
+    pub fn default_model() -> Result<Self> {
+        Self::from_json(DEFAULT_MODEL_JSON, Path::new(DEFAULT_MODEL_NAME))
+    }
+
+    /// Judges a prepared shape ([`crate::prepare`], [`crate::load`]) the one obvious way:
+    /// reverse beam-search partial matching ([`Self::partial_match`]) against every category
+    /// model, with the default parameters (weight fields from the part labels, or predicted
+    /// by each model when no part is labelled; the shape's ancestors left out of the models).
+    /// Its [`PartialMatch::plausibility`] is the headline score, taken from the shape's own
+    /// category or, for a shape of no known category, its most probable one
+    /// ([`PartialMatch::judged`]). A shape without surface samples is refused
+    /// ([`FuncError::Unsampled`]).
+    pub fn score(&self, shape: &Shape) -> Result<PartialMatch> {
+        let params = PartialParams {
+            score: ScoreOptions {
+                categories: Categories::All,
+                ..ScoreOptions::default()
+            },
+            ..PartialParams::default()
+        };
+        self.partial_match(shape, &params)
+    }
 }
+
+/// The shipped knowledge base, as `fame train` writes it.
+#[cfg(feature = "default-model")]
+const DEFAULT_MODEL_JSON: &str = include_str!("../model/default-kb.json");
+
+/// How errors name the shipped knowledge base.
+#[cfg(feature = "default-model")]
+const DEFAULT_MODEL_NAME: &str = "fame-func/model/default-kb.json (built in)";

@@ -30,6 +30,37 @@
 //!   and scores; the test suite reproduces their stored scores with it.
 //! * [`baseline`]: the partial matching before its caches, kept as the benches' baseline.
 //!
+//! # Scoring a shape
+//!
+//! With the built-in knowledge base (the default `default-model` feature), a program that
+//! depends on `fame-func` alone scores any supported file in three calls: [`load`] (which
+//! prepares the shape: contacts, surface samples), [`KnowledgeBase::default_model`] and
+//! [`KnowledgeBase::score`]:
+//!
+//! ```
+//! use fame_func::KnowledgeBase;
+//!
+//! # let dir = tempfile::tempdir()?;
+//! # let path = dir.path().join("chair.glb");
+//! # fame_func::fame_geom::io::write_glb(&fame_func::fame_geom::testutil::box_chair(), &path)?;
+//! let kb = KnowledgeBase::default_model()?;
+//! let shape = fame_func::load(&path)?; // .glb, .obj (+ sidecar), IKEA .xml, .off (+ .seg)
+//! let verdict = kb.score(&shape)?;
+//! let judged = &verdict.categories[verdict.judged.expect("the model has categories")];
+//! println!("{}: plausibility {:.3} as a {}", shape.name, verdict.plausibility, judged.category);
+//! assert!((0.0..=1.0).contains(&verdict.plausibility));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! The whole of `examples/downstream/src/main.rs`, a program whose only dependency is
+//! `fame-func` (`.ci/run` builds and runs it):
+//!
+//! ```no_run
+#![doc = include_str!("../../examples/downstream/src/main.rs")]
+//! ```
+//!
+//! # Training and the parts of a score
+//!
 //! ```
 //! use fame_func::{Categories, KnowledgeBase, PartialParams, Patches, ScoreOptions, TrainParams};
 //! use fame_geom::math::Vector;
@@ -72,8 +103,12 @@
 //!
 //! # Crate features
 //!
-//! None: the crate has no optional features. Everything is deterministic and single-threaded,
-//! except [`evaluate::evaluate`], which spreads its queries over threads with the same result.
+//! - `default-model` (default): [`KnowledgeBase::default_model`], the knowledge base trained
+//!   on the shipped library, built into the crate (the JSON `fame train` writes). Without
+//!   it, load a knowledge base from a file with [`KnowledgeBase::load`].
+//!
+//! Everything is deterministic and single-threaded, except [`evaluate::evaluate`], which
+//! spreads its queries over threads with the same result.
 
 pub mod baseline;
 pub mod classify;
@@ -93,10 +128,43 @@ pub mod query;
 pub mod reference;
 mod train;
 
+/// The geometry crate this one's API is written in: depend on `fame-func` alone and reach
+/// shapes, meshes and loaders through it (`fame_func::fame_geom::io::read_glb`).
+pub use fame_geom;
+pub use fame_geom::{Category, Label, Mesh, Part, PartId, Shape};
+
 pub use crate::error::{FuncError, Result};
 pub use crate::kb::*;
 pub use crate::model::*;
 pub use crate::normalise::{Normalisation, ScoreScale, auc, fit_logistic, learn_block_weights};
 pub use crate::partial::*;
+pub use crate::query::prepare;
 pub use crate::query::{Categories, Query, ScoreOptions};
 pub use crate::train::{CategoryTrainReport, TrainParams, TrainingSet};
+
+/// Reads a shape from any file [`fame_geom::io::read_any`] reads (GLB, OBJ with its sidecar,
+/// IKEA MJCF, OFF with its `.seg`) and prepares it for scoring ([`prepare`], seed 0): contacts
+/// detected and, unless it already has them (a GLB written by FAME), surface samples drawn.
+/// The loaders' notes are dropped; call `read_any` and `prepare` to keep them. Errors name
+/// the file.
+///
+/// ```no_run
+/// let kb = fame_func::KnowledgeBase::default_model()?;
+/// let shape = fame_func::load(std::path::Path::new("chair.obj"))?;
+/// println!("plausibility {:.3}", kb.score(&shape)?.plausibility);
+/// # Ok::<(), fame_func::FuncError>(())
+/// ```
+pub fn load(path: &std::path::Path) -> Result<Shape> {
+    let mut shape = fame_geom::io::read_any(path)?.shape;
+    let canonical = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    if !canonical || shape.parts.iter().all(|p| p.samples.is_empty()) {
+        prepare(&mut shape, 0).map_err(|e| FuncError::Parse {
+            path: path.to_path_buf(),
+            field: "(shape)".into(),
+            message: e.to_string(),
+        })?;
+    }
+    Ok(shape)
+}

@@ -180,9 +180,15 @@ pub fn ancestors(shape: &Shape) -> BTreeSet<String> {
 /// surface samples at all, draws [`fame_geom::DEFAULT_SAMPLES_PER_SHAPE`] of them with `seed`.
 /// Returns the number of contacts added. Errors when the result is not a valid shape.
 pub fn prepare(shape: &mut Shape, seed: u64) -> Result<usize> {
+    prepare_with_samples(shape, fame_geom::DEFAULT_SAMPLES_PER_SHAPE, seed)
+}
+
+/// [`prepare`] drawing `samples` surface samples (when the shape has none) instead of the
+/// default count: what `fame import --samples N` does.
+pub fn prepare_with_samples(shape: &mut Shape, samples: usize, seed: u64) -> Result<usize> {
     let added = fame_geom::add_detected_contacts(shape, &fame_geom::ContactParams::default());
     if shape.parts.iter().all(|p| p.samples.is_empty()) {
-        fame_geom::sample_surface(shape, fame_geom::DEFAULT_SAMPLES_PER_SHAPE, seed);
+        fame_geom::sample_surface(shape, samples, seed);
     }
     shape.validate()?;
     Ok(added)

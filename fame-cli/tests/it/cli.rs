@@ -155,9 +155,9 @@ fn fame_train_reproduces_the_default_knowledge_base() {
     let (code, stdout, stderr) = crate::fame(&["train", "-o", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("category models"), "{stdout}");
-    let committed = std::fs::read(crate::root().join("data/models/default-kb.json")).unwrap();
+    let committed = std::fs::read(crate::root().join("fame-func/model/default-kb.json")).unwrap();
     assert!(
         std::fs::read(&out).unwrap() == committed,
-        "data/models/default-kb.json differs from `fame train`: retrain it"
+        "fame-func/model/default-kb.json differs from `fame train`: retrain it"
     );
 }

@@ -26,11 +26,10 @@ fn score_reports_plausibility_categories_and_the_best_subset() {
     assert_eq!(code, 0, "{stderr}");
     let reports: Vec<Value> = serde_json::from_str(&stdout).unwrap();
     assert_eq!(reports.len(), 2);
-    let kb: Value = serde_json::from_str(
-        &std::fs::read_to_string(crate::root().join("data/models/default-kb.json")).unwrap(),
-    )
-    .unwrap();
-    let n_models = kb["models"].as_array().unwrap().len();
+    let n_models = fame_func::KnowledgeBase::default_model()
+        .unwrap()
+        .models
+        .len();
     for (report, file) in reports.iter().zip([CHAIR, TABLE]) {
         let shape = fame_geom::io::read_glb(&crate::root().join(file)).unwrap();
         let names: Vec<&str> = shape.parts.iter().map(|p| p.name.as_str()).collect();
@@ -520,8 +519,7 @@ fn import_predicts_labels_of_unlabelled_parts() {
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("predicted labels (stool model"), "{stdout}");
     let imported = fame_geom::io::read_glb(&out.join(format!("{}.glb", bare.name))).unwrap();
-    let kb =
-        fame_func::KnowledgeBase::load(&crate::root().join("data/models/default-kb.json")).unwrap();
+    let kb = fame_func::KnowledgeBase::default_model().unwrap();
     let stool = kb.model("stool").unwrap();
     let mut agree = 0;
     for (got, want) in imported.parts.iter().zip(&original.parts) {

@@ -60,13 +60,10 @@ pub(crate) fn params() -> PartialParams {
     }
 }
 
-/// The shipped default knowledge base (`data/models/default-kb.json`), with predictors.
+/// The shipped default knowledge base ([`KnowledgeBase::default_model`]), with predictors.
 pub(crate) fn default_kb() -> &'static KnowledgeBase {
     static KB: OnceLock<KnowledgeBase> = OnceLock::new();
-    KB.get_or_init(|| {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/models/default-kb.json");
-        KnowledgeBase::load(&path).unwrap_or_else(|e| panic!("{e}"))
-    })
+    KB.get_or_init(|| KnowledgeBase::default_model().unwrap_or_else(|e| panic!("{e}")))
 }
 
 /// The knowledge base trained on the library without predictors (label fields only), with

@@ -1,6 +1,7 @@
 //! Integration tests of fame-func.
 
 mod determinism;
+mod embed;
 mod library;
 mod partial;
 mod partial_props;

@@ -7,6 +7,7 @@
 //! temporary name in the destination folder and renames it into place, so an interrupted
 //! write never leaves a half-written file behind.
 
+mod any;
 mod assembly;
 mod atomic;
 mod glb;
@@ -17,6 +18,7 @@ mod ply;
 mod sidecar;
 mod stl;
 
+pub use self::any::{Loaded, SUPPORTED_EXTENSIONS, read_any};
 pub use self::assembly::{
     ASSEMBLY_FORMAT, Assembly, AssemblyPart, read_assembly, read_assembly_with_limits,
 };
