@@ -16,7 +16,11 @@ fn the_built_in_model_is_the_committed_file() {
     let built_in = KnowledgeBase::default_model().unwrap();
     let file = KnowledgeBase::load(&root().join("fame-func/model/default-kb.json")).unwrap();
     assert_eq!(built_in.to_json().unwrap(), file.to_json().unwrap());
-    assert!(built_in.models.len() >= 10, "{} models", built_in.models.len());
+    assert!(
+        built_in.models.len() >= 10,
+        "{} models",
+        built_in.models.len()
+    );
 }
 
 /// A library chair (GLB) and the unlabelled table OBJ of the downstream example are judged
@@ -38,7 +42,10 @@ fn load_and_score_judge_a_glb_and_an_unlabelled_obj() {
         assert!((0.0..=1.0).contains(&verdict.plausibility), "{file}");
     }
     let obj = fame_func::load(&root().join("examples/downstream/table.obj")).unwrap();
-    assert!(obj.parts.iter().all(|p| p.label.is_none()), "the OBJ has no labels");
+    assert!(
+        obj.parts.iter().all(|p| p.label.is_none()),
+        "the OBJ has no labels"
+    );
     for bad in ["no/such/chair.glb", "Cargo.toml"] {
         let err = fame_func::load(&root().join(bad)).unwrap_err().to_string();
         let name = Path::new(bad).file_name().unwrap().to_str().unwrap();
@@ -64,5 +71,8 @@ fn the_readme_shows_the_downstream_program() {
         readme.contains(&format!("```rust\n{main}```")),
         "README.md must show examples/downstream/src/main.rs verbatim"
     );
-    assert!(main.lines().count() <= 30, "the downstream program grew past 30 lines");
+    assert!(
+        main.lines().count() <= 30,
+        "the downstream program grew past 30 lines"
+    );
 }
