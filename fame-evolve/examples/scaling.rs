@@ -184,7 +184,7 @@ fn peak_mib() -> Option<f64> {
 /// The child: one generation of `crossovers` crossovers on `threads` threads.
 fn measure(crossovers: usize, threads: usize, seed: u64) -> Result<()> {
     let parents = population("mixed4")?;
-    let kb = KnowledgeBase::load(&data().join("models/default-kb.json"))?;
+    let kb = KnowledgeBase::default_model()?;
     let fitness = FunctionalFitness::for_population(&kb, &parents);
     let diversity = LfdDiversity::default();
     let config = EvolveConfig {

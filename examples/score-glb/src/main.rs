@@ -20,7 +20,8 @@ use fame_func::{Categories, KnowledgeBase, PartialParams, ScoreOptions};
 /// The command line.
 struct Args {
     shape: PathBuf,
-    kb: PathBuf,
+    /// `--kb`: a knowledge base file instead of the built-in one.
+    kb: Option<PathBuf>,
     simplified: bool,
 }
 
@@ -28,13 +29,12 @@ const USAGE: &str = "usage: fame-score <shape.glb> [--kb <kb.json>] [--simplifie
 
 fn parse_args() -> Result<Args, String> {
     let mut shape = None;
-    let mut kb =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/models/default-kb.json");
+    let mut kb = None;
     let mut simplified = false;
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
         match a.as_str() {
-            "--kb" => kb = it.next().ok_or("--kb needs a path")?.into(),
+            "--kb" => kb = Some(it.next().ok_or("--kb needs a path")?.into()),
             "--simplified" => simplified = true,
             "-h" | "--help" => return Err(USAGE.into()),
             s if s.starts_with("--") => return Err(format!("unknown option {s}\n{USAGE}")),
@@ -50,7 +50,10 @@ fn parse_args() -> Result<Args, String> {
 }
 
 fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
-    let kb = KnowledgeBase::load(&args.kb)?;
+    let kb = match &args.kb {
+        Some(path) => KnowledgeBase::load(path)?,
+        None => KnowledgeBase::default_model()?,
+    };
     let mut shape = fame_geom::io::read_glb(&args.shape)?;
     fame_func::query::prepare(&mut shape, 0)?;
     let score = ScoreOptions {
