@@ -2,7 +2,7 @@
 # Writes docs/benchmarks.md and docs/benchmarks.json: every speed figure that README.md and
 # docs/ cite, measured in one run on this machine, each with the command that measured it.
 #
-#   scripts/bench.sh             # everything (about 25 minutes on 2 cores)
+#   scripts/bench.sh             # everything (about half an hour on 2 cores)
 #   scripts/bench.sh --no-run    # only rewrite the page from the last run's results
 #
 # It runs the criterion benches (cargo bench), the LFD comparison with Chen's program
@@ -61,6 +61,11 @@ if [ "$run" = 1 ]; then
     timed paper-size target/release/examples/unconstrained --max-offspring 80 --generations 1 \
         --out "$out/paper-size" > "$out/paper-size.txt"
     timed demo target/release/fame demo -o "$out/demo" > "$out/demo.txt"
+
+    step "one uncapped generation (peak memory)"
+    rm -rf "$out/uncapped"
+    timed uncapped target/release/fame evolve mixed4 -o "$out/uncapped" --generations 1 \
+        --max-offspring 1000000 --no-gallery > "$out/uncapped.txt"
 fi
 
 step "docs/benchmarks.md"

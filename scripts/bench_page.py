@@ -24,6 +24,7 @@ BASELINE = "cargo run --release -p fame-lfd --example baseline -- target/bench/l
 SCALING = "cargo run --release -p fame-evolve --example scaling -- --json target/bench/scaling.json"
 PAPER_SIZE = "target/release/examples/unconstrained --max-offspring 80 --generations 1"
 DEMO = "target/release/fame demo"
+UNCAPPED = "target/release/fame evolve mixed4 --generations 1 --max-offspring 1000000 --no-gallery"
 
 
 def criterion(root):
@@ -184,6 +185,7 @@ def main():
     for name, figure, command in [
         ("paper-size", "one generation of mixed4 at the paper's size (80 crossovers), all threads", PAPER_SIZE),
         ("demo", "the demo: two generations of 200 crossovers, gallery written, all threads", DEMO),
+        ("uncapped", "one uncapped generation of mixed4 (every crossover), offspring written, all threads", UNCAPPED),
     ]:
         t = load_time(Path(results) / f"{name}.time")
         row(s, figure + ": wall time", t and t[0], command=command + " (under /usr/bin/time)")
@@ -222,11 +224,18 @@ def main():
         page.append(f"Command: `{SCALING}`.\n")
         if speedup is not None:
             page.append(f"Speed-up from one thread to two: {speedup:.2f}×.\n")
-        page.append("| crossovers | threads | wall time | peak memory | offspring kept |")
-        page.append("| --- | --- | --- | --- | --- |")
+        page.append("Each row runs in its own process; time per crossover shows whether a generation grows linearly with its crossovers.\n")
+        page.append("| crossovers | threads | wall time | time per crossover | peak memory | valid offspring | offspring kept |")
+        page.append("| --- | --- | --- | --- | --- | --- | --- |")
         for r in scaling_rows:
-            page.append(f"| {r.get('crossovers')} | {r.get('threads')} | {fmt_time(r.get('seconds'))} | "
-                        f"{r.get('peak_mib', 0):.0f} MiB | {r.get('offspring_kept', '—')} |")
+            n, t = r.get("crossovers"), r.get("seconds")
+            per = fmt_time(t / n) if n and t else "—"
+            peak = "—" if r.get("peak_mib") is None else f"{r['peak_mib']:.0f} MiB"
+            page.append(f"| {n} | {r.get('threads')} | {fmt_time(t)} | {per} | {peak} | "
+                        f"{r.get('valid', '—')} | {r.get('offspring_kept', '—')} |")
+        for s in scaling.get("speedups", []) if isinstance(scaling, dict) else []:
+            if s.get("speedup") is not None:
+                page.append(f"\n- {s['crossovers']} crossovers: {s['speedup']:.2f}× from one thread to two")
         svg = scaling_svg(scaling_rows)
         if svg:
             svg_path = Path(md_path).with_name("benchmarks-scaling.svg")
