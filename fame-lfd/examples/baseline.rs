@@ -424,10 +424,11 @@ fn main() -> Res<()> {
         base_two / ours_two
     );
     let pairs = (n * (n - 1) / 2) as f64;
-    // One thread: every pair of the upper triangle, in turn (both orders), best of 5.
+    // One thread: every ordered pair, in turn, best of 25 passes (tens of milliseconds each,
+    // so that a passing disturbance on a shared machine does not set the figure).
     let mut single = f64::MAX;
     let mut check = 0u64;
-    for _ in 0..5 {
+    for _ in 0..25 {
         check = 0;
         let t = Instant::now();
         for i in 0..n {
