@@ -143,10 +143,10 @@ pub use crate::query::{Categories, Query, ScoreOptions};
 pub use crate::train::{CategoryTrainReport, TrainParams, TrainingSet};
 
 /// Reads a shape from any file [`fame_geom::io::read_any`] reads (GLB, OBJ with its sidecar,
-/// IKEA MJCF, OFF with its `.seg`) and prepares it for scoring ([`prepare`], seed 0): contacts
-/// detected and, unless it already has them (a GLB written by FAME), surface samples drawn.
-/// The loaders' notes are dropped; call `read_any` and `prepare` to keep them. Errors name
-/// the file.
+/// IKEA MJCF, OFF with its `.seg`) and prepares it for scoring: a GLB with surface samples
+/// (as FAME writes them) is used as it is; any other shape gets [`prepare`] (seed 0), that is
+/// detected contacts and, when it has none, surface samples. The loaders' notes are dropped;
+/// call `read_any` and `prepare` to keep them. Errors name the file.
 ///
 /// ```no_run
 /// let kb = fame_func::KnowledgeBase::default_model()?;
