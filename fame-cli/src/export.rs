@@ -162,7 +162,7 @@ fn jobs(args: &ExportArgs) -> anyhow::Result<Vec<Job>> {
 
 /// Reads one shape.
 fn load(job: &Job) -> anyhow::Result<Shape> {
-    let (mut shape, _) = crate::inspect::load_any(&job.source)?;
+    let mut shape = fame_geom::io::read_any(&job.source)?.shape;
     if shape.contacts.is_empty() || shape.parts.iter().all(|p| p.samples.is_empty()) {
         crate::inspect::finish_shape(&mut shape, fame_geom::DEFAULT_SAMPLES_PER_SHAPE, 0)
             .map_err(|e| anyhow::anyhow!("{}: {e:#}", job.source.display()))?;

@@ -50,13 +50,6 @@ pub(crate) struct ImportArgs {
     no_predict: bool,
 }
 
-/// Reads a shape from any supported file, by extension, with the loader's notes
-/// ([`fame_geom::io::read_any`]).
-pub(crate) fn load_any(path: &Path) -> anyhow::Result<(Shape, Vec<String>)> {
-    let loaded = io::read_any(path)?;
-    Ok((loaded.shape, loaded.notes))
-}
-
 #[derive(Serialize)]
 struct PartInfo {
     id: u32,
@@ -116,8 +109,8 @@ fn describe(path: &Path, shape: &Shape, notes: Vec<String>) -> ShapeInfo {
 pub(crate) fn info(args: &InfoArgs, json: bool) -> CliResult {
     let mut infos = Vec::new();
     for path in &args.shapes {
-        let (shape, notes) = load_any(path)?;
-        infos.push(describe(path, &shape, notes));
+        let loaded = io::read_any(path)?;
+        infos.push(describe(path, &loaded.shape, loaded.notes));
     }
     if json {
         println!(
@@ -245,7 +238,11 @@ pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
     };
     let mut prepared = Vec::new();
     for path in &args.sources {
-        let (mut shape, mut notes) = load_any(path)?;
+        let io::Loaded {
+            mut shape,
+            mut notes,
+            ..
+        } = io::read_any(path)?;
         let added = finish_shape(&mut shape, args.samples, args.seed)?;
         notes.push(format!("{added} contacts detected"));
         if let Some(kb) = &kb

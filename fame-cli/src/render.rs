@@ -215,7 +215,7 @@ pub(crate) fn run(args: &RenderArgs) -> CliResult {
         by_part: args.by_part,
     };
     for path in &args.shapes {
-        let (shape, _) = crate::inspect::load_any(path)?;
+        let shape = fame_geom::io::read_any(path)?.shape;
         let image = render(&shape, &view);
         let out = args.out.join(format!(
             "{}.png",

@@ -130,12 +130,6 @@ struct ShapeScore {
     categories: Vec<CategoryReport>,
 }
 
-/// Reads a shape for scoring: canonical GLBs as they are, other formats finished as
-/// `fame import` finishes them.
-fn load(path: &Path) -> anyhow::Result<Shape> {
-    Ok(fame_func::load(path)?)
-}
-
 /// Scores one shape.
 fn score(
     path: &Path,
@@ -252,8 +246,8 @@ pub(crate) fn run(args: &ScoreArgs, json: bool) -> CliResult {
     let shapes: Vec<Shape> = args
         .shapes
         .iter()
-        .map(|p| load(p))
-        .collect::<anyhow::Result<_>>()?;
+        .map(|p| fame_func::load(p))
+        .collect::<fame_func::Result<_>>()?;
     let (kb, model) = crate::evolve::knowledge_base(args.model.as_deref())?;
     if kb.models.is_empty() {
         return Err(anyhow::anyhow!("{model}: models: the knowledge base is empty").into());

@@ -591,7 +591,6 @@ impl Run {
                 shape.name = name.clone();
                 let file = format!("{folder}/{rank:04}.glb");
                 io::write_glb(&shape, &self.dir.join(&file))?;
-                drop(shape);
                 let recipe = &generation.ranked()[rank];
                 records.push(offspring_record(rank, recipe, file, name, &mut csv));
             }
