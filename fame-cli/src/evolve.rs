@@ -466,7 +466,7 @@ pub(crate) struct StepOptions {
     /// How many offspring become the next parents.
     pub(crate) keep: usize,
     /// The run's categories.
-    pub(crate) categories: Vec<String>,
+    pub(crate) categories: Vec<fame_func::Category>,
     /// Score with every model.
     pub(crate) all_categories: bool,
 }

@@ -175,7 +175,7 @@ fn predict_labels(
         .iter()
         .map(|c| c.as_str().to_owned())
         .find(|c| kb.model(c).is_some());
-    let (category, how) = match (category, own) {
+    let (category, how): (String, &str) = match (category, own) {
         (Some(c), _) => (c.to_owned(), "given"),
         (None, Some(c)) => (c, "the shape's category"),
         (None, None) => {
@@ -190,7 +190,7 @@ fn predict_labels(
                 .into_iter()
                 .max_by(|a, b| a.probability.total_cmp(&b.probability))
                 .context("the knowledge base has no category models")?;
-            (best.category, "most probable category")
+            (best.category.to_string(), "most probable category")
         }
     };
     let labels = kb.predict_part_labels(shape, &category)?;

@@ -13,6 +13,7 @@ mod library;
 mod progress;
 mod render;
 mod score;
+#[cfg(feature = "serve")]
 mod serve;
 
 use std::path::PathBuf;
@@ -31,6 +32,11 @@ struct Cli {
     /// Print machine-readable JSON instead of text.
     #[arg(long, global = true)]
     json: bool,
+    /// Say more on stderr: -v what the libraries report (info), -vv debug, -vvv trace.
+    /// Warnings are always shown; RUST_LOG (for example `fame_evolve=debug`), when set,
+    /// decides instead.
+    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    verbose: u8,
     #[command(subcommand)]
     command: Command,
 }
@@ -63,6 +69,7 @@ enum Command {
     Export(export::ExportArgs),
     /// Serve a run's gallery on 127.0.0.1; picking parents and pressing "Evolve" in the page
     /// evolves the next generation.
+    #[cfg(feature = "serve")]
     Serve(serve::ServeArgs),
     /// Render shaded PNG thumbnails of shape files, parts coloured by label.
     Render(render::RenderArgs),
@@ -116,11 +123,37 @@ fn usage_error(error: &clap::Error) -> ExitCode {
     }
 }
 
+/// Installs the subscriber that prints the libraries' `tracing` events on stderr: warnings
+/// and errors, more with `-v`, or what `RUST_LOG` selects.
+fn init_logging(verbose: u8) {
+    use tracing_subscriber::EnvFilter;
+    let level = match verbose {
+        0 => "warn",
+        1 => "info",
+        2 => "debug",
+        _ => "trace",
+    };
+    let filter = match std::env::var("RUST_LOG") {
+        Ok(spec) if !spec.trim().is_empty() => EnvFilter::try_new(&spec).unwrap_or_else(|e| {
+            eprintln!("warning: RUST_LOG={spec:?} is not a filter ({e}); using {level:?}");
+            EnvFilter::new(level)
+        }),
+        _ => EnvFilter::new(level),
+    };
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .without_time()
+        .init();
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(error) => return usage_error(&error),
     };
+    init_logging(cli.verbose);
     let data = data::DataDir::locate(cli.data.as_deref());
     let outcome = std::panic::catch_unwind(|| match &cli.command {
         Command::Demo(args) => demo::run(args, &data, cli.json),
@@ -133,6 +166,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render::run(args),
         Command::Score(args) => score::run(args, cli.json),
         Command::Export(args) => export::run(args, cli.json),
+        #[cfg(feature = "serve")]
         Command::Serve(args) => serve::run(args, cli.json),
     });
     match outcome {

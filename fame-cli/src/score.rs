@@ -64,7 +64,7 @@ impl From<PatchesArg> for Patches {
 #[derive(Serialize, Debug)]
 struct CategoryReport {
     /// The category.
-    category: String,
+    category: fame_func::Category,
     /// The category's score in `[0, 1]`: the judged subset's normalised score times the
     /// shape's wholeness (0 when no subset is stable).
     score: f64,
@@ -88,7 +88,7 @@ struct CategoryReport {
 #[derive(Serialize, Debug)]
 struct BestMatch {
     /// Its category.
-    category: String,
+    category: fame_func::Category,
     /// Its normalised score (= the plausibility).
     score: f64,
     /// The parts of the subset (names).
@@ -120,7 +120,7 @@ struct ShapeScore {
     best: Option<BestMatch>,
     /// The category the shape most probably belongs to, by its whole-shape score
     /// (`fame_func::CategoryScore::probability`), and that probability.
-    most_probable: Option<(String, f64)>,
+    most_probable: Option<(fame_func::Category, f64)>,
     /// Where the weight fields came from.
     fields: FieldSource,
     /// The library shapes left out of every model because the shape is made of them (its

@@ -45,12 +45,12 @@ fn population(name: &str) -> Option<Vec<Shape>> {
 struct Zero;
 
 impl Fitness for Zero {
-    fn score(&self, _: &Offspring) -> Scores {
-        Scores {
+    fn score(&self, _: &Offspring) -> Result<Scores, fame_evolve::FitnessError> {
+        Ok(Scores {
             plausibility: 0.0,
             multi_functionality: 0,
             per_category: Vec::new(),
-        }
+        })
     }
 }
 
@@ -146,7 +146,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             offspring
                 .iter()
-                .map(|o| fitness.score(o).plausibility)
+                .map(|o| fitness.score(o).expect("scored").plausibility)
                 .sum::<f32>()
         })
     });

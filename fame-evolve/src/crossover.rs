@@ -132,7 +132,9 @@ impl Default for ValidityParams {
 /// Why an offspring was not kept.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Rejection {
-    /// The placement operator failed on it (reported in the counts, not an error).
+    /// The placement operator failed on it, or it has more parts than a relation graph
+    /// indexes (`fame_graph::PartSet::CAPACITY`), so that no partial matching could judge
+    /// it (reported in the counts, not an error).
     Failed,
     /// It still lacks a label the user asked for.
     MissingLabel,
@@ -352,10 +354,7 @@ fn pick_seed(seed: u64, index: usize, label: &Label) -> u64 {
     for b in label.as_str().bytes() {
         h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
     }
-    let mut z = seed ^ h ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
+    fame_geom::seed::derive(seed ^ h, index as u64)
 }
 
 /// Performs one crossover, then one further insertion per user label still missing.
@@ -842,6 +841,9 @@ pub(crate) fn make_valid(
     settings: &CrossoverSettings<'_>,
 ) -> std::result::Result<Offspring, Rejection> {
     let offspring = perform(candidate, parents, groups, settings)?;
+    if offspring.shape.parts.len() > fame_graph::PartSet::CAPACITY {
+        return Err(Rejection::Failed);
+    }
     let labels = offspring.shape.labels();
     if settings.user_labels.iter().any(|l| !labels.contains(l)) {
         return Err(Rejection::MissingLabel);

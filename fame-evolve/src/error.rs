@@ -13,6 +13,17 @@ pub enum EvolveError {
     /// Diversity selection failed.
     #[error(transparent)]
     Lfd(#[from] fame_lfd::LfdError),
+    /// The fitness could not score an offspring: the fitness's own error (for
+    /// [`crate::FunctionalFitness`], a [`fame_func::FuncError`], for example a plug-in model's
+    /// [`fame_func::FuncError::Model`]).
+    #[error("scoring offspring {offspring:?} failed: {source}")]
+    Fitness {
+        /// The offspring's name.
+        offspring: String,
+        /// The fitness's error.
+        #[source]
+        source: crate::traits::FitnessError,
+    },
     /// The configuration or the population is unusable.
     #[error("{message}")]
     Invalid {

@@ -2,11 +2,11 @@
 
 use std::collections::BTreeSet;
 
-use fame_func::{Categories, KnowledgeBase, PartialMatch, PartialParams};
+use fame_func::{Categories, ModelSet, PartialMatch, PartialParams};
 use fame_geom::{Category, Shape};
 
 use crate::crossover::Offspring;
-use crate::traits::{Fitness, Scores};
+use crate::traits::{Fitness, FitnessError, Scores};
 
 /// Which functionality partial matching scores an offspring (paper, "Trade-off between
 /// user and machine time").
@@ -19,8 +19,10 @@ pub enum Matcher {
     Simplified,
 }
 
-/// Scores offspring with a knowledge base's partial matching. As the paper: an offspring is
-/// scored by the models of the categories it inherited from its parents, and its
+/// Scores offspring with partial matching against a set of functionality models: a
+/// knowledge base's (`FunctionalFitness::new(&kb)`), a program's own
+/// [`fame_func::FunctionalityModel`]s, or both ([`fame_func::ModelSet`]). As the paper: an
+/// offspring is scored by the models of the categories it inherited from its parents, and its
 /// plausibility is the best judged normalised score among them; multi-functionality is the
 /// number of the run's categories (those of the initial population, see
 /// [`Self::for_population`]) above θ = 0.9. Each offspring leaves its ancestors (the library
@@ -28,8 +30,8 @@ pub enum Matcher {
 /// leave-one-out training shape.
 #[derive(Clone, Debug)]
 pub struct FunctionalFitness<'a> {
-    /// The category models.
-    pub kb: &'a KnowledgeBase,
+    /// The functionality models.
+    pub models: ModelSet<'a>,
     /// The matcher.
     pub matcher: Matcher,
     /// Its parameters (beam width 2, stability test).
@@ -39,9 +41,9 @@ pub struct FunctionalFitness<'a> {
 impl<'a> FunctionalFitness<'a> {
     /// The paper's setting: beam search, width 2, each offspring scored by the models of
     /// its own categories.
-    pub fn new(kb: &'a KnowledgeBase) -> Self {
+    pub fn new(models: impl Into<ModelSet<'a>>) -> Self {
         FunctionalFitness {
-            kb,
+            models: models.into(),
             matcher: Matcher::BeamSearch,
             params: PartialParams::default(),
         }
@@ -50,22 +52,22 @@ impl<'a> FunctionalFitness<'a> {
     /// [`Self::new`] for a run from `population`: every offspring is also scored by the
     /// models of the population's categories, which multi-functionality counts over
     /// (plausibility stays the best of the offspring's own categories).
-    pub fn for_population(kb: &'a KnowledgeBase, population: &[Shape]) -> Self {
-        Self::for_categories(kb, population_categories(population))
+    pub fn for_population(models: impl Into<ModelSet<'a>>, population: &[Shape]) -> Self {
+        Self::for_categories(models, population_categories(population))
     }
 
     /// [`Self::new`], every offspring also scored by the models of `categories` (the run's
     /// categories).
-    pub fn for_categories(kb: &'a KnowledgeBase, categories: Vec<String>) -> Self {
-        let mut fitness = Self::new(kb);
+    pub fn for_categories(models: impl Into<ModelSet<'a>>, categories: Vec<Category>) -> Self {
+        let mut fitness = Self::new(models);
         if !categories.is_empty() {
             fitness.params.score.categories = Categories::Only(categories);
         }
         fitness
     }
 
-    /// Scores every offspring by every model of the knowledge base (to find surprising
-    /// functionality; plausibility stays the best of the offspring's own categories).
+    /// Scores every offspring by every model (to find surprising functionality;
+    /// plausibility stays the best of the offspring's own categories).
     pub fn with_all_categories(mut self) -> Self {
         self.params.score.categories = Categories::All;
         self
@@ -74,46 +76,35 @@ impl<'a> FunctionalFitness<'a> {
     /// The partial match behind the scores.
     pub fn partial_match(&self, offspring: &Offspring) -> fame_func::Result<PartialMatch> {
         match self.matcher {
-            Matcher::BeamSearch => self.kb.partial_match(&offspring.shape, &self.params),
-            Matcher::Simplified => self.kb.simplified_match(&offspring.shape, &self.params),
+            Matcher::BeamSearch => self.models.partial_match(&offspring.shape, &self.params),
+            Matcher::Simplified => self.models.simplified_match(&offspring.shape, &self.params),
         }
     }
 }
 
 /// The categories of a population, sorted and without repeats.
-pub fn population_categories(population: &[Shape]) -> Vec<String> {
-    let categories: BTreeSet<String> = population
+pub fn population_categories(population: &[Shape]) -> Vec<Category> {
+    let categories: BTreeSet<Category> = population
         .iter()
-        .flat_map(|s| s.categories.iter().map(|c| c.as_str().to_string()))
+        .flat_map(|s| s.categories.iter().cloned())
         .collect();
     categories.into_iter().collect()
 }
 
 impl Fitness for FunctionalFitness<'_> {
-    /// An offspring that cannot be matched (more parts than a relation graph indexes) scores
-    /// zero with no categories; it is logged.
-    fn score(&self, offspring: &Offspring) -> Scores {
-        let matched = match self.partial_match(offspring) {
-            Ok(m) => m,
-            Err(error) => {
-                tracing::warn!(%error, shape = %offspring.shape.name, "partial matching failed");
-                return Scores {
-                    plausibility: 0.0,
-                    multi_functionality: 0,
-                    per_category: Vec::new(),
-                };
-            }
-        };
+    /// Errors when partial matching fails (a model's error, [`fame_func::FuncError`]).
+    fn score(&self, offspring: &Offspring) -> Result<Scores, FitnessError> {
+        let matched = self.partial_match(offspring)?;
         let mut per_category: Vec<(Category, f32)> = matched
             .categories
             .iter()
-            .filter_map(|c| Some((Category::try_new(&c.category).ok()?, c.score as f32)))
+            .map(|c| (c.category.clone(), c.score as f32))
             .collect();
         per_category.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
-        Scores {
+        Ok(Scores {
             plausibility: matched.plausibility as f32,
             multi_functionality: matched.multi_functionality as u32,
             per_category,
-        }
+        })
     }
 }

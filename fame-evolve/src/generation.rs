@@ -280,7 +280,12 @@ pub fn evolve_compact<'a>(
     let chosen: Vec<&(Candidate, Lineage)> = picked.iter().filter_map(|&i| kept.get(i)).collect();
     let scores = map_in_order(&chosen, |(candidate, lineage)| {
         let offspring = rebuild(candidate, lineage, parents, &plan.groups, &settings)?;
-        Ok(fitness.score(&offspring))
+        fitness
+            .score(&offspring)
+            .map_err(|source| EvolveError::Fitness {
+                offspring: offspring.shape.name.clone(),
+                source,
+            })
     })
     .into_iter()
     .collect::<Result<Vec<Scores>>>()?;

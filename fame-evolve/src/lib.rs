@@ -18,9 +18,9 @@
 //! /// centre of mass is.
 //! struct Margin;
 //! impl Fitness for Margin {
-//!     fn score(&self, o: &Offspring) -> Scores {
+//!     fn score(&self, o: &Offspring) -> Result<Scores, fame_evolve::FitnessError> {
 //!         let v = fame_geom::stability(&o.shape, &Default::default());
-//!         Scores { plausibility: v.margin.max(0.0), multi_functionality: 0, per_category: vec![] }
+//!         Ok(Scores { plausibility: v.margin.max(0.0), multi_functionality: 0, per_category: vec![] })
 //!     }
 //! }
 //!
@@ -57,6 +57,6 @@ pub use crate::generation::{
     evolve_generation,
 };
 pub use crate::traits::{
-    BoxDiversity, Diversity, DiversityKey, Explicit, Fitness, LfdDiversity, ParentSelector, Scores,
-    TopK,
+    BoxDiversity, Diversity, DiversityKey, Explicit, Fitness, FitnessError, LfdDiversity,
+    ParentSelector, Scores, TopK,
 };

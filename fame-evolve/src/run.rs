@@ -57,7 +57,7 @@ pub struct RunConfig {
     /// offspring's own). Empty in files written before it was recorded: offspring are then
     /// scored by their own categories only.
     #[serde(default)]
-    pub categories: Vec<String>,
+    pub categories: Vec<fame_geom::Category>,
     /// Whether offspring are scored by every model of the knowledge base instead (the CLI's
     /// `--all-categories`).
     #[serde(default)]
@@ -306,12 +306,9 @@ fn io_error(path: &Path, error: std::io::Error) -> EvolveError {
     EvolveError::Geom(fame_geom::GeomError::io(path, error))
 }
 
-/// The seed of generation `index` of a run seeded `seed` (SplitMix64 of both).
+/// The seed of generation `index` of a run seeded `seed` ([`fame_geom::seed::derive`]).
 pub fn generation_seed(seed: u64, index: usize) -> u64 {
-    let mut z = seed ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
+    fame_geom::seed::derive(seed, index as u64)
 }
 
 /// A name safe as a file name: letters, digits, `_` and `-`; others become `_`.

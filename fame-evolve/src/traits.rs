@@ -19,15 +19,21 @@ pub struct Scores {
     pub per_category: Vec<(Category, f32)>,
 }
 
-/// Scores an offspring. Implemented by fame-func's knowledge base (with either partial
-/// matcher); tests use cheap geometric stand-ins.
+/// The error a [`Fitness`] reports: any error of the implementation's own, which the
+/// generation returns unchanged inside [`EvolveError::Fitness`].
+pub type FitnessError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Scores an offspring. Implemented by [`crate::FunctionalFitness`] (fame-func's partial
+/// matching, with any [`fame_func::ModelSet`] of models); tests use cheap geometric
+/// stand-ins.
 pub trait Fitness: Sync {
-    /// The offspring's scores.
-    fn score(&self, offspring: &Offspring) -> Scores;
+    /// The offspring's scores, or the reason it could not be scored: the generation then
+    /// fails with [`EvolveError::Fitness`] (an error is never turned into a zero score).
+    fn score(&self, offspring: &Offspring) -> std::result::Result<Scores, FitnessError>;
 }
 
 impl<T: Fitness + ?Sized> Fitness for &T {
-    fn score(&self, offspring: &Offspring) -> Scores {
+    fn score(&self, offspring: &Offspring) -> std::result::Result<Scores, FitnessError> {
         (**self).score(offspring)
     }
 }

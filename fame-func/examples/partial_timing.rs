@@ -78,7 +78,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .into_iter()
         .find(|s| s.name == name)
         .ok_or_else(|| format!("no library shape named {name}"))?;
-    let models = params.score.categories.models(&kb, &shape);
+    let models = params.score.categories.models(&(&kb).into(), &shape);
     println!(
         "{}: {} parts, {} of {} models, fields {:?}, {iters} iterations",
         shape.name,

@@ -47,7 +47,7 @@ impl<'a> BaselineScorer<'a> {
         let part_of = &described.points.part_of;
         let mut cats = Vec::with_capacity(kb.models.len());
         for m in &kb.models {
-            let weights = described.weights(shape, &m.category, &m.patch_labels);
+            let weights = described.weights(shape, m.category.as_str(), &m.patch_labels);
             let n_patch = weights.len();
             let mut unary = vec![vec![vec![0.0; UNARY_LEN]; n]; n_patch];
             let mut mass = vec![vec![0.0; n]; n_patch];
@@ -248,7 +248,8 @@ pub fn partial_match(
         scratch: Vec::new(),
     };
     let full = graph.parts();
-    let relevant = relevant_models(this, shape);
+    let set = crate::set::ModelSet::from(this);
+    let relevant = relevant_models(&set, shape);
     let mut categories = Vec::with_capacity(this.models.len());
     let mut whole_raw = Vec::with_capacity(this.models.len());
     for (c, model) in this.models.iter().enumerate() {
@@ -307,7 +308,7 @@ pub fn partial_match(
         ));
     }
     let models: Vec<usize> = (0..this.models.len()).collect();
-    Ok(this.finish_match(
+    Ok(set.finish_match(
         &models,
         &whole_raw,
         categories,

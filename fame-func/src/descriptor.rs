@@ -471,13 +471,15 @@ fn ray_distance(
 
 /// The 18 descriptors of every point of `points` (see the module docs). Neighbourhoods, ray
 /// hits and mirrored nearest neighbours come from uniform grids; the values are those of
-/// [`point_descriptors_all_pairs`], bit for bit.
+/// the quadratic reference definition (`point_descriptors_all_pairs`, feature `oracles`),
+/// bit for bit.
 pub fn point_descriptors(points: &ShapePoints) -> Vec<[f32; POINT_FEATURE_DIM]> {
     describe(points, true)
 }
 
 /// [`point_descriptors`] by passes over all point pairs (quadratic): the reference definition,
-/// kept for tests and as the speed baseline of the benches.
+/// kept for tests and as the speed baseline of the benches (feature `oracles`).
+#[cfg(feature = "oracles")]
 pub fn point_descriptors_all_pairs(points: &ShapePoints) -> Vec<[f32; POINT_FEATURE_DIM]> {
     describe(points, false)
 }

@@ -50,6 +50,29 @@ pub enum FuncError {
     /// A relation-graph operation of fame-graph failed.
     #[error(transparent)]
     Graph(#[from] fame_graph::GraphError),
+    /// A functionality model failed (a [`crate::FunctionalityModel`] of a user, for example
+    /// a learned network that could not run): the model's own error, unchanged.
+    #[error("the model of category {category:?} failed: {source}")]
+    Model {
+        /// The model's category.
+        category: String,
+        /// The model's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+}
+
+impl FuncError {
+    /// A [`FuncError::Model`]: the error `source` of the model of `category`.
+    pub fn model(
+        category: impl std::fmt::Display,
+        source: impl Into<Box<dyn std::error::Error + Send + Sync>>,
+    ) -> Self {
+        FuncError::Model {
+            category: category.to_string(),
+            source: source.into(),
+        }
+    }
 }
 
 /// The result type of fame-func.

@@ -33,7 +33,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{FuncError, Result};
-use crate::model::{FieldSource, FunctionalityModel, Patches};
+use crate::model::{FieldSource, Patches};
 use crate::normalise::{Normalisation, auc};
 use crate::partial::PartialParams;
 use crate::predict::{LabelRule, part_labels};
@@ -457,18 +457,18 @@ fn evaluate_query(set: &TrainingSet<'_>, q: usize, options: &EvalOptions) -> Res
         let by_normalisation = whole
             .iter()
             .map(|c| {
-                let model = kb.model(&c.category).expect("a scored model");
+                let model = kb.model(c.category.as_str()).expect("a scored model");
                 let scale = model.scale(c.source);
                 let values = Normalisation::ALL
                     .iter()
                     .map(|&n| scale.normalise(c.raw, n))
                     .collect();
-                (c.category.clone(), c.raw, values)
+                (c.category.to_string(), c.raw, values)
             })
             .collect();
         let mut ranking: Vec<(String, f64)> = whole
             .into_iter()
-            .map(|c| (c.category, c.probability))
+            .map(|c| (c.category.to_string(), c.probability))
             .collect();
         ranking.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
         let broken = variants

@@ -86,22 +86,88 @@ pub fn pair_index(p: usize, q: usize, patches: usize) -> usize {
 ///
 /// A `None` patch (or pair) is a shape that lacks that proto-patch (a NaN column in the
 /// authors' data): it is skipped as a kNN neighbour, and as a query it contributes no
-/// distance (see [`block_distances`]).
+/// distance (see [`block_distances`]). Made by [`Self::new`], which checks the sizes the
+/// distances index them with.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PatchHistograms {
     /// Per patch, [`UNARY_LEN`] values, or `None` when the patch is absent.
-    pub unary: Vec<Option<Vec<f64>>>,
+    pub(crate) unary: Vec<Option<Vec<f64>>>,
     /// Per pair `p <= q` (see [`pair_index`]), [`BINARY_LEN`] values, or `None`.
-    pub binary: Vec<Option<Vec<f64>>>,
+    pub(crate) binary: Vec<Option<Vec<f64>>>,
     /// The (sub)shape's [`proportions`], `None` where unknown (the authors' data).
     #[serde(default)]
-    pub proportions: Option<[f64; 2]>,
+    pub(crate) proportions: Option<[f64; 2]>,
 }
 
 impl PatchHistograms {
+    /// The histograms of a shape with `unary.len()` proto-patches: per patch [`UNARY_LEN`]
+    /// values or `None`, per pair `p <= q` (in [`pair_index`] order) [`BINARY_LEN`] values or
+    /// `None`, and the shape's [`proportions`] if known. Errors when a size is wrong.
+    pub fn new(
+        unary: Vec<Option<Vec<f64>>>,
+        binary: Vec<Option<Vec<f64>>>,
+        proportions: Option<[f64; 2]>,
+    ) -> crate::Result<Self> {
+        let h = PatchHistograms {
+            unary,
+            binary,
+            proportions,
+        };
+        h.check().map_err(|(field, message)| {
+            crate::FuncError::InvalidArgument(format!("histograms: {field}: {message}"))
+        })?;
+        Ok(h)
+    }
+
+    /// Checks the sizes of [`Self::new`] (for histograms read from a file): the field at
+    /// fault and what is wrong with it.
+    pub(crate) fn check(&self) -> std::result::Result<(), (String, String)> {
+        let patches = self.unary.len();
+        let lists = [
+            ("unary", &self.unary, patches, UNARY_LEN),
+            ("binary", &self.binary, pair_count(patches), BINARY_LEN),
+        ];
+        for (name, list, count, len) in lists {
+            if list.len() != count {
+                return Err((
+                    name.to_string(),
+                    format!(
+                        "has {} histograms; {patches} proto-patches need {count}",
+                        list.len()
+                    ),
+                ));
+            }
+            if let Some(k) = list
+                .iter()
+                .position(|h| h.as_ref().is_some_and(|h| h.len() != len))
+            {
+                return Err((
+                    name.to_string(),
+                    format!("histogram {k} does not have {len} bins"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Number of proto-patches.
     pub fn patches(&self) -> usize {
         self.unary.len()
+    }
+
+    /// Per patch, its [`UNARY_LEN`] values, or `None` when the patch is absent.
+    pub fn unary(&self) -> &[Option<Vec<f64>>] {
+        &self.unary
+    }
+
+    /// Per pair `p <= q` (see [`pair_index`]), its [`BINARY_LEN`] values, or `None`.
+    pub fn binary(&self) -> &[Option<Vec<f64>>] {
+        &self.binary
+    }
+
+    /// The (sub)shape's [`proportions`], `None` where unknown.
+    pub fn proportions(&self) -> Option<[f64; 2]> {
+        self.proportions
     }
 }
 

@@ -186,6 +186,7 @@ pub(crate) fn add_point_unary(h: &mut [f64], d: &[f32; POINT_FEATURE_DIM], w: f6
 }
 
 /// Sample positions in the unit frame and the pair-distance bin width.
+#[derive(Debug)]
 pub(crate) struct PairFrame {
     pos: Vec<Vector>,
     /// One over the pair-distance bin width (a tenth of the sample-box diagonal).

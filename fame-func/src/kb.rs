@@ -2,28 +2,26 @@
 
 use std::path::Path;
 
-use fame_geom::{Label, Shape};
+use fame_geom::{Category, Label, Shape};
 use serde::{Deserialize, Serialize};
 
 use crate::classify::CategoryClassifier;
 use crate::error::{FuncError, Result};
-use crate::hist::{BINARY_LEN, UNARY_LEN, pair_count};
-use crate::model::{
-    CategoryModel, DescribedShape, FieldSource, FunctionalityModel, weight_field_key,
-};
+use crate::model::{CategoryModel, DescribedShape, FieldSource, weight_field_key};
 use crate::partial::{PartialMatch, PartialParams};
-use crate::predict::PatchPredictor;
-use crate::query::{Categories, Query, ScoreOptions, relevant_models};
+use crate::query::{Query, ScoreOptions};
+use crate::set::ModelSet;
 
 /// The format written by [`KnowledgeBase::to_json`] and the only one read.
 pub const FORMAT: &str = "fame-kb/2";
 
 /// One category's score of a shape or part subset.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct CategoryScore {
     /// The category.
-    pub category: String,
-    /// The raw score `1 - sum w d`.
+    pub category: Category,
+    /// The raw score `1 - sum w d` (for a model of a program's own, its raw score).
     pub raw: f64,
     /// The normalised score in `[0, 1]` (the model's [`crate::Normalisation`]): how well
     /// the shape supports the category's functionality, against the category's own shapes.
@@ -44,17 +42,6 @@ pub struct CategoryScore {
     pub patches_missing: bool,
 }
 
-/// Checks that a stored patch predictor fits a model of `patches` proto-patches (see
-/// [`PatchPredictor`]); the error names the model and the field.
-fn check_predictor(p: &PatchPredictor, patches: usize, path: &Path, m: usize) -> Result<()> {
-    p.check(patches)
-        .map_err(|(field, message)| FuncError::Parse {
-            path: path.to_path_buf(),
-            field: format!("models[{m}].predictor.{field}"),
-            message,
-        })
-}
-
 /// The category models of a knowledge base.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct KnowledgeBase {
@@ -72,64 +59,37 @@ pub struct KnowledgeBase {
 }
 
 impl KnowledgeBase {
-    /// A knowledge base of these models.
-    pub fn from_models(models: Vec<CategoryModel>) -> Self {
-        KnowledgeBase {
+    /// A knowledge base of these models (no joint classifier). Errors when a model is
+    /// inconsistent ([`CategoryModel::validate`]).
+    pub fn from_models(models: Vec<CategoryModel>) -> Result<Self> {
+        for m in &models {
+            m.validate()?;
+        }
+        Ok(KnowledgeBase {
             format: FORMAT.to_string(),
             models,
             classifier: None,
             predicted_classifier: None,
-        }
+        })
     }
 
     /// The model of `category`, if any.
     pub fn model(&self, category: &str) -> Option<&CategoryModel> {
-        self.models.iter().find(|m| m.category == category)
+        self.models.iter().find(|m| m.category.as_str() == category)
     }
 
     /// The whole-shape score of `shape` under every model `options` selects, in model order
     /// (see [`ScoreOptions`]: fields from labels or predicted, ancestors left out). Errors
-    /// when the shape has no surface samples.
+    /// when the shape has no surface samples. [`ModelSet::scores`] on this knowledge base's
+    /// models.
     pub fn scores(&self, shape: &Shape, options: &ScoreOptions) -> Result<Vec<CategoryScore>> {
-        let query = Query::new(shape, options)?;
-        Ok(self.query_scores(&query, &options.categories.models(self, shape)))
+        ModelSet::from(self).scores(shape, options)
     }
 
     /// The whole-shape scores of a prepared query under the models `models` (indices into
     /// [`Self::models`]).
-    pub fn query_scores(&self, query: &Query<'_>, models: &[usize]) -> Vec<CategoryScore> {
-        let relevant = relevant_models(self, query.shape());
-        let mut scores: Vec<CategoryScore> = models
-            .iter()
-            .map(|&m| {
-                let model = &self.models[m];
-                let (fields, source) = query.fields(self, m);
-                let patches_missing = fields.iter().all(|f| f.iter().all(|&v| v == 0.0));
-                let h = query.described().histograms(&fields);
-                let exclude = model.training_indices(query.ancestors());
-                let raw = model.score_histograms(&h, &exclude, source);
-                CategoryScore {
-                    category: model.category.clone(),
-                    raw,
-                    normalised: model.normalise_raw(raw, source),
-                    probability: model.category_probability(raw, source),
-                    source,
-                    relevant: relevant.contains(&m),
-                    patches_missing,
-                }
-            })
-            .collect();
-        let mut raw = vec![None; self.models.len()];
-        for (&m, s) in models.iter().zip(&scores) {
-            raw[m] = Some((s.raw, s.source));
-        }
-        let probabilities = self.category_probabilities(&raw);
-        for (&m, s) in models.iter().zip(&mut scores) {
-            if let Some(p) = probabilities[m] {
-                s.probability = p;
-            }
-        }
-        scores
+    pub fn query_scores(&self, query: &Query<'_>, models: &[usize]) -> Result<Vec<CategoryScore>> {
+        ModelSet::from(self).query_scores(query, models)
     }
 
     /// Predicts every model's weight fields on `shape` from its geometry (ignoring its
@@ -141,7 +101,7 @@ impl KnowledgeBase {
         for m in &self.models {
             let fields = m.predictor.predict(&features);
             for (p, f) in fields.into_iter().enumerate() {
-                let key = weight_field_key(&m.category, p);
+                let key = weight_field_key(m.category.as_str(), p);
                 let mut start = 0;
                 for part in &mut shape.parts {
                     let n = part.samples.len();
@@ -202,68 +162,11 @@ impl KnowledgeBase {
         }
         let kb: Self = serde_json::from_str(text).map_err(parse_error)?;
         for (m, model) in kb.models.iter().enumerate() {
-            let bad = |field: &str, message: String| FuncError::Parse {
+            model.check().map_err(|(field, message)| FuncError::Parse {
                 path: path.to_path_buf(),
                 field: format!("models[{m}].{field}"),
                 message,
-            };
-            if model.k == 0 {
-                return Err(bad("k", "must be at least 1".into()));
-            }
-            if model.training.len() != model.training_names.len() {
-                return Err(bad(
-                    "training",
-                    format!(
-                        "has {} shapes but training_names names {}",
-                        model.training.len(),
-                        model.training_names.len()
-                    ),
-                ));
-            }
-            for (name, scale) in std::iter::once(("labelled", &model.labelled))
-                .chain(model.predicted.as_ref().map(|s| ("predicted", s)))
-            {
-                if scale.weights.iter().any(|w| !w.is_finite())
-                    || scale
-                        .in_scores
-                        .iter()
-                        .chain(&scale.out_scores)
-                        .any(|v| !v.is_finite())
-                {
-                    return Err(bad(
-                        name,
-                        "holds a value that is not a finite number".into(),
-                    ));
-                }
-            }
-            let patches = model.patch_labels.len();
-            check_predictor(&model.predictor, patches, path, m)?;
-            for (t, training) in model.training.iter().enumerate() {
-                let field = format!("models[{m}].training[{t}]");
-                let lists = [
-                    ("unary", &training.unary, patches, UNARY_LEN),
-                    ("binary", &training.binary, pair_count(patches), BINARY_LEN),
-                ];
-                for (name, list, count, len) in lists {
-                    let bad = |message: String| FuncError::Parse {
-                        path: path.to_path_buf(),
-                        field: format!("{field}.{name}"),
-                        message,
-                    };
-                    if list.len() != count {
-                        return Err(bad(format!(
-                            "has {} histograms; {patches} proto-patches need {count}",
-                            list.len()
-                        )));
-                    }
-                    if let Some(k) = list
-                        .iter()
-                        .position(|h| h.as_ref().is_some_and(|h| h.len() != len))
-                    {
-                        return Err(bad(format!("histogram {k} does not have {len} bins")));
-                    }
-                }
-            }
+            })?;
         }
         let names: Vec<&str> = kb.models.iter().map(|m| m.category.as_str()).collect();
         for (field, c) in [
@@ -300,31 +203,10 @@ impl KnowledgeBase {
     }
 
     /// Every model's category probability for a shape whose raw score under model `m`, and
-    /// where its fields came from, are `raw[m]` (`None` where the model did not score it):
-    /// the joint classifier's
-    /// ([`crate::classify`]) when every model scored the shape from one source and the
-    /// knowledge base has a classifier for it, else each model's own logistic calibration
-    /// (`None` where a model did not score the shape).
+    /// where its fields came from, are `raw[m]` ([`ModelSet::category_probabilities`] on
+    /// this knowledge base's models).
     pub fn category_probabilities(&self, raw: &[Option<(f64, FieldSource)>]) -> Vec<Option<f64>> {
-        let joint = (|| {
-            let source = raw.first()?.as_ref()?.1;
-            let values: Vec<f64> = raw
-                .iter()
-                .map(|r| r.filter(|r| r.1 == source).map(|r| r.0))
-                .collect::<Option<_>>()?;
-            if values.len() != self.models.len() {
-                return None;
-            }
-            self.classifier(source)?.probabilities(&values)
-        })();
-        match joint {
-            Some(p) => p.into_iter().map(Some).collect(),
-            None => raw
-                .iter()
-                .zip(&self.models)
-                .map(|(r, model)| r.map(|(v, source)| model.category_probability(v, source)))
-                .collect(),
-        }
+        ModelSet::from(self).category_probabilities(raw)
     }
 
     /// Writes the knowledge base as JSON to `path`, atomically (a temporary file in the same
@@ -372,14 +254,7 @@ impl KnowledgeBase {
     /// ([`PartialMatch::judged`]). A shape without surface samples is refused
     /// ([`FuncError::Unsampled`]).
     pub fn score(&self, shape: &Shape) -> Result<PartialMatch> {
-        let params = PartialParams {
-            score: ScoreOptions {
-                categories: Categories::All,
-                ..ScoreOptions::default()
-            },
-            ..PartialParams::default()
-        };
-        self.partial_match(shape, &params)
+        self.partial_match(shape, &PartialParams::for_any_category())
     }
 }
 

@@ -26,9 +26,12 @@
 //! * [`classify`]: the joint category classifier over every model's raw score.
 //! * [`obstruction`]: the functional-space boxes per label.
 //! * [`evaluate`]: leave-one-shape-out quality figures, with labels removed and predicted.
-//! * [`reference`](mod@reference): a loader for the authors' published histograms, weights
-//!   and scores; the test suite reproduces their stored scores with it.
-//! * [`baseline`]: the partial matching before its caches, kept as the benches' baseline.
+//! * [`FunctionalityModel`]: the seam through which every model is used; [`ModelSet`]:
+//!   models that judge shapes together, a knowledge base's or a program's own (see
+//!   [`model`](mod@model) for how to plug one in).
+//! * `reference` and `baseline` (feature `oracles`, for tests and benches, not a stable API):
+//!   a loader for the authors' published histograms, weights and scores, which the test
+//!   suite reproduces, and the partial matching before its caches, the benches' baseline.
 //!
 //! # Scoring a shape
 //!
@@ -46,7 +49,7 @@
 //! let kb = KnowledgeBase::default_model()?;
 //! let shape = fame_func::load(&path)?; // .glb, .obj (+ sidecar), IKEA .xml, .off (+ .seg)
 //! let verdict = kb.score(&shape)?;
-//! let judged = &verdict.categories[verdict.judged.expect("the model has categories")];
+//! let judged = verdict.judged_category().expect("the model has categories");
 //! println!("{}: plausibility {:.3} as a {}", shape.name, verdict.plausibility, judged.category);
 //! assert!((0.0..=1.0).contains(&verdict.plausibility));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -56,7 +59,35 @@
 //! `fame-func` (`.ci/run` builds and runs it):
 //!
 //! ```no_run
-#![doc = include_str!("../../examples/downstream/src/main.rs")]
+//! //! Scores shape files (.glb, .obj + sidecar, IKEA .xml, .off + .seg) with fame-func's built-in
+//! //! knowledge base, depending on fame-func alone (`examples/downstream/README.md`).
+//! use fame_func::KnowledgeBase;
+//! use std::{path::Path, process::ExitCode};
+//!
+//! fn run(files: &[String]) -> fame_func::Result<()> {
+//!     let kb = KnowledgeBase::default_model()?;
+//!     for file in files {
+//!         let shape = fame_func::load(Path::new(file))?; // contacts and samples added
+//!         let verdict = kb.score(&shape)?;
+//!         let judged = verdict.judged_category();
+//!         let c = judged.map_or("no category", |c| c.category.as_str());
+//!         let (p, m) = (verdict.plausibility, verdict.multi_functionality);
+//!         println!("{file}: plausibility {p:.3} as {c}, multi-functionality {m}");
+//!     }
+//!     Ok(())
+//! }
+//!
+//! fn main() -> ExitCode {
+//!     let files: Vec<String> = std::env::args().skip(1).collect();
+//!     let result = match files.is_empty() {
+//!         true => Err("usage: fame-downstream <shape file>...".to_string()),
+//!         false => run(&files).map_err(|e| e.to_string()),
+//!     };
+//!     if let Err(e) = &result {
+//!         eprintln!("fame-downstream: {e}");
+//!     }
+//!     ExitCode::from(u8::from(result.is_err()))
+//! }
 //! ```
 //!
 //! # Training and the parts of a score
@@ -106,10 +137,14 @@
 //! - `default-model` (default): [`KnowledgeBase::default_model`], the knowledge base trained
 //!   on the shipped library, built into the crate (the JSON `fame train` writes). Without
 //!   it, load a knowledge base from a file with [`KnowledgeBase::load`].
+//! - `oracles` (off): the test oracles `baseline`, `reference` and
+//!   `descriptor::point_descriptors_all_pairs`, slow reference implementations the test
+//!   suite and the benches compare the fast paths with. Not part of the stable API.
 //!
 //! Everything is deterministic and single-threaded, except [`evaluate::evaluate`], which
 //! spreads its queries over threads with the same result.
 
+#[cfg(feature = "oracles")]
 pub mod baseline;
 pub mod classify;
 pub mod descriptor;
@@ -117,29 +152,39 @@ mod error;
 pub mod evaluate;
 pub mod hist;
 pub mod histogram;
-mod kb;
+pub mod kb;
 mod mlp;
-mod model;
+pub mod model;
 pub mod normalise;
 pub mod obstruction;
-mod partial;
+pub mod partial;
 pub mod predict;
 pub mod query;
+#[cfg(feature = "oracles")]
 pub mod reference;
-mod train;
+pub mod set;
+pub mod train;
 
 /// The geometry crate this one's API is written in: depend on `fame-func` alone and reach
 /// shapes, meshes and loaders through it (`fame_func::fame_geom::io::read_glb`).
 pub use fame_geom;
 pub use fame_geom::{Category, Label, Mesh, Part, PartId, Shape};
+/// The set of part indices that partial matching passes to [`SubsetScores::raw`].
+pub use fame_graph::PartSet;
 
 pub use crate::error::{FuncError, Result};
-pub use crate::kb::*;
-pub use crate::model::*;
+pub use crate::kb::{CategoryScore, FORMAT, KnowledgeBase};
+pub use crate::model::{
+    CategoryModel, DescribedShape, FieldSource, FunctionalityModel, PREDICTED_FLOOR, Patches,
+    RawScore, SubsetMode, SubsetScores, weight_field_key,
+};
 pub use crate::normalise::{Normalisation, ScoreScale, auc, fit_logistic, learn_block_weights};
-pub use crate::partial::*;
-pub use crate::query::prepare;
-pub use crate::query::{Categories, Query, ScoreOptions};
+pub use crate::partial::{
+    CategoryMatch, MULTI_FUNCTIONALITY_THRESHOLD, PartialMatch, PartialParams, SubsetScore,
+    SubsetScorer,
+};
+pub use crate::query::{Categories, Query, ScoreOptions, prepare};
+pub use crate::set::ModelSet;
 pub use crate::train::{CategoryTrainReport, TrainParams, TrainingSet};
 
 /// Reads a shape from any file [`fame_geom::io::read_any`] reads (GLB, OBJ with its sidecar,

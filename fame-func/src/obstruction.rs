@@ -158,10 +158,10 @@ impl FunctionalSpaces {
     }
 
     /// The bits of [`Self::obstructed_label_bits`] that belong to `labels`.
-    pub(crate) fn label_bits(&self, labels: &[String]) -> u64 {
+    pub(crate) fn label_bits(&self, labels: &[Label]) -> u64 {
         let mut bits = 0u64;
         for (i, l) in self.labels.iter().enumerate().take(64) {
-            if labels.iter().any(|x| x == l.as_str()) {
+            if labels.contains(l) {
                 bits |= 1 << i;
             }
         }
@@ -170,7 +170,7 @@ impl FunctionalSpaces {
 
     /// Whether a space of a label in `labels` (every label when `None`) is obstructed in
     /// `set`.
-    pub fn is_obstructed(&self, set: PartSet, labels: Option<&[String]>) -> bool {
+    pub fn is_obstructed(&self, set: PartSet, labels: Option<&[Label]>) -> bool {
         let bits = self.obstructed_label_bits(set);
         match labels {
             None => bits != 0,

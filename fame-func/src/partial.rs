@@ -37,9 +37,10 @@
 //! it) but cannot be a result.
 
 use std::collections::{BTreeMap, HashMap, HashSet};
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 
-use fame_geom::math::Vector2;
-use fame_geom::{PartId, PartSupportCache, Shape, StabilityParams};
+use fame_geom::math::{Vector, Vector2};
+use fame_geom::{Category, PartId, PartSupportCache, Shape, StabilityParams};
 use fame_graph::{PartSet, RelationGraph};
 use serde::{Deserialize, Serialize};
 
@@ -52,15 +53,19 @@ use crate::histogram::{
     PairFrame, accumulate_pairs, accumulate_pairs_within, add_point_unary, subsample_support,
 };
 use crate::kb::KnowledgeBase;
-use crate::model::{DescribedShape, FieldSource};
+use crate::model::{CategoryModel, DescribedShape, FieldSource, SubsetMode, SubsetScores};
 use crate::obstruction::FunctionalSpaces;
+use crate::predict::PREDICTOR_FEATURES;
 use crate::query::{Categories, Query, ScoreOptions, relevant_models};
+use crate::set::ModelSet;
 
 /// One distinct weight field of the shape, split by parts.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 struct Field {
     /// The per-sample weights (the identity of the field).
     weights: Vec<f32>,
+    /// The subsampled support of the pair histograms.
+    support: Vec<(usize, f64)>,
     /// `[part]` unary sums (weights not normalised), [`UNARY_LEN`] each.
     unary: Vec<Vec<f64>>,
     /// `[part]` weight mass.
@@ -70,48 +75,437 @@ struct Field {
 }
 
 /// The binary histograms of two fields `a <= b`, split by part pairs.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 struct FieldPair {
     /// `[part of a's point * n + part of b's point]`, [`BINARY_LEN`] each, flattened.
     binary: Vec<f64>,
 }
 
-/// How one category sees the shape: its patches' fields and its pairs' field pairs.
+/// A part subset described as a shape of its own ([`SubsetMode::Redescribed`]).
+#[derive(Debug)]
+struct DescribedSubset {
+    described: DescribedShape,
+    features: OnceLock<Vec<[f32; PREDICTOR_FEATURES]>>,
+}
+
+/// At most this many described subsets are kept for the category models of one query (a
+/// few hundred kilobytes each); later subsets are described per model.
+const REDESCRIBED_CACHE: usize = 256;
+
+/// What the [`CategoryModel`]s scoring one query share, kept in the [`Query`]: the distinct
+/// weight fields split by parts (categories that share a label share its field), their pair
+/// histograms, the parts' bounding boxes, and the subsets described afresh.
+#[derive(Debug, Default)]
+pub(crate) struct SplitStore {
+    fields: Vec<Arc<Field>>,
+    pairs: HashMap<(usize, usize), Arc<FieldPair>>,
+    frame: Option<Arc<PairFrame>>,
+    part_bounds: Option<Arc<Vec<(Vector, Vector)>>>,
+    redescribed: HashMap<PartSet, Arc<DescribedSubset>>,
+}
+
+/// Locks a query's store (a poisoned lock only means another model panicked mid-way; the
+/// store's entries are complete when inserted).
+fn lock(store: &Mutex<SplitStore>) -> MutexGuard<'_, SplitStore> {
+    store.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl SplitStore {
+    /// The index of the field with weights `w`, split by parts when it is new.
+    fn field(&mut self, w: Vec<f32>, described: &DescribedShape, n: usize) -> usize {
+        if let Some(id) = self.fields.iter().position(|f| f.weights == w) {
+            return id;
+        }
+        let part_of = &described.points.part_of;
+        let mut unary = vec![vec![0.0; UNARY_LEN]; n];
+        let mut mass = vec![0.0; n];
+        for (i, &v) in w.iter().enumerate() {
+            if v > 0.0 {
+                let a = part_of[i];
+                mass[a] += f64::from(v);
+                add_point_unary(&mut unary[a], &described.descriptors[i], f64::from(v));
+            }
+        }
+        let parts = PartSet::from_indices((0..n).filter(|&a| mass[a] > 0.0));
+        self.fields.push(Arc::new(Field {
+            support: subsample_support(&w),
+            weights: w,
+            unary,
+            mass,
+            parts,
+        }));
+        self.fields.len() - 1
+    }
+
+    /// The part-split binary histograms of fields `a <= b`.
+    fn pair(&mut self, a: usize, b: usize, described: &DescribedShape, n: usize) -> Arc<FieldPair> {
+        if let Some(p) = self.pairs.get(&(a, b)) {
+            return p.clone();
+        }
+        let frame = self
+            .frame
+            .get_or_insert_with(|| Arc::new(PairFrame::new(&described.points)))
+            .clone();
+        let other = (a != b).then(|| &self.fields[b].support[..]);
+        let pair = Arc::new(field_pair_histograms(
+            described,
+            &frame,
+            &self.fields[a].support,
+            other,
+            n,
+        ));
+        self.pairs.insert((a, b), pair.clone());
+        pair
+    }
+
+    /// Per part, the bounding box of its samples.
+    fn part_bounds(&mut self, described: &DescribedShape, n: usize) -> Arc<Vec<(Vector, Vector)>> {
+        self.part_bounds
+            .get_or_insert_with(|| {
+                let mut b = vec![
+                    (
+                        Vector::splat(f32::INFINITY),
+                        Vector::splat(f32::NEG_INFINITY)
+                    );
+                    n
+                ];
+                for (p, &a) in described
+                    .points
+                    .positions
+                    .iter()
+                    .zip(&described.points.part_of)
+                {
+                    b[a].0 = b[a].0.min(*p);
+                    b[a].1 = b[a].1.max(*p);
+                }
+                Arc::new(b)
+            })
+            .clone()
+    }
+}
+
+/// The part-split binary histograms of a field with itself (`b` = `None`) or with another,
+/// with the same subsampling and binning as [`crate::model::patch_histograms`] applied to
+/// the whole shape.
+fn field_pair_histograms(
+    described: &DescribedShape,
+    frame: &PairFrame,
+    a: &[(usize, f64)],
+    b: Option<&[(usize, f64)]>,
+    n: usize,
+) -> FieldPair {
+    let part_of = &described.points.part_of;
+    let mut binary = vec![0.0; n * n * BINARY_LEN];
+    let cell = |i: usize, j: usize| (part_of[i] * n + part_of[j]) * BINARY_LEN;
+    match b {
+        None => {
+            // A field with itself: each unordered pair once, into the cell of its (i, j)
+            // order; the (j, i) order has the same bins, so the two cells of a part pair
+            // are summed afterwards (a part with itself counts twice).
+            accumulate_pairs_within(&described.points, frame, a, |i, j, bins, m| {
+                let c = cell(i, j);
+                bins.add(&mut binary[c..c + BINARY_LEN], m);
+            });
+            for pa in 0..n {
+                for pb in pa..n {
+                    let (x, y) = ((pa * n + pb) * BINARY_LEN, (pb * n + pa) * BINARY_LEN);
+                    for k in 0..BINARY_LEN {
+                        let sum = binary[x + k] + binary[y + k];
+                        binary[x + k] = sum;
+                        binary[y + k] = sum;
+                    }
+                }
+            }
+        }
+        Some(b) => accumulate_pairs(&described.points, frame, a, b, |i, j, bins, m| {
+            let c = cell(i, j);
+            bins.add(&mut binary[c..c + BINARY_LEN], m);
+        }),
+    }
+    FieldPair { binary }
+}
+
+/// How one [`CategoryModel`] scores the part subsets of one shape: its patches' fields split
+/// by parts (shared with the other category models of the query), and its kNN distances by
+/// key (see the module docs). What [`FunctionalityModel::subsets`] returns for a
+/// [`CategoryModel`].
 #[derive(Clone, Debug)]
-struct CategoryView {
-    /// The model's index in `kb.models`.
-    model: usize,
+pub(crate) struct CategorySubsets<'m> {
+    model: &'m CategoryModel,
+    shape: &'m Shape,
+    /// The query's store (for the subsets described afresh).
+    store: Arc<Mutex<SplitStore>>,
+    mode: SubsetMode,
     /// Where its fields came from.
     source: FieldSource,
     /// The training shapes it leaves out (the shape's ancestors).
     exclude: Vec<usize>,
     /// Whether every patch is missing on the whole shape.
     patches_missing: bool,
-    /// Per patch, the index of its field.
-    fields: Vec<usize>,
+    n_parts: usize,
+    /// Per patch, its field.
+    fields: Vec<Arc<Field>>,
     /// Per pair `p <= q` (in [`crate::hist::pair_index`] order): the field pair and whether
     /// the category's `(p, q)` is the field pair's `(b, a)`.
-    pairs: Vec<(usize, bool)>,
+    pairs: Vec<(Arc<FieldPair>, bool)>,
+    /// Per part, the bounding box of its samples (for the subsets' proportions).
+    part_bounds: Arc<Vec<(Vector, Vector)>>,
+    unary: HashMap<(usize, PartSet), [Option<f64>; UNARY_BLOCKS]>,
+    binary: HashMap<(usize, PartSet), [Option<f64>; BINARY_BLOCKS]>,
 }
 
-/// Scores part subsets of one shape under some models of a knowledge base (see the module
-/// docs for what is shared and approximated). Models are addressed by their position in the
-/// list the scorer was made for.
+impl<'m> CategorySubsets<'m> {
+    /// Splits `model`'s weight fields on `query` by parts (in the query's shared store).
+    pub(crate) fn new(model: &'m CategoryModel, query: &Query<'m>, mode: SubsetMode) -> Self {
+        let shape = query.shape();
+        let described = query.described();
+        let n = shape.parts.len();
+        let (weights, source) = query.category_fields(model);
+        let patches_missing = weights.iter().all(|w| w.iter().all(|&v| v == 0.0));
+        let mut store = lock(&query.split);
+        let (mut fields, mut pairs) = (Vec::new(), Vec::new());
+        if mode == SubsetMode::Decomposed {
+            let ids: Vec<usize> = weights
+                .into_iter()
+                .map(|w| store.field(w, described, n))
+                .collect();
+            pairs.reserve(pair_count(ids.len()));
+            for p in 0..ids.len() {
+                for q in p..ids.len() {
+                    let (a, b) = (ids[p], ids[q]);
+                    pairs.push((store.pair(a.min(b), a.max(b), described, n), a > b));
+                }
+            }
+            fields = ids.iter().map(|&i| store.fields[i].clone()).collect();
+        }
+        let part_bounds = store.part_bounds(described, n);
+        drop(store);
+        CategorySubsets {
+            model,
+            shape,
+            store: query.split.clone(),
+            mode,
+            source,
+            exclude: model.training_indices(query.ancestors()),
+            patches_missing,
+            n_parts: n,
+            fields,
+            pairs,
+            part_bounds,
+            unary: HashMap::new(),
+            binary: HashMap::new(),
+        }
+    }
+
+    /// The [`proportions`] of the samples of the parts in `set`.
+    fn proportions(&self, set: PartSet) -> [f64; 2] {
+        let (mut lo, mut hi) = (
+            Vector::splat(f32::INFINITY),
+            Vector::splat(f32::NEG_INFINITY),
+        );
+        for a in set.iter() {
+            lo = lo.min(self.part_bounds[a].0);
+            hi = hi.max(self.part_bounds[a].1);
+        }
+        proportions((hi - lo).to_array())
+    }
+
+    /// The parts of `set` that carry weight in patch `patch`.
+    fn unary_key(&self, patch: usize, set: PartSet) -> PartSet {
+        set & self.fields[patch].parts
+    }
+
+    /// The parts of `set` that carry weight in either patch of pair `(p, q)`.
+    fn pair_key(&self, p: usize, q: usize, set: PartSet) -> PartSet {
+        set & (self.fields[p].parts | self.fields[q].parts)
+    }
+
+    /// The unary vector of patch `patch` on the parts of `key`.
+    fn unary_vector(&self, patch: usize, key: PartSet) -> Vec<f64> {
+        let f = &self.fields[patch];
+        let mut h = vec![0.0; UNARY_LEN];
+        let mp: f64 = key.iter().map(|a| f.mass[a]).sum();
+        if mp > 0.0 {
+            for a in key.iter() {
+                for (x, y) in h.iter_mut().zip(&f.unary[a]) {
+                    *x += y;
+                }
+            }
+            h.iter_mut().for_each(|x| *x /= mp);
+        }
+        h
+    }
+
+    /// The binary vector of pair `pair` = `(p, q)` on the parts of `key`.
+    fn binary_vector(&self, pair: usize, p: usize, q: usize, key: PartSet) -> Vec<f64> {
+        let (fp, fq) = (&self.fields[p], &self.fields[q]);
+        let (fpair, swapped) = &self.pairs[pair];
+        let n = self.n_parts;
+        let mut h = vec![0.0; BINARY_LEN];
+        let mass = |f: &Field| key.iter().map(|a| f.mass[a]).sum::<f64>();
+        let m = mass(fp) * mass(fq);
+        if m > 0.0 {
+            let (pp, pq) = (fp.parts & key, fq.parts & key);
+            for a in pp.iter() {
+                for b in pq.iter() {
+                    let cell = if *swapped { b * n + a } else { a * n + b };
+                    let src = &fpair.binary[cell * BINARY_LEN..(cell + 1) * BINARY_LEN];
+                    for (x, y) in h.iter_mut().zip(src) {
+                        *x += y;
+                    }
+                }
+            }
+            h.iter_mut().for_each(|x| *x /= m);
+        }
+        h
+    }
+
+    /// The histograms of subset `set`, computed afresh.
+    fn histograms(&self, set: PartSet) -> PatchHistograms {
+        let n_patch = self.fields.len();
+        let unary = (0..n_patch)
+            .map(|p| Some(self.unary_vector(p, self.unary_key(p, set))))
+            .collect();
+        let mut binary = Vec::with_capacity(pair_count(n_patch));
+        let mut idx = 0;
+        for p in 0..n_patch {
+            for q in p..n_patch {
+                binary.push(Some(self.binary_vector(
+                    idx,
+                    p,
+                    q,
+                    self.pair_key(p, q, set),
+                )));
+                idx += 1;
+            }
+        }
+        PatchHistograms {
+            unary,
+            binary,
+            proportions: Some(self.proportions(set)),
+        }
+    }
+
+    /// The raw score of `set` with every patch's and pair's kNN distances looked up by key.
+    fn decomposed_raw(&mut self, set: PartSet) -> f64 {
+        let m = self.model;
+        let scale = m.scale(self.source);
+        let n_patch = self.fields.len();
+        let mut res = [0.0; BLOCKS];
+        if n_patch == 0 {
+            return scale.raw(&res);
+        }
+        for p in 0..n_patch {
+            let key = self.unary_key(p, set);
+            let d = match self.unary.get(&(p, key)) {
+                Some(d) => *d,
+                None => {
+                    let q = self.unary_vector(p, key);
+                    let d = unary_patch_knn(&q, &m.training, p, &self.exclude, m.k);
+                    self.unary.insert((p, key), d);
+                    d
+                }
+            };
+            for (r, v) in res.iter_mut().zip(d) {
+                if let Some(v) = v {
+                    *r += v / n_patch as f64;
+                }
+            }
+        }
+        let norm = (n_patch * n_patch) as f64;
+        let mut idx = 0;
+        for p in 0..n_patch {
+            for q in p..n_patch {
+                let key = self.pair_key(p, q, set);
+                let d = match self.binary.get(&(idx, key)) {
+                    Some(d) => *d,
+                    None => {
+                        let h = self.binary_vector(idx, p, q, key);
+                        let d = binary_pair_knn(&h, &m.training, idx, &self.exclude, m.k);
+                        self.binary.insert((idx, key), d);
+                        d
+                    }
+                };
+                let mult = if p == q { 1.0 } else { 2.0 };
+                for (b, v) in d.into_iter().enumerate() {
+                    if let Some(v) = v {
+                        res[UNARY_BLOCKS + b] += mult * v / norm;
+                    }
+                }
+                idx += 1;
+            }
+        }
+        if let Some(d) = proportions_knn(self.proportions(set), &m.training, &self.exclude, m.k) {
+            res[SHAPE_BLOCK] = d;
+        }
+        scale.raw(&res)
+    }
+
+    /// The raw score of `set` described as a shape of its own
+    /// ([`PartialParams::redescribe`]); the description is shared with the other category
+    /// models of the query.
+    fn redescribed_raw(&self, set: PartSet) -> f64 {
+        let cached = lock(&self.store).redescribed.get(&set).cloned();
+        let subset = cached.unwrap_or_else(|| {
+            let parts: Vec<usize> = set.iter().collect();
+            let subset = Arc::new(DescribedSubset {
+                described: DescribedShape::new(self.shape, Some(&parts)),
+                features: OnceLock::new(),
+            });
+            let mut store = lock(&self.store);
+            if store.redescribed.len() < REDESCRIBED_CACHE {
+                store.redescribed.insert(set, subset.clone());
+            }
+            subset
+        });
+        let described = &subset.described;
+        let features = (self.source == FieldSource::Predicted).then(|| {
+            subset
+                .features
+                .get_or_init(|| described.predictor_features())
+                .as_slice()
+        });
+        let fields = self
+            .model
+            .fields(self.shape, described, features, self.source);
+        self.model
+            .score_histograms(&described.histograms(&fields), &self.exclude, self.source)
+    }
+}
+
+impl SubsetScores for CategorySubsets<'_> {
+    fn source(&self) -> FieldSource {
+        self.source
+    }
+
+    fn patches_missing(&self) -> bool {
+        self.patches_missing
+    }
+
+    fn raw(&mut self, parts: PartSet) -> Result<f64> {
+        Ok(match self.mode {
+            SubsetMode::Redescribed => self.redescribed_raw(parts),
+            _ => self.decomposed_raw(parts),
+        })
+    }
+}
+
+/// Scores part subsets of one shape under some [`CategoryModel`]s of a knowledge base, as
+/// partial matching does (see the module docs for what is shared and approximated), but
+/// every score computed afresh: the tests' and benches' view of the decomposition. Models
+/// are addressed by their position in the list the scorer was made for.
 #[derive(Clone, Debug)]
 pub struct SubsetScorer<'a> {
-    kb: &'a KnowledgeBase,
+    models: Vec<usize>,
+    cats: Vec<CategorySubsets<'a>>,
     n_parts: usize,
-    fields: Vec<Field>,
-    field_pairs: Vec<FieldPair>,
-    cats: Vec<CategoryView>,
-    /// Per part, the bounding box of its samples (for the subsets' proportions).
-    part_bounds: Vec<(fame_geom::math::Vector, fame_geom::math::Vector)>,
+    field_count: usize,
 }
 
 impl<'a> SubsetScorer<'a> {
     /// Describes `shape` and splits its patch histograms by parts for every model of `kb`,
     /// with label fields and no training shape left out.
-    pub fn new(kb: &'a KnowledgeBase, shape: &Shape) -> Result<Self> {
+    pub fn new(kb: &'a KnowledgeBase, shape: &'a Shape) -> Result<Self> {
         let options = ScoreOptions {
             patches: crate::model::Patches::Labels,
             categories: Categories::All,
@@ -124,109 +518,22 @@ impl<'a> SubsetScorer<'a> {
 
     /// Splits the patch histograms of a prepared query by parts for the models `models`
     /// (indices into `kb.models`).
-    pub fn for_query(kb: &'a KnowledgeBase, query: &Query<'_>, models: &[usize]) -> Self {
-        let shape = query.shape();
-        let described = query.described();
-        let n = shape.parts.len();
-        let part_of = &described.points.part_of;
-        let mut fields: Vec<Field> = Vec::new();
-        let mut cats = Vec::with_capacity(models.len());
-        let mut field_pair_index: HashMap<(usize, usize), usize> = HashMap::new();
-        let mut pair_keys: Vec<(usize, usize)> = Vec::new();
-        for &model in models {
-            let m = &kb.models[model];
-            let (weights, source) = query.fields(kb, model);
-            let patches_missing = weights.iter().all(|w| w.iter().all(|&v| v == 0.0));
-            let mut ids = Vec::with_capacity(weights.len());
-            for w in weights {
-                let id = match fields.iter().position(|f| f.weights == w) {
-                    Some(id) => id,
-                    None => {
-                        let mut unary = vec![vec![0.0; UNARY_LEN]; n];
-                        let mut mass = vec![0.0; n];
-                        for (i, &v) in w.iter().enumerate() {
-                            if v > 0.0 {
-                                let a = part_of[i];
-                                mass[a] += f64::from(v);
-                                add_point_unary(
-                                    &mut unary[a],
-                                    &described.descriptors[i],
-                                    f64::from(v),
-                                );
-                            }
-                        }
-                        let parts = PartSet::from_indices((0..n).filter(|&a| mass[a] > 0.0));
-                        fields.push(Field {
-                            weights: w,
-                            unary,
-                            mass,
-                            parts,
-                        });
-                        fields.len() - 1
-                    }
-                };
-                ids.push(id);
-            }
-            let mut pairs = Vec::with_capacity(pair_count(ids.len()));
-            for p in 0..ids.len() {
-                for q in p..ids.len() {
-                    let (a, b) = (ids[p], ids[q]);
-                    let key = (a.min(b), a.max(b));
-                    let next = pair_keys.len();
-                    let idx = *field_pair_index.entry(key).or_insert(next);
-                    if idx == next {
-                        pair_keys.push(key);
-                    }
-                    pairs.push((idx, a > b));
-                }
-            }
-            cats.push(CategoryView {
-                model,
-                source,
-                exclude: m.training_indices(query.ancestors()),
-                patches_missing,
-                fields: ids,
-                pairs,
-            });
-        }
-        let mut part_bounds = vec![
-            (
-                fame_geom::math::Vector::splat(f32::INFINITY),
-                fame_geom::math::Vector::splat(f32::NEG_INFINITY)
-            );
-            n
-        ];
-        for (p, &a) in described.points.positions.iter().zip(part_of) {
-            part_bounds[a].0 = part_bounds[a].0.min(*p);
-            part_bounds[a].1 = part_bounds[a].1.max(*p);
-        }
-        let field_pairs = field_pair_histograms(described, &fields, &pair_keys, n);
-        Self {
-            kb,
-            n_parts: n,
-            fields,
-            field_pairs,
+    pub fn for_query(kb: &'a KnowledgeBase, query: &Query<'a>, models: &[usize]) -> Self {
+        let cats: Vec<CategorySubsets<'a>> = models
+            .iter()
+            .map(|&m| CategorySubsets::new(&kb.models[m], query, SubsetMode::Decomposed))
+            .collect();
+        SubsetScorer {
+            models: models.to_vec(),
             cats,
-            part_bounds,
+            n_parts: query.shape().parts.len(),
+            field_count: lock(&query.split).fields.len(),
         }
     }
 
     /// The models scored, as indices into `kb.models`, in scorer order.
     pub fn models(&self) -> Vec<usize> {
-        self.cats.iter().map(|c| c.model).collect()
-    }
-
-    /// The [`proportions`] of the samples of the parts in `set`.
-    fn proportions(&self, set: PartSet) -> [f64; 2] {
-        let (mut lo, mut hi) = (
-            fame_geom::math::Vector::splat(f32::INFINITY),
-            fame_geom::math::Vector::splat(f32::NEG_INFINITY),
-        );
-        for a in set.iter() {
-            lo = lo.min(self.part_bounds[a].0);
-            hi = hi.max(self.part_bounds[a].1);
-        }
-        proportions((hi - lo).to_array())
+        self.models.clone()
     }
 
     /// Number of parts of the shape.
@@ -237,123 +544,20 @@ impl<'a> SubsetScorer<'a> {
     /// Number of distinct weight fields over all categories (categories that share a label
     /// share its field).
     pub fn field_count(&self) -> usize {
-        self.fields.len()
-    }
-
-    /// The parts of `set` that carry weight in patch `patch` of model `model`.
-    fn unary_key(&self, model: usize, patch: usize, set: PartSet) -> PartSet {
-        set & self.fields[self.cats[model].fields[patch]].parts
-    }
-
-    /// The parts of `set` that carry weight in either patch of pair `(p, q)`.
-    fn pair_key(&self, model: usize, p: usize, q: usize, set: PartSet) -> PartSet {
-        let c = &self.cats[model];
-        set & (self.fields[c.fields[p]].parts | self.fields[c.fields[q]].parts)
-    }
-
-    /// The mass of `field` on the parts of `key`.
-    fn mass(&self, field: usize, key: PartSet) -> f64 {
-        key.iter().map(|a| self.fields[field].mass[a]).sum()
-    }
-
-    /// The unary vector of `field` on the parts of `key`.
-    fn unary_vector(&self, field: usize, key: PartSet) -> Vec<f64> {
-        let f = &self.fields[field];
-        let mut h = vec![0.0; UNARY_LEN];
-        let mp = self.mass(field, key);
-        if mp > 0.0 {
-            for a in key.iter() {
-                for (x, y) in h.iter_mut().zip(&f.unary[a]) {
-                    *x += y;
-                }
-            }
-            h.iter_mut().for_each(|x| *x /= mp);
-        }
-        h
-    }
-
-    /// The binary vector of pair `pair` of model `model` on the parts of `key`.
-    fn binary_vector(
-        &self,
-        model: usize,
-        pair: usize,
-        p: usize,
-        q: usize,
-        key: PartSet,
-    ) -> Vec<f64> {
-        let c = &self.cats[model];
-        let (fp, fq) = (c.fields[p], c.fields[q]);
-        let (fpi, swapped) = c.pairs[pair];
-        let fpair = &self.field_pairs[fpi];
-        let n = self.n_parts;
-        let mut h = vec![0.0; BINARY_LEN];
-        let m = self.mass(fp, key) * self.mass(fq, key);
-        if m > 0.0 {
-            let (pp, pq) = (self.fields[fp].parts & key, self.fields[fq].parts & key);
-            for a in pp.iter() {
-                for b in pq.iter() {
-                    let cell = if swapped { b * n + a } else { a * n + b };
-                    let src = &fpair.binary[cell * BINARY_LEN..(cell + 1) * BINARY_LEN];
-                    for (x, y) in h.iter_mut().zip(src) {
-                        *x += y;
-                    }
-                }
-            }
-            h.iter_mut().for_each(|x| *x /= m);
-        }
-        h
+        self.field_count
     }
 
     /// The histograms of subset `parts` under scored model `model` (a position in
     /// [`Self::models`]).
     pub fn histograms(&self, model: usize, parts: &[usize]) -> PatchHistograms {
-        let set = PartSet::from_indices(parts.iter().copied());
-        let c = &self.cats[model];
-        let n_patch = c.fields.len();
-        let unary = (0..n_patch)
-            .map(|p| Some(self.unary_vector(c.fields[p], self.unary_key(model, p, set))))
-            .collect();
-        let mut binary = Vec::with_capacity(pair_count(n_patch));
-        let mut idx = 0;
-        for p in 0..n_patch {
-            for q in p..n_patch {
-                let key = self.pair_key(model, p, q, set);
-                binary.push(Some(self.binary_vector(model, idx, p, q, key)));
-                idx += 1;
-            }
-        }
-        PatchHistograms {
-            unary,
-            binary,
-            proportions: Some(self.proportions(set)),
-        }
+        self.cats[model].histograms(PartSet::from_indices(parts.iter().copied()))
     }
 
     /// The raw score of subset `parts` under scored model `model`, computed afresh.
     pub fn raw_score(&self, model: usize, parts: &[usize]) -> f64 {
-        let h = self.histograms(model, parts);
         let c = &self.cats[model];
-        self.kb.models[c.model].score_histograms(&h, &c.exclude, c.source)
-    }
-
-    /// The raw scores of subset `set` under every scored model with the subset described as a
-    /// shape of its own ([`PartialParams::redescribe`]).
-    fn redescribed_raw_scores(&self, shape: &Shape, set: PartSet) -> Vec<f64> {
-        let parts: Vec<usize> = set.iter().collect();
-        let described = DescribedShape::new(shape, Some(&parts));
-        let features = self
-            .cats
-            .iter()
-            .any(|c| c.source == FieldSource::Predicted)
-            .then(|| described.predictor_features());
-        self.cats
-            .iter()
-            .map(|c| {
-                let m = &self.kb.models[c.model];
-                let fields = m.fields(shape, &described, features.as_deref(), c.source);
-                m.score_histograms(&described.histograms(&fields), &c.exclude, c.source)
-            })
-            .collect()
+        c.model
+            .score_histograms(&self.histograms(model, parts), &c.exclude, c.source)
     }
 
     /// The raw score of subset `parts` under every scored model, in scorer order.
@@ -361,136 +565,6 @@ impl<'a> SubsetScorer<'a> {
         (0..self.cats.len())
             .map(|m| self.raw_score(m, parts))
             .collect()
-    }
-}
-
-/// The part-split binary histograms of every field pair, with the same subsampling and
-/// binning as [`crate::model::patch_histograms`] applied to the whole shape.
-fn field_pair_histograms(
-    described: &DescribedShape,
-    fields: &[Field],
-    keys: &[(usize, usize)],
-    n: usize,
-) -> Vec<FieldPair> {
-    let frame = PairFrame::new(&described.points);
-    let supports: Vec<Vec<(usize, f64)>> = fields
-        .iter()
-        .map(|f| subsample_support(&f.weights))
-        .collect();
-    let part_of = &described.points.part_of;
-    keys.iter()
-        .map(|&(a, b)| {
-            let mut binary = vec![0.0; n * n * BINARY_LEN];
-            let cell = |i: usize, j: usize| (part_of[i] * n + part_of[j]) * BINARY_LEN;
-            if a == b {
-                // A field with itself: each unordered pair once, into the cell of its
-                // (i, j) order; the (j, i) order has the same bins, so the two cells of a
-                // part pair are summed afterwards (a part with itself counts twice).
-                accumulate_pairs_within(
-                    &described.points,
-                    &frame,
-                    &supports[a],
-                    |i, j, bins, m| {
-                        let c = cell(i, j);
-                        bins.add(&mut binary[c..c + BINARY_LEN], m);
-                    },
-                );
-                for pa in 0..n {
-                    for pb in pa..n {
-                        let (x, y) = ((pa * n + pb) * BINARY_LEN, (pb * n + pa) * BINARY_LEN);
-                        for k in 0..BINARY_LEN {
-                            let sum = binary[x + k] + binary[y + k];
-                            binary[x + k] = sum;
-                            binary[y + k] = sum;
-                        }
-                    }
-                }
-            } else {
-                accumulate_pairs(
-                    &described.points,
-                    &frame,
-                    &supports[a],
-                    &supports[b],
-                    |i, j, bins, m| {
-                        let c = cell(i, j);
-                        bins.add(&mut binary[c..c + BINARY_LEN], m);
-                    },
-                );
-            }
-            FieldPair { binary }
-        })
-        .collect()
-}
-
-/// Per-category kNN distances by key, and per-subset verdicts, shared by the searches of
-/// one shape.
-struct ScoreCache<'s, 'a> {
-    scorer: &'s SubsetScorer<'a>,
-    unary: HashMap<(usize, usize, PartSet), [Option<f64>; UNARY_BLOCKS]>,
-    binary: HashMap<(usize, usize, PartSet), [Option<f64>; BINARY_BLOCKS]>,
-    /// With [`PartialParams::redescribe`]: the shape, and per subset its raw score under
-    /// every scored model.
-    redescribed: Option<(&'s Shape, HashMap<PartSet, Vec<f64>>)>,
-}
-
-impl ScoreCache<'_, '_> {
-    /// The raw score of `set` under scored model `model`.
-    fn raw(&mut self, model: usize, set: PartSet) -> f64 {
-        let scorer = self.scorer;
-        match &mut self.redescribed {
-            Some((shape, cache)) => cache
-                .entry(set)
-                .or_insert_with(|| scorer.redescribed_raw_scores(shape, set))[model],
-            None => self.decomposed_raw(model, set),
-        }
-    }
-
-    /// [`SubsetScorer::raw_score`] with every patch's and pair's kNN distances looked up by
-    /// key.
-    fn decomposed_raw(&mut self, model: usize, set: PartSet) -> f64 {
-        let s = self.scorer;
-        let cat = &s.cats[model];
-        let m = &s.kb.models[cat.model];
-        let scale = m.scale(cat.source);
-        let n_patch = cat.fields.len();
-        let mut res = [0.0; BLOCKS];
-        if n_patch == 0 {
-            return scale.raw(&res);
-        }
-        for p in 0..n_patch {
-            let key = s.unary_key(model, p, set);
-            let d = *self.unary.entry((model, p, key)).or_insert_with(|| {
-                let q = s.unary_vector(cat.fields[p], key);
-                unary_patch_knn(&q, &m.training, p, &cat.exclude, m.k)
-            });
-            for (r, v) in res.iter_mut().zip(d) {
-                if let Some(v) = v {
-                    *r += v / n_patch as f64;
-                }
-            }
-        }
-        let norm = (n_patch * n_patch) as f64;
-        let mut idx = 0;
-        for p in 0..n_patch {
-            for q in p..n_patch {
-                let key = s.pair_key(model, p, q, set);
-                let d = *self.binary.entry((model, idx, key)).or_insert_with(|| {
-                    let h = s.binary_vector(model, idx, p, q, key);
-                    binary_pair_knn(&h, &m.training, idx, &cat.exclude, m.k)
-                });
-                let mult = if p == q { 1.0 } else { 2.0 };
-                for (b, v) in d.into_iter().enumerate() {
-                    if let Some(v) = v {
-                        res[UNARY_BLOCKS + b] += mult * v / norm;
-                    }
-                }
-                idx += 1;
-            }
-        }
-        if let Some(d) = proportions_knn(s.proportions(set), &m.training, &cat.exclude, m.k) {
-            res[SHAPE_BLOCK] = d;
-        }
-        scale.raw(&res)
     }
 }
 
@@ -532,6 +606,21 @@ pub struct PartialParams {
     pub classify_unknown: bool,
 }
 
+impl PartialParams {
+    /// The default parameters with every model scoring the shape ([`Categories::All`]): a
+    /// shape of no known category is judged by its most probable one. What
+    /// [`KnowledgeBase::score`] uses.
+    pub fn for_any_category() -> Self {
+        PartialParams {
+            score: ScoreOptions {
+                categories: Categories::All,
+                ..ScoreOptions::default()
+            },
+            ..PartialParams::default()
+        }
+    }
+}
+
 impl Default for PartialParams {
     fn default() -> Self {
         Self {
@@ -550,6 +639,7 @@ impl Default for PartialParams {
 
 /// A scored part subset.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct SubsetScore {
     /// Part indices (positions in `Shape::parts`), ascending.
     pub parts: Vec<usize>,
@@ -567,9 +657,10 @@ pub struct SubsetScore {
 
 /// The partial-matching result of one category.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct CategoryMatch {
     /// The category.
-    pub category: String,
+    pub category: Category,
     /// The best subset by raw score (the whole shape included), stable or not, among those
     /// whose functional space is free.
     pub best: SubsetScore,
@@ -595,7 +686,7 @@ impl CategoryMatch {
     /// A category's match with its [`Self::score`] by the rules of `params`.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn new(
-        category: String,
+        category: Category,
         best: SubsetScore,
         best_stable: Option<SubsetScore>,
         source: FieldSource,
@@ -629,6 +720,7 @@ impl CategoryMatch {
 
 /// The partial-matching result of a shape.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct PartialMatch {
     /// Per scored category, in `kb.models` order.
     pub categories: Vec<CategoryMatch>,
@@ -650,6 +742,11 @@ pub struct PartialMatch {
 }
 
 impl PartialMatch {
+    /// The category plausibility is taken from ([`Self::judged`]), if any.
+    pub fn judged_category(&self) -> Option<&CategoryMatch> {
+        self.judged.and_then(|i| self.categories.get(i))
+    }
+
     /// Aggregates per-category matches: plausibility is the largest score of the shape's own
     /// categories (see [`Self::plausibility`] for a shape of no known category),
     /// multi-functionality the number of categories above [`MULTI_FUNCTIONALITY_THRESHOLD`].
@@ -717,8 +814,7 @@ pub(crate) fn wholeness(shape: &Shape, graph: &RelationGraph, params: &PartialPa
 pub const MULTI_FUNCTIONALITY_THRESHOLD: f64 = 0.9;
 
 /// The search state shared by the categories of one shape.
-struct Search<'s, 'a> {
-    cache: ScoreCache<'s, 'a>,
+struct Search {
     /// Per subset: stable, and the obstructed labels' bits.
     verdicts: HashMap<PartSet, (bool, u64)>,
     support: PartSupportCache,
@@ -727,7 +823,7 @@ struct Search<'s, 'a> {
     scratch: Vec<Vector2>,
 }
 
-impl Search<'_, '_> {
+impl Search {
     fn verdict(&mut self, set: PartSet) -> (bool, u64) {
         if let Some(v) = self.verdicts.get(&set) {
             return *v;
@@ -741,6 +837,24 @@ impl Search<'_, '_> {
         self.verdicts.insert(set, (stable, obstructed));
         (stable, obstructed)
     }
+
+    /// `set`'s raw score under `scorer`, and its verdicts (obstructed only by the labels of
+    /// `label_mask`).
+    fn score(
+        &mut self,
+        scorer: &mut dyn SubsetScores,
+        set: PartSet,
+        label_mask: u64,
+    ) -> Result<Scored> {
+        let raw = scorer.raw(set)?;
+        let (stable, obstructed) = self.verdict(set);
+        Ok(Scored {
+            set,
+            raw,
+            stable,
+            obstructed: obstructed & label_mask != 0,
+        })
+    }
 }
 
 /// A subset's raw score and verdicts under one category.
@@ -752,11 +866,11 @@ struct Scored {
     obstructed: bool,
 }
 
-impl KnowledgeBase {
-    /// The shape's match from the per-category matches of `models` (indices into
-    /// [`Self::models`]): each gets its category probability from the whole-shape raw
-    /// scores `whole_raw` ([`KnowledgeBase::category_probabilities`]), then plausibility and
-    /// multi-functionality are aggregated ([`PartialMatch::from_categories`]).
+impl ModelSet<'_> {
+    /// The shape's match from the per-category matches of `models` (positions in the set):
+    /// each gets its category probability from the whole-shape raw scores `whole_raw`
+    /// ([`ModelSet::category_probabilities`]), then plausibility and multi-functionality are
+    /// aggregated ([`PartialMatch::from_categories`]).
     pub(crate) fn finish_match(
         &self,
         models: &[usize],
@@ -766,7 +880,7 @@ impl KnowledgeBase {
         wholeness: f64,
         params: &PartialParams,
     ) -> PartialMatch {
-        let mut raw = vec![None; self.models.len()];
+        let mut raw = vec![None; self.len()];
         for (&m, &r) in models.iter().zip(whole_raw) {
             raw[m] = Some(r);
         }
@@ -777,8 +891,9 @@ impl KnowledgeBase {
         PartialMatch::from_categories(categories, subsets_scored, wholeness, params)
     }
 
-    /// Reverse beam-search partial matching of `shape` against every category (see the module
-    /// docs). Errors when the shape's relation graph cannot be built.
+    /// Reverse beam-search partial matching of `shape` against the models `params.score`
+    /// selects (see the module docs). Errors when the shape has no samples, its relation
+    /// graph cannot be built, or a model fails.
     pub fn partial_match(&self, shape: &Shape, params: &PartialParams) -> Result<PartialMatch> {
         if params.beam_width == 0 {
             return Err(FuncError::InvalidArgument(
@@ -790,17 +905,19 @@ impl KnowledgeBase {
         let query = Query::new(shape, &params.score)?;
         let models = params.score.categories.models(self, shape);
         let relevant = relevant_models(self, shape);
-        let scorer = SubsetScorer::for_query(self, &query, &models);
+        let mode = if params.redescribe {
+            SubsetMode::Redescribed
+        } else {
+            SubsetMode::Decomposed
+        };
+        let mut scorers = models
+            .iter()
+            .map(|&m| self.model(m).subsets(&query, mode))
+            .collect::<Result<Vec<_>>>()?;
         let spaces = params
             .functional_space
             .then(|| FunctionalSpaces::new(shape));
         let mut search = Search {
-            cache: ScoreCache {
-                scorer: &scorer,
-                unary: HashMap::new(),
-                binary: HashMap::new(),
-                redescribed: params.redescribe.then(|| (shape, HashMap::new())),
-            },
             verdicts: HashMap::new(),
             support: PartSupportCache::new(shape, &params.stability),
             spaces,
@@ -810,24 +927,14 @@ impl KnowledgeBase {
         let full = graph.parts();
         let mut categories = Vec::with_capacity(models.len());
         let mut whole_raw = Vec::with_capacity(models.len());
-        for (c, &m) in models.iter().enumerate() {
-            let model = &self.models[m];
-            let view = &scorer.cats[c];
+        for (&m, scorer) in models.iter().zip(&mut scorers) {
+            let model = self.model(m);
+            let scorer = scorer.as_mut();
             let label_mask = search
                 .spaces
                 .as_ref()
-                .map_or(0, |s| s.label_bits(&model.patch_labels));
-            let score = |search: &mut Search, set: PartSet| {
-                let raw = search.cache.raw(c, set);
-                let (stable, obstructed) = search.verdict(set);
-                Scored {
-                    set,
-                    raw,
-                    stable,
-                    obstructed: obstructed & label_mask != 0,
-                }
-            };
-            let whole = score(&mut search, full);
+                .map_or(0, |s| s.label_bits(model.patch_labels()));
+            let whole = search.score(scorer, full, label_mask)?;
             let whole_connected = graph.is_connected(&full);
             let mut best: Option<Scored> = None;
             let mut best_stable: Option<Scored> = None;
@@ -859,7 +966,7 @@ impl KnowledgeBase {
                         {
                             continue;
                         }
-                        let s = score(&mut search, sub);
+                        let s = search.score(scorer, sub, label_mask)?;
                         consider(s);
                         next.push((sub, s.raw));
                     }
@@ -868,25 +975,26 @@ impl KnowledgeBase {
                 next.truncate(params.beam_width);
                 beam = next.into_iter().map(|(s, _)| s).collect();
             }
+            let source = scorer.source();
             let mk = |s: Scored| SubsetScore {
                 parts: s.set.iter().collect(),
                 raw: s.raw,
                 normalised: if s.obstructed {
                     0.0
                 } else {
-                    model.normalise_raw(s.raw, view.source)
+                    model.normalise(s.raw, source)
                 },
                 stable: s.stable,
                 obstructed: s.obstructed,
             };
-            whole_raw.push((whole.raw, view.source));
+            whole_raw.push((whole.raw, source));
             categories.push(CategoryMatch::new(
-                model.category.clone(),
+                model.category().clone(),
                 mk(best.unwrap_or(whole)),
                 best_stable.map(mk),
-                view.source,
+                source,
                 relevant.contains(&m),
-                view.patches_missing,
+                scorer.patches_missing(),
                 params,
                 wholeness,
             ));
@@ -910,7 +1018,10 @@ impl KnowledgeBase {
         let query = Query::new(shape, &params.score)?;
         let models = params.score.categories.models(self, shape);
         let relevant = relevant_models(self, shape);
-        let scorer = SubsetScorer::for_query(self, &query, &models);
+        let mut scorers = models
+            .iter()
+            .map(|&m| self.model(m).subsets(&query, SubsetMode::Decomposed))
+            .collect::<Result<Vec<_>>>()?;
         let support = PartSupportCache::new(shape, &params.stability);
         let ids: Vec<PartId> = shape.part_ids().collect();
         let mut groups: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
@@ -927,27 +1038,28 @@ impl KnowledgeBase {
             .then(|| FunctionalSpaces::new(shape));
         // (parts, raw per model, stable, obstructed label bits)
         type Candidate = (Vec<usize>, Vec<f64>, bool, u64);
-        let scored: Vec<Candidate> = subsets
-            .into_iter()
-            .map(|s| {
-                let raws = scorer.raw_scores(&s);
-                let sid: Vec<PartId> = s.iter().map(|&i| ids[i]).collect();
-                let stable = support.is_stable_with(&sid, &mut scratch);
-                let set = PartSet::from_indices(s.iter().copied());
-                let obstructed = spaces
-                    .as_ref()
-                    .map_or(0, |sp| sp.obstructed_label_bits(set));
-                (s, raws, stable, obstructed)
-            })
-            .collect();
+        let mut scored: Vec<Candidate> = Vec::with_capacity(subsets.len());
+        for s in subsets {
+            let set = PartSet::from_indices(s.iter().copied());
+            let raws = scorers
+                .iter_mut()
+                .map(|scorer| scorer.raw(set))
+                .collect::<Result<Vec<f64>>>()?;
+            let sid: Vec<PartId> = s.iter().map(|&i| ids[i]).collect();
+            let stable = support.is_stable_with(&sid, &mut scratch);
+            let obstructed = spaces
+                .as_ref()
+                .map_or(0, |sp| sp.obstructed_label_bits(set));
+            scored.push((s, raws, stable, obstructed));
+        }
         let mut categories = Vec::new();
         let mut whole_raw = Vec::with_capacity(models.len());
         for (c, &m) in models.iter().enumerate() {
-            let model = &self.models[m];
-            let view = &scorer.cats[c];
+            let model = self.model(m);
+            let source = scorers[c].source();
             let mask = spaces
                 .as_ref()
-                .map_or(0, |sp| sp.label_bits(&model.patch_labels));
+                .map_or(0, |sp| sp.label_bits(model.patch_labels()));
             let blocked = |s: &Candidate| s.3 & mask != 0;
             let mk = |s: &Candidate| SubsetScore {
                 parts: s.0.clone(),
@@ -955,7 +1067,7 @@ impl KnowledgeBase {
                 normalised: if blocked(s) {
                     0.0
                 } else {
-                    model.normalise_raw(s.1[c], view.source)
+                    model.normalise(s.1[c], source)
                 },
                 stable: s.2,
                 obstructed: blocked(s),
@@ -967,14 +1079,14 @@ impl KnowledgeBase {
             };
             let best_stable = free().filter(|s| s.2).max_by(by_raw).map(mk);
             let whole = scored.first().map_or(f64::NAN, |whole| whole.1[c]);
-            whole_raw.push((whole, view.source));
+            whole_raw.push((whole, source));
             categories.push(CategoryMatch::new(
-                model.category.clone(),
+                model.category().clone(),
                 mk(best),
                 best_stable,
-                view.source,
+                source,
                 relevant.contains(&m),
-                view.patches_missing,
+                scorers[c].patches_missing(),
                 params,
                 wholeness,
             ));
@@ -987,5 +1099,28 @@ impl KnowledgeBase {
             wholeness,
             params,
         ))
+    }
+
+    /// Judges a prepared shape ([`crate::prepare`], [`crate::load`]) the one obvious way:
+    /// [`Self::partial_match`] against every model of the set with the default parameters
+    /// (see [`KnowledgeBase::score`]).
+    pub fn score(&self, shape: &Shape) -> Result<PartialMatch> {
+        self.partial_match(shape, &PartialParams::for_any_category())
+    }
+}
+
+impl KnowledgeBase {
+    /// Reverse beam-search partial matching of `shape` against every category model
+    /// `params.score` selects ([`ModelSet::partial_match`] on the set of this knowledge
+    /// base's models; see the module docs). Errors when the shape has no samples or its
+    /// relation graph cannot be built.
+    pub fn partial_match(&self, shape: &Shape, params: &PartialParams) -> Result<PartialMatch> {
+        ModelSet::from(self).partial_match(shape, params)
+    }
+
+    /// Simplified partial matching ([`ModelSet::simplified_match`] on this knowledge base's
+    /// models).
+    pub fn simplified_match(&self, shape: &Shape, params: &PartialParams) -> Result<PartialMatch> {
+        ModelSet::from(self).simplified_match(shape, params)
     }
 }

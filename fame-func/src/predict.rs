@@ -251,6 +251,7 @@ impl PatchPredictor {
 
 /// How [`part_labels`] sums a patch's weights over a part (see the module docs).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub enum LabelRule {
     /// The mean per-point weight over the part's samples (weights normalised within the part).
     #[default]
@@ -264,14 +265,13 @@ pub enum LabelRule {
 }
 
 /// Part labels from per-patch, per-sample weight fields over all samples of `shape` in part
-/// order (as [`crate::FunctionalityModel::predict_weight_fields`] returns them): per part,
+/// order (as [`crate::CategoryModel::predict_weight_fields`] returns them): per part,
 /// the label of the patch with the largest weight sum, or `None` when every sum is below
-/// [`LABEL_THRESHOLD`] (or the part has no samples). `patch_labels` names the patches;
-/// a name that is not a valid label leaves the part unlabelled.
+/// [`LABEL_THRESHOLD`] (or the part has no samples). `patch_labels` names the patches.
 pub fn part_labels(
     shape: &Shape,
     fields: &[Vec<f32>],
-    patch_labels: &[String],
+    patch_labels: &[Label],
     rule: LabelRule,
 ) -> Vec<Option<Label>> {
     let totals: Vec<f64> = fields
@@ -306,8 +306,7 @@ pub fn part_labels(
         };
         out.push(
             best.filter(|&(_, s)| s >= threshold)
-                .and_then(|(p, _)| patch_labels.get(p))
-                .and_then(|l| l.parse::<Label>().ok()),
+                .and_then(|(p, _)| patch_labels.get(p).cloned()),
         );
     }
     out

@@ -9,16 +9,21 @@
 //! its parents, and a shape never seen leaves nothing out.
 
 use std::collections::BTreeSet;
+use std::sync::{Arc, Mutex};
 
-use fame_geom::Shape;
+use fame_geom::{Category, Shape};
 
 use crate::error::{FuncError, Result};
+#[cfg(doc)]
 use crate::kb::KnowledgeBase;
-use crate::model::{DescribedShape, FieldSource, Patches};
+use crate::model::{CategoryModel, DescribedShape, FieldSource, Patches};
+use crate::partial::SplitStore;
 use crate::predict::PREDICTOR_FEATURES;
+use crate::set::ModelSet;
 
 /// Which category models score a shape.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Categories {
     /// The shape's own categories (declared, or inherited from its parents) that the
     /// knowledge base models, or every model when it models none of them (paper: "the
@@ -28,35 +33,31 @@ pub enum Categories {
     /// Every model (to find functionality nobody expected).
     All,
     /// These categories (those without a model are skipped).
-    Only(Vec<String>),
+    Only(Vec<Category>),
 }
 
 impl Categories {
-    /// The indices into `kb.models` of the models that score `shape`, in model order.
-    pub fn models(&self, kb: &KnowledgeBase, shape: &Shape) -> Vec<usize> {
-        let all = || (0..kb.models.len()).collect::<Vec<_>>();
+    /// The positions in `models` of the models that score `shape`, in model order (a
+    /// [`KnowledgeBase`] converts: `categories.models(&kb.into(), shape)`).
+    pub fn models(&self, models: &ModelSet<'_>, shape: &Shape) -> Vec<usize> {
+        let all = || (0..models.len()).collect::<Vec<_>>();
         match self {
             Categories::All => all(),
-            Categories::Only(names) => (0..kb.models.len())
-                .filter(|&m| names.iter().any(|n| *n == kb.models[m].category))
+            Categories::Only(names) => (0..models.len())
+                .filter(|&m| names.iter().any(|n| n == models.model(m).category()))
                 .collect(),
             Categories::Relevant => {
-                let own = relevant_models(kb, shape);
+                let own = relevant_models(models, shape);
                 if own.is_empty() { all() } else { own }
             }
         }
     }
 }
 
-/// The indices of the models of `shape`'s own categories.
-pub(crate) fn relevant_models(kb: &KnowledgeBase, shape: &Shape) -> Vec<usize> {
-    (0..kb.models.len())
-        .filter(|&m| {
-            shape
-                .categories
-                .iter()
-                .any(|c| c.as_str() == kb.models[m].category)
-        })
+/// The positions in `models` of the models of `shape`'s own categories.
+pub(crate) fn relevant_models(models: &ModelSet<'_>, shape: &Shape) -> Vec<usize> {
+    (0..models.len())
+        .filter(|&m| shape.categories.contains(models.model(m).category()))
         .collect()
 }
 
@@ -83,14 +84,32 @@ impl Default for ScoreOptions {
 }
 
 /// A shape prepared for scoring: its samples described once, the source of its weight
-/// fields, the predictor's inputs when they are needed, and its ancestors.
-#[derive(Clone, Debug)]
+/// fields, the predictor's inputs when they are needed, and its ancestors. Every model that
+/// scores the query shares them, and [`CategoryModel`]s share the per-part split of their
+/// weight fields through it (see [`crate::SubsetScorer`]).
+#[derive(Debug)]
 pub struct Query<'s> {
     pub(crate) shape: &'s Shape,
     pub(crate) described: DescribedShape,
     pub(crate) source: FieldSource,
     pub(crate) features: Option<Vec<[f32; PREDICTOR_FEATURES]>>,
     pub(crate) ancestors: BTreeSet<String>,
+    /// The weight fields split by parts, shared by the category models scoring the query.
+    pub(crate) split: Arc<Mutex<SplitStore>>,
+}
+
+impl Clone for Query<'_> {
+    /// A copy with the same description; the split fields are computed again when needed.
+    fn clone(&self) -> Self {
+        Query {
+            shape: self.shape,
+            described: self.described.clone(),
+            source: self.source,
+            features: self.features.clone(),
+            ancestors: self.ancestors.clone(),
+            split: Arc::default(),
+        }
+    }
 }
 
 impl<'s> Query<'s> {
@@ -126,6 +145,7 @@ impl<'s> Query<'s> {
             source,
             features,
             ancestors,
+            split: Arc::default(),
         })
     }
 
@@ -134,7 +154,8 @@ impl<'s> Query<'s> {
         self.shape
     }
 
-    /// Where its fields come from.
+    /// Where its fields come from (asked for: a model without a predictor scores predicted
+    /// fields from labels).
     pub fn source(&self) -> FieldSource {
         self.source
     }
@@ -149,10 +170,14 @@ impl<'s> Query<'s> {
         &self.described
     }
 
-    /// The weight fields of model `m` of `kb` on the query, and the source they really came
-    /// from (labels when the model has no predictor).
-    pub(crate) fn fields(&self, kb: &KnowledgeBase, m: usize) -> (Vec<Vec<f32>>, FieldSource) {
-        let model = &kb.models[m];
+    /// The predictor's inputs of every sample, when the query's fields are predicted.
+    pub fn predictor_features(&self) -> Option<&[[f32; PREDICTOR_FEATURES]]> {
+        self.features.as_deref()
+    }
+
+    /// The weight fields of `model` on the query, and the source they really came from
+    /// (labels when the model has no predictor).
+    pub(crate) fn category_fields(&self, model: &CategoryModel) -> (Vec<Vec<f32>>, FieldSource) {
         let source = model.effective_source(self.source);
         let fields = model.fields(
             self.shape,

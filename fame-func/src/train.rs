@@ -29,7 +29,7 @@
 use std::cell::RefCell;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
-use fame_geom::Shape;
+use fame_geom::{Category, Label, Shape};
 use serde::{Deserialize, Serialize};
 
 use crate::classify::CategoryClassifier;
@@ -80,6 +80,7 @@ impl Default for TrainParams {
 
 /// What training measured, per category.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct CategoryTrainReport {
     /// The category.
     pub category: String,
@@ -135,7 +136,7 @@ pub struct TrainingSet<'a> {
 }
 
 /// Label histograms per (shape, category, patch labels).
-type HistCache = HashMap<(usize, String, Vec<String>), PatchHistograms>;
+type HistCache = HashMap<(usize, String, Vec<Label>), PatchHistograms>;
 
 /// The options that change a fit (a cached fit is reused only under the same ones).
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -197,7 +198,7 @@ impl<'a> TrainingSet<'a> {
         self.cat_of[i].as_deref()
     }
 
-    fn histograms(&self, i: usize, cat: &str, patch_labels: &[String]) -> PatchHistograms {
+    fn histograms(&self, i: usize, cat: &str, patch_labels: &[Label]) -> PatchHistograms {
         let key = (i, cat.to_string(), patch_labels.to_vec());
         if let Some(h) = self.hists.borrow().get(&key) {
             return h.clone();
@@ -262,7 +263,7 @@ impl<'a> TrainingSet<'a> {
             .map(|(m, f)| Some((m.predicted.as_ref()?, f.1.as_ref()?)))
             .collect();
         let predicted_classifier = predicted.and_then(|p| self.fit_classifier(&models, &p));
-        let mut kb = KnowledgeBase::from_models(models);
+        let mut kb = KnowledgeBase::from_models(models)?;
         kb.classifier = classifier;
         kb.predicted_classifier = predicted_classifier;
         Ok((kb, reports))
@@ -290,7 +291,7 @@ impl<'a> TrainingSet<'a> {
         for i in 0..self.shapes.len() {
             let Some(t) = self.cat_of[i]
                 .as_deref()
-                .and_then(|c| models.iter().position(|m| m.category == c))
+                .and_then(|c| models.iter().position(|m| m.category.as_str() == c))
             else {
                 continue;
             };
@@ -301,7 +302,7 @@ impl<'a> TrainingSet<'a> {
             targets.push(t);
         }
         CategoryClassifier::fit(
-            models.iter().map(|m| m.category.clone()).collect(),
+            models.iter().map(|m| m.category.to_string()).collect(),
             &features,
             &targets,
         )
@@ -388,12 +389,12 @@ impl<'a> TrainingSet<'a> {
         check_training(cat, members.len())?;
         let shapes = self.shapes;
         let k = params.k;
-        let labels: BTreeSet<String> = members
+        let labels: BTreeSet<Label> = members
             .iter()
             .flat_map(|&i| shapes[i].parts.iter())
-            .filter_map(|p| p.label.as_ref().map(|l| l.as_str().to_string()))
+            .filter_map(|p| p.label.clone())
             .collect();
-        let patch_labels: Vec<String> = labels.into_iter().collect();
+        let patch_labels: Vec<Label> = labels.into_iter().collect();
         if patch_labels.is_empty() {
             return Ok(None);
         }
@@ -410,7 +411,7 @@ impl<'a> TrainingSet<'a> {
             .filter(|i| !members.contains(i) && Some(*i) != leave_out)
             .collect();
         let mut model = CategoryModel {
-            category: cat.to_string(),
+            category: Category::try_new(cat).map_err(FuncError::Training)?,
             patch_labels,
             training_names: members.iter().map(|&i| shapes[i].name.clone()).collect(),
             training,

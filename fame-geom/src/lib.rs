@@ -37,6 +37,7 @@ mod mesh;
 mod part;
 mod placement;
 mod sampling;
+pub mod seed;
 mod shape;
 mod stability;
 mod transform;

@@ -2,6 +2,7 @@
 
 use crate::descriptor::LightFieldDescriptor;
 use crate::error::LfdError;
+use fame_geom::seed::SplitMix64;
 
 /// The paper's share of offspring kept by diversity selection.
 pub const DEFAULT_KEEP_FRACTION: f64 = 0.5;
@@ -92,31 +93,6 @@ pub fn distance_matrix(descriptors: &[LightFieldDescriptor]) -> DistanceMatrix {
     DistanceMatrix { size: n, entries }
 }
 
-/// SplitMix64: a tiny seeded generator, enough for picking indices reproducibly.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `0..n` (`n > 0`), by rejection.
-    fn below(&mut self, n: usize) -> usize {
-        let n = n as u64;
-        let zone = u64::MAX - u64::MAX % n;
-        loop {
-            let v = self.next_u64();
-            if v < zone {
-                return (v % n) as usize;
-            }
-        }
-    }
-}
-
 /// How many of `n` shapes a fraction keeps: `ceil(fraction · n)`, at least 1 when `n > 0`.
 fn keep_count(n: usize, fraction: f64) -> Result<usize, LfdError> {
     if !(fraction > 0.0 && fraction <= 1.0) {
@@ -155,7 +131,7 @@ fn farthest_points(
     if k == 0 {
         return Ok(Vec::new());
     }
-    let mut rng = SplitMix64(seed);
+    let mut rng = SplitMix64::new(seed);
     let first = rng.below(n);
     let mut picked = vec![first];
     let mut taken = vec![false; n];
@@ -244,7 +220,7 @@ pub fn kmeans_selection(
             }
         }
     }
-    let mut rng = SplitMix64(seed);
+    let mut rng = SplitMix64::new(seed);
     let mut assign: Vec<usize> = (0..n)
         .map(|i| if i < k { i } else { rng.below(k) })
         .collect();

@@ -153,7 +153,7 @@ pub(crate) fn kb(data: &[u8]) {
             kb.predict_fields(&mut unlabelled);
             let _ = kb.scores(&unlabelled, &all(fame_func::Patches::Auto));
             if let Some(m) = kb.models.first() {
-                let _ = kb.predict_part_labels(shape, &m.category);
+                let _ = kb.predict_part_labels(shape, m.category.as_str());
             }
         }
         Err(e) => assert!(e.to_string().contains("fuzz-kb.json"), "{e}"),

@@ -8,9 +8,8 @@ fn run(files: &[String]) -> fame_func::Result<()> {
     for file in files {
         let shape = fame_func::load(Path::new(file))?; // contacts and samples added
         let verdict = kb.score(&shape)?;
-        let c = verdict
-            .judged
-            .map_or("no category", |i| &verdict.categories[i].category[..]);
+        let judged = verdict.judged_category();
+        let c = judged.map_or("no category", |c| c.category.as_str());
         let (p, m) = (verdict.plausibility, verdict.multi_functionality);
         println!("{file}: plausibility {p:.3} as {c}, multi-functionality {m}");
     }

@@ -16,6 +16,11 @@ fn demo_evolves_a_run_with_its_gallery() {
     let (code, stdout, stderr) = crate::fame(&args);
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("generation 1:"), "{stdout}");
+    // The libraries' warnings reach the user: 40 offspring is below the crossovers' count.
+    assert!(
+        stderr.contains("WARN") && stderr.contains("offspring capped"),
+        "{stderr}"
+    );
     let record: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
     let offspring = record["generations"][0]["offspring"].as_array().unwrap();

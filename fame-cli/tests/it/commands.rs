@@ -366,6 +366,7 @@ fn evolve_resumes_from_picked_parents() {
     }
 }
 
+#[cfg(feature = "serve")]
 #[test]
 fn serve_evolves_the_picks_and_refuses_bad_requests() {
     let dir = tempfile::tempdir().unwrap();

@@ -22,24 +22,6 @@ const RUN_ARGS: &[&str] = &[
     "--no-gallery",
 ];
 
-/// A deterministic random stream (SplitMix64), so the kill points are the same every time.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// A uniform fraction in [0, 1).
-    fn fraction(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// `fame evolve` creating a run of two generations in `out`, on `threads` threads.
 fn create_command(out: &Path, threads: usize) -> Command {
     create_command_for(out, threads, 2)
@@ -274,17 +256,18 @@ fn killed_and_resumed_runs_equal_an_uninterrupted_run() {
         "a run killed in Run::create does not recover"
     );
 
-    let mut rng = SplitMix(0x5eed);
+    // A deterministic random stream, so the kill points are the same every time.
+    let mut rng = fame_geom::seed::SplitMix64::new(0x5eed);
     let (mut kills, mut kills_of_resumes, mut before_run_json) = (0, 0, 0);
     for trial in 0..trials {
         let dir = scratch.path().join(format!("trial-{trial:02}"));
-        let threads = 1 + (rng.next() % 2) as usize;
+        let threads = 1 + (rng.next_u64() % 2) as usize;
         // Half the trials kill after a random delay, half when a random number of the
         // full run's files are visible.
         let point = if trial % 2 == 0 {
             KillPoint::After(full_time.mul_f64(0.05 + 0.95 * rng.fraction()))
         } else {
-            KillPoint::Files(1 + (rng.next() % reference.len() as u64) as usize)
+            KillPoint::Files(1 + (rng.next_u64() % reference.len() as u64) as usize)
         };
         if kill_at(create_command(&dir, threads), &dir, point) {
             kills += 1;
@@ -301,12 +284,12 @@ fn killed_and_resumed_runs_equal_an_uninterrupted_run() {
             if listed.is_none() {
                 before_run_json += 1;
             }
-            let threads = 1 + (rng.next() % 2) as usize;
+            let threads = 1 + (rng.next_u64() % 2) as usize;
             let command = match listed {
                 Some(_) => resume_command(&dir, threads),
                 None => create_command(&dir, threads),
             };
-            if attempt < 2 && rng.next().is_multiple_of(3) {
+            if attempt < 2 && rng.next_u64().is_multiple_of(3) {
                 let point = KillPoint::After(full_time.mul_f64(0.8 * rng.fraction()));
                 if kill_at(command, &dir, point) {
                     kills_of_resumes += 1;

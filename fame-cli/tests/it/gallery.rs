@@ -13,17 +13,17 @@ use fame_geom::Shape;
 struct Margin;
 
 impl Fitness for Margin {
-    fn score(&self, o: &Offspring) -> Scores {
+    fn score(&self, o: &Offspring) -> Result<Scores, fame_evolve::FitnessError> {
         let verdict = fame_geom::stability(&o.shape, &Default::default());
         let plausibility = (verdict.margin / o.shape.diagonal()).max(0.0);
-        Scores {
+        Ok(Scores {
             plausibility,
             multi_functionality: o.shape.labels().len() as u32,
             per_category: vec![
                 ("chair".parse().expect("a category"), plausibility),
                 ("table".parse().expect("a category"), plausibility * 0.5),
             ],
-        }
+        })
     }
 }
 

@@ -1,6 +1,7 @@
 //! Integration tests of the `fame` command and of the shipped data.
 
 mod bad_inputs;
+#[cfg(feature = "serve")]
 mod browser;
 mod cli;
 mod commands;

@@ -49,7 +49,10 @@ fn held(
     picked.sort_unstable();
     picked.dedup();
     let chosen: Vec<&Offspring> = picked.iter().filter_map(|&i| valid.get(i)).collect();
-    let scores = map_in_order(&chosen, |o| fitness.score(o));
+    let scores = map_in_order(&chosen, |o| fitness.score(o))
+        .into_iter()
+        .map(|s| s.expect("the test fitnesses do not fail"))
+        .collect::<Vec<_>>();
     let mut ranked: Vec<(usize, Ranked)> = chosen
         .into_iter()
         .zip(scores)
@@ -83,13 +86,13 @@ fn held(
 struct Margin;
 
 impl Fitness for Margin {
-    fn score(&self, o: &Offspring) -> Scores {
+    fn score(&self, o: &Offspring) -> Result<Scores, crate::FitnessError> {
         let verdict = fame_geom::stability(&o.shape, &Default::default());
-        Scores {
+        Ok(Scores {
             plausibility: (verdict.margin / o.shape.diagonal()).max(0.0),
             multi_functionality: o.shape.labels().len() as u32,
             per_category: Vec::new(),
-        }
+        })
     }
 }
 

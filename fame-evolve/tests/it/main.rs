@@ -2,6 +2,7 @@
 
 mod generation;
 mod lineage;
+mod plugin;
 mod run;
 
 use fame_evolve::{Fitness, Offspring, Scores};
@@ -11,12 +12,12 @@ use fame_evolve::{Fitness, Offspring, Scores};
 pub(crate) struct Margin;
 
 impl Fitness for Margin {
-    fn score(&self, o: &Offspring) -> Scores {
+    fn score(&self, o: &Offspring) -> Result<Scores, fame_evolve::FitnessError> {
         let verdict = fame_geom::stability(&o.shape, &Default::default());
-        Scores {
+        Ok(Scores {
             plausibility: (verdict.margin / o.shape.diagonal()).max(0.0),
             multi_functionality: o.shape.labels().len() as u32,
             per_category: Vec::new(),
-        }
+        })
     }
 }

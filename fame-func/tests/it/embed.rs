@@ -62,7 +62,7 @@ fn score_refuses_an_unsampled_shape() {
     assert!(matches!(kb.score(&chair), Err(FuncError::Unsampled { .. })));
 }
 
-/// The README shows the downstream program as it is.
+/// The README and the crate docs show the downstream program as it is.
 #[test]
 fn the_readme_shows_the_downstream_program() {
     let main = std::fs::read_to_string(root().join("examples/downstream/src/main.rs")).unwrap();
@@ -70,6 +70,16 @@ fn the_readme_shows_the_downstream_program() {
     assert!(
         readme.contains(&format!("```rust\n{main}```")),
         "README.md must show examples/downstream/src/main.rs verbatim"
+    );
+    // The crate docs carry a copy (a published crate cannot include a file outside it).
+    let lib = std::fs::read_to_string(root().join("fame-func/src/lib.rs")).unwrap();
+    let quoted: String = main
+        .lines()
+        .map(|l| format!("{}\n", format!("//! {l}").trim_end()))
+        .collect();
+    assert!(
+        lib.contains(&format!("//! ```no_run\n{quoted}//! ```")),
+        "fame-func/src/lib.rs must show examples/downstream/src/main.rs verbatim"
     );
     assert!(
         main.lines().count() <= 30,

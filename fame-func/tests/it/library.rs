@@ -4,8 +4,8 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use fame_func::{
-    Categories, FieldSource, FunctionalityModel, KnowledgeBase, Normalisation, PartialParams,
-    Patches, ScoreOptions, TrainParams,
+    Categories, FieldSource, KnowledgeBase, Normalisation, PartialParams, Patches, ScoreOptions,
+    TrainParams,
 };
 use fame_geom::Shape;
 

@@ -5,6 +5,7 @@ mod embed;
 mod library;
 mod partial;
 mod partial_props;
+mod plugin;
 mod predict;
 mod quality;
 mod reference;

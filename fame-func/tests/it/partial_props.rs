@@ -394,9 +394,9 @@ fn a_plank_over_the_seat_obstructs_the_sitting_space() {
     let spaces = FunctionalSpaces::new(&covered);
     let all = PartSet::first_n(covered.parts.len());
     assert!(spaces.coverage(0, all) > 0.9);
-    assert!(spaces.is_obstructed(all, Some(&["sitting".to_string()])));
+    assert!(spaces.is_obstructed(all, Some(&[fame_geom::Label::SITTING])));
     // Only the labels of the category count; without the lid or the seat nothing is covered.
-    assert!(!spaces.is_obstructed(all, Some(&["placement".to_string()])));
+    assert!(!spaces.is_obstructed(all, Some(&[fame_geom::Label::PLACEMENT])));
     let mut no_lid = all;
     no_lid.remove(covered.parts.len() - 1);
     assert!(!spaces.is_obstructed(no_lid, None));

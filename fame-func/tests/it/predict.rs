@@ -123,7 +123,7 @@ fn the_paper_rule_leaves_low_weight_parts_unlabelled() {
     // Patch 0 ("placement") on the top only; patch 1 ("support") at 0.4 on the legs.
     let f0: Vec<f32> = (0..n).map(|i| if i < top { 1.0 } else { 0.0 }).collect();
     let f1: Vec<f32> = (0..n).map(|i| if i < top { 0.0 } else { 0.4 }).collect();
-    let labels = ["placement".to_string(), "support".to_string()];
+    let labels = [fame_geom::Label::PLACEMENT, fame_geom::Label::SUPPORT];
     let got = part_labels(
         &shape,
         &[f0.clone(), f1.clone()],

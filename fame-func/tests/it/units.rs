@@ -59,8 +59,8 @@ fn subset_points_only_hold_their_parts() {
 
 fn toy_model(norm: Normalisation) -> CategoryModel {
     CategoryModel {
-        category: "toy".into(),
-        patch_labels: vec!["sitting".into()],
+        category: "toy".parse().unwrap(),
+        patch_labels: vec![fame_geom::Label::SITTING],
         training_names: vec![],
         training: vec![],
         labelled: ScoreScale {
