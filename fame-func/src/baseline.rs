@@ -10,10 +10,10 @@ use fame_graph::{PartSet, RelationGraph};
 
 use crate::descriptor::{ShapePoints, point_descriptors_all_pairs};
 use crate::error::{FuncError, Result};
+use crate::fields::{DescribedShape, FieldSource};
 use crate::hist::{BINARY_LEN, PatchHistograms, UNARY_LEN, pair_count, proportions};
 use crate::histogram::{PairFrame, accumulate_pairs, add_point_unary, subsample_support};
 use crate::kb::KnowledgeBase;
-use crate::model::{DescribedShape, FieldSource};
 use crate::partial::{CategoryMatch, PartialMatch, PartialParams, SubsetScore};
 use crate::query::relevant_models;
 
@@ -132,7 +132,7 @@ impl<'a> BaselineScorer<'a> {
             .iter()
             .flat_map(|&a| self.part_points[a].iter().copied())
             .collect();
-        let (lo, hi) = crate::model::bounds(&points);
+        let (lo, hi) = crate::fields::bounds(&points);
         PatchHistograms {
             unary,
             binary,

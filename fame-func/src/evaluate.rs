@@ -33,7 +33,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{FuncError, Result};
-use crate::model::{FieldSource, Patches};
+use crate::fields::{FieldSource, Patches};
 use crate::normalise::{Normalisation, auc};
 use crate::partial::PartialParams;
 use crate::predict::{LabelRule, part_labels};

@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::classify::CategoryClassifier;
 use crate::error::{FuncError, Result};
-use crate::model::{CategoryModel, DescribedShape, FieldSource, weight_field_key};
+use crate::fields::{DescribedShape, FieldSource, weight_field_key};
+use crate::model::CategoryModel;
 use crate::partial::{PartialMatch, PartialParams};
 use crate::query::{Query, ScoreOptions};
 use crate::set::ModelSet;
@@ -114,7 +115,7 @@ impl KnowledgeBase {
     }
 
     /// Part labels of `shape` predicted by the model of `category` (see
-    /// [`FunctionalityModel::predict_part_labels`]), one per part. Errors when the knowledge
+    /// [`CategoryModel::predict_part_labels`]), one per part. Errors when the knowledge
     /// base has no model of that category.
     pub fn predict_part_labels(&self, shape: &Shape, category: &str) -> Result<Vec<Option<Label>>> {
         let m = self.model(category).ok_or_else(|| {

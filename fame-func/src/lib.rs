@@ -150,6 +150,7 @@ pub mod classify;
 pub mod descriptor;
 mod error;
 pub mod evaluate;
+pub mod fields;
 pub mod hist;
 pub mod histogram;
 pub mod kb;
@@ -163,6 +164,7 @@ pub mod query;
 #[cfg(feature = "oracles")]
 pub mod reference;
 pub mod set;
+pub mod subsets;
 pub mod train;
 
 /// The geometry crate this one's API is written in: depend on `fame-func` alone and reach
@@ -173,18 +175,16 @@ pub use fame_geom::{Category, Label, Mesh, Part, PartId, Shape};
 pub use fame_graph::PartSet;
 
 pub use crate::error::{FuncError, Result};
+pub use crate::fields::{DescribedShape, FieldSource, PREDICTED_FLOOR, Patches, weight_field_key};
 pub use crate::kb::{CategoryScore, FORMAT, KnowledgeBase};
-pub use crate::model::{
-    CategoryModel, DescribedShape, FieldSource, FunctionalityModel, PREDICTED_FLOOR, Patches,
-    RawScore, SubsetMode, SubsetScores, weight_field_key,
-};
+pub use crate::model::{CategoryModel, FunctionalityModel, RawScore, SubsetMode, SubsetScores};
 pub use crate::normalise::{Normalisation, ScoreScale, auc, fit_logistic, learn_block_weights};
 pub use crate::partial::{
     CategoryMatch, MULTI_FUNCTIONALITY_THRESHOLD, PartialMatch, PartialParams, SubsetScore,
-    SubsetScorer,
 };
 pub use crate::query::{Categories, Query, ScoreOptions, prepare};
 pub use crate::set::ModelSet;
+pub use crate::subsets::SubsetScorer;
 pub use crate::train::{CategoryTrainReport, TrainParams, TrainingSet};
 
 /// Reads a shape from any file [`fame_geom::io::read_any`] reads (GLB, OBJ with its sidecar,

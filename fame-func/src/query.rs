@@ -14,12 +14,13 @@ use std::sync::{Arc, Mutex};
 use fame_geom::{Category, Shape};
 
 use crate::error::{FuncError, Result};
+use crate::fields::{DescribedShape, FieldSource, Patches};
 #[cfg(doc)]
 use crate::kb::KnowledgeBase;
-use crate::model::{CategoryModel, DescribedShape, FieldSource, Patches};
-use crate::partial::SplitStore;
+use crate::model::CategoryModel;
 use crate::predict::PREDICTOR_FEATURES;
 use crate::set::ModelSet;
+use crate::subsets::SplitStore;
 
 /// Which category models score a shape.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]

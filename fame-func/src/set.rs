@@ -5,8 +5,9 @@ use fame_geom::{Category, Shape};
 
 use crate::classify::CategoryClassifier;
 use crate::error::Result;
+use crate::fields::FieldSource;
 use crate::kb::{CategoryScore, KnowledgeBase};
-use crate::model::{FieldSource, FunctionalityModel};
+use crate::model::FunctionalityModel;
 use crate::query::{Query, ScoreOptions, relevant_models};
 
 /// Functionality models that score shapes together, through the [`FunctionalityModel`]

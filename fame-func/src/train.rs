@@ -34,9 +34,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::classify::CategoryClassifier;
 use crate::error::{FuncError, Result};
+use crate::fields::DescribedShape;
 use crate::hist::{BLOCKS, KNN_K, PatchHistograms, pair_index};
 use crate::kb::KnowledgeBase;
-use crate::model::{CategoryModel, DescribedShape, check_training, predicted_fields};
+use crate::model::{CategoryModel, check_training, predicted_fields};
 use crate::normalise::{Normalisation, ScoreScale, pairwise_auc};
 use crate::predict::{PREDICTOR_FEATURES, PatchPredictor, PredictorExample};
 
