@@ -177,6 +177,8 @@ def main():
     row(s, "partial match, 10-part chair, every category", crit_s("partial/partial_match_chair_10_parts_all_categories"),
         "the straightforward matcher (fame_func::baseline)", crit_s("partial/baseline_partial_match_chair_10_parts_all_categories"), BENCH_PARTIAL + " -- partial_match_chair")
     row(s, "functional fitness per offspring (valid mixed4 offspring, as a run scores them)", crit_s("fitness/mixed4_offspring_functional_fitness"), command=BENCH_GENERATION + " -- fitness")
+    row(s, "parse and check the built-in knowledge base (KnowledgeBase::default_model, once per program)", crit_s("knowledge_base/default_model"), command=BENCH_PARTIAL + " -- knowledge_base")
+    row(s, "load the knowledge base from its JSON file (KnowledgeBase::load)", crit_s("knowledge_base/load_file"), command=BENCH_PARTIAL + " -- knowledge_base")
 
     s = "Generations (fame-evolve)"
     row(s, "mixed4, 40 crossovers, crossovers and filters", crit_s("generation/mixed4_cap40_crossovers_and_filters"), command=BENCH_GENERATION + " -- generation")

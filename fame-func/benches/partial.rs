@@ -5,6 +5,9 @@
 //! same run. Per-offspring timing is `cargo bench -p fame-evolve --bench generation`
 //! (group `fitness`).
 //!
+//! Also: parsing the built-in knowledge base (`KnowledgeBase::default_model`, what a program
+//! pays once at start) and reading it from a file as `fame train` writes it.
+//!
 //! `cargo bench -p fame-func --bench partial`
 
 use std::path::Path;
@@ -87,5 +90,19 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// Parsing and checking the built-in knowledge base, and loading it from a file.
+fn knowledge_base(c: &mut Criterion) {
+    let mut g = c.benchmark_group("knowledge_base");
+    g.sample_size(20);
+    g.bench_function("default_model", |b| {
+        b.iter(|| KnowledgeBase::default_model().expect("the built-in knowledge base parses"))
+    });
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("model/default-kb.json");
+    g.bench_function("load_file", |b| {
+        b.iter(|| KnowledgeBase::load(&path).expect("the shipped knowledge base loads"))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, knowledge_base);
 criterion_main!(benches);
