@@ -9,7 +9,7 @@
 //! its parents, and a shape never seen leaves nothing out.
 
 use std::collections::BTreeSet;
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use fame_geom::{Category, Shape};
 
@@ -84,16 +84,17 @@ impl Default for ScoreOptions {
     }
 }
 
-/// A shape prepared for scoring: its samples described once, the source of its weight
-/// fields, the predictor's inputs when they are needed, and its ancestors. Every model that
-/// scores the query shares them, and [`CategoryModel`]s share the per-part split of their
-/// weight fields through it (see [`crate::SubsetScorer`]).
+/// A shape prepared for scoring: the source of its weight fields, its ancestors, and, made
+/// on first use and then shared by every model that scores the query, its described samples
+/// and the predictor's inputs. [`CategoryModel`]s also share the per-part split of their
+/// weight fields through it (see [`crate::SubsetScorer`]); a model of a program's own that
+/// never asks for the description does not pay for it.
 #[derive(Debug)]
 pub struct Query<'s> {
     pub(crate) shape: &'s Shape,
-    pub(crate) described: DescribedShape,
+    described: OnceLock<DescribedShape>,
     pub(crate) source: FieldSource,
-    pub(crate) features: Option<Vec<[f32; PREDICTOR_FEATURES]>>,
+    features: OnceLock<Vec<[f32; PREDICTOR_FEATURES]>>,
     pub(crate) ancestors: BTreeSet<String>,
     /// The weight fields split by parts, shared by the category models scoring the query.
     pub(crate) split: Arc<Mutex<SplitStore>>,
@@ -114,27 +115,16 @@ impl Clone for Query<'_> {
 }
 
 impl<'s> Query<'s> {
-    /// Describes `shape` for scoring. Errors when it has no surface samples (a shape is
-    /// never scored as if it were empty: sample it first, see `fame_geom::sample_surface`).
+    /// Prepares `shape` for scoring (its samples are described when a model first asks).
+    /// Errors when it has no surface samples (a shape is never scored as if it were empty:
+    /// sample it first, see `fame_geom::sample_surface`).
     pub fn new(shape: &'s Shape, options: &ScoreOptions) -> Result<Self> {
-        let described = DescribedShape::new(shape, None);
-        Self::from_described(shape, described, options)
-    }
-
-    /// [`Self::new`] on an already described shape (all parts).
-    pub fn from_described(
-        shape: &'s Shape,
-        described: DescribedShape,
-        options: &ScoreOptions,
-    ) -> Result<Self> {
-        if described.points.is_empty() {
+        if shape.parts.iter().all(|p| p.samples.is_empty()) {
             return Err(FuncError::Unsampled {
                 shape: shape.name.clone(),
                 parts: shape.parts.len(),
             });
         }
-        let source = options.patches.source_for(shape);
-        let features = (source == FieldSource::Predicted).then(|| described.predictor_features());
         let ancestors = if options.leave_out_ancestors {
             ancestors(shape)
         } else {
@@ -142,12 +132,23 @@ impl<'s> Query<'s> {
         };
         Ok(Query {
             shape,
-            described,
-            source,
-            features,
+            described: OnceLock::new(),
+            source: options.patches.source_for(shape),
+            features: OnceLock::new(),
             ancestors,
             split: Arc::default(),
         })
+    }
+
+    /// [`Self::new`] on an already described shape (all parts of `shape`).
+    pub fn from_described(
+        shape: &'s Shape,
+        described: DescribedShape,
+        options: &ScoreOptions,
+    ) -> Result<Self> {
+        let query = Self::new(shape, options)?;
+        let _ = query.described.set(described);
+        Ok(query)
     }
 
     /// The shape.
@@ -166,14 +167,21 @@ impl<'s> Query<'s> {
         &self.ancestors
     }
 
-    /// Its described samples.
+    /// Its described samples: every sample of the shape with its 18 descriptors (described
+    /// on the first call, about 10 ms for 2,000 samples).
     pub fn described(&self) -> &DescribedShape {
-        &self.described
+        self.described
+            .get_or_init(|| DescribedShape::new(self.shape, None))
     }
 
-    /// The predictor's inputs of every sample, when the query's fields are predicted.
+    /// The predictor's inputs of every sample, when the query's fields are predicted
+    /// ([`FieldSource::Predicted`]); computed on the first call.
     pub fn predictor_features(&self) -> Option<&[[f32; PREDICTOR_FEATURES]]> {
-        self.features.as_deref()
+        (self.source == FieldSource::Predicted).then(|| {
+            self.features
+                .get_or_init(|| self.described().predictor_features())
+                .as_slice()
+        })
     }
 
     /// The weight fields of `model` on the query, and the source they really came from
@@ -182,8 +190,8 @@ impl<'s> Query<'s> {
         let source = model.effective_source(self.source);
         let fields = model.fields(
             self.shape,
-            &self.described,
-            self.features.as_deref(),
+            self.described(),
+            self.predictor_features(),
             source,
         );
         (fields, source)
