@@ -21,6 +21,11 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// The `fame` binary's allocator: mimalloc gives freed memory back to the system, where
+/// glibc's malloc keeps the peak of a generation's many short-lived offspring meshes.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// FAME-rs: functionality-aware evolution of segmented 3D shapes.
 #[derive(Parser, Debug)]
 #[command(name = "fame", version, about, long_about = None)]
