@@ -128,7 +128,7 @@ impl PartGroup {
 }
 
 /// The bounds of [`RelationGraph::enumerate_groups`].
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct GroupParams {
     /// The largest number of breadth-first layers added to a base group.
     pub max_depth: usize,
@@ -142,19 +142,54 @@ pub struct GroupParams {
     /// form one more symmetric base group together, when there are two or more of them (the
     /// four legs of a chair stored as two mirror pairs).
     pub symmetric_unions: bool,
-    /// Whether each symmetric part forms a base group on its own (structure breaking).
+    /// Whether each symmetric part forms a base group on its own (structure breaking: one
+    /// arm rest), even when it belongs to a larger unit. Off by default: with units, the
+    /// pool then stays near the paper's size.
     pub single_symmetric: bool,
+    /// Whether groups are made of *units* rather than single parts
+    /// ([`RelationGraph::units`]): adjacent parts that share a label, and a small part
+    /// attached to one unit only (a knob on its drawer), move together, so that no group
+    /// holds a fragment a person would not swap alone. Off, every part is its own unit (the
+    /// enumeration of earlier versions).
+    pub units: bool,
+    /// With [`GroupParams::units`]: a unit that touches exactly one other unit joins it when
+    /// its bounding-box diagonal is at most this fraction of the other's (a quarter: a knob
+    /// on a drawer, not a leg under a top).
+    pub attachment_ratio: f32,
+    /// Whether a breadth-first layer is also offered one unit at a time (besides the whole
+    /// layer and its symmetric subsets). Off, a seat grows by all its legs or by a mirror pair,
+    /// never by one leg of four.
+    pub single_frontier_units: bool,
 }
 
 impl Default for GroupParams {
     fn default() -> Self {
         GroupParams {
-            max_depth: 2,
+            max_depth: 1,
             max_groups_per_base: 32,
             max_groups: 512,
             null_group: true,
             symmetric_unions: true,
+            single_symmetric: false,
+            units: true,
+            attachment_ratio: 0.25,
+            single_frontier_units: false,
+        }
+    }
+}
+
+impl GroupParams {
+    /// The enumeration over single parts of earlier versions: no units, two breadth-first
+    /// layers offered also one part at a time, and every symmetric part alone as a base
+    /// (structure breaking). It gives about three times the groups of the default (mixed4:
+    /// 118 against 41; `cargo run -p fame-examples --example groups`).
+    pub fn per_part() -> Self {
+        GroupParams {
+            max_depth: 2,
             single_symmetric: true,
+            units: false,
+            single_frontier_units: true,
+            ..GroupParams::default()
         }
     }
 }
@@ -221,12 +256,48 @@ struct Builder<'a> {
     params: &'a GroupParams,
     out: Enumeration,
     seen: HashSet<PartSet>,
+    /// Whether a group may hold the whole shape: only when the shape is a single unit (it
+    /// then has no other group); otherwise exchanging it would give the donor back.
+    whole_allowed: bool,
+}
+
+/// A partition of the parts into units: every group is a union of units.
+struct Units {
+    /// By part index: the parts of its unit (empty for an index no present part has).
+    of: Vec<PartSet>,
+}
+
+impl Units {
+    fn new(graph: &RelationGraph, units: &[PartSet]) -> Self {
+        let mut of = vec![PartSet::EMPTY; graph.index_bound()];
+        for unit in units {
+            for i in *unit {
+                of[i] = *unit;
+            }
+        }
+        Units { of }
+    }
+
+    /// The union of the units that meet `set`.
+    fn close(&self, set: PartSet) -> PartSet {
+        set.iter().fold(PartSet::EMPTY, |a, i| a | self.of[i])
+    }
+
+    /// The units that lie in `set`, in order of their smallest part index.
+    fn within(&self, set: PartSet) -> impl Iterator<Item = PartSet> + '_ {
+        set.iter()
+            .filter(move |&i| self.of[i].first() == Some(i) && self.of[i].is_subset(&set))
+            .map(move |i| self.of[i])
+    }
 }
 
 impl Builder<'_> {
     /// Adds a group unless a group has the same parts or the bound is reached; returns its
     /// id when added.
     fn push(&mut self, parts: PartSet, kind: GroupKind) -> Option<GroupId> {
+        if !self.whole_allowed && parts == self.graph.parts() {
+            return None;
+        }
         if self.seen.contains(&parts) {
             self.out.duplicates += 1;
             return None;
@@ -281,9 +352,17 @@ impl RelationGraph {
     /// follow the paper, borrowing only the idea that parts of one label spread over mirror
     /// pairs (the four legs) form one group, restricted here to symmetric parts.
     pub fn enumerate_groups(&self, params: &GroupParams) -> Enumeration {
+        let units = if params.units {
+            self.units(params.attachment_ratio)
+        } else {
+            self.parts().iter().map(PartSet::single).collect()
+        };
+        let whole_allowed = units.len() <= 1;
+        let units = Units::new(self, &units);
         let mut builder = Builder {
             graph: self,
             params,
+            whole_allowed,
             out: Enumeration {
                 groups: Vec::new(),
                 base_count: 0,
@@ -297,7 +376,7 @@ impl RelationGraph {
             builder.push(PartSet::EMPTY, GroupKind::Null);
         }
         let mut bases: Vec<GroupId> = Vec::new();
-        for (kind, parts) in self.base_candidates(params) {
+        for (kind, parts) in self.base_candidates(params, &units) {
             if self.label_count(&parts) > 2 {
                 builder.out.over_label_cap += 1;
                 continue;
@@ -311,23 +390,139 @@ impl RelationGraph {
         let mut choices = Vec::new();
         for base_id in bases {
             let base = builder.out.groups[base_id.index()].parts;
-            self.expand(&mut builder, base_id, base, &mut queue, &mut choices);
+            self.expand(
+                &mut builder,
+                &units,
+                base_id,
+                base,
+                &mut queue,
+                &mut choices,
+            );
         }
         builder.out
     }
 
+    /// The units that groups are made of (see [`GroupParams::units`]), ordered by their
+    /// smallest part index; every present part is in exactly one.
+    ///
+    /// First the parts of each label are split into their connected components (the base
+    /// groups of the paper), and components of one label whose parts are symmetric copies of
+    /// each other's become one unit (the four legs of a table move together); unlabelled
+    /// parts stay alone. Then a unit that touches exactly one
+    /// other unit, and whose bounding-box diagonal is at most `attachment_ratio` of the
+    /// other's, joins it (a knob and its drawer, a cushion and its seat frame, a wheel's hub
+    /// and its wheel), unless the two would carry more than two labels or make up the whole
+    /// shape. Joins are tried in unit order (labels in `Label` order, then unlabelled parts),
+    /// the size and contact tests on the components, the label cap on what the join would
+    /// hold; if the joins would make the whole shape one unit, none is made.
+    pub fn units(&self, attachment_ratio: f32) -> Vec<PartSet> {
+        let mut units: Vec<PartSet> = Vec::new();
+        for (_, parts) in self.label_sets() {
+            units.extend(self.components(&parts));
+        }
+        // Symmetric copies move together: components whose parts are mirrors of each other
+        // and carry one label become one unit (the four legs of a table).
+        let mut joined = true;
+        while joined {
+            joined = false;
+            'outer: for a in 0..units.len() {
+                for b in a + 1..units.len() {
+                    let mirrored = units[a]
+                        .iter()
+                        .filter_map(|i| self.symmetry_of(i))
+                        .any(|sym| sym.intersects(&units[b]));
+                    if mirrored && self.label_count(&(units[a] | units[b])) == 1 {
+                        let b_parts = units.remove(b);
+                        units[a] |= b_parts;
+                        joined = true;
+                        break 'outer;
+                    }
+                }
+            }
+        }
+        units.extend(self.unlabelled().iter().map(PartSet::single));
+        let index_of = |units: &[PartSet], part: usize| units.iter().position(|u| u.contains(part));
+        // Joins in unit order; `root[u]` is the unit that now holds `u`'s parts, `merged[r]`
+        // what a root holds. The size and contact tests look at the components; the label
+        // cap at what the join would hold.
+        let all = self.parts();
+        let mut root: Vec<usize> = (0..units.len()).collect();
+        let mut merged = units.clone();
+        let find = |root: &[usize], mut u: usize| {
+            while root[u] != u {
+                u = root[u];
+            }
+            u
+        };
+        for (u, unit) in units.iter().enumerate() {
+            let touching = self.adjacent_to(unit);
+            let Some(first) = touching.first() else {
+                continue;
+            };
+            let Some(v) = index_of(&units, first) else {
+                continue;
+            };
+            let host = units[v];
+            let small =
+                self.aabb(unit).diagonal() <= attachment_ratio * self.aabb(&host).diagonal();
+            if !touching.is_subset(&host) || !small {
+                continue;
+            }
+            let (ru, rv) = (find(&root, u), find(&root, v));
+            if ru == rv {
+                continue;
+            }
+            let joined = merged[ru] | merged[rv];
+            if self.label_count(&joined) <= 2 {
+                merged[rv] = joined;
+                merged[ru] = PartSet::EMPTY;
+                root[ru] = rv;
+            }
+        }
+        if units.len() > 1 && merged.contains(&all) {
+            // Everything hangs on one unit (a table top with its legs): no joins at all, or
+            // the shape would have nothing to exchange.
+            merged = units;
+        }
+        let mut out: Vec<PartSet> = merged.into_iter().filter(|u| !u.is_empty()).collect();
+        out.sort_by_key(|u| u.first());
+        out
+    }
+
     /// The candidate base groups, in the documented order.
-    fn base_candidates(&self, params: &GroupParams) -> Vec<(GroupKind, PartSet)> {
+    fn base_candidates(&self, params: &GroupParams, units: &Units) -> Vec<(GroupKind, PartSet)> {
         let mut candidates = Vec::new();
         for (_, parts) in self.label_sets() {
-            candidates.extend(self.components(&parts).map(|c| (GroupKind::Base, c)));
+            // The units that carry the label (a unit with two labels is a candidate of both;
+            // the second is a duplicate).
+            candidates.extend(
+                units
+                    .within(units.close(parts))
+                    .filter(|u| u.intersects(&parts))
+                    .map(|u| (GroupKind::Base, u)),
+            );
         }
-        let symmetric: Vec<PartSet> = self.symmetry_groups().filter(|s| s.len() >= 2).collect();
+        // Symmetry groups as unions of units; one that lies in a single unit adds nothing.
+        let symmetric: Vec<PartSet> = self
+            .symmetry_groups()
+            .filter(|s| s.len() >= 2)
+            .map(|s| units.close(s))
+            .filter(|s| units.within(*s).nth(1).is_some())
+            .collect();
         candidates.extend(symmetric.iter().map(|&s| (GroupKind::Symmetric, s)));
         if params.symmetric_unions {
+            // The symmetry groups as unions of units, each once (a unit may hold a whole
+            // mirror pair).
+            let mut closed: Vec<PartSet> = Vec::new();
+            for set in self.symmetry_groups().filter(|s| s.len() >= 2) {
+                let set = units.close(set);
+                if !closed.contains(&set) {
+                    closed.push(set);
+                }
+            }
             // `None` (unlabelled) sorts first, then labels in `Label` order.
             let mut by_class: BTreeMap<Option<&Label>, (usize, PartSet)> = BTreeMap::new();
-            for set in &symmetric {
+            for set in &closed {
                 let mut classes = set.iter().map(|i| self.label(i));
                 let Some(first) = classes.next() else {
                     continue;
@@ -346,7 +541,12 @@ impl RelationGraph {
             );
         }
         if params.single_symmetric {
-            let all: PartSet = symmetric.iter().fold(PartSet::EMPTY, |a, s| a | *s);
+            // Structure breaking takes one part of a symmetry group, even out of its unit
+            // (one leg of a mirror pair).
+            let all: PartSet = self
+                .symmetry_groups()
+                .filter(|s| s.len() >= 2)
+                .fold(PartSet::EMPTY, |a, s| a | s);
             candidates.extend(
                 all.iter()
                     .map(|i| (GroupKind::SingleSymmetric, PartSet::single(i))),
@@ -359,6 +559,7 @@ impl RelationGraph {
     fn expand(
         &self,
         builder: &mut Builder<'_>,
+        units: &Units,
         base_id: GroupId,
         base: PartSet,
         queue: &mut VecDeque<(PartSet, PartSet, usize)>,
@@ -369,17 +570,22 @@ impl RelationGraph {
             return;
         }
         let neighbours = self.adjacent_to(&base);
+        // A class is a set of whole units: the unlabelled ones, or those carrying a label.
+        let unlabelled_units: PartSet = units
+            .within(units.close(self.unlabelled()))
+            .filter(|u| u.is_subset(&self.unlabelled()))
+            .fold(PartSet::EMPTY, |a, u| a | u);
         let mut classes: Vec<PartSet> = Vec::new();
-        let unlabelled = neighbours & self.unlabelled();
-        if !unlabelled.is_empty() {
-            classes.push(self.unlabelled());
+        if neighbours.intersects(&unlabelled_units) {
+            classes.push(unlabelled_units);
         }
         for (_, parts) in self.label_sets() {
-            let touching = neighbours & parts;
+            let class = units.close(parts);
+            let touching = neighbours & class;
             if let Some(one) = touching.first()
-                && self.label_count(&(base | PartSet::single(one))) <= 2
+                && self.label_count(&(base | units.close(PartSet::single(one)))) <= 2
             {
-                classes.push(parts);
+                classes.push(class);
             }
         }
         let mut added = 0usize;
@@ -390,14 +596,19 @@ impl RelationGraph {
                 if depth >= params.max_depth {
                     continue;
                 }
-                let frontier = (self.adjacent_to(&group) & class) - offered;
+                let frontier = units.close(self.adjacent_to(&group) & class) - offered;
                 if frontier.is_empty() {
                     continue;
                 }
                 let offered = offered | frontier;
-                self.frontier_choices(frontier, choices);
+                self.frontier_choices(frontier, units, params, choices);
                 for &choice in choices.iter() {
                     let grown = group | choice;
+                    if self.label_count(&grown) > 2
+                        || (!builder.whole_allowed && grown == self.parts())
+                    {
+                        continue;
+                    }
                     if builder.seen.contains(&grown) {
                         builder.out.duplicates += 1;
                         continue;
@@ -421,7 +632,13 @@ impl RelationGraph {
     }
 
     /// The subsets of a breadth-first layer to add, in the documented order, de-duplicated.
-    fn frontier_choices(&self, frontier: PartSet, choices: &mut Vec<PartSet>) {
+    fn frontier_choices(
+        &self,
+        frontier: PartSet,
+        units: &Units,
+        params: &GroupParams,
+        choices: &mut Vec<PartSet>,
+    ) {
         choices.clear();
         choices.push(frontier);
         let mut covered = PartSet::EMPTY;
@@ -430,15 +647,15 @@ impl RelationGraph {
                 continue;
             }
             if let Some(symmetric) = self.symmetry_of(i) {
-                let unit = symmetric & frontier;
-                covered |= unit;
-                if unit.len() >= 2 && unit != frontier {
-                    choices.push(unit);
+                let mirrored = units.close(symmetric) & frontier;
+                covered |= mirrored;
+                if units.within(mirrored).nth(1).is_some() && mirrored != frontier {
+                    choices.push(mirrored);
                 }
             }
         }
-        if frontier.len() > 1 {
-            choices.extend(frontier.iter().map(PartSet::single));
+        if params.single_frontier_units && units.within(frontier).nth(1).is_some() {
+            choices.extend(units.within(frontier));
         }
     }
 }

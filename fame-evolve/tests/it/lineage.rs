@@ -7,6 +7,7 @@ use fame_evolve::{
     BoxDiversity, EvolveConfig, Generation, Offspring, Operation, TopK, evolve_generation, replay,
 };
 use fame_geom::{Label, Shape, testutil};
+use fame_graph::GroupParams;
 
 use crate::Margin;
 
@@ -145,7 +146,14 @@ fn replay_refuses_a_lineage_that_names_a_missing_part_or_parent() {
 #[test]
 fn structure_breaking_happens_and_is_counted() {
     let parents = fixtures();
-    let config = EvolveConfig::default();
+    // Single symmetric parts as groups (off by default).
+    let config = EvolveConfig {
+        groups: GroupParams {
+            single_symmetric: true,
+            ..GroupParams::default()
+        },
+        ..EvolveConfig::default()
+    };
     let generation = generation(&parents, &config, 3);
     let breaking: Vec<&Offspring> = generation
         .offspring
@@ -183,7 +191,7 @@ fn a_run_records_structure_breaking_and_replays_from_run_json() {
     let config = RunConfig {
         seed: 4,
         generations: 2,
-        user_labels: labels(&[Label::ROLLING, Label::SITTING]),
+        user_labels: labels(&[Label::ROLLING]),
         ranking: RankingName::Plausibility,
         max_offspring: 80,
         simplified: false,

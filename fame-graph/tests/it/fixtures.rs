@@ -5,9 +5,14 @@ use fame_graph::{GroupId, GroupKind, GroupParams, PartSet, RelationGraph, enumer
 
 use crate::render_all;
 
-/// Enumerates with the default parameters and compares the rendered groups, in order.
+/// Enumerates part by part ([`GroupParams::per_part`]) and compares the rendered groups, in
+/// order.
 fn check(shape: &Shape, expect: &[&str]) {
-    let groups = enumerate_groups(shape, &GroupParams::default()).unwrap();
+    check_with(shape, &GroupParams::per_part(), expect);
+}
+
+fn check_with(shape: &Shape, params: &GroupParams, expect: &[&str]) {
+    let groups = enumerate_groups(shape, params).unwrap();
     let got = render_all(shape, &groups);
     assert_eq!(got, expect, "groups of {}:\n{}", shape.name, got.join("\n"));
     assert!(!groups.truncated);
@@ -56,7 +61,7 @@ fn box_chair_groups() {
             "Expanded: seat+leg_back_right",
         ],
     );
-    let groups = enumerate_groups(&chair, &GroupParams::default()).unwrap();
+    let groups = enumerate_groups(&chair, &GroupParams::per_part()).unwrap();
     assert_eq!(groups.base_count, 9);
     // The four single-leg SingleSymmetric candidates and back+seat from the seat's side.
     assert!(groups.duplicates >= 5, "{}", groups.duplicates);
@@ -77,7 +82,8 @@ fn box_chair_groups() {
 #[test]
 fn box_table_groups() {
     // Top `placement`, four `support` legs in two mirror pairs: as for the chair without a
-    // back. Total: 16.
+    // back, except that the top with all four legs is the whole table, which is no part
+    // group. Total: 15.
     let table = testutil::box_table();
     check(
         &table,
@@ -91,7 +97,6 @@ fn box_table_groups() {
             "Symmetric: leg_front_left+leg_front_right",
             "Symmetric: leg_back_left+leg_back_right",
             "Symmetric: leg_front_left+leg_front_right+leg_back_left+leg_back_right",
-            "Expanded: top+leg_front_left+leg_front_right+leg_back_left+leg_back_right",
             "Expanded: top+leg_front_left+leg_front_right",
             "Expanded: top+leg_back_left+leg_back_right",
             "Expanded: top+leg_front_left",
@@ -136,7 +141,7 @@ fn box_cart_groups() {
             "Expanded: frame+wheel_0+wheel_1+wheel_2+wheel_3",
         ],
     );
-    let groups = enumerate_groups(&cart, &GroupParams::default()).unwrap();
+    let groups = enumerate_groups(&cart, &GroupParams::per_part()).unwrap();
     let wheels = groups.find(&PartSet::from_indices([3, 4, 5, 6])).unwrap();
     // Context for insertion: the wheels touch the frame four times.
     assert_eq!(wheels.adjacent_labels, [None]);
@@ -151,7 +156,7 @@ fn deeper_search_reaches_second_layer() {
     cart.parts[0].label = None;
     let shallow = GroupParams {
         max_depth: 1,
-        ..GroupParams::default()
+        ..GroupParams::per_part()
     };
     let graph = RelationGraph::from_shape(&cart).unwrap();
     let wheel_frame_basket = PartSet::from_indices([0, 1, 3]);
@@ -161,7 +166,7 @@ fn deeper_search_reaches_second_layer() {
             .find(&wheel_frame_basket)
             .is_none()
     );
-    let deep = graph.enumerate_groups(&GroupParams::default());
+    let deep = graph.enumerate_groups(&GroupParams::per_part());
     let group = deep.find(&wheel_frame_basket).unwrap();
     assert_eq!((group.kind, group.depth), (GroupKind::Expanded, 2));
 }
@@ -172,13 +177,13 @@ fn bounds_truncate_and_options_drop_groups() {
     let graph = RelationGraph::from_shape(&chair).unwrap();
     let tight = graph.enumerate_groups(&GroupParams {
         max_groups: 5,
-        ..GroupParams::default()
+        ..GroupParams::per_part()
     });
     assert_eq!(tight.len(), 5);
     assert!(tight.truncated);
     let per_base = graph.enumerate_groups(&GroupParams {
         max_groups_per_base: 2,
-        ..GroupParams::default()
+        ..GroupParams::per_part()
     });
     assert!(per_base.truncated);
     // The seat's expansions are cut after two (back+seat, a duplicate, does not count); the
@@ -199,7 +204,7 @@ fn bounds_truncate_and_options_drop_groups() {
         let params = GroupParams {
             max_groups,
             max_groups_per_base,
-            ..GroupParams::default()
+            ..GroupParams::per_part()
         };
         let groups = graph.enumerate_groups(&params);
         (groups.len(), groups.truncated)
@@ -213,7 +218,7 @@ fn bounds_truncate_and_options_drop_groups() {
         symmetric_unions: false,
         single_symmetric: false,
         max_depth: 0,
-        ..GroupParams::default()
+        ..GroupParams::per_part()
     });
     assert!(!bare.truncated);
     assert_eq!(bare.len(), 8, "back, seat, four legs, two mirror pairs");
@@ -227,7 +232,7 @@ fn bounds_truncate_and_options_drop_groups() {
 #[test]
 fn label_queries_on_groups() {
     let chair = testutil::box_chair();
-    let groups = enumerate_groups(&chair, &GroupParams::default()).unwrap();
+    let groups = enumerate_groups(&chair, &GroupParams::per_part()).unwrap();
     // Groups with `leaning`: the back alone and back+seat.
     assert_eq!(groups.with_label(&Label::LEANING).count(), 2);
     let null = groups.get(GroupId(0)).unwrap();
@@ -236,5 +241,74 @@ fn label_queries_on_groups() {
     assert_eq!(
         back.adjacent_label_set().into_iter().collect::<Vec<_>>(),
         [Label::SITTING]
+    );
+}
+
+/// The default enumeration works on units: mirror legs of one label move together, the
+/// whole shape is never a group, and one layer is offered whole or by mirror pairs.
+#[test]
+fn default_groups_are_made_of_units() {
+    // The legs touch only the seat; each mirror pair is one `support` unit. Seat, back and
+    // the two pairs are the bases; the seat grows by its back, by all legs or by one pair;
+    // the back by the seat; a pair by the seat (a duplicate). Eight with the null group,
+    // against 18 part by part.
+    check_with(
+        &testutil::box_chair(),
+        &GroupParams::default(),
+        &[
+            "Null: ",
+            "Base: back",
+            "Base: seat",
+            "Base: leg_front_left+leg_front_right",
+            "Base: leg_back_left+leg_back_right",
+            "Symmetric: leg_front_left+leg_front_right+leg_back_left+leg_back_right",
+            "Expanded: seat+back",
+            "Expanded: seat+leg_front_left+leg_front_right+leg_back_left+leg_back_right",
+            "Expanded: seat+leg_front_left+leg_front_right",
+            "Expanded: seat+leg_back_left+leg_back_right",
+        ],
+    );
+}
+
+/// A small part that touches one unit only joins it (a knob on its drawer); one that is
+/// not small (a leg under a top), or that would make the whole shape one unit, does not.
+#[test]
+fn small_attachments_join_their_unit() {
+    let shelf = fame_geom::io::read_glb(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../data/library/shelf/shelf_shelves.glb"),
+    )
+    .unwrap();
+    let graph = RelationGraph::from_shape(&shelf).unwrap();
+    let name = |i: usize| shelf.parts[i].name.clone();
+    let units: Vec<Vec<String>> = graph
+        .units(GroupParams::default().attachment_ratio)
+        .iter()
+        .map(|u| u.iter().map(name).collect())
+        .collect();
+    assert!(
+        units.contains(&vec!["box_left".to_owned(), "knob_left".to_owned()]),
+        "{units:?}"
+    );
+    assert!(
+        units.contains(&vec!["box_right".to_owned(), "knob_right".to_owned()]),
+        "{units:?}"
+    );
+    assert!(units.contains(&vec!["drawer".to_owned()]), "{units:?}");
+    // Every part is in exactly one unit.
+    let mut all: Vec<String> = units.concat();
+    all.sort();
+    let mut parts: Vec<String> = shelf.parts.iter().map(|p| p.name.clone()).collect();
+    parts.sort();
+    assert_eq!(all, parts);
+    // The table's legs do not join its top even when the size bound allows it: they would
+    // make the whole table one unit. The top, and one unit per mirror pair of legs.
+    let table = testutil::box_table();
+    let units = RelationGraph::from_shape(&table).unwrap().units(0.99);
+    assert_eq!(units.len(), 3, "{units:?}");
+    assert!(
+        units
+            .iter()
+            .any(|u| u.len() == 1 && table.parts[u.first().unwrap()].name == "top")
     );
 }

@@ -142,7 +142,7 @@ proptest! {
     #[test]
     fn groups_obey_the_paper_rules(shape in shapes()) {
         let graph = RelationGraph::from_shape(&shape).unwrap();
-        let params = GroupParams::default();
+        let params = GroupParams::per_part();
         let groups = graph.enumerate_groups(&params);
         // Deterministic, also from a fresh graph of a clone.
         prop_assert_eq!(&groups, &graph.enumerate_groups(&params));
@@ -189,13 +189,50 @@ proptest! {
     }
 }
 
+proptest! {
+    /// The default enumeration over units: units partition the parts, every group is a union
+    /// of units, none is the whole shape, at most two labels each, de-duplicated, and every
+    /// labelled part is in a group.
+    #[test]
+    fn default_groups_are_unions_of_units(shape in shapes()) {
+        let graph = RelationGraph::from_shape(&shape).unwrap();
+        let params = GroupParams::default();
+        let units = graph.units(params.attachment_ratio);
+        let mut covered = PartSet::EMPTY;
+        for unit in &units {
+            prop_assert!(!unit.is_empty() && !unit.intersects(&covered), "{:?}", units);
+            covered |= *unit;
+        }
+        prop_assert_eq!(covered, graph.parts());
+        let groups = graph.enumerate_groups(&params);
+        prop_assert_eq!(&groups, &graph.enumerate_groups(&params));
+        let distinct: HashSet<PartSet> = groups.groups.iter().map(|g| g.parts).collect();
+        prop_assert_eq!(distinct.len(), groups.len());
+        for group in &groups.groups {
+            prop_assert!(group.labels.len() <= 2, "{:?}", group);
+            prop_assert!(group.parts != graph.parts() || units.len() == 1, "{:?}", group);
+            for unit in &units {
+                prop_assert!(
+                    unit.is_subset(&group.parts) || !unit.intersects(&group.parts),
+                    "{:?} cuts unit {:?}", group, unit
+                );
+            }
+        }
+        for (i, part) in shape.parts.iter().enumerate() {
+            if part.label.is_some() {
+                prop_assert!(groups.groups.iter().any(|g| g.parts.contains(i)), "part {}", part.name);
+            }
+        }
+    }
+}
+
 #[test]
 fn a_symmetry_group_with_three_labels_is_dropped() {
     let mut shape = build(&[1, 2, 3], &[(0, 1), (1, 2)], &[]);
     shape.symmetry.push(SymmetryGroup::new(shape.part_ids()));
     let groups = RelationGraph::from_shape(&shape)
         .unwrap()
-        .enumerate_groups(&GroupParams::default());
+        .enumerate_groups(&GroupParams::per_part());
     assert_eq!(groups.over_label_cap, 1);
     assert!(groups.groups.iter().all(|g| g.labels.len() <= 2));
 }
