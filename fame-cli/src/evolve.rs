@@ -47,9 +47,11 @@ pub(crate) struct EvolveArgs {
     /// Resume (or extend) the run in this directory.
     #[arg(long, value_name = "RUN", conflicts_with_all = ["population", "out"])]
     resume: Option<PathBuf>,
-    /// Labels every offspring must carry, comma-separated (`sitting,rolling`).
+    /// Labels every offspring must carry, comma-separated (`sitting,rolling`). With
+    /// `--resume`, they replace the run's labels from the next generation on (`--labels ""`
+    /// drops them); run.json records each generation's.
     #[arg(long, value_delimiter = ',', value_name = "LABELS")]
-    labels: Vec<String>,
+    labels: Option<Vec<String>>,
     /// Generations the run should have in all (default: 3 for a new run; with `--resume`,
     /// one more than it has when it is complete).
     #[arg(long, value_name = "N")]
@@ -59,28 +61,34 @@ pub(crate) struct EvolveArgs {
     /// picks from a new run's population). Later generations use `auto`.
     #[arg(long, default_value = "auto", value_name = "auto|FILE")]
     parents: String,
-    /// With `--parents auto`, how many offspring become the next parents (default 4; a
-    /// resume keeps the run's own value).
+    /// With `--parents auto`, how many offspring become the next parents (default 4; with
+    /// `--resume`, it changes from the next generation on).
     #[arg(long, value_name = "N")]
     keep: Option<usize>,
-    /// The run's seed.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+    /// The run's seed (default 0). Fixed when the run is created: a resume refuses another.
+    #[arg(long)]
+    seed: Option<u64>,
     /// Score with the simplified partial matching (whole shape and each parent's parts)
     /// instead of the reverse beam search.
     #[arg(long)]
     simplified: bool,
-    /// Rank by multi-functionality instead of plausibility.
-    #[arg(long)]
+    /// Rank by multi-functionality instead of plausibility (the same as `--ranking
+    /// multi-functionality`).
+    #[arg(long, conflicts_with = "ranking")]
     multi_functionality: bool,
+    /// How offspring are ranked (default plausibility; with `--resume`, it changes from the
+    /// next generation on).
+    #[arg(long, value_enum, value_name = "RANKING")]
+    ranking: Option<RankingArg>,
     /// Score every offspring with every category model of the knowledge base, not only
     /// the run's categories (those of the initial population), to find functionality
     /// nobody expected. Plausibility stays the best score of the offspring's own categories.
     #[arg(long)]
     all_categories: bool,
-    /// At most this many crossovers per generation.
-    #[arg(long, default_value_t = 400)]
-    max_offspring: usize,
+    /// At most this many crossovers per generation (default 400; with `--resume`, it
+    /// changes from the next generation on).
+    #[arg(long, value_name = "N")]
+    max_offspring: Option<usize>,
     /// The knowledge base (default: the one built into fame-func, trained on the shipped
     /// library).
     #[arg(long, value_name = "MODEL")]
@@ -90,7 +98,40 @@ pub(crate) struct EvolveArgs {
     no_gallery: bool,
 }
 
+/// `--ranking`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum RankingArg {
+    /// By functional plausibility.
+    Plausibility,
+    /// By the number of categories an offspring serves.
+    MultiFunctionality,
+}
+
 impl EvolveArgs {
+    /// The ranking the flags ask for, if any.
+    fn ranking(&self) -> Option<RankingName> {
+        if self.multi_functionality {
+            return Some(RankingName::MultiFunctionality);
+        }
+        self.ranking.map(|r| match r {
+            RankingArg::Plausibility => RankingName::Plausibility,
+            RankingArg::MultiFunctionality => RankingName::MultiFunctionality,
+        })
+    }
+
+    /// The labels of `--labels` (empty names, as in `--labels ""`, are dropped), if given.
+    fn user_labels(&self) -> anyhow::Result<Option<BTreeSet<Label>>> {
+        let Some(names) = &self.labels else {
+            return Ok(None);
+        };
+        names
+            .iter()
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| Label::try_new(l.trim()).map_err(|e| anyhow::anyhow!("--labels: {e}")))
+            .collect::<anyhow::Result<_>>()
+            .map(Some)
+    }
+
     /// The settings `fame demo` uses.
     pub(crate) fn for_demo(
         population: String,
@@ -103,15 +144,16 @@ impl EvolveArgs {
             population: vec![population],
             out: Some(out),
             resume: None,
-            labels: Vec::new(),
+            labels: None,
             generations: Some(generations),
             parents: "auto".to_owned(),
             keep: Some(4),
-            seed,
+            seed: Some(seed),
             simplified: false,
             multi_functionality: false,
+            ranking: None,
             all_categories: false,
-            max_offspring,
+            max_offspring: Some(max_offspring),
             model: None,
             no_gallery: false,
         }
@@ -245,6 +287,9 @@ pub(crate) struct Selection {
     pub(crate) generation: usize,
     /// The picked ranks.
     pub(crate) selected: Vec<usize>,
+    /// The labels every offspring of the next generation must carry, when the selection
+    /// sets them (the gallery's constraint chips); `None` keeps the run's.
+    pub(crate) labels: Option<BTreeSet<Label>>,
 }
 
 impl Selection {
@@ -275,10 +320,28 @@ impl Selection {
                     .with_context(|| format!("{source}: selected[{i}]: not a rank"))
             })
             .collect::<anyhow::Result<Vec<usize>>>()?;
+        let labels = match value.get("labels") {
+            None | Some(serde_json::Value::Null) => None,
+            Some(serde_json::Value::Array(names)) => Some(
+                names
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| {
+                        let name = v
+                            .as_str()
+                            .with_context(|| format!("{source}: labels[{i}]: not a string"))?;
+                        Label::try_new(name)
+                            .map_err(|e| anyhow::anyhow!("{source}: labels[{i}]: {e}"))
+                    })
+                    .collect::<anyhow::Result<BTreeSet<Label>>>()?,
+            ),
+            Some(_) => bail!("{source}: labels: not a list of labels"),
+        };
         Ok(Selection {
             run,
             generation: generation as usize,
             selected,
+            labels,
         })
     }
 
@@ -360,6 +423,7 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
             } else {
                 run.extend_to(target);
             }
+            apply_settings(args, selection.as_ref(), &mut run, dir)?;
             run
         }
         None => {
@@ -388,11 +452,13 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
                 }
                 parents = picked;
             }
-            let user_labels: BTreeSet<Label> = args
-                .labels
-                .iter()
-                .map(|l| Label::try_new(l).map_err(|e| anyhow::anyhow!("--labels: {e}")))
-                .collect::<anyhow::Result<_>>()?;
+            let user_labels: BTreeSet<Label> = match args.user_labels()? {
+                Some(labels) => labels,
+                None => selection
+                    .as_ref()
+                    .and_then(|s| s.labels.clone())
+                    .unwrap_or_default(),
+            };
             let present: BTreeSet<Label> = parents.iter().flat_map(|p| p.labels()).collect();
             if let Some(absent) = user_labels.iter().find(|l| !present.contains(*l)) {
                 return Err(anyhow::anyhow!(
@@ -402,15 +468,11 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
                 .into());
             }
             let config = RunConfig {
-                seed: args.seed,
+                seed: args.seed.unwrap_or(0),
                 generations: args.generations.unwrap_or(3),
                 user_labels,
-                ranking: if args.multi_functionality {
-                    RankingName::MultiFunctionality
-                } else {
-                    RankingName::Plausibility
-                },
-                max_offspring: args.max_offspring,
+                ranking: args.ranking().unwrap_or(RankingName::Plausibility),
+                max_offspring: args.max_offspring.unwrap_or(DEFAULT_MAX_OFFSPRING),
                 simplified: args.simplified,
                 keep: args.keep.unwrap_or(4),
                 categories: fame_evolve::population_categories(&parents),
@@ -485,11 +547,62 @@ impl StepOptions {
     }
 }
 
-/// A resume continues the run as it was created: flags that would change how its
-/// generations are made are refused when they differ from what `run.json` records.
+/// The crossover cap of a new run when `--max-offspring` is not given.
+const DEFAULT_MAX_OFFSPRING: usize = 400;
+
+/// A resume changes the settings of the next generation on that the flags (or the
+/// selection file's labels) give: labels, crossover cap, ranking, `--keep`. `--labels` wins
+/// over the selection's labels.
+fn apply_settings(
+    args: &EvolveArgs,
+    selection: Option<&Selection>,
+    run: &mut Run,
+    dir: &Path,
+) -> CliResult<()> {
+    let mut settings = run.record().config.settings();
+    let before = settings.clone();
+    if let Some(labels) = args
+        .user_labels()?
+        .or_else(|| selection.and_then(|s| s.labels.clone()))
+    {
+        settings.user_labels = labels;
+    }
+    if let Some(cap) = args.max_offspring {
+        settings.max_offspring = cap;
+    }
+    if let Some(ranking) = args.ranking() {
+        settings.ranking = ranking;
+    }
+    if let Some(keep) = args.keep {
+        settings.keep = keep;
+    }
+    if settings == before {
+        return Ok(());
+    }
+    let index = run.record().generations.len() + 1;
+    run.set_settings(settings).map_err(|e| {
+        anyhow::anyhow!(
+            "{}: generation {index}: {}",
+            dir.join("run.json").display(),
+            e
+        )
+    })?;
+    Ok(())
+}
+
+/// A resume continues the run as it was created in what holds for the whole run (seed,
+/// matching, categories): flags that differ from what `run.json` records are refused.
 fn check_resume_flags(args: &EvolveArgs, run: &Run, dir: &Path) -> CliResult<()> {
     let config = &run.record().config;
     let file = dir.join("run.json");
+    if let Some(seed) = args.seed.filter(|&s| s != config.seed) {
+        return Err(anyhow::anyhow!(
+            "--seed: {} has seed {}, not {seed}; a run keeps its seed (drop --seed)",
+            file.display(),
+            config.seed
+        )
+        .into());
+    }
     if args.simplified && !config.simplified {
         return Err(anyhow::anyhow!(
             "--simplified: {} was created with the reverse beam search; a resume continues with the run's own matching (drop --simplified)",
@@ -497,24 +610,9 @@ fn check_resume_flags(args: &EvolveArgs, run: &Run, dir: &Path) -> CliResult<()>
         )
         .into());
     }
-    if let Some(keep) = args.keep.filter(|&k| k != config.keep) {
-        return Err(anyhow::anyhow!(
-            "--keep: {} keeps {} parents per generation, not {keep}; a resume continues with the run's own value (drop --keep)",
-            file.display(),
-            config.keep
-        )
-        .into());
-    }
     if args.all_categories && !config.all_categories {
         return Err(anyhow::anyhow!(
             "--all-categories: {} scores offspring with the run's categories; a resume continues as the run began",
-            file.display()
-        )
-        .into());
-    }
-    if args.multi_functionality && config.ranking != RankingName::MultiFunctionality {
-        return Err(anyhow::anyhow!(
-            "--multi-functionality: {} ranks by plausibility; a resume continues with the run's own ranking",
             file.display()
         )
         .into());

@@ -344,6 +344,7 @@ pub(crate) fn write_gallery(
         generations.push(json!({
             "index": g,
             "counts": offspring.map(|o| json!(o.counts)),
+            "settings": offspring.and_then(|o| o.settings.clone()),
             "cards": cards,
         }));
     }

@@ -129,10 +129,24 @@ fn evolve_next(served: &Served, body: &str) -> Result<String, (StatusCode, Strin
     }
     selection.apply(&mut run, "the selection").map_err(bad)?;
     let next = run.record().generations.len() + 1;
+    if let Some(labels) = &selection.labels {
+        let mut settings = run.record().config.settings();
+        if settings.user_labels != *labels {
+            settings.user_labels = labels.clone();
+            run.set_settings(settings)
+                .map_err(|e| bad(anyhow::anyhow!("the selection: labels: {e}")))?;
+        }
+    }
     run.extend_to(next);
     eprintln!(
-        "evolving generation {next} from picks {:?}",
-        selection.selected
+        "evolving generation {next} from picks {:?}, labels {:?}",
+        selection.selected,
+        run.record()
+            .config
+            .user_labels
+            .iter()
+            .map(|l| l.as_str())
+            .collect::<Vec<_>>()
     );
     let summary =
         crate::evolve::step(&mut run, &served.kb, &served.options, true).map_err(|e| match e {

@@ -30,7 +30,11 @@ use crate::traits::{Diversity, Fitness, ParentSelector};
 /// The format tag of `run.json`.
 pub const RUN_FORMAT: &str = "fame-run/1";
 
-/// What a run is asked to do.
+/// What a run is asked to do. [`RunConfig::user_labels`], [`RunConfig::max_offspring`],
+/// [`RunConfig::ranking`] and [`RunConfig::keep`] are the settings of the *next* generation:
+/// they may change between generations ([`Run::set_settings`]), and each generation records
+/// the ones it was made with ([`GenerationRecord::settings`]). The others hold for the whole
+/// run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunConfig {
     /// The run's seed: every generation's randomness derives from it.
@@ -79,7 +83,39 @@ pub enum RankingName {
     MultiFunctionality,
 }
 
+/// The settings that may change from one generation to the next (the paper's designer adds
+/// `storage` and `rolling` at generation 3): the part of [`RunConfig`] that
+/// [`Run::set_settings`] replaces, as each [`GenerationRecord`] records it.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GenerationSettings {
+    /// The labels every offspring must carry.
+    pub user_labels: BTreeSet<Label>,
+    /// The cap on crossovers.
+    pub max_offspring: usize,
+    /// Ranking.
+    pub ranking: RankingName,
+    /// How many best-ranked offspring the automatic parent selection keeps.
+    pub keep: usize,
+}
+
 impl RunConfig {
+    /// The settings the next generation will be made with.
+    pub fn settings(&self) -> GenerationSettings {
+        GenerationSettings {
+            user_labels: self.user_labels.clone(),
+            max_offspring: self.max_offspring,
+            ranking: self.ranking,
+            keep: self.keep,
+        }
+    }
+
+    fn apply(&mut self, settings: GenerationSettings) {
+        self.user_labels = settings.user_labels;
+        self.max_offspring = settings.max_offspring;
+        self.ranking = settings.ranking;
+        self.keep = settings.keep;
+    }
+
     /// The generation settings this run uses (geometric parameters at their defaults).
     pub fn evolve_config(&self) -> EvolveConfig {
         EvolveConfig {
@@ -280,6 +316,10 @@ pub struct GenerationRecord {
     pub offspring: Vec<OffspringRecord>,
     /// Indices into `offspring` of the next generation's parents.
     pub selected: Vec<usize>,
+    /// The settings the generation was made with (`None` in files written before they were
+    /// recorded: the run's configuration then holds them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settings: Option<GenerationSettings>,
 }
 
 /// The content of `run.json`.
@@ -495,6 +535,50 @@ impl Run {
         Ok(())
     }
 
+    /// Replaces the settings of the next generation and of those after it (until they change
+    /// again), and saves `run.json`. Errors, leaving the run unchanged, when `max_offspring`
+    /// is 0, when `keep` is below 2, or when a label of `user_labels` is carried by no part
+    /// of the next generation's parents (no crossover could then give it to an offspring).
+    pub fn set_settings(&mut self, settings: GenerationSettings) -> Result<()> {
+        if settings.max_offspring == 0 {
+            return Err(EvolveError::Invalid {
+                message: "max_offspring: a generation needs at least one crossover".to_owned(),
+            });
+        }
+        if settings.keep < 2 {
+            return Err(EvolveError::Invalid {
+                message: format!(
+                    "keep: the next generation needs at least two parents, not {}",
+                    settings.keep
+                ),
+            });
+        }
+        if settings.user_labels != self.record.config.user_labels {
+            let present: BTreeSet<Label> = self
+                .next_parents()?
+                .iter()
+                .flat_map(|p| p.labels())
+                .collect();
+            if let Some(absent) = settings.user_labels.iter().find(|l| !present.contains(*l)) {
+                let index = self.record.generations.len() + 1;
+                return Err(EvolveError::Invalid {
+                    message: format!(
+                        "user_labels: no parent of generation {index} has a part labelled {:?}; they carry {:?}",
+                        absent.as_str(),
+                        present.iter().map(Label::as_str).collect::<Vec<_>>()
+                    ),
+                });
+            }
+        }
+        let previous = self.record.config.settings();
+        self.record.config.apply(settings);
+        if let Err(error) = self.save() {
+            self.record.config.apply(previous);
+            return Err(error);
+        }
+        Ok(())
+    }
+
     /// Whether every configured generation is done.
     pub fn is_complete(&self) -> bool {
         self.record.generations.len() >= self.record.config.generations
@@ -602,6 +686,7 @@ impl Run {
             },
             offspring: records,
             selected,
+            settings: Some(self.record.config.settings()),
         });
         self.save()?;
         Ok(self.record.generations.last())

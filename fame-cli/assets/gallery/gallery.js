@@ -12,6 +12,8 @@
     labels: new Set(),
     expanded: new Set(),
     picks: { generation: null, ranks: new Set() },
+    // Labels the next generation must carry: the run's, until the user changes them.
+    requires: new Set((data.config && data.config.user_labels) || []),
     open: null, // [generation, rank]
     fresh: null, // the generation "Evolve" just made
   };
@@ -60,7 +62,7 @@
     `${data.generations.length - 1} of ${cfg.generations ?? "?"} generations`,
     `${offspringCount} offspring`,
     `ranked by ${String(cfg.ranking || "plausibility").replace("-", " ")}`,
-    cfg.user_labels && cfg.user_labels.length ? `required labels: ${cfg.user_labels.join(", ")}` : null,
+    cfg.user_labels && cfg.user_labels.length ? `next generation requires: ${cfg.user_labels.join(", ")}` : null,
     `seed ${cfg.seed ?? "?"}`,
   ].filter(Boolean);
   $("run-summary").textContent = summary.join(" · ");
@@ -274,6 +276,13 @@
         ? `${gen.cards.length} ${g === 0 ? "shapes" : "offspring"}`
         : `${visible.length} of ${gen.cards.length} shown`;
       head.append(el("span", "count muted", count));
+      const req = gen.settings && gen.settings.user_labels;
+      if (req && req.length) {
+        const r = el("span", "requires chips");
+        r.title = "Every offspring of this generation was required to carry these labels";
+        r.append(el("span", "muted", "required:"), ...req.map(chip));
+        head.append(r);
+      }
       if (gen.counts) {
         const k = gen.counts;
         const f = el("span", "funnel");
@@ -342,7 +351,52 @@
       run: data.run,
       generation: state.picks.generation,
       selected: [...state.picks.ranks].sort((a, b) => a - b),
+      labels: [...state.requires].sort(),
     };
+  }
+  // The labels the picks carry (a required label must come from a parent).
+  function pickedLabels() {
+    const p = state.picks;
+    const out = new Set();
+    const gen = data.generations.find((x) => x.index === p.generation);
+    if (!gen) return out;
+    for (const c of gen.cards) if (p.ranks.has(c.rank)) for (const l of c.labels || []) out.add(l);
+    return out;
+  }
+  const constraintChips = new Map();
+  for (const label of Object.keys(data.palette)) {
+    const c = chip(label);
+    c.tabIndex = 0;
+    c.setAttribute("role", "checkbox");
+    c.dataset.label = label;
+    const toggle = () => {
+      if (c.classList.contains("off") && !state.requires.has(label)) {
+        toast(`None of the picks has a ${label} part: pick a parent that has one first`, true);
+        return;
+      }
+      state.requires.has(label) ? state.requires.delete(label) : state.requires.add(label);
+      updatePicks();
+    };
+    c.addEventListener("click", toggle);
+    c.addEventListener("keydown", (e) => (e.key === "Enter" || e.key === " ") && (e.preventDefault(), toggle()));
+    constraintChips.set(label, c);
+    $("constraints").append(c);
+  }
+  function updateConstraints() {
+    const have = pickedLabels();
+    const any = state.picks.ranks.size > 0;
+    for (const [label, c] of constraintChips) {
+      const on = state.requires.has(label);
+      const off = any && !have.has(label);
+      c.classList.toggle("on", on);
+      c.classList.toggle("off", off);
+      c.setAttribute("aria-checked", String(on));
+      c.title = off
+        ? `None of the picks has a ${label} part, so no offspring could be given one`
+        : on
+          ? `Every offspring of the next generation must have a ${label} part (click to drop)`
+          : `Require a ${label} part in every offspring of the next generation`;
+    }
   }
   function togglePick(g, rank, on) {
     const p = state.picks;
@@ -385,12 +439,27 @@
     const picked = m[2].split(",").filter(Boolean).map(Number).filter((r) => ranks.has(r));
     if (picked.length) state.picks = { generation: g, ranks: new Set(picked) };
   }
+  // The port of `fame serve` for the file:// page's link: `?port=N` in its address (or the
+  // one given before, remembered), else fame serve's default.
+  function servePort() {
+    const asked = Number(new URLSearchParams(location.search).get("port"));
+    if (Number.isInteger(asked) && asked > 0 && asked < 65536) {
+      try { localStorage.setItem("fame-serve-port", String(asked)); } catch (_) { /* no storage */ }
+      return asked;
+    }
+    try {
+      const kept = Number(localStorage.getItem("fame-serve-port"));
+      if (Number.isInteger(kept) && kept > 0 && kept < 65536) return kept;
+    } catch (_) { /* no storage */ }
+    return 8765;
+  }
   function updatePicks() {
     const n = state.picks.ranks.size;
     writePicksHash();
     const link = $("serve-link");
     link.hidden = !fromDisk || n < 2;
-    link.href = `http://127.0.0.1:8765/#${picksFragment()}`;
+    link.href = `http://127.0.0.1:${servePort()}/#${picksFragment()}`;
+    updateConstraints();
     const status = $("pick-status");
     status.classList.toggle("active", n > 0);
     status.textContent = n

@@ -178,6 +178,15 @@ impl Driver {
             .and_then(Value::as_str)
             .unwrap_or_else(|| panic!("no element {css}: {element}"))
             .to_owned();
+        // Centre it first: scrolled to the top edge, the sticky header would take the click.
+        self.call(
+            "POST",
+            "/execute/sync",
+            Some(json!({
+                "script": "arguments[0].scrollIntoView({block: 'center'});",
+                "args": [element],
+            })),
+        );
         self.call("POST", &format!("/element/{id}/click"), Some(json!({})));
     }
 
@@ -424,6 +433,82 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
         serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
     assert_eq!(record["generations"][0]["selected"], json!([0, 1]));
     assert_eq!(record["generations"].as_array().unwrap().len(), 2);
+
+    // The paper's designer at generation 3: picks from generation 2, then the constraint
+    // chips beside "Evolve" require storage and rolling (those of the two the picks carry).
+    let picked = driver.js(
+        "const gen = JSON.parse(document.getElementById('fame-data').textContent).generations[2];
+         const want = ['storage', 'rolling'];
+         let best = null;
+         for (const a of gen.cards) for (const b of gen.cards) {
+           if (a.rank >= b.rank) continue;
+           const have = want.filter(l => (a.labels || []).includes(l) || (b.labels || []).includes(l));
+           if (!best || have.length > best.have.length) best = {ranks: [a.rank, b.rank], have};
+         }
+         return best;",
+    );
+    let ranks: Vec<u64> = picked["ranks"]
+        .as_array()
+        .expect("two cards of generation 2")
+        .iter()
+        .map(|r| r.as_u64().unwrap())
+        .collect();
+    // In label order, as the chips, the selection and run.json list them.
+    let mut wanted: Vec<String> = picked["have"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_str().unwrap().to_owned())
+        .collect();
+    wanted.sort();
+    assert!(
+        !wanted.is_empty(),
+        "no two offspring of generation 2 carry storage or rolling: {picked}"
+    );
+    driver.js("document.querySelectorAll('.gen-head button').forEach(b => b.textContent.startsWith('Show all') && b.click()); return true;");
+    for rank in &ranks {
+        driver.click(&format!("#card-2-{rank} .pick input"));
+    }
+    for label in &wanted {
+        driver.click(&format!("#constraints .chip[data-label='{label}']"));
+    }
+    let on = driver.js(
+        "return [...document.querySelectorAll('#constraints .chip.on')].map(c => c.dataset.label);",
+    );
+    assert_eq!(on, json!(wanted), "the chips are on");
+    driver.click("#evolve");
+    driver.wait_for(
+        "generation 3 in the page",
+        "return !!document.getElementById('generation-3') && document.querySelectorAll('#generation-3 .card').length > 0;",
+        Duration::from_secs(300),
+    );
+    let record: Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    let third = &record["generations"][2];
+    assert_eq!(third["settings"]["user_labels"], json!(wanted));
+    assert_eq!(
+        record["generations"][1]["selected"],
+        json!(ranks),
+        "the picks are the parents"
+    );
+    let made = third["offspring"].as_array().unwrap();
+    assert!(!made.is_empty());
+    for o in made {
+        let shape = fame_geom::io::read_glb(&run.join(o["file"].as_str().unwrap())).unwrap();
+        let labels = shape.labels();
+        for label in &wanted {
+            assert!(
+                labels.iter().any(|l| l == label.as_str()),
+                "{} lacks {label}",
+                o["name"]
+            );
+        }
+    }
+    // The page shows what generation 3 required.
+    let shown = driver.js(
+        "return [...document.querySelectorAll('#generation-3 .gen-head .requires .chip')].map(c => c.textContent);",
+    );
+    assert_eq!(shown, json!(wanted));
     driver.js("window.scrollTo(0, 0); return true;");
     let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("browser");
     std::fs::create_dir_all(&shots).unwrap();

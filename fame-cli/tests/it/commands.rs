@@ -1,6 +1,7 @@
 //! `fame score`, `fame export`, `fame serve` and `fame evolve --parents FILE` on the shipped
 //! data: outputs, exit codes, one-line errors and no partial output.
 
+use std::collections::BTreeSet;
 use std::path::Path;
 
 use serde_json::{Value, json};
@@ -564,34 +565,123 @@ fn import_predicts_labels_of_unlabelled_parts() {
     assert!(!dir.path().join("x").exists());
 }
 
-/// A resume continues with the settings `run.json` records: a contradicting `--keep` is
-/// refused and leaves the run untouched.
+/// What holds for the whole run is refused when a resume contradicts it (`--seed`); a label
+/// no next parent carries is refused too, naming it. Both leave the run untouched.
 #[test]
 fn resume_refuses_flags_that_contradict_the_run() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
     crate::gallery::small_run(&run, 1, 12);
     let before = std::fs::read(run.join("run.json")).unwrap();
+    let run_arg = run.to_str().unwrap();
+    // One line (assert_user_error checks it).
     assert_user_error(
-        crate::fame(&[
-            "evolve",
-            "--resume",
-            run.to_str().unwrap(),
-            "--keep",
-            "5",
-            "--no-gallery",
-        ]),
-        "--keep",
+        crate::fame(&["evolve", "--resume", run_arg, "--seed", "6", "--no-gallery"]),
+        "--seed",
     );
     assert_user_error(
         crate::fame(&[
             "evolve",
             "--resume",
-            run.to_str().unwrap(),
-            "--multi-functionality",
+            run_arg,
+            "--labels",
+            "hanging",
+            "--simplified",
             "--no-gallery",
         ]),
-        "--multi-functionality",
+        "\"hanging\"",
     );
     assert_eq!(std::fs::read(run.join("run.json")).unwrap(), before);
+}
+
+/// The paper's designer adds constraints mid-run: `--labels`, `--keep`, `--max-offspring`
+/// and `--ranking` on a resume apply from the next generation on, and run.json records each
+/// generation's settings.
+#[test]
+fn resume_changes_the_settings_of_the_next_generation() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    crate::gallery::small_run(&run, 2, 12);
+    let run_arg = run.to_str().unwrap();
+    // A label that the next parents carry and some offspring of generation 2 lack.
+    let record: Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    let g2 = &record["generations"][1];
+    let labels_of = |o: &Value| -> BTreeSet<String> {
+        fame_geom::io::read_glb(&run.join(o["file"].as_str().unwrap()))
+            .unwrap()
+            .labels()
+            .iter()
+            .map(|l| l.to_string())
+            .collect()
+    };
+    let offspring = g2["offspring"].as_array().unwrap();
+    let parents: BTreeSet<String> = g2["selected"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|i| labels_of(&offspring[i.as_u64().unwrap() as usize]))
+        .collect();
+    let label = parents
+        .iter()
+        .find(|l| offspring.iter().any(|o| !labels_of(o).contains(*l)))
+        .expect("a label to add")
+        .clone();
+    let (code, stdout, stderr) = crate::fame(&[
+        "evolve",
+        "--resume",
+        run_arg,
+        "--labels",
+        &label,
+        "--keep",
+        "2",
+        "--max-offspring",
+        "10",
+        "--ranking",
+        "multi-functionality",
+        "--simplified",
+        "--no-gallery",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let summary: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(summary["generations"][0]["index"], 3, "{summary}");
+    let record: Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    for g in 0..2 {
+        let s = &record["generations"][g]["settings"];
+        assert_eq!(s["user_labels"], json!([]), "{s}");
+        assert_eq!(s["keep"], 3, "{s}");
+        assert_eq!(s["ranking"], "plausibility", "{s}");
+    }
+    let third = &record["generations"][2];
+    assert_eq!(
+        third["settings"],
+        json!({"user_labels": [label], "max_offspring": 10, "ranking": "multi-functionality", "keep": 2})
+    );
+    assert_eq!(third["selected"].as_array().unwrap().len(), 2);
+    assert!(third["counts"]["generated"].as_u64().unwrap() <= 10);
+    let made = third["offspring"].as_array().unwrap();
+    assert!(!made.is_empty());
+    for o in made {
+        assert!(labels_of(o).contains(&label), "{o} lacks {label}");
+    }
+    assert_eq!(record["config"]["user_labels"], json!([label]));
+    // `--labels ""` drops the constraint for the generation after.
+    let (code, _, stderr) = crate::fame(&[
+        "evolve",
+        "--resume",
+        run_arg,
+        "--labels",
+        "",
+        "--simplified",
+        "--no-gallery",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let record: Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    assert_eq!(
+        record["generations"][3]["settings"]["user_labels"],
+        json!([])
+    );
 }

@@ -128,7 +128,7 @@ fn the_gallery_references_every_shape_and_every_reference_exists() {
             .all(|(at, _)| page[at..].starts_with("http://127.0.0.1:")),
         "a link off the machine"
     );
-    assert!(page.contains("http://127.0.0.1:8765/#"));
+    assert!(page.contains("http://127.0.0.1:${servePort()}/#"));
     // The selection format and the server endpoint are wired in.
     assert!(page.contains("fame-selection/1") && page.contains("/api/evolve"));
 

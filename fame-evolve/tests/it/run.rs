@@ -5,7 +5,7 @@ use std::path::Path;
 
 use fame_evolve::run::{RankingName, Run, RunConfig};
 use fame_evolve::{BoxDiversity, TopK};
-use fame_geom::{Shape, testutil};
+use fame_geom::{Label, Shape, testutil};
 
 use crate::Margin;
 
@@ -186,5 +186,109 @@ fn picked_parents_replace_the_selection_and_become_the_next_parents() {
     assert_eq!(
         names,
         vec![offspring[2].name.clone(), offspring[0].name.clone()]
+    );
+}
+
+#[test]
+fn settings_change_from_the_next_generation_on_and_each_generation_records_its_own() {
+    let dir = tempfile::tempdir().unwrap();
+    let diversity = BoxDiversity { fraction: 0.5 };
+    let mut run = Run::create(dir.path(), &parents(), config()).unwrap();
+    for _ in 0..2 {
+        run.step(&Margin, &diversity, &mut TopK(3)).unwrap();
+    }
+    // The designer's move at generation 3: a label the next parents carry, but not every
+    // offspring of generation 2 has.
+    let present: BTreeSet<Label> = run
+        .next_parents()
+        .unwrap()
+        .iter()
+        .flat_map(|p| p.labels())
+        .collect();
+    let generation2 = &run.record().generations[1];
+    let lacking = |label: &Label| {
+        generation2.offspring.iter().any(|o| {
+            !fame_geom::io::read_glb(&dir.path().join(&o.file))
+                .unwrap()
+                .labels()
+                .contains(label)
+        })
+    };
+    let label = present
+        .iter()
+        .find(|l| lacking(l))
+        .cloned()
+        .expect("a label some offspring of generation 2 lack");
+
+    // Refused, leaving run.json as it was: a label no parent has, keep below 2, no crossovers.
+    let before = std::fs::read(dir.path().join("run.json")).unwrap();
+    let mut absent = run.record().config.settings();
+    absent.user_labels = BTreeSet::from([Label::HANGING]);
+    let err = run.set_settings(absent).unwrap_err().to_string();
+    assert!(
+        err.contains("user_labels") && err.contains("hanging") && err.contains("generation 3"),
+        "{err}"
+    );
+    let mut bad = run.record().config.settings();
+    bad.keep = 1;
+    assert!(
+        run.set_settings(bad)
+            .unwrap_err()
+            .to_string()
+            .contains("keep")
+    );
+    let mut bad = run.record().config.settings();
+    bad.max_offspring = 0;
+    assert!(
+        run.set_settings(bad)
+            .unwrap_err()
+            .to_string()
+            .contains("max_offspring")
+    );
+    assert_eq!(std::fs::read(dir.path().join("run.json")).unwrap(), before);
+
+    let mut settings = run.record().config.settings();
+    settings.user_labels = BTreeSet::from([label.clone()]);
+    settings.max_offspring = 40;
+    run.set_settings(settings.clone()).unwrap();
+    // Saved at once, so a served run or a later resume sees it.
+    assert_eq!(
+        Run::open(dir.path()).unwrap().record().config.settings(),
+        settings
+    );
+    run.step(&Margin, &diversity, &mut TopK(3)).unwrap();
+
+    let record = Run::open(dir.path()).unwrap().record().clone();
+    for generation in &record.generations[..2] {
+        let s = generation.settings.as_ref().expect("recorded settings");
+        assert!(s.user_labels.is_empty());
+        assert_eq!(s.max_offspring, 60);
+    }
+    let third = &record.generations[2];
+    assert_eq!(third.settings.as_ref(), Some(&settings));
+    assert!(third.counts.crossovers.generated <= 40);
+    assert!(!third.offspring.is_empty());
+    for offspring in &third.offspring {
+        let shape = fame_geom::io::read_glb(&dir.path().join(&offspring.file)).unwrap();
+        assert!(
+            shape.labels().contains(&label),
+            "{} lacks {label:?}",
+            offspring.name
+        );
+    }
+
+    // A run.json written before settings were recorded still opens.
+    let mut value: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("run.json")).unwrap()).unwrap();
+    for generation in value["generations"].as_array_mut().unwrap() {
+        generation.as_object_mut().unwrap().remove("settings");
+    }
+    std::fs::write(dir.path().join("run.json"), value.to_string()).unwrap();
+    let old = Run::open(dir.path()).unwrap();
+    assert!(
+        old.record()
+            .generations
+            .iter()
+            .all(|g| g.settings.is_none())
     );
 }
