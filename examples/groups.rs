@@ -3,7 +3,12 @@
 //! For each population in `data/populations/`, enumerates every shape's part groups (the
 //! paper's "Part groups": base groups, symmetric sets, breadth-first expansions, single
 //! symmetric parts, the null group) and prints the pool size. The paper reports a pool of 17
-//! part groups, null groups included, for its four-shape example.
+//! part groups, null groups included, for its four-shape example (our `mixed4`).
+//!
+//! Groups are made of units (`GroupParams::default()`: contact-connected parts of one label
+//! with their symmetric copies, small attachments joined to their host). The pool of the
+//! earlier per-part enumeration (`GroupParams::per_part()`) is printed beside it, from the
+//! same run.
 //!
 //! Run with `cargo run -p fame-examples --example groups`.
 
@@ -26,7 +31,7 @@ fn main() -> anyhow::Result<()> {
             .iter()
             .filter_map(|s| s.as_str())
             .collect();
-        let (mut pool, mut truncated) = (0, 0);
+        let (mut pool, mut per_part, mut truncated) = (0, 0, 0);
         let mut lines = Vec::new();
         for name in &names {
             let file = std::fs::read_dir(data.join("library"))?
@@ -47,11 +52,14 @@ fn main() -> anyhow::Result<()> {
                 count(GroupKind::Expanded),
                 count(GroupKind::Null),
             ));
+            let old = fame_graph::enumerate_groups(&shape, &GroupParams::per_part())?.len();
+            lines.push(format!("  {:<34} {old:>4} groups per part", ""));
             pool += groups.len();
+            per_part += old;
             truncated += usize::from(groups.truncated);
         }
         println!(
-            "{}: {} shapes, a pool of {pool} part groups{}",
+            "{}: {} shapes, a pool of {pool} part groups ({per_part} per part){}",
             path.file_stem().and_then(|s| s.to_str()).unwrap_or("?"),
             names.len(),
             if truncated > 0 {

@@ -15,7 +15,8 @@ pub enum Matcher {
     /// The reverse beam search over part subsets (the default).
     #[default]
     BeamSearch,
-    /// The simplified matching: the whole shape and the parts from each parent.
+    /// The simplified matching: the whole shape and the parts from each of the two parents
+    /// (connected pieces only; [`fame_func::ModelSet::simplified_match_parents`]).
     Simplified,
 }
 
@@ -77,7 +78,11 @@ impl<'a> FunctionalFitness<'a> {
     pub fn partial_match(&self, offspring: &Offspring) -> fame_func::Result<PartialMatch> {
         match self.matcher {
             Matcher::BeamSearch => self.models.partial_match(&offspring.shape, &self.params),
-            Matcher::Simplified => self.models.simplified_match(&offspring.shape, &self.params),
+            Matcher::Simplified => self.models.simplified_match_parents(
+                &offspring.shape,
+                &offspring.lineage.incoming_ids,
+                &self.params,
+            ),
         }
     }
 }

@@ -22,7 +22,7 @@
 //! is obstructed ([`crate::obstruction`]) stays in the beam (removing the obstacle may free
 //! it) but cannot be a result.
 
-use std::collections::{BTreeMap, HashMap, HashSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 
 use fame_geom::math::Vector2;
 use fame_geom::{Category, PartId, PartSupportCache, Shape, StabilityParams};
@@ -478,10 +478,50 @@ impl ModelSet<'_> {
         ))
     }
 
-    /// Simplified partial matching: scores the whole shape and, for each distinct
-    /// `Part::origin`, the group of parts that came from it; per category, the best of these
-    /// whose functional space is free (the same rule as [`Self::partial_match`]).
+    /// Simplified partial matching as the paper describes it (section "Trade-off between
+    /// user and machine time"): scores the whole shape and the parts from each of its two
+    /// parents, connected subsets only, and per category keeps the best of these whose
+    /// functional space is free (the same rule as [`Self::partial_match`]). `from_donor` are
+    /// the ids of the parts that came in from the donor (`Lineage::incoming_ids` in
+    /// fame-evolve); every other part is the receiving parent's. A parent's parts that fall
+    /// apart into several connected pieces are scored piece by piece. Ids the shape lacks are
+    /// ignored.
+    pub fn simplified_match_parents(
+        &self,
+        shape: &Shape,
+        from_donor: &[PartId],
+        params: &PartialParams,
+    ) -> Result<PartialMatch> {
+        let donor: BTreeSet<PartId> = from_donor.iter().copied().collect();
+        let (incoming, kept): (Vec<usize>, Vec<usize>) =
+            (0..shape.parts.len()).partition(|&i| donor.contains(&shape.parts[i].id));
+        self.match_subsets(shape, vec![kept, incoming], params)
+    }
+
+    /// Simplified partial matching for a shape without a recorded crossover: the whole shape
+    /// and, for each distinct `Part::origin` (the library shape a part came from), the parts
+    /// from it, connected subsets only (an ancestor's parts that fall apart are scored piece
+    /// by piece); per category the best of these whose functional space is free. From the
+    /// second generation on an offspring has three or four ancestors, so this scores more
+    /// subsets than [`Self::simplified_match_parents`], which the evolution uses.
     pub fn simplified_match(&self, shape: &Shape, params: &PartialParams) -> Result<PartialMatch> {
+        let mut groups: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
+        for (i, p) in shape.parts.iter().enumerate() {
+            if let Some(o) = &p.origin {
+                groups.entry(o.as_str()).or_default().push(i);
+            }
+        }
+        self.match_subsets(shape, groups.into_values().collect(), params)
+    }
+
+    /// Scores the whole shape and the connected pieces of each of `groups` (part indices),
+    /// without repeats, and matches as [`Self::simplified_match`].
+    fn match_subsets(
+        &self,
+        shape: &Shape,
+        groups: Vec<Vec<usize>>,
+        params: &PartialParams,
+    ) -> Result<PartialMatch> {
         let graph = RelationGraph::from_shape(shape)?;
         let wholeness = wholeness(shape, &graph, params);
         let query = Query::new(shape, &params.score)?;
@@ -493,14 +533,17 @@ impl ModelSet<'_> {
             .collect::<Result<Vec<_>>>()?;
         let support = PartSupportCache::new(shape, &params.stability);
         let ids: Vec<PartId> = shape.part_ids().collect();
-        let mut groups: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
-        for (i, p) in shape.parts.iter().enumerate() {
-            if let Some(o) = &p.origin {
-                groups.entry(o.as_str()).or_default().push(i);
+        let whole: Vec<usize> = (0..shape.parts.len()).collect();
+        let mut subsets: Vec<Vec<usize>> = vec![whole.clone()];
+        for group in groups {
+            let set = PartSet::from_indices(group.iter().copied());
+            for piece in graph.components(&set) {
+                let piece: Vec<usize> = piece.iter().collect();
+                if !piece.is_empty() && !subsets.contains(&piece) {
+                    subsets.push(piece);
+                }
             }
         }
-        let mut subsets: Vec<Vec<usize>> = vec![(0..shape.parts.len()).collect()];
-        subsets.extend(groups.into_values().filter(|g| g.len() < shape.parts.len()));
         let mut scratch = Vec::new();
         let spaces = params
             .functional_space
@@ -587,9 +630,20 @@ impl KnowledgeBase {
         ModelSet::from(self).partial_match(shape, params)
     }
 
-    /// Simplified partial matching ([`ModelSet::simplified_match`] on this knowledge base's
-    /// models).
+    /// Simplified partial matching by ancestor ([`ModelSet::simplified_match`] on this
+    /// knowledge base's models).
     pub fn simplified_match(&self, shape: &Shape, params: &PartialParams) -> Result<PartialMatch> {
         ModelSet::from(self).simplified_match(shape, params)
+    }
+
+    /// Simplified partial matching by the two parents
+    /// ([`ModelSet::simplified_match_parents`] on this knowledge base's models).
+    pub fn simplified_match_parents(
+        &self,
+        shape: &Shape,
+        from_donor: &[PartId],
+        params: &PartialParams,
+    ) -> Result<PartialMatch> {
+        ModelSet::from(self).simplified_match_parents(shape, from_donor, params)
     }
 }

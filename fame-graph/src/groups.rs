@@ -322,6 +322,13 @@ impl Builder<'_> {
 impl RelationGraph {
     /// Enumerates the part groups of the shape, as the paper's "Part groups" defines them.
     ///
+    /// With [`GroupParams::units`] (the default) every group below is a union of whole
+    /// [units](Self::units): connected same-label parts with their symmetric copies, small
+    /// attachments joined to their host. Where the text says "parts", read "units"; a
+    /// symmetry group is closed to the units it touches. Without it
+    /// ([`GroupParams::per_part`]), the enumeration works on single parts. Either way the
+    /// whole shape is never a group, unless it is a single unit.
+    ///
     /// **Base groups**, in this order: for each label (in `Label` order) the connected
     /// components of its parts ([`GroupKind::Base`]); each symmetry group of the shape, and,
     /// with [`GroupParams::symmetric_unions`], the union of the symmetry groups whose parts

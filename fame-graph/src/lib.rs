@@ -3,10 +3,11 @@
 //! A shape's [`RelationGraph`] has a node per part and an edge wherever two parts share a
 //! contact point (the paper's "relation graph"). It answers connectivity questions about any
 //! subset of parts, given as a [`PartSet`] (a `Copy` bitset over part indices), without heap
-//! allocation, and enumerates the shape's candidate [`PartGroup`]s, the units that crossover
+//! allocation, and enumerates the shape's candidate [`PartGroup`]s, what crossover
 //! exchanges and inserts: base groups of adjacent same-label parts or of symmetric parts,
-//! their breadth-first expansions, single symmetric parts (structure breaking) and the null
-//! group (insertion).
+//! their breadth-first expansions, single symmetric parts (structure breaking, off by
+//! default) and the null group (insertion). By default groups are made of whole units
+//! ([`RelationGraph::units`]), so a drawer moves with its knob.
 //!
 //! # Overview
 //!

@@ -156,3 +156,64 @@ fn a_failing_model_fails_the_generation_with_its_error() {
         "{err}"
     );
 }
+
+#[test]
+fn simplified_matching_scores_the_whole_offspring_and_each_parents_connected_parts() {
+    let parents = parents();
+    let chair = LowCentre {
+        category: Category::CHAIR,
+        fail: false,
+    };
+    let table = LowCentre {
+        category: Category::TABLE,
+        fail: false,
+    };
+    let models = ModelSet::from_models([
+        &chair as &dyn FunctionalityModel,
+        &table as &dyn FunctionalityModel,
+    ]);
+    let mut fitness = FunctionalFitness::for_population(models.clone(), &parents);
+    fitness.matcher = fame_evolve::Matcher::Simplified;
+    let generation = evolve_generation(
+        &parents,
+        &EvolveConfig::default(),
+        &fitness,
+        &BoxDiversity { fraction: 1.0 },
+        3,
+    )
+    .expect("a generation");
+    assert!(!generation.offspring.is_empty(), "{:?}", generation.counts);
+    for ranked in &generation.offspring {
+        let shape = &ranked.offspring.shape;
+        let incoming = &ranked.offspring.lineage.incoming_ids;
+        let m = models
+            .simplified_match_parents(shape, incoming, &fitness.params)
+            .expect("matched");
+        assert_eq!(ranked.scores.plausibility, m.plausibility as f32);
+        // At most the whole shape plus the connected pieces of the two parents' parts.
+        let graph = fame_graph::RelationGraph::from_shape(shape).unwrap();
+        let donor = PartSet::from_indices(
+            (0..shape.parts.len()).filter(|&i| incoming.contains(&shape.parts[i].id)),
+        );
+        let kept = graph.parts() - donor;
+        let pieces = 1 + graph.components(&kept).count() + graph.components(&donor).count();
+        assert!(
+            m.subsets_scored <= pieces,
+            "{} > {pieces}",
+            m.subsets_scored
+        );
+        for c in &m.categories {
+            let best = PartSet::from_indices(c.best.parts.iter().copied());
+            assert!(
+                graph.is_connected(&best) || best == graph.parts(),
+                "{:?}",
+                c.best
+            );
+            assert!(
+                best == graph.parts() || best.is_subset(&donor) || best.is_subset(&kept),
+                "{:?} mixes the parents",
+                c.best.parts
+            );
+        }
+    }
+}

@@ -126,8 +126,41 @@ fn beam_search_never_reports_less_than_the_whole_shape() {
     }
 }
 
+/// The subsets the simplified matching should score: the whole shape, then the connected
+/// pieces of each group, without repeats.
+fn connected_pieces(shape: &fame_geom::Shape, groups: &[Vec<usize>]) -> Vec<Vec<usize>> {
+    let graph = RelationGraph::from_shape(shape).expect("graph");
+    let mut out: Vec<Vec<usize>> = vec![(0..shape.parts.len()).collect()];
+    for group in groups {
+        for piece in graph.components(&PartSet::from_indices(group.iter().copied())) {
+            let piece: Vec<usize> = piece.iter().collect();
+            if !out.contains(&piece) {
+                out.push(piece);
+            }
+        }
+    }
+    out
+}
+
+/// Each category's best is the best raw score among `candidates`, and one of them.
+fn best_among(
+    kb: &fame_func::KnowledgeBase,
+    shape: &fame_geom::Shape,
+    m: &fame_func::PartialMatch,
+    candidates: &[Vec<usize>],
+) {
+    assert_eq!(m.subsets_scored, candidates.len());
+    let scorer = SubsetScorer::new(kb, shape).expect("scorer");
+    let raws: Vec<Vec<f64>> = candidates.iter().map(|c| scorer.raw_scores(c)).collect();
+    for (k, c) in m.categories.iter().enumerate() {
+        let best = raws.iter().map(|r| r[k]).fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(c.best.raw, best, "{}", c.category);
+        assert!(candidates.contains(&c.best.parts));
+    }
+}
+
 #[test]
-fn simplified_match_scores_whole_shape_and_origin_groups() {
+fn simplified_match_scores_whole_shape_and_connected_origin_groups() {
     let Some((kb, _)) = trained() else { return };
     let Some(lib) = library() else { return };
     // A two-origin "offspring": a chair whose first three parts claim another parent.
@@ -142,14 +175,43 @@ fn simplified_match_scores_whole_shape_and_origin_groups() {
     let m = kb
         .simplified_match(&shape, &crate::library::params())
         .expect("simplified");
-    assert_eq!(m.subsets_scored, 3);
-    let scorer = SubsetScorer::new(kb, &shape).expect("scorer");
     let n = shape.parts.len();
-    let candidates: Vec<Vec<usize>> = vec![(0..n).collect(), (0..3).collect(), (3..n).collect()];
-    let raws: Vec<Vec<f64>> = candidates.iter().map(|c| scorer.raw_scores(c)).collect();
-    for (k, c) in m.categories.iter().enumerate() {
-        let best = raws.iter().map(|r| r[k]).fold(f64::NEG_INFINITY, f64::max);
-        assert_eq!(c.best.raw, best, "{}", c.category);
-        assert!(candidates.contains(&c.best.parts));
+    let candidates = connected_pieces(&shape, &[(0..3).collect(), (3..n).collect()]);
+    assert!(candidates.len() >= 3);
+    best_among(kb, &shape, &m, &candidates);
+}
+
+#[test]
+fn simplified_match_by_parents_scores_whole_shape_and_each_parents_connected_parts() {
+    let Some((kb, _)) = trained() else { return };
+    let Some(lib) = library() else { return };
+    // Ancestors say three (or more) origins; the crossover says which parts came in. The
+    // parents' split wins, and each parent's parts are scored as connected pieces.
+    let mut shape = lib
+        .iter()
+        .find(|s| s.name.starts_with("chair") && s.parts.len() >= 6)
+        .expect("chair")
+        .clone();
+    let n = shape.parts.len();
+    for (i, p) in shape.parts.iter_mut().enumerate() {
+        p.origin = Some(format!("ancestor_{}", i % 3));
     }
+    let incoming: Vec<fame_geom::PartId> = shape.parts[n - 2..].iter().map(|p| p.id).collect();
+    let m = kb
+        .simplified_match_parents(&shape, &incoming, &crate::library::params())
+        .expect("simplified");
+    let candidates = connected_pieces(&shape, &[(0..n - 2).collect(), (n - 2..n).collect()]);
+    best_among(kb, &shape, &m, &candidates);
+    let graph = RelationGraph::from_shape(&shape).unwrap();
+    for c in &m.categories {
+        assert!(graph.is_connected(&PartSet::from_indices(c.best.parts.iter().copied())));
+    }
+    // No donor parts: the whole shape and the receiver's pieces (the whole again, once).
+    let alone = kb
+        .simplified_match_parents(&shape, &[], &crate::library::params())
+        .unwrap();
+    assert_eq!(
+        alone.subsets_scored,
+        connected_pieces(&shape, &[(0..n).collect()]).len()
+    );
 }
