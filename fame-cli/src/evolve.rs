@@ -2,12 +2,13 @@
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::Args;
 use fame_evolve::run::{RankingName, Run, RunConfig};
-use fame_evolve::{FunctionalFitness, LfdDiversity, Matcher, TopK};
+use fame_evolve::{Control, FunctionalFitness, LfdDiversity, Matcher, Progress, Stage, TopK};
 use fame_func::{KnowledgeBase, TrainParams};
 use fame_geom::{Label, Shape, io};
 
@@ -484,7 +485,7 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
     let options = StepOptions::of(&run);
     let mut summaries = Vec::new();
     while !run.is_complete() {
-        let summary = step(&mut run, &kb, &options, json)?;
+        let summary = step(&mut run, &kb, &options, json, &Control::new())?;
         summaries.push(summary);
     }
     let dir = run.dir().to_path_buf();
@@ -627,6 +628,7 @@ pub(crate) fn step(
     kb: &KnowledgeBase,
     options: &StepOptions,
     json: bool,
+    control: &Control,
 ) -> CliResult<GenerationSummary> {
     let mut fitness = FunctionalFitness::for_categories(kb, options.categories.clone());
     if options.all_categories {
@@ -641,7 +643,24 @@ pub(crate) fn step(
         &format!("generation {index}: crossing, filtering, scoring"),
         json,
     );
-    let outcome = run.step(&fitness, &diversity, &mut TopK(options.keep));
+    let finished = AtomicBool::new(false);
+    let outcome = std::thread::scope(|scope| {
+        if !spinner.is_hidden() {
+            // The spinner says how far the generation is.
+            scope.spawn(|| {
+                while !finished.load(Ordering::SeqCst) {
+                    spinner.set_message(format!(
+                        "generation {index}: {}",
+                        describe_progress(&control.progress())
+                    ));
+                    std::thread::sleep(std::time::Duration::from_millis(150));
+                }
+            });
+        }
+        let outcome = run.step_with(&fitness, &diversity, &mut TopK(options.keep), control);
+        finished.store(true, Ordering::SeqCst);
+        outcome
+    });
     spinner.finish_and_clear();
     let Some(generation) = outcome? else {
         return Err(CliError::Internal(anyhow::anyhow!(
@@ -698,4 +717,14 @@ pub(crate) fn step(
         }),
         selected: generation.selected.clone(),
     })
+}
+
+/// One line for a generation's progress: `crossovers 512/1030`, `scoring 40/209`.
+pub(crate) fn describe_progress(progress: &Progress) -> String {
+    match progress.stage {
+        Stage::Crossovers => format!("crossovers {}/{}", progress.done, progress.total),
+        Stage::Scoring => format!("scoring {}/{}", progress.done, progress.total),
+        Stage::Done => "writing".to_owned(),
+        _ => "planning".to_owned(),
+    }
 }

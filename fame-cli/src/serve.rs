@@ -1,6 +1,8 @@
 //! `fame serve`: the design gallery of a run over HTTP on 127.0.0.1, with `POST
 //! /api/evolve`, which records the user's picks as the next parents, evolves the next
-//! generation and rewrites the gallery (the page then reloads and shows it).
+//! generation and rewrites the gallery (the page then reloads and shows it); `GET
+//! /api/progress`, how far that generation is; and `POST /api/cancel`, which stops it and
+//! leaves the run as it was.
 //!
 //! The server binds the loopback interface only. `/api/evolve` accepts only
 //! `Content-Type: application/json` (which a page of another site cannot send without the
@@ -15,9 +17,10 @@ use axum::Router;
 use axum::extract::State;
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
-use axum::routing::post;
+use axum::routing::{get, post};
 use clap::Args;
 use fame_evolve::run::Run;
+use fame_evolve::{Control, EvolveError};
 use fame_func::KnowledgeBase;
 use tower_http::services::ServeDir;
 
@@ -51,6 +54,8 @@ struct Served {
     options: StepOptions,
     /// Held while a generation evolves: one at a time.
     busy: Mutex<()>,
+    /// The generation evolving now (its index) and its control.
+    current: Mutex<Option<(usize, Arc<Control>)>>,
     /// `http://127.0.0.1:<port>`, the only origin allowed to POST.
     origin: String,
 }
@@ -65,27 +70,92 @@ fn text(status: StatusCode, message: String) -> Response {
         .into_response()
 }
 
-/// `POST /api/evolve`: the body is a `fame-selection/1` JSON object.
-async fn evolve(State(served): State<Arc<Served>>, headers: HeaderMap, body: String) -> Response {
+/// The refusal of a POST that is not JSON or comes from another origin, if it is one.
+fn refuse(served: &Served, headers: &HeaderMap, what: &str) -> Option<Response> {
     let json_body = headers
         .get(header::CONTENT_TYPE)
         .and_then(|v| v.to_str().ok())
         .is_some_and(|v| v.starts_with("application/json"));
     if !json_body {
-        return text(
+        return Some(text(
             StatusCode::UNSUPPORTED_MEDIA_TYPE,
-            "send the selection as Content-Type: application/json".to_owned(),
-        );
+            format!("send {what} as Content-Type: application/json"),
+        ));
     }
     if let Some(origin) = headers.get(header::ORIGIN).and_then(|v| v.to_str().ok()) {
         let local =
             origin == served.origin || origin == served.origin.replace("127.0.0.1", "localhost");
         if !local {
-            return text(
+            return Some(text(
                 StatusCode::FORBIDDEN,
                 format!("requests from {origin} are not accepted"),
-            );
+            ));
         }
+    }
+    None
+}
+
+/// `GET /api/progress`: `{"evolving": false}`, or the evolving generation's index, stage
+/// (`planning`, `crossovers`, `scoring`, `done`: writing), items done and in all, and
+/// whether it was cancelled.
+async fn progress(State(served): State<Arc<Served>>) -> Response {
+    let current = served
+        .current
+        .lock()
+        .map(|c| c.clone())
+        .unwrap_or_else(|poisoned| poisoned.into_inner().clone());
+    let body = match current {
+        None => serde_json::json!({ "evolving": false }),
+        Some((generation, control)) => {
+            let p = control.progress();
+            serde_json::json!({
+                "evolving": true,
+                "generation": generation,
+                "stage": p.stage,
+                "done": p.done,
+                "total": p.total,
+                "cancelled": p.cancelled,
+            })
+        }
+    };
+    (
+        StatusCode::OK,
+        [(header::CONTENT_TYPE, "application/json")],
+        body.to_string(),
+    )
+        .into_response()
+}
+
+/// `POST /api/cancel` (a JSON body, `{}`): stops the evolving generation at its next check;
+/// its `/api/evolve` then answers `{"cancelled": true, ...}` and the run stays as it was.
+async fn cancel(State(served): State<Arc<Served>>, headers: HeaderMap) -> Response {
+    if let Some(refused) = refuse(&served, &headers, "the request") {
+        return refused;
+    }
+    let current = served
+        .current
+        .lock()
+        .map(|c| c.clone())
+        .unwrap_or_else(|poisoned| poisoned.into_inner().clone());
+    match current {
+        Some((generation, control)) => {
+            control.cancel();
+            eprintln!("cancelling generation {generation}");
+            (
+                StatusCode::OK,
+                [(header::CONTENT_TYPE, "application/json")],
+                serde_json::json!({ "cancelling": generation }).to_string(),
+            )
+                .into_response()
+        }
+        None => text(StatusCode::CONFLICT, "no generation is evolving".to_owned()),
+    }
+}
+
+/// `POST /api/evolve`: the body is a `fame-selection/1` JSON object.
+async fn evolve(State(served): State<Arc<Served>>, headers: HeaderMap, body: String) -> Response {
+    if let Some(refused) = refuse(&served, &headers, "the selection") {
+        return refused;
     }
     let worker = Arc::clone(&served);
     let outcome = tokio::task::spawn_blocking(move || evolve_next(&worker, &body)).await;
@@ -116,6 +186,14 @@ fn evolve_next(served: &Served, body: &str) -> Result<String, (StatusCode, Strin
     let bad = |e: anyhow::Error| (StatusCode::BAD_REQUEST, format!("{e:#}"));
     let selection = Selection::parse(body, "the selection").map_err(bad)?;
     let mut run = Run::open(&served.run).map_err(|e| bad(e.into()))?;
+    // What run.json held before the picks were recorded: a cancelled generation puts it back.
+    let record_file = served.run.join("run.json");
+    let before = std::fs::read(&record_file).map_err(|e| {
+        (
+            StatusCode::INTERNAL_SERVER_ERROR,
+            format!("{}: {e}", record_file.display()),
+        )
+    })?;
     if let Some(name) = &selection.run {
         let actual = std::fs::canonicalize(&served.run)
             .ok()
@@ -148,11 +226,27 @@ fn evolve_next(served: &Served, body: &str) -> Result<String, (StatusCode, Strin
             .map(|l| l.as_str())
             .collect::<Vec<_>>()
     );
-    let summary =
-        crate::evolve::step(&mut run, &served.kb, &served.options, true).map_err(|e| match e {
-            CliError::User(e) => bad(e),
-            CliError::Internal(e) => (StatusCode::INTERNAL_SERVER_ERROR, format!("{e:#}")),
-        })?;
+    let control = Arc::new(Control::new());
+    set_current(served, Some((next, Arc::clone(&control))));
+    let outcome = crate::evolve::step(&mut run, &served.kb, &served.options, true, &control);
+    set_current(served, None);
+    let cancelled = |e: &anyhow::Error| {
+        e.chain()
+            .any(|c| matches!(c.downcast_ref(), Some(EvolveError::Cancelled)))
+    };
+    let summary = match outcome {
+        Ok(summary) => summary,
+        Err(CliError::User(e) | CliError::Internal(e)) if cancelled(&e) => {
+            fame_geom::io::write_atomic(&record_file, &before)
+                .map_err(|e| (StatusCode::INTERNAL_SERVER_ERROR, format!("{e:#}")))?;
+            eprintln!("generation {next} cancelled; the run is as it was");
+            return Ok(serde_json::json!({ "cancelled": true, "index": next }).to_string());
+        }
+        Err(CliError::User(e)) => return Err(bad(e)),
+        Err(CliError::Internal(e)) => {
+            return Err((StatusCode::INTERNAL_SERVER_ERROR, format!("{e:#}")));
+        }
+    };
     crate::gallery::write_gallery(&served.run, &View::default(), false, true).map_err(|e| {
         let (CliError::User(e) | CliError::Internal(e)) = e;
         (StatusCode::INTERNAL_SERVER_ERROR, format!("{e:#}"))
@@ -162,6 +256,14 @@ fn evolve_next(served: &Served, body: &str) -> Result<String, (StatusCode, Strin
         summary.offspring
     );
     serde_json::to_string(&summary).map_err(|e| (StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))
+}
+
+/// Records the generation evolving now (`None` when none is).
+fn set_current(served: &Served, current: Option<(usize, Arc<Control>)>) {
+    match served.current.lock() {
+        Ok(mut slot) => *slot = current,
+        Err(poisoned) => *poisoned.into_inner() = current,
+    }
 }
 
 /// Runs `fame serve` (until the process is stopped).
@@ -197,10 +299,13 @@ pub(crate) fn run(args: &ServeArgs, json: bool) -> CliResult {
             kb,
             options,
             busy: Mutex::new(()),
+            current: Mutex::new(None),
             origin: origin.clone(),
         });
         let app = Router::new()
             .route("/api/evolve", post(evolve))
+            .route("/api/progress", get(progress))
+            .route("/api/cancel", post(cancel))
             .fallback_service(ServeDir::new(&args.run))
             .layer(axum::middleware::map_response(
                 |mut response: Response| async move {

@@ -24,6 +24,9 @@ pub enum EvolveError {
         #[source]
         source: crate::traits::FitnessError,
     },
+    /// The generation was stopped by [`crate::Control::cancel`]; nothing of it was kept.
+    #[error("the generation was cancelled")]
+    Cancelled,
     /// The configuration or the population is unusable.
     #[error("{message}")]
     Invalid {

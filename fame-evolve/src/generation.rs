@@ -6,6 +6,7 @@ use std::collections::BTreeSet;
 use fame_geom::{ExchangeParams, InsertParams, Label, Shape};
 use fame_graph::{Enumeration, GroupParams};
 
+use crate::control::{Control, Stage};
 use crate::crossover::{
     Candidate, CrossoverCounts, CrossoverSettings, Lineage, Offspring, Rejection, Tally,
     ValidityParams, make_valid, plan, rebuild,
@@ -243,18 +244,46 @@ pub fn evolve_compact<'a>(
     diversity: &dyn Diversity,
     seed: u64,
 ) -> Result<CompactGeneration<'a>> {
+    evolve_compact_with(parents, config, fitness, diversity, seed, &Control::new())
+}
+
+/// [`evolve_compact`], watched and stoppable through `control`: it reports the crossovers
+/// made and the offspring scored, and checks [`Control::is_cancelled`] before each crossover
+/// and each score, stopping with [`EvolveError::Cancelled`] once it is set. A generation that
+/// is not cancelled is exactly [`evolve_compact`]'s.
+pub fn evolve_compact_with<'a>(
+    parents: &'a [Shape],
+    config: &'a EvolveConfig,
+    fitness: &dyn Fitness,
+    diversity: &dyn Diversity,
+    seed: u64,
+    control: &Control,
+) -> Result<CompactGeneration<'a>> {
     let settings = settings(config, seed);
+    control.enter(Stage::Planning, 0);
     let plan = plan(parents, &settings)?;
-    let made: Vec<std::result::Result<Streamed, Rejection>> =
+    control.enter(Stage::Crossovers, plan.candidates.len());
+    let made: Vec<Option<std::result::Result<Streamed, Rejection>>> =
         map_in_order(&plan.candidates, |candidate| {
-            let offspring = make_valid(candidate, parents, &plan.groups, &settings)?;
-            let key = diversity.describe(&offspring.shape);
-            Ok(Streamed {
-                candidate: *candidate,
-                lineage: offspring.lineage,
-                key,
-            })
+            if control.is_cancelled() {
+                return None;
+            }
+            let outcome =
+                make_valid(candidate, parents, &plan.groups, &settings).map(|offspring| {
+                    let key = diversity.describe(&offspring.shape);
+                    Streamed {
+                        candidate: *candidate,
+                        lineage: offspring.lineage,
+                        key,
+                    }
+                });
+            control.tick();
+            Some(outcome)
         });
+    let Some(made) = made.into_iter().collect::<Option<Vec<_>>>() else {
+        control.enter(Stage::Done, 0);
+        return Err(EvolveError::Cancelled);
+    };
     // Duplicates depend on the offspring before them: they are removed in enumeration order.
     let mut tally = Tally::new(plan.counts);
     let mut keys = Vec::new();
@@ -275,20 +304,37 @@ pub fn evolve_compact<'a>(
         }
     }
     let mut picked = diversity.select_described(keys, seed)?;
+    if control.is_cancelled() {
+        control.enter(Stage::Done, 0);
+        return Err(EvolveError::Cancelled);
+    }
     picked.sort_unstable();
     picked.dedup();
     let chosen: Vec<&(Candidate, Lineage)> = picked.iter().filter_map(|&i| kept.get(i)).collect();
+    control.enter(Stage::Scoring, chosen.len());
     let scores = map_in_order(&chosen, |(candidate, lineage)| {
+        if control.is_cancelled() {
+            return Err(EvolveError::Cancelled);
+        }
         let offspring = rebuild(candidate, lineage, parents, &plan.groups, &settings)?;
-        fitness
+        let scores = fitness
             .score(&offspring)
             .map_err(|source| EvolveError::Fitness {
                 offspring: offspring.shape.name.clone(),
                 source,
-            })
+            });
+        control.tick();
+        scores
     })
     .into_iter()
-    .collect::<Result<Vec<Scores>>>()?;
+    .collect::<Result<Vec<Scores>>>();
+    let scores = match scores {
+        // A cancellation wins over another error that happened meanwhile.
+        Err(_) if control.is_cancelled() => Err(EvolveError::Cancelled),
+        other => other,
+    };
+    control.enter(Stage::Done, 0);
+    let scores = scores?;
     let mut ranked: Vec<(usize, Recipe)> = chosen
         .into_iter()
         .zip(scores)

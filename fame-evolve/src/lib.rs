@@ -4,7 +4,7 @@
 //! functionality models into the loop.
 //!
 //! Runs ([`run::Run`]) persist every generation as it completes and resume after an
-//! interruption. [`FunctionalFitness`] scores offspring with fame-func's knowledge base.
+//! interruption. A [`Control`] watches a running generation's progress and can cancel it. [`FunctionalFitness`] scores offspring with fame-func's knowledge base.
 //! [`replay`] re-applies an offspring's recorded lineage to its parents. The paper's
 //! scenarios are runnable examples of the `fame-examples` package (`examples/`).
 //!
@@ -39,6 +39,7 @@
 //! - `parallel` (default): offspring fan out over rayon; results are identical without it
 //!   and for any thread count.
 
+mod control;
 mod crossover;
 mod error;
 mod fitness;
@@ -46,6 +47,7 @@ mod generation;
 pub mod run;
 mod traits;
 
+pub use crate::control::{Control, Progress, Stage};
 pub use crate::crossover::{
     CrossoverCounts, Lineage, Offspring, Operation, Rejection, Step, ValidityParams,
     check_validity, replay,
@@ -54,7 +56,7 @@ pub use crate::error::{EvolveError, Result};
 pub use crate::fitness::{FunctionalFitness, Matcher, population_categories};
 pub use crate::generation::{
     CompactGeneration, EvolveConfig, Generation, Ranked, Ranking, Recipe, evolve_compact,
-    evolve_generation,
+    evolve_compact_with, evolve_generation,
 };
 pub use crate::traits::{
     BoxDiversity, Diversity, DiversityKey, Explicit, Fitness, FitnessError, LfdDiversity,

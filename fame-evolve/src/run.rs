@@ -22,9 +22,10 @@ use std::path::{Path, PathBuf};
 use fame_geom::{Label, PlacementMode, Shape, io};
 use serde::{Deserialize, Serialize};
 
+use crate::control::Control;
 use crate::crossover::{CrossoverCounts, Lineage, Operation, Step};
 use crate::error::{EvolveError, Result};
-use crate::generation::{EvolveConfig, Ranking, Recipe, evolve_compact, map_in_order};
+use crate::generation::{EvolveConfig, Ranking, Recipe, evolve_compact_with, map_in_order};
 use crate::traits::{Diversity, Fitness, ParentSelector};
 
 /// The format tag of `run.json`.
@@ -639,6 +640,19 @@ impl Run {
         diversity: &dyn Diversity,
         selector: &mut dyn ParentSelector,
     ) -> Result<Option<&GenerationRecord>> {
+        self.step_with(fitness, diversity, selector, &Control::new())
+    }
+
+    /// [`Self::step`], watched and stoppable through `control`
+    /// ([`crate::evolve_compact_with`]). A cancelled generation returns
+    /// [`EvolveError::Cancelled`] before anything of it is written: the run stays as it was.
+    pub fn step_with(
+        &mut self,
+        fitness: &dyn Fitness,
+        diversity: &dyn Diversity,
+        selector: &mut dyn ParentSelector,
+        control: &Control,
+    ) -> Result<Option<&GenerationRecord>> {
         if self.is_complete() {
             return Ok(None);
         }
@@ -654,7 +668,7 @@ impl Run {
         }
         let config = self.record.config.evolve_config();
         let seed = generation_seed(self.record.config.seed, index);
-        let generation = evolve_compact(&parents, &config, fitness, diversity, seed)?;
+        let generation = evolve_compact_with(&parents, &config, fitness, diversity, seed, control)?;
         let folder = format!("gen-{index:03}");
         std::fs::create_dir_all(self.dir.join(&folder))
             .map_err(|e| io_error(&self.dir.join(&folder), e))?;

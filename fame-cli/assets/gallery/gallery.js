@@ -496,13 +496,45 @@
     const next = data.generations.length;
     const started = Date.now();
     const busy = $("busy");
+    const bar = $("busy-progress");
+    const cancel = $("cancel");
+    cancel.disabled = false;
+    cancel.textContent = "Cancel";
+    // What the server says the generation is doing (GET /api/progress).
+    let stage = "";
     const tick = () => {
       $("busy-text").textContent =
-        `Evolving generation ${next} from ${s.selected.length} parents… ${Math.round((Date.now() - started) / 1000)} s`;
+        `Evolving generation ${next} from ${s.selected.length} parents${stage ? `: ${stage}` : "…"} ${Math.round((Date.now() - started) / 1000)} s`;
+    };
+    const poll = async () => {
+      try {
+        const p = await (await fetch("/api/progress", { cache: "no-store" })).json();
+        if (!p.evolving) return;
+        const names = { planning: "planning", crossovers: "crossovers", scoring: "scoring", done: "writing" };
+        stage = p.total ? `${names[p.stage] || p.stage} ${p.done} / ${p.total}` : (names[p.stage] || p.stage);
+        bar.hidden = !p.total;
+        bar.max = Math.max(1, p.total);
+        bar.value = p.done;
+        tick();
+      } catch (_) { /* the next poll tries again */ }
     };
     tick();
     busy.hidden = false;
-    const timer = setInterval(tick, 500);
+    const timer = setInterval(() => { tick(); poll(); }, 400);
+    const stop = () => {
+      clearInterval(timer);
+      busy.hidden = true;
+      bar.hidden = true;
+      evolve.textContent = "Evolve ▸";
+      updatePicks();
+    };
+    cancel.onclick = async () => {
+      cancel.disabled = true;
+      cancel.textContent = "Cancelling…";
+      try {
+        await fetch("/api/cancel", { method: "POST", headers: { "Content-Type": "application/json" }, body: "{}" });
+      } catch (_) { /* the evolve request still answers */ }
+    };
     try {
       const response = await fetch("/api/evolve", {
         method: "POST",
@@ -511,6 +543,11 @@
       });
       if (!response.ok) throw new Error((await response.text()) || response.statusText);
       const made = await response.json();
+      if (made.cancelled) {
+        stop();
+        toast(`Generation ${made.index} cancelled; the run is as it was`);
+        return;
+      }
       state.picks = { generation: null, ranks: new Set() };
       writePicksHash();
       try {
@@ -518,11 +555,8 @@
       } catch (_) { /* private mode: no highlight */ }
       location.reload();
     } catch (error) {
-      clearInterval(timer);
-      busy.hidden = true;
+      stop();
       toast(`Evolve failed: ${error.message}`, true);
-      evolve.textContent = "Evolve ▸";
-      updatePicks();
     }
   });
 

@@ -515,4 +515,50 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
     let shot = shots.join("gallery.png");
     driver.screenshot(&shot);
     eprintln!("screenshot: {}", shot.display());
+
+    // A long generation (no offspring cap, as a resume with --max-offspring would set)
+    // streams its progress to the page and is cancelled from it: the run stays as it was.
+    let mut record: Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    record["config"]["max_offspring"] = json!(1_000_000);
+    record["config"]["user_labels"] = json!([]);
+    std::fs::write(run.join("run.json"), record.to_string()).unwrap();
+    let before = std::fs::read(run.join("run.json")).unwrap();
+    driver.js("location.reload(); return true;");
+    driver.wait_for(
+        "generation 3's cards after the reload",
+        "return document.querySelectorAll('#generation-3 .card .pick input').length >= 2;",
+        Duration::from_secs(30),
+    );
+    driver.js("document.querySelectorAll('.gen-head button').forEach(b => b.textContent.startsWith('Show all') && b.click()); return true;");
+    let cards =
+        driver.js("return [...document.querySelectorAll('#generation-3 .card')].map(c => c.id);");
+    let cards = cards.as_array().unwrap();
+    for card in cards.iter().take(cards.len().min(4)) {
+        driver.click(&format!("#{} .pick input", card.as_str().unwrap()));
+    }
+    driver.click("#evolve");
+    driver.wait_for(
+        "crossovers counted in the page",
+        "const t = document.getElementById('busy-text').textContent;
+         const m = t.match(/crossovers (\\d+) \\/ (\\d+)/);
+         return !document.getElementById('busy').hidden && !!m && +m[1] > 0 && +m[1] < +m[2];",
+        Duration::from_secs(120),
+    );
+    driver.click("#cancel");
+    driver.wait_for(
+        "the cancellation in the page",
+        "const t = document.getElementById('toast');
+         return document.getElementById('busy').hidden && !t.hidden && t.textContent.includes('cancelled');",
+        Duration::from_secs(120),
+    );
+    assert_eq!(
+        std::fs::read(run.join("run.json")).unwrap(),
+        before,
+        "a cancelled generation leaves run.json as it was"
+    );
+    assert!(
+        !run.join("gen-004").exists(),
+        "nothing of generation 4 is written"
+    );
 }

@@ -292,3 +292,95 @@ fn settings_change_from_the_next_generation_on_and_each_generation_records_its_o
             .all(|g| g.settings.is_none())
     );
 }
+
+/// Scores as `Margin`, records the progress it sees, and cancels `control` after `cancel_after`
+/// scores (never when `None`).
+struct Watching<'c> {
+    control: &'c fame_evolve::Control,
+    seen: std::sync::Mutex<Vec<fame_evolve::Progress>>,
+    cancel_after: Option<usize>,
+}
+
+impl fame_evolve::Fitness for Watching<'_> {
+    fn score(
+        &self,
+        o: &fame_evolve::Offspring,
+    ) -> Result<fame_evolve::Scores, fame_evolve::FitnessError> {
+        let mut seen = self.seen.lock().unwrap();
+        seen.push(self.control.progress());
+        if self.cancel_after.is_some_and(|n| seen.len() >= n) {
+            self.control.cancel();
+        }
+        fame_evolve::Fitness::score(&Margin, o)
+    }
+}
+
+#[test]
+fn a_watched_generation_reports_progress_and_a_cancelled_one_leaves_the_run_as_it_was() {
+    use fame_evolve::{Control, EvolveError, Stage};
+    let diversity = BoxDiversity { fraction: 0.5 };
+
+    // Watched to the end: the same generation as unwatched, and the progress it reported.
+    let (plain, watched) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let mut run = Run::create(plain.path(), &parents(), config()).unwrap();
+    run.step(&Margin, &diversity, &mut TopK(3)).unwrap();
+    let control = Control::new();
+    let fitness = Watching {
+        control: &control,
+        seen: Default::default(),
+        cancel_after: None,
+    };
+    let mut run = Run::create(watched.path(), &parents(), config()).unwrap();
+    let record = run
+        .step_with(&fitness, &diversity, &mut TopK(3), &control)
+        .unwrap()
+        .unwrap()
+        .clone();
+    assert_eq!(snapshot(plain.path()), snapshot(watched.path()));
+    let seen = fitness.seen.into_inner().unwrap();
+    assert_eq!(seen.len(), record.counts.kept_after_diversity);
+    for p in &seen {
+        assert_eq!(p.stage, Stage::Scoring);
+        assert_eq!(p.total, record.counts.kept_after_diversity);
+        assert!(p.done < p.total && !p.cancelled, "{p:?}");
+    }
+    let end = control.progress();
+    assert_eq!(end.stage, Stage::Done);
+    assert!(record.counts.crossovers.generated > 0);
+
+    // Cancelled while scoring: the error, and not a file of the run changed.
+    let before = snapshot(watched.path());
+    let control = Control::new();
+    let fitness = Watching {
+        control: &control,
+        seen: Default::default(),
+        cancel_after: Some(2),
+    };
+    let err = run
+        .step_with(&fitness, &diversity, &mut TopK(3), &control)
+        .unwrap_err();
+    assert!(matches!(err, EvolveError::Cancelled), "{err}");
+    assert!(control.progress().cancelled);
+    assert_eq!(snapshot(watched.path()), before);
+    assert_eq!(
+        Run::open(watched.path())
+            .unwrap()
+            .record()
+            .generations
+            .len(),
+        1
+    );
+
+    // Cancelled before it starts: no crossover is made.
+    let control = Control::new();
+    control.cancel();
+    let err = run
+        .step_with(&Margin, &diversity, &mut TopK(3), &control)
+        .unwrap_err();
+    assert!(matches!(err, EvolveError::Cancelled), "{err}");
+    assert_eq!(control.progress().done, 0);
+    assert_eq!(snapshot(watched.path()), before);
+    // The run goes on as if nothing had happened.
+    run.step(&Margin, &diversity, &mut TopK(3)).unwrap();
+    assert_eq!(run.record().generations.len(), 2);
+}
