@@ -327,7 +327,14 @@ pub(crate) fn write_gallery(
                     card["operation"] = json!(o.operation);
                     card["removed"] = json!(o.removed);
                     card["incoming"] = json!(o.incoming);
+                    card["incoming_ids"] = json!(o.incoming_ids);
                     card["placement"] = json!(o.placement);
+                    card["further"] = json!(
+                        o.further
+                            .iter()
+                            .map(|s| json!({"donor": s.donor, "incoming": s.incoming}))
+                            .collect::<Vec<_>>()
+                    );
                 }
                 None => {
                     card["name"] = fact["shape_name"].clone();

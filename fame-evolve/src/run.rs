@@ -162,6 +162,11 @@ pub struct OffspringRecord {
     /// Whether the offspring breaks a symmetry group (structure breaking).
     #[serde(default)]
     pub breaks_symmetry: bool,
+    /// Ids, in the offspring's file, of the parts that came from a donor (the first
+    /// operation's and the further insertions'; [`crate::Lineage::incoming_ids`]); every other
+    /// part is the receiving parent's. Empty in runs written before they were recorded.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub incoming_ids: Vec<u32>,
 }
 
 /// A further insertion ([`crate::Step`]) as `run.json` records it.
@@ -216,6 +221,7 @@ fn offspring_record(
         operation: lineage.operation.as_str().to_owned(),
         removed: lineage.removed.clone(),
         incoming: lineage.incoming.clone(),
+        incoming_ids: lineage.incoming_ids.iter().map(|id| id.0).collect(),
         placement: placement_name(lineage.placement),
         plausibility: recipe.scores.plausibility,
         multi_functionality: recipe.scores.multi_functionality,

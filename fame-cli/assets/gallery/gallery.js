@@ -8,6 +8,8 @@
   const state = {
     sort: "rank",
     category: "",
+    // The 3D view of an offspring colours its parts by the parent they came from.
+    byParent: true,
     minScore: 0,
     labels: new Set(),
     expanded: new Set(),
@@ -165,6 +167,105 @@
     });
     return a;
   }
+  // A parent's small thumbnail (click: show its card), with its role in the crossover.
+  function parentThumb(name, role) {
+    const where = byName.get(name);
+    const p = where && card(where.g, where.rank);
+    const a = el("a", `parent-thumb ${role}`);
+    a.href = "#";
+    a.title = `${role === "donor" ? "Donor" : "Receiver"}: ${name}${where ? ` (generation ${where.g})` : ""}`;
+    if (p && p.thumb) {
+      const img = el("img");
+      img.src = p.thumb;
+      img.alt = name;
+      img.loading = "lazy";
+      img.width = 44;
+      img.height = 44;
+      a.append(img);
+    } else {
+      a.append(el("span", null, name));
+    }
+    a.addEventListener("click", (e) => {
+      e.preventDefault();
+      e.stopPropagation();
+      if (where) reveal(where.g, where.rank);
+    });
+    return a;
+  }
+  // The family tree of a shape back to the initial population: each offspring with its
+  // receiving parent and its donor, as nested lists.
+  function familyTree(name, depth) {
+    const where = byName.get(name);
+    const c = where && card(where.g, where.rank);
+    const li = el("li");
+    const head = el("div", "tree-node");
+    if (c && c.thumb) {
+      const img = el("img");
+      img.src = c.thumb;
+      img.alt = name;
+      img.loading = "lazy";
+      img.width = 40;
+      img.height = 40;
+      head.append(img);
+    }
+    const label = el("div");
+    label.append(parentLink(name));
+    if (c && c.operation) {
+      label.append(el("div", "muted", `${c.operation.replace(/-/g, " ")}; in: ${(c.incoming || []).join(", ") || "nothing"}`));
+    } else {
+      label.append(el("div", "muted", where ? "initial population" : "not in this gallery"));
+    }
+    head.append(label);
+    li.append(head);
+    if (c && c.operation && depth < 12) {
+      const ul = el("ul", "tree");
+      const r = familyTree(c.target, depth + 1);
+      r.querySelector(".tree-node").prepend(el("span", "role receiver", "receiver"));
+      const d = familyTree(c.donor, depth + 1);
+      d.querySelector(".tree-node").prepend(el("span", "role donor", "donor"));
+      ul.append(r, d);
+      for (const step of c.further || []) {
+        const f = familyTree(step.donor, depth + 1);
+        f.querySelector(".tree-node").prepend(el("span", "role donor", "further donor"));
+        ul.append(f);
+      }
+      li.append(ul);
+    }
+    return li;
+  }
+  // The GLB with every part coloured by the parent it came from: the receiver's parts
+  // slate, the incoming (donor's) parts orange. Parts are the nodes with `extras.fame.id`.
+  function parentColouredGlb(buffer, incoming) {
+    const view = new DataView(buffer);
+    if (view.getUint32(0, true) !== 0x46546c67) throw new Error("not a GLB");
+    const jsonLength = view.getUint32(12, true);
+    const gltf = JSON.parse(new TextDecoder().decode(new Uint8Array(buffer, 20, jsonLength)));
+    const rest = new Uint8Array(buffer, 20 + jsonLength);
+    gltf.materials = gltf.materials || [];
+    const base = gltf.materials.length;
+    const pbr = (rgb) => ({ baseColorFactor: [...rgb, 1], metallicFactor: 0, roughnessFactor: 0.75 });
+    gltf.materials.push({ name: "fame:receiver", pbrMetallicRoughness: pbr([0.45, 0.52, 0.62]) });
+    gltf.materials.push({ name: "fame:donor", pbrMetallicRoughness: pbr([0.93, 0.5, 0.18]) });
+    const ids = new Set(incoming);
+    for (const node of gltf.nodes || []) {
+      const fame = node.extras && node.extras.fame;
+      if (!fame || node.mesh === undefined) continue;
+      for (const p of gltf.meshes[node.mesh].primitives) p.material = ids.has(fame.id) ? base + 1 : base;
+    }
+    const text = new TextEncoder().encode(JSON.stringify(gltf));
+    const padded = Math.ceil(text.length / 4) * 4;
+    const out = new Uint8Array(20 + padded + rest.length);
+    const o = new DataView(out.buffer);
+    o.setUint32(0, 0x46546c67, true);
+    o.setUint32(4, 2, true);
+    o.setUint32(8, out.length, true);
+    o.setUint32(12, padded, true);
+    o.setUint32(16, 0x4e4f534a, true);
+    out.set(text, 20);
+    out.fill(0x20, 20 + text.length, 20 + padded);
+    out.set(rest, 20 + padded);
+    return URL.createObjectURL(new Blob([out], { type: "model/gltf-binary" }));
+  }
   function cardElement(g, c) {
     const node = el("article", "card");
     node.dataset.generation = g;
@@ -238,6 +339,12 @@
     body.append(chips);
     const lineage = el("div", "lineage");
     if (c.operation) {
+      const parents = el("div", "parents");
+      parents.append(parentThumb(c.target, "receiver"), el("span", "arrow", "←"), parentThumb(c.donor, "donor"));
+      const took = el("span", "took", (c.incoming || []).join(", ") || "nothing");
+      took.title = "The part group that came in from the donor";
+      parents.append(took);
+      lineage.append(parents);
       lineage.append(el("span", `op ${c.operation}`, c.operation.replace(/-/g, " ")), document.createTextNode(" "));
       lineage.append(parentLink(c.target), document.createTextNode(" ← "), parentLink(c.donor));
     } else {
@@ -625,9 +732,26 @@
       mv.append(el("div"));
       mv.lastChild.setAttribute("slot", "progress-bar");
       mv.src = src;
+      mv.dataset.source = src;
+      if (c.operation && (c.incoming_ids || []).length && state.byParent) showByParent(mv, c, true);
       stage.append(mv, el("div", "hint", "drag to orbit · scroll to zoom · right-drag to pan"));
     } catch (error) {
       stage.replaceChildren(el("div", "loading", `The 3D view is unavailable: ${error.message}`));
+    }
+  }
+  // Switches the open 3D view between the shape's own colours and colours by parent.
+  async function showByParent(mv, c, on) {
+    if (!on) {
+      mv.src = mv.dataset.source;
+      return;
+    }
+    try {
+      const buffer = await (await fetch(mv.dataset.source)).arrayBuffer();
+      if (!mv.isConnected) return;
+      mv.src = parentColouredGlb(buffer, c.incoming_ids || []);
+      mv.dataset.coloured = "parents";
+    } catch (error) {
+      toast(`Cannot colour by parent: ${error.message}`, true);
     }
   }
   function details(g, c) {
@@ -665,7 +789,29 @@
       const parts = el("div", "parts-list");
       parts.append(el("div", null, `Removed: ${(c.removed || []).join(", ") || "nothing"}`));
       parts.append(el("div", null, `Incoming: ${(c.incoming || []).join(", ") || "nothing"}`));
+      for (const step of c.further || []) {
+        parts.append(el("div", null, `Then from ${step.donor}: ${(step.incoming || []).join(", ") || "nothing"}`));
+      }
       d.append(parts);
+      if ((c.incoming_ids || []).length) {
+        const toggle = el("label", "by-parent");
+        const box = el("input");
+        box.type = "checkbox";
+        box.id = "by-parent";
+        box.checked = !!state.byParent;
+        box.addEventListener("change", () => {
+          state.byParent = box.checked;
+          const mv = document.querySelector("#viewer-stage model-viewer");
+          if (mv) showByParent(mv, c, box.checked);
+        });
+        toggle.append(box, document.createTextNode(" Colour the parts by parent: "),
+          el("span", "swatch receiver", "receiver"), document.createTextNode(" "), el("span", "swatch donor", "donor"));
+        d.append(toggle);
+      }
+      d.append(el("h3", null, "Family tree"));
+      const tree = el("ul", "tree root");
+      tree.append(familyTree(c.name, 0));
+      d.append(tree);
     }
     const actions = el("div", "actions");
     const picked = state.picks.generation === g && state.picks.ranks.has(c.rank);

@@ -434,6 +434,42 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
     assert_eq!(record["generations"][0]["selected"], json!([0, 1]));
     assert_eq!(record["generations"].as_array().unwrap().len(), 2);
 
+    // Lineage: every offspring card shows its two parents' thumbnails and what came in; the
+    // 3D view of a generation-2 offspring colours its parts by parent and shows its family
+    // tree back to the initial population.
+    let lineage = driver.js(
+        "return [...document.querySelectorAll('#generation-2 .card')].map(c => ({
+           thumbs: c.querySelectorAll('.parents .parent-thumb img').length,
+           donor: c.querySelectorAll('.parents .parent-thumb.donor').length,
+           took: (c.querySelector('.parents .took') || {}).textContent || ''}));",
+    );
+    for card in lineage.as_array().unwrap() {
+        assert_eq!(card["thumbs"], 2, "{card}");
+        assert_eq!(card["donor"], 1, "{card}");
+        assert!(!card["took"].as_str().unwrap().is_empty(), "{card}");
+    }
+    driver.click("#card-2-0 .thumb img");
+    driver.wait_for(
+        "the 3D view coloured by parent",
+        "const mv = document.querySelector('#viewer-stage model-viewer');
+         return !!mv && mv.dataset.coloured === 'parents' && mv.src.startsWith('blob:') && mv.loaded === true;",
+        Duration::from_secs(60),
+    );
+    let tree = driver.js(
+        "const t = document.querySelector('#viewer-details .tree.root');
+         return {nodes: t.querySelectorAll('.tree-node').length,
+                 initial: [...t.querySelectorAll('.tree-node')].filter(n => n.textContent.includes('initial population')).length,
+                 donors: t.querySelectorAll('.role.donor').length};",
+    );
+    // An offspring of generation 2, its two parents of generation 1, and theirs.
+    assert!(tree["nodes"].as_u64().unwrap() >= 7, "{tree}");
+    assert!(tree["initial"].as_u64().unwrap() >= 4, "{tree}");
+    assert!(tree["donors"].as_u64().unwrap() >= 3, "{tree}");
+    let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("browser");
+    std::fs::create_dir_all(&shots).unwrap();
+    driver.screenshot(&shots.join("lineage.png"));
+    driver.click("#viewer-close");
+
     // The paper's designer at generation 3: picks from generation 2, then the constraint
     // chips beside "Evolve" require storage and rolling (those of the two the picks carry).
     let picked = driver.js(
@@ -510,8 +546,6 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
     );
     assert_eq!(shown, json!(wanted));
     driver.js("window.scrollTo(0, 0); return true;");
-    let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("browser");
-    std::fs::create_dir_all(&shots).unwrap();
     let shot = shots.join("gallery.png");
     driver.screenshot(&shot);
     eprintln!("screenshot: {}", shot.display());
