@@ -272,7 +272,7 @@ pub fn print_generation(
         labels.join(", ")
     );
     println!(
-        "  offspring generated {} (of {} crossovers{}); removed: {} placement failed, {} missing a label, {} duplicate, {} intersecting, {} detached, {} unstable",
+        "  offspring generated {} (of {} crossovers{}); removed: {} placement failed, {} missing a label, {} duplicate, {} intersecting, {} detached, {} loose, {} unstable",
         c.generated,
         c.candidates,
         if c.capped { ", capped" } else { "" },
@@ -281,6 +281,7 @@ pub fn print_generation(
         c.duplicate,
         c.intersecting,
         c.disconnected,
+        c.loose,
         c.unstable
     );
     let shown_breaking = generation

@@ -670,13 +670,14 @@ pub(crate) fn step(
     let c = &generation.counts.crossovers;
     if !json {
         println!(
-            "generation {}: {} crossovers{}, {} made; removed: {} intersecting, {} detached, {} unstable, {} missing a label, {} duplicates, {} failed; {} valid, {} kept after diversity",
+            "generation {}: {} crossovers{}, {} made; removed: {} intersecting, {} detached, {} loose, {} unstable, {} missing a label, {} duplicates, {} failed; {} valid, {} kept after diversity",
             generation.index,
             c.candidates,
             if c.capped { " (capped)" } else { "" },
             c.generated,
             c.intersecting,
             c.disconnected,
+            c.loose,
             c.unstable,
             c.missing_label,
             c.duplicate,

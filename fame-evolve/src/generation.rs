@@ -268,8 +268,8 @@ pub fn evolve_compact_with<'a>(
             if control.is_cancelled() {
                 return None;
             }
-            let outcome =
-                make_valid(candidate, parents, &plan.groups, &settings).map(|offspring| {
+            let outcome = make_valid(candidate, parents, &plan.groups, &settings, &plan.resting)
+                .map(|offspring| {
                     let key = diversity.describe(&offspring.shape);
                     Streamed {
                         candidate: *candidate,

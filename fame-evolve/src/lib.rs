@@ -49,8 +49,8 @@ mod traits;
 
 pub use crate::control::{Control, Progress, Stage};
 pub use crate::crossover::{
-    CrossoverCounts, Lineage, Offspring, Operation, Rejection, Step, ValidityParams,
-    check_validity, replay,
+    CrossoverCounts, Lineage, Offspring, Operation, Rejection, RestingLabels, Step, ValidityParams,
+    check_validity, check_validity_among, replay, tipping_ratio,
 };
 pub use crate::error::{EvolveError, Result};
 pub use crate::fitness::{FunctionalFitness, Matcher, population_categories};

@@ -395,7 +395,7 @@
         const f = el("span", "funnel");
         f.title = `candidates ${k.candidates}${k.capped ? " (capped)" : ""}, generated ${k.generated}, ` +
           `placement failed ${k.failed}, missing label ${k.missing_label}, duplicate ${k.duplicate}, ` +
-          `intersecting ${k.intersecting}, disconnected ${k.disconnected}, unstable ${k.unstable}, ` +
+          `intersecting ${k.intersecting}, disconnected ${k.disconnected}, loose ${k.loose ?? 0}, unstable ${k.unstable}, ` +
           `valid ${k.kept}, kept for diversity ${k.kept_after_diversity}`;
         f.innerHTML = "";
         f.append(

@@ -7,7 +7,7 @@ use std::collections::{BTreeSet, HashSet};
 use fame_geom::{ExchangeParams, InsertParams, Label, Shape};
 use fame_graph::{Enumeration, GroupParams, PartGroup};
 
-use super::{CrossoverCounts, Lineage, Rejection, ValidityParams};
+use super::{CrossoverCounts, Lineage, Rejection, RestingLabels, ValidityParams};
 use crate::error::{EvolveError, Result};
 
 /// One crossover to perform.
@@ -119,6 +119,8 @@ pub(crate) struct Plan {
     pub(crate) candidates: Vec<Candidate>,
     /// The counts so far: candidates, cap and generated.
     pub(crate) counts: CrossoverCounts,
+    /// What the parents' own tippy parts rest on (the loose-group filter allows these).
+    pub(crate) resting: RestingLabels,
 }
 
 /// Enumerates the crossovers of one generation and applies the cap.
@@ -153,10 +155,13 @@ pub(crate) fn plan(parents: &[Shape], settings: &CrossoverSettings<'_>) -> Resul
         all = (0..cap).map(|i| all[i * n / cap]).collect();
     }
     counts.generated = all.len();
+    let resting =
+        RestingLabels::of_shapes(parents, settings.validity, settings.groups.attachment_ratio);
     Ok(Plan {
         groups,
         candidates: all,
         counts,
+        resting,
     })
 }
 

@@ -17,7 +17,10 @@ pub(crate) use self::candidates::duplicate_key;
 pub(crate) use self::candidates::{Candidate, CrossoverSettings, Tally, plan};
 pub use self::operations::replay;
 pub(crate) use self::operations::{make_valid, rebuild};
-pub use self::validity::{CrossoverCounts, Rejection, ValidityParams, check_validity};
+pub use self::validity::{
+    CrossoverCounts, Rejection, RestingLabels, ValidityParams, check_validity,
+    check_validity_among, tipping_ratio,
+};
 
 /// How an offspring was made.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -6,7 +6,8 @@ use fame_geom::{ExchangeParams, InsertParams, Label, PartId, PlacementMode, Shap
 use fame_graph::Enumeration;
 
 use super::{
-    Candidate, CrossoverSettings, Lineage, Offspring, Operation, Rejection, Step, check_validity,
+    Candidate, CrossoverSettings, Lineage, Offspring, Operation, Rejection, RestingLabels, Step,
+    check_validity_among,
 };
 use crate::error::{EvolveError, Result};
 use crate::generation::EvolveConfig;
@@ -280,6 +281,7 @@ pub(crate) fn make_valid(
     parents: &[Shape],
     groups: &[Enumeration],
     settings: &CrossoverSettings<'_>,
+    resting: &RestingLabels,
 ) -> std::result::Result<Offspring, Rejection> {
     let offspring = perform(candidate, parents, groups, settings)?;
     if offspring.shape.parts.len() > fame_graph::PartSet::CAPACITY {
@@ -289,7 +291,7 @@ pub(crate) fn make_valid(
     if settings.user_labels.iter().any(|l| !labels.contains(l)) {
         return Err(Rejection::MissingLabel);
     }
-    match check_validity(&offspring, settings.validity) {
+    match check_validity_among(&offspring, settings.validity, resting) {
         Some(rejection) => Err(rejection),
         None => Ok(offspring),
     }

@@ -1,10 +1,10 @@
 //! The validity filters every offspring passes before scoring (no deep intersection, a
-//! connected relation graph counting only real joints, static stability), and the counts of
-//! what each removed. The mesh queries are fame-geom's ([`fame_geom::PartMeshes`]).
+//! connected relation graph counting only real joints, no incoming group balanced loose on
+//! top of the others, static stability), and the counts of what each removed. The mesh queries are fame-geom's ([`fame_geom::PartMeshes`]).
 
-use std::collections::HashSet;
+use std::collections::{BTreeSet, HashSet};
 
-use fame_geom::{PartMeshes, StabilityParams};
+use fame_geom::{Aabb, Label, PartMeshes, Shape, StabilityParams};
 
 use super::Offspring;
 
@@ -22,6 +22,13 @@ pub struct ValidityParams {
     /// A contact joins its two parts only when they come this close (fraction of the
     /// offspring's diagonal); otherwise the offspring has a detached part.
     pub attach_fraction: f32,
+    /// An incoming group that rests on top of the parts it touches (touching nothing beside
+    /// or above its own bottom) is loose when it would tip over at a smaller tilt than this:
+    /// the tangent of the tipping angle, its centre of mass's distance inside its footprint
+    /// over its height above it ([`tipping_ratio`]). 0.2 is about 11°: a board standing on
+    /// its edge (ratio about thickness over height) is loose, a box or a board lying flat is
+    /// not. `0.0` turns the filter off.
+    pub min_tipping_ratio: f32,
 }
 
 impl Default for ValidityParams {
@@ -31,6 +38,7 @@ impl Default for ValidityParams {
             overlap_share: 0.2,
             overlap_margin_fraction: 0.01,
             attach_fraction: 0.02,
+            min_tipping_ratio: 0.2,
         }
     }
 }
@@ -53,6 +61,10 @@ pub enum Rejection {
     Disconnected,
     /// It is not statically stable.
     Unstable,
+    /// An incoming group stands loose on top of the others: resting on them without being
+    /// held at its side, it would tip over at a small tilt (a board upright on its edge;
+    /// [`ValidityParams::min_tipping_ratio`]).
+    Loose,
 }
 
 /// How many offspring were generated and how many each filter removed.
@@ -76,6 +88,9 @@ pub struct CrossoverCounts {
     pub disconnected: usize,
     /// Removed for being unstable.
     pub unstable: usize,
+    /// Removed for an incoming group standing loose on top of the others.
+    #[serde(default)]
+    pub loose: usize,
     /// Kept.
     pub kept: usize,
     /// Kept offspring that break a symmetry group ([`crate::Lineage::breaks_symmetry`]).
@@ -96,13 +111,28 @@ impl CrossoverCounts {
             Rejection::Intersecting => self.intersecting += 1,
             Rejection::Disconnected => self.disconnected += 1,
             Rejection::Unstable => self.unstable += 1,
+            Rejection::Loose => self.loose += 1,
         }
     }
 }
 
 /// The validity verdict of an offspring (paper: connected, stable; plus no intersecting
-/// parts), or `None` when it is valid.
+/// parts and no loose group), or `None` when it is valid. Strict about loose groups: every
+/// tippy incoming group is loose ([`check_validity_among`] allows what the parents do).
 pub fn check_validity(offspring: &Offspring, params: &ValidityParams) -> Option<Rejection> {
+    check_validity_among(offspring, params, &RestingLabels::default())
+}
+
+/// [`check_validity`] for an offspring of parents whose own tippy resting units are
+/// `resting` ([`RestingLabels::of_shapes`]): an incoming group that would tip at a small tilt
+/// is loose unless it carries a label that rests that way on a part of the same label in a
+/// parent (a chair's back on its seat), so that only configurations no parent has are
+/// refused (a shelf's side board standing on a shelf top).
+pub fn check_validity_among(
+    offspring: &Offspring,
+    params: &ValidityParams,
+    resting: &RestingLabels,
+) -> Option<Rejection> {
     let shape = &offspring.shape;
     let incoming: Vec<usize> = offspring
         .lineage
@@ -122,10 +152,89 @@ pub fn check_validity(offspring: &Offspring, params: &ValidityParams) -> Option<
     if !attached_and_connected(&meshes, params) {
         return Some(Rejection::Disconnected);
     }
+    if params.min_tipping_ratio > 0.0 {
+        let tolerance = params.attach_fraction * shape.diagonal();
+        for group in attached_groups(&meshes, &incoming, tolerance) {
+            let loose = resting_on_top(&meshes, &group, tolerance, &params.stability).is_some_and(
+                |(ratio, touched)| {
+                    ratio < params.min_tipping_ratio && !resting.allows(shape, &group, &touched)
+                },
+            );
+            if loose {
+                return Some(Rejection::Loose);
+            }
+        }
+    }
     if !fame_geom::stability(shape, &params.stability).stable {
         return Some(Rejection::Unstable);
     }
     None
+}
+
+/// The (resting label, supporting label) pairs of the tippy units that rest on top of other
+/// parts in a set of shapes (the parents of a generation): what [`check_validity_among`]
+/// lets an incoming group do. A chair gives (`leaning`, `sitting`): its back stands on its
+/// seat, held by its joint, not by its footprint.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RestingLabels {
+    pairs: BTreeSet<(Label, Label)>,
+}
+
+impl RestingLabels {
+    /// The pairs of `shapes`' units ([`fame_graph::RelationGraph::units`], attachments
+    /// joined at `attachment_ratio`) whose [`tipping_ratio`] is below
+    /// [`ValidityParams::min_tipping_ratio`]. A shape whose relation graph cannot be built
+    /// contributes nothing.
+    pub fn of_shapes(shapes: &[Shape], params: &ValidityParams, attachment_ratio: f32) -> Self {
+        let mut pairs = BTreeSet::new();
+        for shape in shapes {
+            let Ok(graph) = fame_graph::RelationGraph::from_shape(shape) else {
+                continue;
+            };
+            let meshes = PartMeshes::new(shape);
+            let tolerance = params.attach_fraction * shape.diagonal();
+            for unit in graph.units(attachment_ratio) {
+                let group: Vec<usize> = unit.iter().collect();
+                let Some((ratio, touched)) =
+                    resting_on_top(&meshes, &group, tolerance, &params.stability)
+                else {
+                    continue;
+                };
+                if ratio < params.min_tipping_ratio {
+                    for a in labels_of(shape, &group) {
+                        for b in labels_of(shape, &touched) {
+                            pairs.insert((a.clone(), b.clone()));
+                        }
+                    }
+                }
+            }
+        }
+        RestingLabels { pairs }
+    }
+
+    /// The pairs, (resting label, supporting label), in order.
+    pub fn pairs(&self) -> impl Iterator<Item = &(Label, Label)> + '_ {
+        self.pairs.iter()
+    }
+
+    /// Whether a group (`group`, indices into `shape`) resting on `touched` does what a
+    /// parent does: one of its labels rests on one of theirs in a parent.
+    fn allows(&self, shape: &Shape, group: &[usize], touched: &[usize]) -> bool {
+        let below = labels_of(shape, touched);
+        labels_of(shape, group).iter().any(|a| {
+            below
+                .iter()
+                .any(|b| self.pairs.contains(&(a.clone(), b.clone())))
+        })
+    }
+}
+
+/// The distinct labels of the parts `parts` (indices into `shape`).
+fn labels_of(shape: &Shape, parts: &[usize]) -> BTreeSet<Label> {
+    parts
+        .iter()
+        .filter_map(|&i| shape.parts[i].label.clone())
+        .collect()
 }
 
 /// Whether the offspring's relation graph is connected when only contacts whose two parts
@@ -166,4 +275,83 @@ fn attached_and_connected(meshes: &PartMeshes<'_>, params: &ValidityParams) -> b
     }
     let root = find(&mut parent, 0);
     (1..n).all(|i| find(&mut parent, i) == root)
+}
+
+/// The connected pieces of `parts` (indices), joining two parts when they come within
+/// `tolerance` of each other; each piece sorted, pieces in order of their first part.
+fn attached_groups(meshes: &PartMeshes<'_>, parts: &[usize], tolerance: f32) -> Vec<Vec<usize>> {
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut sorted = parts.to_vec();
+    sorted.sort_unstable();
+    sorted.dedup();
+    for &p in &sorted {
+        let joined: Vec<usize> = (0..groups.len())
+            .filter(|&g| groups[g].iter().any(|&q| meshes.within(p, q, tolerance)))
+            .collect();
+        let mut group = vec![p];
+        for &g in joined.iter().rev() {
+            group.extend(groups.remove(g));
+        }
+        group.sort_unstable();
+        groups.push(group);
+    }
+    groups.sort_by_key(|g| g[0]);
+    groups
+}
+
+/// How far the group of parts `group` (indices into the shape) can tilt before it tips, when
+/// it rests on top of the other parts: the signed distance of its centre of mass's projection
+/// inside the footprint of its lowest band (fame-geom's sub-shape stability test) over the
+/// centre's height above its bottom, the tangent of the tipping angle. `None` when the group
+/// does not rest on top: it stands on the ground, touches nothing (a detached part, another
+/// filter), touches a part that rises above its bottom (held at its side, or hanging from
+/// above), or is flat (its centre lies within `tolerance` of its bottom).
+pub fn tipping_ratio(
+    meshes: &PartMeshes<'_>,
+    group: &[usize],
+    tolerance: f32,
+    stability: &StabilityParams,
+) -> Option<f32> {
+    resting_on_top(meshes, group, tolerance, stability).map(|(ratio, _)| ratio)
+}
+
+/// [`tipping_ratio`] and the parts the group rests on.
+fn resting_on_top(
+    meshes: &PartMeshes<'_>,
+    group: &[usize],
+    tolerance: f32,
+    stability: &StabilityParams,
+) -> Option<(f32, Vec<usize>)> {
+    let shape: &Shape = meshes.shape();
+    let bottom = group
+        .iter()
+        .map(|&i| meshes.aabb(i))
+        .filter(|b| !b.is_empty())
+        .fold(Aabb::EMPTY, Aabb::union);
+    if bottom.is_empty() {
+        return None;
+    }
+    let ground = shape.aabb().min.z;
+    if bottom.min.z <= ground + tolerance {
+        return None;
+    }
+    let mut touched = Vec::new();
+    for j in (0..shape.parts.len()).filter(|j| !group.contains(j)) {
+        if group.iter().any(|&i| meshes.within(i, j, tolerance)) {
+            if meshes.aabb(j).max.z > bottom.min.z + tolerance {
+                return None;
+            }
+            touched.push(j);
+        }
+    }
+    if touched.is_empty() {
+        return None;
+    }
+    let ids: Vec<fame_geom::PartId> = group.iter().map(|&i| shape.parts[i].id).collect();
+    let verdict = fame_geom::stability_of(shape, &ids, stability);
+    let height = verdict.center_of_mass.z - bottom.min.z;
+    if height <= tolerance {
+        return None;
+    }
+    Some((verdict.margin / height, touched))
 }

@@ -22,7 +22,7 @@ fn held(
     let plan = plan(parents, &settings)?;
     let made: Vec<std::result::Result<Offspring, Rejection>> =
         map_in_order(&plan.candidates, |candidate| {
-            make_valid(candidate, parents, &plan.groups, &settings)
+            make_valid(candidate, parents, &plan.groups, &settings, &plan.resting)
         });
     // The duplicate filter and the counts exactly as the held generation had them (not
     // through `Tally`, which the streamed generation uses).

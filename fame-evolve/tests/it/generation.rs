@@ -5,7 +5,8 @@ use std::path::Path;
 
 use fame_evolve::{
     BoxDiversity, CrossoverCounts, EvolveConfig, Generation, LfdDiversity, Offspring, Operation,
-    Ranking, ValidityParams, check_validity, evolve_generation,
+    Ranking, RestingLabels, ValidityParams, check_validity, check_validity_among,
+    evolve_generation,
 };
 use fame_geom::{Label, Shape, testutil};
 
@@ -32,7 +33,8 @@ fn check_counts(counts: &CrossoverCounts) {
         + counts.duplicate
         + counts.intersecting
         + counts.disconnected
-        + counts.unstable;
+        + counts.unstable
+        + counts.loose;
     assert_eq!(counts.generated, removed + counts.kept, "{counts:?}");
 }
 
@@ -74,10 +76,11 @@ fn unconstrained_generation_exchanges_every_group_pair() {
         generation.kept_after_diversity,
         generation.counts.kept.div_ceil(2)
     );
+    let resting = RestingLabels::of_shapes(&parents, &ValidityParams::default(), 0.25);
     for ranked in &generation.offspring {
         assert_eq!(ranked.offspring.lineage.operation, Operation::Exchange);
         assert_eq!(
-            check_validity(&ranked.offspring, &ValidityParams::default()),
+            check_validity_among(&ranked.offspring, &ValidityParams::default(), &resting),
             None
         );
         assert!(
@@ -303,4 +306,77 @@ fn a_part_left_floating_is_rejected_as_detached() {
         check_validity(&offspring, &ValidityParams::default()),
         Some(fame_evolve::Rejection::Disconnected)
     );
+}
+
+/// A table with a board (`support`) put on its top: standing on its edge, or lying flat.
+fn table_with_board(standing: bool) -> Offspring {
+    let mut shape = testutil::box_table();
+    let (min, max) = if standing {
+        ([0.3, 0.4, 0.7], [0.8, 0.42, 1.1])
+    } else {
+        ([0.3, 0.2, 0.7], [0.8, 0.6, 0.72])
+    };
+    shape.parts.push(testutil::box_part(
+        9,
+        "board",
+        min,
+        max,
+        Some(Label::SUPPORT),
+    ));
+    shape.contacts.push(fame_geom::Contact::new(
+        fame_geom::math::Vector::new(0.55, 0.41, 0.7),
+        fame_geom::PartId(0),
+        fame_geom::PartId(9),
+    ));
+    fame_geom::sample_surface(&mut shape, 1500, 4);
+    Offspring {
+        lineage: fame_evolve::Lineage {
+            target: "box_table".into(),
+            donor: "donor".into(),
+            operation: Operation::Insertion,
+            removed: vec![],
+            incoming: vec!["board".into()],
+            incoming_ids: vec![fame_geom::PartId(9)],
+            placement: None,
+            further: vec![],
+            breaks_symmetry: false,
+        },
+        shape,
+    }
+}
+
+#[test]
+fn a_board_standing_on_its_edge_on_top_is_loose_unless_a_parent_stands_one_so() {
+    let params = ValidityParams::default();
+    let standing = table_with_board(true);
+    // Tipping ratio: half its thickness over half its height, 0.01 / 0.2.
+    let meshes = fame_geom::PartMeshes::new(&standing.shape);
+    let tolerance = params.attach_fraction * standing.shape.diagonal();
+    let ratio = fame_evolve::tipping_ratio(&meshes, &[5], tolerance, &params.stability).unwrap();
+    assert!((ratio - 0.05).abs() < 0.02, "{ratio}");
+    assert_eq!(
+        check_validity(&standing, &params),
+        Some(fame_evolve::Rejection::Loose)
+    );
+    // Lying flat, it is a board on a table.
+    assert_eq!(check_validity(&table_with_board(false), &params), None);
+    // Parents without such a board change nothing; a parent that stands a support board on a
+    // placement top allows it.
+    let plain = RestingLabels::of_shapes(&fixtures(), &params, 0.25);
+    assert_eq!(
+        check_validity_among(&standing, &params, &plain),
+        Some(fame_evolve::Rejection::Loose)
+    );
+    let parent = RestingLabels::of_shapes(std::slice::from_ref(&standing.shape), &params, 0.25);
+    assert_eq!(
+        parent.pairs().collect::<Vec<_>>(),
+        [&(Label::SUPPORT, Label::PLACEMENT)]
+    );
+    assert_eq!(check_validity_among(&standing, &params, &parent), None);
+    // The filter off: valid.
+    let off = ValidityParams {
+        min_tipping_ratio: 0.0,
+        ..params
+    };
+    assert_eq!(check_validity(&standing, &off), None);
 }
