@@ -1,8 +1,9 @@
 //! How one generation scales: the shipped mixed set of four (`data/populations/mixed4.json`)
 //! evolved for one generation (reverse beam search scoring against the default knowledge
-//! base, LFD diversity, as `fame evolve` does) at 1 and 2 threads, for 100, 400, 1,600 and
-//! 3,000 crossovers, with each row's wall time, peak memory and the offspring kept; then the
-//! 1-vs-2-thread speed-up per crossover count.
+//! base, LFD diversity, as `fame evolve` does) at 1 and 2 threads, for 100, 250, 500 and
+//! 1,030 crossovers (every crossover mixed4 has, since part groups are made of units), with
+//! each row's wall time, peak memory and the offspring kept; then the 1-vs-2-thread speed-up
+//! per crossover count.
 //!
 //! ```text
 //! cargo run --release -p fame-evolve --example scaling -- --json target/bench/scaling.json
@@ -11,7 +12,8 @@
 //! Flags (all optional):
 //!
 //! - `--json FILE`: also write the rows as JSON (written to `FILE.tmp`, then renamed);
-//! - `--crossovers LIST`: the crossover counts, comma-separated (default `100,400,1600,3000`);
+//! - `--crossovers LIST`: the crossover counts, comma-separated (default `100,250,500,1030`;
+//!   a count above the generation's crossovers makes all of them);
 //! - `--threads LIST`: the thread counts, comma-separated (default `1,2`);
 //! - `--seed N`: the run seed (default 0, as `fame evolve`; the generation's seed is
 //!   `fame_evolve::run::generation_seed(N, 1)`).
@@ -115,7 +117,7 @@ fn list(text: &str, flag: &str) -> Result<Vec<usize>> {
 fn parse_args() -> Result<Args> {
     let mut args = Args {
         json: None,
-        crossovers: vec![100, 400, 1600, 3000],
+        crossovers: vec![100, 250, 500, 1030],
         threads: vec![1, 2],
         seed: 0,
         row: None,
@@ -135,7 +137,7 @@ fn parse_args() -> Result<Args> {
             }
             "-h" | "--help" => {
                 println!(
-                    "usage: scaling [--json FILE] [--crossovers 100,400,1600,3000] [--threads 1,2] [--seed N]"
+                    "usage: scaling [--json FILE] [--crossovers 100,250,500,1030] [--threads 1,2] [--seed N]"
                 );
                 std::process::exit(0);
             }

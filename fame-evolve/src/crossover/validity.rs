@@ -155,11 +155,14 @@ pub fn check_validity_among(
     if params.min_tipping_ratio > 0.0 {
         let tolerance = params.attach_fraction * shape.diagonal();
         for group in attached_groups(&meshes, &incoming, tolerance) {
-            let loose = resting_on_top(&meshes, &group, tolerance, &params.stability).is_some_and(
-                |(ratio, touched)| {
-                    ratio < params.min_tipping_ratio && !resting.allows(shape, &group, &touched)
-                },
-            );
+            let loose = resting_on_top(
+                &meshes,
+                &group,
+                tolerance,
+                &params.stability,
+                params.min_tipping_ratio,
+            )
+            .is_some_and(|(_, touched)| !resting.allows(shape, &group, &touched));
             if loose {
                 return Some(Rejection::Loose);
             }
@@ -195,16 +198,18 @@ impl RestingLabels {
             let tolerance = params.attach_fraction * shape.diagonal();
             for unit in graph.units(attachment_ratio) {
                 let group: Vec<usize> = unit.iter().collect();
-                let Some((ratio, touched)) =
-                    resting_on_top(&meshes, &group, tolerance, &params.stability)
-                else {
+                let Some((_, touched)) = resting_on_top(
+                    &meshes,
+                    &group,
+                    tolerance,
+                    &params.stability,
+                    params.min_tipping_ratio,
+                ) else {
                     continue;
                 };
-                if ratio < params.min_tipping_ratio {
-                    for a in labels_of(shape, &group) {
-                        for b in labels_of(shape, &touched) {
-                            pairs.insert((a.clone(), b.clone()));
-                        }
+                for a in labels_of(shape, &group) {
+                    for b in labels_of(shape, &touched) {
+                        pairs.insert((a.clone(), b.clone()));
                     }
                 }
             }
@@ -312,15 +317,18 @@ pub fn tipping_ratio(
     tolerance: f32,
     stability: &StabilityParams,
 ) -> Option<f32> {
-    resting_on_top(meshes, group, tolerance, stability).map(|(ratio, _)| ratio)
+    resting_on_top(meshes, group, tolerance, stability, f32::INFINITY).map(|(ratio, _)| ratio)
 }
 
-/// [`tipping_ratio`] and the parts the group rests on.
+/// [`tipping_ratio`] and the parts the group rests on, or `None` also when the ratio is at
+/// least `stop_at`: the footprint test needs no mesh, so it runs first, and only a tippy group
+/// pays for the mesh queries that find what it touches.
 fn resting_on_top(
     meshes: &PartMeshes<'_>,
     group: &[usize],
     tolerance: f32,
     stability: &StabilityParams,
+    stop_at: f32,
 ) -> Option<(f32, Vec<usize>)> {
     let shape: &Shape = meshes.shape();
     let bottom = group
@@ -335,8 +343,21 @@ fn resting_on_top(
     if bottom.min.z <= ground + tolerance {
         return None;
     }
+    let ids: Vec<fame_geom::PartId> = group.iter().map(|&i| shape.parts[i].id).collect();
+    let verdict = fame_geom::stability_of(shape, &ids, stability);
+    let height = verdict.center_of_mass.z - bottom.min.z;
+    if height <= tolerance {
+        return None;
+    }
+    let ratio = verdict.margin / height;
+    if ratio >= stop_at {
+        return None;
+    }
     let mut touched = Vec::new();
     for j in (0..shape.parts.len()).filter(|j| !group.contains(j)) {
+        if meshes.aabb(j).distance(&bottom) > tolerance {
+            continue;
+        }
         if group.iter().any(|&i| meshes.within(i, j, tolerance)) {
             if meshes.aabb(j).max.z > bottom.min.z + tolerance {
                 return None;
@@ -347,11 +368,5 @@ fn resting_on_top(
     if touched.is_empty() {
         return None;
     }
-    let ids: Vec<fame_geom::PartId> = group.iter().map(|&i| shape.parts[i].id).collect();
-    let verdict = fame_geom::stability_of(shape, &ids, stability);
-    let height = verdict.center_of_mass.z - bottom.min.z;
-    if height <= tolerance {
-        return None;
-    }
-    Some((verdict.margin / height, touched))
+    Some((ratio, touched))
 }
