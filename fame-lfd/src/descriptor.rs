@@ -1,10 +1,11 @@
 //! The descriptor of one model and the v1.8 distance between two.
 
+use crate::art::{ART_COEFFS, ArtScratch, art};
 use crate::camera::{CAMERA_SETS, ROTATIONS, VIEWS, align_table, camera_sets};
 use crate::error::LfdError;
 use crate::features::{
-    ART_COEFFS, ArtScratch, Extents, FD_COEFFS, FdScratch, art, circularity, eccentricity,
-    find_center, find_radius, fourier_descriptor, quantise,
+    Extents, FD_COEFFS, FdScratch, circularity, eccentricity, find_center, find_radius,
+    fourier_descriptor, quantise,
 };
 use crate::render::{IMAGE_SIZE, NormalisedMesh, PIXELS, Rasterizer};
 use fame_geom::{Mesh, Shape};

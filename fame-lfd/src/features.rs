@@ -7,54 +7,10 @@ use crate::render::{BG, FG, IMAGE_SIZE, PIXELS};
 use realfft::RealFftPlanner;
 use std::sync::OnceLock;
 
-/// Number of ART coefficients per image (12 angular × 3 radial, minus the DC term).
-pub const ART_COEFFS: usize = 35;
 /// Number of Fourier-descriptor coefficients per image.
 pub const FD_COEFFS: usize = 10;
 
-const ART_ANGULAR: usize = 12;
-const ART_RADIAL: usize = 3;
-const ART_BASIS: usize = ART_ANGULAR * ART_RADIAL;
-const LUT_RADIUS: f64 = 50.0;
-const LUT_SIZE: usize = 101;
-/// The LUT padded by one zero row and column (v1.8 may read index 101 with weight 0).
-const LUT_PAD: usize = LUT_SIZE + 1;
-/// v1.8's truncated pi (its `PI` macro), kept for identical basis values.
-#[allow(clippy::approx_constant)]
-const PI_V18: f64 = 3.141592653;
 const W: usize = IMAGE_SIZE;
-
-/// The ART basis look-up table: for each LUT cell `[ix][iy]`, the 36 real parts then the 36
-/// imaginary parts, basis index `p * 3 + r`.
-struct ArtLut {
-    cells: Vec<[f64; 2 * ART_BASIS]>,
-}
-
-fn art_lut() -> &'static ArtLut {
-    static LUT: OnceLock<ArtLut> = OnceLock::new();
-    LUT.get_or_init(|| {
-        let mut cells = vec![[0.0; 2 * ART_BASIS]; LUT_PAD * LUT_PAD];
-        let maxr = LUT_RADIUS;
-        for y in 0..LUT_SIZE {
-            for x in 0..LUT_SIZE {
-                let (fx, fy) = (x as f64 - maxr, y as f64 - maxr);
-                let radius = (fx * fx + fy * fy).sqrt();
-                if radius < maxr {
-                    let angle = fy.atan2(fx);
-                    let cell = &mut cells[x * LUT_PAD + y];
-                    for p in 0..ART_ANGULAR {
-                        for r in 0..ART_RADIAL {
-                            let temp = (radius * PI_V18 * r as f64 / maxr).cos();
-                            cell[p * 3 + r] = temp * (angle * p as f64).cos();
-                            cell[ART_BASIS + p * 3 + r] = temp * (angle * p as f64).sin();
-                        }
-                    }
-                }
-            }
-        }
-        ArtLut { cells }
-    })
-}
 
 /// Per image row (in `glReadPixels` order), the half-open column range from its first to
 /// its last foreground pixel; `(0, 0)` for a row without foreground.
@@ -77,7 +33,7 @@ pub(crate) fn row_extents(img: &[u8]) -> Extents {
 }
 
 /// The non-empty rows of `ext` as `(y, first, last + 1)`.
-fn rows(ext: &Extents) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+pub(crate) fn rows(ext: &Extents) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
     ext.iter()
         .enumerate()
         .filter(|(_, e)| e.0 < e.1)
@@ -121,164 +77,6 @@ pub(crate) fn find_radius(extents: &[Extents], centers: &[(f64, f64)]) -> f64 {
         }
     }
     radius
-}
-
-/// Scratch buffers for ART.
-pub(crate) struct ArtScratch {
-    weights: Box<[f64; LUT_PAD * LUT_PAD]>,
-    marked: Box<[bool; LUT_PAD * LUT_PAD]>,
-    touched: Vec<u32>,
-}
-
-impl Default for ArtScratch {
-    fn default() -> Self {
-        ArtScratch {
-            weights: Box::new([0.0; LUT_PAD * LUT_PAD]),
-            marked: Box::new([false; LUT_PAD * LUT_PAD]),
-            touched: Vec::new(),
-        }
-    }
-}
-
-/// C's `(int)` truncation of a LUT coordinate, capped at the last LUT index (negative
-/// values and NaN give 0, as `(t as usize).min(LUT_SIZE - 1)`).
-#[inline(always)]
-fn lut_index(t: f64) -> usize {
-    (t as i32).clamp(0, LUT_SIZE as i32 - 1) as usize
-}
-
-/// Per basis lane, the sum over the touched cells in order of weight × basis value: the
-/// widest vectors the CPU has (AVX-512 or AVX2, detected at run time through `pulp`, else
-/// SSE2), with the same result on each, since every lane's multiplications and additions
-/// are the same and in the same order (Rust never fuses them).
-fn basis_sums(touched: &[u32], weights: &[f64], lut: &ArtLut) -> [f64; 2 * ART_BASIS] {
-    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-    {
-        if let Some(simd) = pulp::x86::V4::try_new() {
-            return simd.vectorize(|| basis_sums_with::<72>(touched, weights, lut));
-        }
-        if let Some(simd) = pulp::x86::V3::try_new() {
-            return simd.vectorize(|| basis_sums_with::<36>(touched, weights, lut));
-        }
-    }
-    basis_sums_with::<24>(touched, weights, lut)
-}
-
-/// [`basis_sums`], inlined into each caller so that it is compiled for its vector width, in
-/// blocks of `BLOCK` lanes that stay in registers (each lane's order of additions is
-/// unchanged): as many as the registers hold, since each lane is a chain of dependent
-/// additions and only independent lanes hide their latency (nine 8-lane AVX-512 registers
-/// for all 72, nine 4-lane AVX2 registers for half, twelve SSE2 registers for a third).
-#[inline(always)]
-fn basis_sums_with<const BLOCK: usize>(
-    touched: &[u32],
-    weights: &[f64],
-    lut: &ArtLut,
-) -> [f64; 2 * ART_BASIS] {
-    let mut acc = [0.0f64; 2 * ART_BASIS];
-    for (b, acc) in acc.chunks_exact_mut(BLOCK).enumerate() {
-        let mut sum = [0.0f64; BLOCK];
-        for &cell in touched {
-            let w = weights[cell as usize];
-            let basis = &lut.cells[cell as usize][b * BLOCK..(b + 1) * BLOCK];
-            for (a, &v) in sum.iter_mut().zip(basis) {
-                *a += w * v;
-            }
-        }
-        acc.copy_from_slice(&sum);
-    }
-    acc
-}
-
-/// The 35 ART magnitudes in MPEG-7 order, unquantised.
-///
-/// v1.8 divides every coefficient by `m_Coeff[0][0]` in a loop that first sets that entry to
-/// 1, so only the mean over the pixels is applied; this reproduces that. The bilinear basis
-/// samples are accumulated as per-cell weights first (same sum, different rounding order).
-pub(crate) fn art(
-    img: &[u8],
-    cx: f64,
-    cy: f64,
-    radius: f64,
-    ext: &Extents,
-    scratch: &mut ArtScratch,
-) -> [f64; ART_COEFFS] {
-    let mut out = [0.0; ART_COEFFS];
-    if radius <= 0.0 {
-        return out;
-    }
-    let r_radius = LUT_RADIUS / radius;
-    let lut = art_lut();
-    let mut count = 0usize;
-    let ArtScratch {
-        weights,
-        marked,
-        touched,
-    } = scratch;
-    let (weights, marked) = (&mut **weights, &mut **marked);
-    for (y, x0, x1) in rows(ext) {
-        // The row's LUT coordinate, its truncation and fraction: the same values for every
-        // pixel of the row.
-        let ty = (y as f64 - cy) * r_radius + LUT_RADIUS;
-        let iy = lut_index(ty);
-        let dy = ty - iy as f64;
-        let row = &img[y * W + x0..y * W + x1];
-        // The cells of the last pixel's splat are marked already.
-        let mut last = usize::MAX;
-        for (x, &v) in (x0..).zip(row) {
-            if v == BG {
-                continue;
-            }
-            let tx = (x as f64 - cx) * r_radius + LUT_RADIUS;
-            let ix = lut_index(tx);
-            let dx = tx - ix as f64;
-            let base = ix * LUT_PAD + iy;
-            let cells = [base, base + LUT_PAD, base + 1, base + LUT_PAD + 1];
-            if base != last {
-                last = base;
-                for cell in cells {
-                    if !marked[cell] {
-                        marked[cell] = true;
-                        touched.push(cell as u32);
-                    }
-                }
-            }
-            let w = [
-                (1.0 - dx) * (1.0 - dy),
-                dx * (1.0 - dy),
-                (1.0 - dx) * dy,
-                dx * dy,
-            ];
-            for (cell, w) in cells.into_iter().zip(w) {
-                weights[cell] += w;
-            }
-            count += 1;
-        }
-    }
-    let acc = basis_sums(touched, weights, lut);
-    for &cell in touched.iter() {
-        weights[cell as usize] = 0.0;
-        marked[cell as usize] = false;
-    }
-    touched.clear();
-    if count == 0 {
-        return out;
-    }
-    let n = count as f64;
-    let coeff = |p: usize, r: usize| {
-        let (re, im) = (acc[p * 3 + r] / n, acc[ART_BASIS + p * 3 + r] / n);
-        (re * re + im * im).sqrt()
-    };
-    out[0] = coeff(0, 1);
-    out[1] = coeff(0, 2);
-    let mut k = 2;
-    for p in 1..ART_ANGULAR {
-        for r in 0..ART_RADIAL {
-            out[k] = coeff(p, r);
-            k += 1;
-        }
-    }
-    out
 }
 
 /// Eccentricity from second moments about the centre, clipped to 1 (0 for < 2 pixels).
@@ -827,51 +625,6 @@ pub(crate) fn quantise(c: f64, scale: f64) -> u8 {
 mod tests {
     use super::*;
 
-    /// Every vector width this CPU runs gives the ART basis sums bit for bit, in the order
-    /// of the plain per-cell loop.
-    #[test]
-    fn basis_sums_agree_across_widths() {
-        let lut = art_lut();
-        let mut weights = vec![0.0f64; LUT_PAD * LUT_PAD];
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
-        let touched: Vec<u32> = (0..3000)
-            .map(|_| (next() % (LUT_SIZE * LUT_PAD) as u64) as u32)
-            .collect();
-        for &cell in &touched {
-            weights[cell as usize] = (next() % 10_000) as f64 / 3.7;
-        }
-        let mut plain = [0.0f64; 2 * ART_BASIS];
-        for &cell in &touched {
-            let w = weights[cell as usize];
-            for (a, &v) in plain.iter_mut().zip(&lut.cells[cell as usize]) {
-                *a += w * v;
-            }
-        }
-        let bits = |v: [f64; 2 * ART_BASIS]| v.map(f64::to_bits);
-        assert_eq!(bits(basis_sums(&touched, &weights, lut)), bits(plain));
-        assert_eq!(
-            bits(basis_sums_with::<24>(&touched, &weights, lut)),
-            bits(plain)
-        );
-        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        {
-            if let Some(simd) = pulp::x86::V3::try_new() {
-                let v3 = simd.vectorize(|| basis_sums_with::<36>(&touched, &weights, lut));
-                assert_eq!(bits(v3), bits(plain));
-            }
-            if let Some(simd) = pulp::x86::V4::try_new() {
-                let v4 = simd.vectorize(|| basis_sums_with::<72>(&touched, &weights, lut));
-                assert_eq!(bits(v4), bits(plain));
-            }
-        }
-    }
-
     /// v1.8's `IsMultiPart` as written: floods the outside of the traced contour (4-connected, from the
     /// image border) and reports whether at most 95 % of the foreground lies inside it.
     fn is_multi_part_whole(mask: &mut [u8], img: &[u8], queue: &mut Vec<u32>) -> bool {
@@ -1065,7 +818,7 @@ mod tests {
         assert!(fd.iter().all(|&v| v < 0.02), "{fd:?}");
         let r = find_radius(std::slice::from_ref(&ext), &[(cx, cy)]);
         assert!((r - 40.0).abs() < 1e-9);
-        let a = art(&img, cx, cy, r, &ext, &mut ArtScratch::default());
+        let a = crate::art::art(&img, cx, cy, r, &ext, &mut crate::art::ArtScratch::default());
         // Angular coefficients of a centred disc vanish; radial ones do not.
         assert!(a[2..].iter().all(|&v| v < 0.01), "{a:?}");
         assert!(a[0] > 0.1);
@@ -1085,18 +838,6 @@ mod tests {
         let fd = fourier_descriptor(&img, cx, cy, &mut s);
         // The bridged outline is elongated: a strong second harmonic.
         assert!(fd[1] > 0.05, "{fd:?}");
-    }
-
-    #[test]
-    fn lut_index_truncates_as_the_capped_usize_cast() {
-        let mut values = vec![f64::NAN, f64::INFINITY, -f64::INFINITY, 1e300, -1e300, -0.0];
-        for i in -3000..13000 {
-            let v = i as f64 / 100.0;
-            values.extend([v, v.next_up(), v.next_down()]);
-        }
-        for v in values {
-            assert_eq!(lut_index(v), (v as usize).min(LUT_SIZE - 1), "{v}");
-        }
     }
 
     #[test]

@@ -73,6 +73,7 @@
 //! - `parallel` (default): rayon over camera sets and over distance-matrix rows. Results
 //!   are identical with and without it.
 
+mod art;
 mod camera;
 mod descriptor;
 mod error;
@@ -80,10 +81,11 @@ mod features;
 mod render;
 mod select;
 
+pub use art::ART_COEFFS;
 pub use camera::{CAM_MAP, CAMERA_SETS, ROTATIONS, VIEWS, align_table, camera_faces, camera_sets};
 pub use descriptor::{DescriptorBytes, IMAGES, LightFieldDescriptor, render_silhouettes};
 pub use error::LfdError;
-pub use features::{ART_COEFFS, FD_COEFFS};
+pub use features::FD_COEFFS;
 pub use render::{IMAGE_SIZE, PIXELS};
 pub use select::{
     DEFAULT_KEEP_FRACTION, DistanceMatrix, Selection, distance_matrix, farthest_point_selection,
