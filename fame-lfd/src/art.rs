@@ -468,8 +468,8 @@ mod tests {
             for x in 0..W {
                 let (dx, dy) = (x as f64 - cx as f64, y as f64 - cy as f64);
                 let e = (dx / rx as f64).powi(2) + (dy / ry as f64).powi(2);
-                let hole = next() % 7 == 0;
-                if (e < 1.0 && !hole) || next() % 97 == 0 {
+                let hole = next().is_multiple_of(7);
+                if (e < 1.0 && !hole) || next().is_multiple_of(97) {
                     img[y * W + x] = 0;
                 }
             }
@@ -513,7 +513,7 @@ mod tests {
         let lut = folded_lut();
         let mut next = xorshift(0x2545_f491_4f6c_dd1d);
         let cells: Vec<u32> = (0..lut.sources.len() as u32)
-            .filter(|_| next() % 3 != 0)
+            .filter(|_| !next().is_multiple_of(3))
             .collect();
         let combos: Vec<[f64; 4]> = cells
             .iter()
@@ -542,7 +542,7 @@ mod tests {
         for _ in 0..200 {
             let row: Vec<u8> = (0..W)
                 .map(|_| {
-                    if next() % 3 == 0 {
+                    if next().is_multiple_of(3) {
                         BG
                     } else {
                         (next() % 255) as u8

@@ -818,7 +818,14 @@ mod tests {
         assert!(fd.iter().all(|&v| v < 0.02), "{fd:?}");
         let r = find_radius(std::slice::from_ref(&ext), &[(cx, cy)]);
         assert!((r - 40.0).abs() < 1e-9);
-        let a = crate::art::art(&img, cx, cy, r, &ext, &mut crate::art::ArtScratch::default());
+        let a = crate::art::art(
+            &img,
+            cx,
+            cy,
+            r,
+            &ext,
+            &mut crate::art::ArtScratch::default(),
+        );
         // Angular coefficients of a centred disc vanish; radial ones do not.
         assert!(a[2..].iter().all(|&v| v < 0.01), "{a:?}");
         assert!(a[0] > 0.1);
