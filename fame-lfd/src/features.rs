@@ -83,15 +83,43 @@ pub(crate) fn find_radius(extents: &[Extents], centers: &[(f64, f64)]) -> f64 {
 pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64, ext: &Extents) -> f64 {
     let (mut i11, mut i02, mut i20) = (0.0f64, 0.0f64, 0.0f64);
     let mut count = 0usize;
-    for (y, x0, x1) in rows(ext) {
-        let dy = y as f64 - cy;
-        for (x, &v) in (x0..).zip(&img[y * W + x0..y * W + x1]) {
-            if v < BG {
-                let dx = x as f64 - cx;
-                i02 += dy * dy;
-                i11 += dx * dy;
-                i20 += dx * dx;
-                count += 1;
+    let (cx2, cy2) = (2.0 * cx, 2.0 * cy);
+    if cx2.fract() == 0.0 && cy2.fract() == 0.0 && cx2.abs() < 1e6 && cy2.abs() < 1e6 {
+        // The centre is a bounding-box centre (or v1.8's -1 of an empty image), so every
+        // dx and dy is a multiple of 1/2 below 2^9 and every product a multiple of 1/4
+        // below 2^18: v1.8's floating-point sums are exact in any order. They are summed
+        // here in integers of 2 dx and 2 dy, per row, branch-free.
+        let (cx2, cy2) = (cx2 as i64, cy2 as i64);
+        let (mut s11, mut s02, mut s20) = (0i64, 0i64, 0i64);
+        for (y, x0, x1) in rows(ext) {
+            let dy2 = 2 * y as i64 - cy2;
+            let (mut n, mut sx, mut sxx) = (0i32, 0i32, 0i32);
+            let row = &img[y * W + x0..y * W + x1];
+            let base = (2 * x0 as i64 - cx2) as i32;
+            for (i, &v) in row.iter().enumerate() {
+                let f = i32::from(v < BG);
+                let dx2 = base + 2 * i as i32;
+                n += f;
+                sx += f * dx2;
+                sxx += f * dx2 * dx2;
+            }
+            count += n as usize;
+            s02 += i64::from(n) * dy2 * dy2;
+            s11 += i64::from(sx) * dy2;
+            s20 += i64::from(sxx);
+        }
+        (i11, i02, i20) = (s11 as f64 / 4.0, s02 as f64 / 4.0, s20 as f64 / 4.0);
+    } else {
+        for (y, x0, x1) in rows(ext) {
+            let dy = y as f64 - cy;
+            for (x, &v) in (x0..).zip(&img[y * W + x0..y * W + x1]) {
+                if v < BG {
+                    let dx = x as f64 - cx;
+                    i02 += dy * dy;
+                    i11 += dx * dy;
+                    i20 += dx * dx;
+                    count += 1;
+                }
             }
         }
     }
@@ -130,23 +158,43 @@ pub(crate) fn circularity(img: &[u8], ext: &Extents) -> f64 {
             area += a;
             perimeter += p;
         }
-        let up = &img[(y - 1) * W..y * W];
-        let mid = &img[y * W..(y + 1) * W];
-        let down = &img[(y + 1) * W..(y + 2) * W];
-        for x in lo..hi {
-            if mid[x] == BG {
-                continue;
-            }
-            area += 1;
-            let bg = |r: &[u8]| r[x - 1] == BG || r[x] == BG || r[x + 1] == BG;
-            perimeter += i64::from(bg(up) || bg(down) || mid[x - 1] == BG || mid[x + 1] == BG);
-        }
+        let (a, p) = circularity_counts_interior(img, y, lo, hi);
+        area += a;
+        perimeter += p;
     }
     if perimeter > 0 {
         (12.5663704 * area as f64 / (perimeter * perimeter) as f64).min(1.0)
     } else {
         0.0
     }
+}
+
+/// Area and perimeter counts of interior row `y` (not the first or last), columns
+/// `lo..hi` with `1 <= lo` and `hi < IMAGE_SIZE`: branch-free over the nine neighbourhood
+/// slices, so that it vectorises.
+#[inline]
+fn circularity_counts_interior(img: &[u8], y: usize, lo: usize, hi: usize) -> (i64, i64) {
+    let n = hi - lo;
+    let row = |r: usize, shift: usize| &img[r * W + lo + shift - 1..r * W + lo + shift - 1 + n];
+    let (u0, u1, u2) = (row(y - 1, 0), row(y - 1, 1), row(y - 1, 2));
+    let (m0, m1, m2) = (row(y, 0), row(y, 1), row(y, 2));
+    let (d0, d1, d2) = (row(y + 1, 0), row(y + 1, 1), row(y + 1, 2));
+    // Counts per row stay below 256 in u16 lanes.
+    let (mut area, mut perimeter) = (0u16, 0u16);
+    for i in 0..n {
+        let fg = u16::from(m1[i] != BG);
+        let bg = (u0[i] == BG)
+            | (u1[i] == BG)
+            | (u2[i] == BG)
+            | (m0[i] == BG)
+            | (m2[i] == BG)
+            | (d0[i] == BG)
+            | (d1[i] == BG)
+            | (d2[i] == BG);
+        area += fg;
+        perimeter += fg & u16::from(bg);
+    }
+    (i64::from(area), i64::from(perimeter))
 }
 
 /// Area and perimeter counts of row `y`, columns `x0..x1`, with the image bounds checked.
@@ -263,14 +311,29 @@ fn trace_contour(img: &[u8], contour: &mut Vec<(i16, i16)>, mask: &mut [u8]) -> 
 ///
 /// `mask` holds 255 on the `contour` points and 0 elsewhere. Everything outside the
 /// contour's bounding box grown by one pixel is reachable from the border, so the flood
-/// runs inside that window only, seeded from its boundary; the result equals v1.8's
-/// whole-image flood ([`is_multi_part_whole`] in the tests).
+/// runs inside that window only, seeded from its boundary, a run of a row at a time; the
+/// counts equal those of v1.8's whole-image pixel flood (`inside_and_total_whole` in the
+/// tests).
 fn is_multi_part(
     mask: &mut [u8],
     img: &[u8],
     contour: &[(i16, i16)],
     queue: &mut Vec<u32>,
 ) -> bool {
+    let (inside, total) = inside_and_total(mask, img, contour, queue);
+    let ratio = inside as f64 / total as f64;
+    // NaN (no foreground) counts as multi-part, as in v1.8.
+    ratio.partial_cmp(&0.95) != Some(std::cmp::Ordering::Greater)
+}
+
+/// The foreground pixels inside the traced contour and all foreground pixels, for
+/// [`is_multi_part`].
+fn inside_and_total(
+    mask: &mut [u8],
+    img: &[u8],
+    contour: &[(i16, i16)],
+    queue: &mut Vec<u32>,
+) -> (usize, usize) {
     const OUT: u8 = 128;
     // Counted per row in u16 lanes, which vectorise (a usize count per byte does not).
     let total: usize = img
@@ -316,12 +379,27 @@ fn is_multi_part(
                 seed(y * W + wx1 - 1, mask, queue);
             }
         }
+        // Span flood: a popped open pixel floods its whole run of open pixels in its row,
+        // then queues the first pixel of every open run in the rows above and below. The
+        // boundary ring is marked, so no run leaves the window.
         while let Some(idx) = queue.pop() {
             let idx = idx as usize;
-            for n in [idx - 1, idx + 1, idx - W, idx + W] {
-                if mask[n] == 0 {
-                    mask[n] = OUT;
-                    queue.push(n as u32);
+            let (mut lo, mut hi) = (idx, idx);
+            while mask[lo - 1] == 0 {
+                lo -= 1;
+            }
+            while mask[hi + 1] == 0 {
+                hi += 1;
+            }
+            mask[lo..=hi].fill(OUT);
+            for row in [lo - W, lo + W] {
+                let mut open = false;
+                for (n, &m) in (row..).zip(&mask[row..=row + (hi - lo)]) {
+                    let now = m == 0;
+                    if now && !open {
+                        queue.push(n as u32);
+                    }
+                    open = now;
                 }
             }
         }
@@ -336,10 +414,7 @@ fn is_multi_part(
             );
         }
     }
-    let outside = total - inside;
-    let ratio = inside as f64 / (inside + outside) as f64;
-    // NaN (no foreground) counts as multi-part, as in v1.8.
-    ratio.partial_cmp(&0.95) != Some(std::cmp::Ordering::Greater)
+    (inside, total)
 }
 
 /// Columns and rows holding foreground, as a half-open box `(x0, x1, y0, y1)`, or `None`.
@@ -627,7 +702,7 @@ mod tests {
 
     /// v1.8's `IsMultiPart` as written: floods the outside of the traced contour (4-connected, from the
     /// image border) and reports whether at most 95 % of the foreground lies inside it.
-    fn is_multi_part_whole(mask: &mut [u8], img: &[u8], queue: &mut Vec<u32>) -> bool {
+    fn inside_and_total_whole(mask: &mut [u8], img: &[u8], queue: &mut Vec<u32>) -> (usize, usize) {
         const OUT: u8 = 128;
         queue.clear();
         for i in 0..W {
@@ -671,9 +746,7 @@ mod tests {
                 }
             }
         }
-        let ratio = inside as f64 / (inside + outside) as f64;
-        // NaN (no foreground) counts as multi-part, as in v1.8.
-        ratio.partial_cmp(&0.95) != Some(std::cmp::Ordering::Greater)
+        (inside, inside + outside)
     }
 
     fn circularity_whole(img: &[u8], ext: &Extents) -> f64 {
@@ -773,10 +846,12 @@ mod tests {
                 continue;
             }
             mask2.copy_from_slice(&s.mask);
-            let fast = is_multi_part(&mut s.mask, &img, &s.contour, &mut s.queue);
-            let whole = is_multi_part_whole(&mut mask2, &img, &mut queue2);
+            let mut mask3 = s.mask.clone();
+            let fast = inside_and_total(&mut s.mask, &img, &s.contour, &mut s.queue);
+            let whole = inside_and_total_whole(&mut mask2, &img, &mut queue2);
             assert_eq!(fast, whole, "case {case}");
-            multi += usize::from(fast);
+            let multi_part = is_multi_part(&mut mask3, &img, &s.contour, &mut s.queue);
+            multi += usize::from(multi_part);
         }
         // Both outcomes occur.
         assert!(multi > 5 && multi < 55, "{multi}");
@@ -845,6 +920,54 @@ mod tests {
         let fd = fourier_descriptor(&img, cx, cy, &mut s);
         // The bridged outline is elongated: a strong second harmonic.
         assert!(fd[1] > 0.05, "{fd:?}");
+    }
+
+    /// The integer eccentricity sums are v1.8's floating-point ones, bit for bit.
+    #[test]
+    fn eccentricity_in_integers_equals_the_float_loop() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for case in 0..40 {
+            let mut img = vec![BG; PIXELS];
+            let (x0, y0) = ((next() % 200) as usize, (next() % 200) as usize);
+            let (w, h) = (1 + (next() % 56) as usize, 1 + (next() % 56) as usize);
+            for y in y0..y0 + h {
+                for x in x0..x0 + w {
+                    if next() % 4 != 0 {
+                        img[y * W + x] = (next() % 255) as u8;
+                    }
+                }
+            }
+            let ext = row_extents(&img);
+            let (cx, cy) = find_center(&ext);
+            let float = {
+                let (mut i11, mut i02, mut i20, mut count) = (0.0f64, 0.0f64, 0.0f64, 0);
+                for y in 0..W {
+                    for x in 0..W {
+                        if img[y * W + x] < BG {
+                            let (dx, dy) = (x as f64 - cx, y as f64 - cy);
+                            i02 += dy * dy;
+                            i11 += dx * dy;
+                            i20 += dx * dx;
+                            count += 1;
+                        }
+                    }
+                }
+                let (d, s) = (i20 - i02, i20 + i02);
+                if count > 1 {
+                    ((d * d + 4.0 * i11 * i11) / (s * s)).min(1.0)
+                } else {
+                    0.0
+                }
+            };
+            let ours = eccentricity(&img, cx, cy, &ext);
+            assert_eq!(ours.to_bits(), float.to_bits(), "case {case}");
+        }
     }
 
     #[test]
