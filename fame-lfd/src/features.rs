@@ -353,13 +353,13 @@ fn inside_and_total(
         let wx1 = (x1 as usize + 1).min(W - 1);
         let wy1 = (y1 as usize + 1).min(W - 1);
         queue.clear();
+        // The window's boundary ring.
+        for y in [wy0, wy1] {
+            mask[y * W + wx0..=y * W + wx1].fill(OUT);
+        }
         for y in wy0..=wy1 {
-            let edge_row = y == wy0 || y == wy1;
-            for x in wx0..=wx1 {
-                if edge_row || x == wx0 || x == wx1 {
-                    mask[y * W + x] = OUT;
-                }
-            }
+            mask[y * W + wx0] = OUT;
+            mask[y * W + wx1] = OUT;
         }
         // Seeds: the open interior pixels next to the boundary. Every pixel on the queue is
         // then interior, so its four neighbours lie inside the window.
