@@ -251,9 +251,16 @@ pub(crate) fn art(
             } else {
                 let (first_end, last_start) = (s.first[js + 1], s.first[je]);
                 partial(s, start, first_end);
-                for j in js + 1..je {
-                    s.row[j] += s.sum_one_minus_dx[j];
-                    s.row[j + 1] += s.sum_dx[j];
+                // Two passes, so that no addition waits for the one before.
+                let whole = js + 1..je;
+                for (r, &a) in s.row[whole.clone()]
+                    .iter_mut()
+                    .zip(&s.sum_one_minus_dx[whole.clone()])
+                {
+                    *r += a;
+                }
+                for (r, &b) in s.row[js + 2..je + 1].iter_mut().zip(&s.sum_dx[whole]) {
+                    *r += b;
                 }
                 partial(s, last_start, end);
             }
