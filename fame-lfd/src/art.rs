@@ -272,11 +272,12 @@ pub(crate) fn art(
         let dy = ty - iy as f64;
         let (lo, hi) = (s.column[ex0], s.column[ex1 - 1] + 1);
         let (upper, lower) = s.weights[iy * PAD..(iy + 2) * PAD].split_at_mut(PAD);
-        for j in lo..=hi {
-            let r = s.row[j];
-            upper[j] += r * (1.0 - dy);
-            lower[j] += r * dy;
-            s.row[j] = 0.0;
+        let one_minus_dy = 1.0 - dy;
+        let cells = upper[lo..=hi].iter_mut().zip(&mut lower[lo..=hi]);
+        for ((u, l), r) in cells.zip(&mut s.row[lo..=hi]) {
+            *u += *r * one_minus_dy;
+            *l += *r * dy;
+            *r = 0.0;
         }
         row_lo = row_lo.min(iy);
         row_hi = row_hi.max(iy + 1);
