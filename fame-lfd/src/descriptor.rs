@@ -480,17 +480,50 @@ impl CostKernel for Avx2 {
                 simd.sum_of_absolute_differences_u8x32(load(a[2], a[3]), b23),
             )
         };
-        // As the SSE2 kernel: four images' lane sums in the four u16 fields of each lane,
-        // then the lanes added (no field carries: each total is below 2^16).
-        for (o, a) in out.chunks_exact_mut(4).zip(images.chunks_exact(4)) {
-            let p = simd.wrapping_add_u64x4(
-                simd.wrapping_add_u64x4(sad(&a[0]), simd.shl_const_u64x4::<16>(sad(&a[1]))),
-                simd.wrapping_add_u64x4(
+        let add = |x, y| simd.wrapping_add_u64x4(x, y);
+        // As the SSE2 kernel: four images' lane sums in the four u16 fields of each lane
+        // (no field carries: each total is below 2^16).
+        let packed = |a: &[Sad]| -> u64x4 {
+            add(
+                add(sad(&a[0]), simd.shl_const_u64x4::<16>(sad(&a[1]))),
+                add(
                     simd.shl_const_u64x4::<32>(sad(&a[2])),
                     simd.shl_const_u64x4::<48>(sad(&a[3])),
                 ),
-            );
-            let u64x4(w0, w1, w2, w3) = p;
+            )
+        };
+        let avx2 = simd.avx2;
+        // Lanes (0, 1) and (2, 3) of `x` and of `y` summed, interleaved per 128-bit half:
+        // (x01, y01 | x23, y23).
+        let pairs = |x: u64x4, y: u64x4| -> u64x4 {
+            let (x, y) = (cast(x), cast(y));
+            add(
+                cast(avx2._mm256_unpacklo_epi64(x, y)),
+                cast(avx2._mm256_unpackhi_epi64(x, y)),
+            )
+        };
+        // The low halves of `x` and `y` plus their high halves.
+        let halves = |x: u64x4, y: u64x4| -> u64x4 {
+            let (x, y) = (cast(x), cast(y));
+            add(
+                cast(avx2._mm256_permute2x128_si256::<0x20>(x, y)),
+                cast(avx2._mm256_permute2x128_si256::<0x31>(x, y)),
+            )
+        };
+        let (head, tail) = out.split_at_mut(IMAGES / 16 * 16);
+        for (o, a) in head.chunks_exact_mut(16).zip(images.chunks_exact(16)) {
+            // A transposing reduction: lane `k` of `r` sums the lanes of the k-th packed
+            // vector, the costs of images `4k..4k + 4` in its u16 fields, so `r` holds the
+            // 16 costs in order.
+            let (p0, p1) = (packed(&a[0..4]), packed(&a[4..8]));
+            let (p2, p3) = (packed(&a[8..12]), packed(&a[12..16]));
+            let r = halves(pairs(p0, p1), pairs(p2, p3));
+            let costs: [u16; 16] = cast(r);
+            o.copy_from_slice(&costs);
+        }
+        let rest = &images[IMAGES / 16 * 16..];
+        for (o, a) in tail.chunks_exact_mut(4).zip(rest.chunks_exact(4)) {
+            let u64x4(w0, w1, w2, w3) = packed(a);
             unpack4(w0.wrapping_add(w1).wrapping_add(w2).wrapping_add(w3), o);
         }
     }
