@@ -75,23 +75,27 @@ fn read_plain_obj(path: &Path) -> Res<Mesh> {
     let text = std::fs::read_to_string(path)?;
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
+    // One buffer for every face's indices (no allocation per line).
+    let mut idx: Vec<u32> = Vec::new();
     for line in text.lines() {
         let mut it = line.split_whitespace();
         match it.next() {
             Some("v") => {
-                let c: Vec<f32> = it.take(3).map(|t| t.parse()).collect::<Result<_, _>>()?;
+                let mut c = [0.0f32; 3];
+                for v in &mut c {
+                    *v = it
+                        .next()
+                        .ok_or("vertex with fewer than 3 coordinates")?
+                        .parse()?;
+                }
                 vertices.push(Vector::new(c[0], c[1], c[2]));
             }
             Some("f") => {
-                let idx: Vec<u32> = it
-                    .map(|t| {
-                        t.split('/')
-                            .next()
-                            .unwrap_or("")
-                            .parse::<u32>()
-                            .map(|i| i - 1)
-                    })
-                    .collect::<Result<_, _>>()?;
+                idx.clear();
+                for t in it {
+                    let i: u32 = t.split('/').next().unwrap_or("").parse()?;
+                    idx.push(i.checked_sub(1).ok_or("face index 0")?);
+                }
                 for k in 1..idx.len().saturating_sub(1) {
                     triangles.push([idx[0], idx[k], idx[k + 1]]);
                 }

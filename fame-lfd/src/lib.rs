@@ -48,9 +48,11 @@
 //!   of Mesa's vertex pipeline (operation order, possible fused multiply-adds) is assumed, so
 //!   a boundary pixel can differ. The side-by-side comparison with the reference build is the
 //!   `baseline` example (it needs the `lfd-baseline` tool).
-//! - ART sums the bilinear basis samples per look-up-table cell, and the FFT is `realfft`
-//!   rather than FFTW 2, so coefficients agree with v1.8 up to floating-point rounding; a
-//!   quantised byte can differ when a value falls within rounding of a step.
+//! - ART sums the bilinear basis samples per look-up-table cell (rows reduced to table
+//!   columns, then the four reflections of a first-quadrant cell combined, see
+//!   `docs/algorithms.md`), and the FFT is `realfft` rather than FFTW 2, so coefficients
+//!   agree with v1.8 up to floating-point rounding; a quantised byte can differ when a
+//!   value falls within rounding of a step.
 //! - v1.8 divides ART coefficients by `|F00|` in a loop that overwrites `|F00|` with 1 first,
 //!   so the division has no effect; this crate reproduces that.
 //! - Agreement with the reference build and speed are measured, not stated here: see
