@@ -709,6 +709,7 @@
       ? `Initial population · ${c.parts} parts`
       : `Generation ${g} · rank ${c.rank + 1} · ${c.parts} parts`;
     const stage = $("viewer-stage");
+    releaseStage();
     stage.replaceChildren(el("div", "loading", "Loading 3D view…"));
     details(g, c);
     try {
@@ -740,15 +741,30 @@
     }
   }
   // Switches the open 3D view between the shape's own colours and colours by parent.
+  // The recoloured GLB of a 3D view is a blob URL: released when the view shows something
+  // else or closes, so that browsing many shapes does not keep every copy in memory.
+  function releaseColoured(mv) {
+    if (mv && mv.dataset.blob) {
+      URL.revokeObjectURL(mv.dataset.blob);
+      delete mv.dataset.blob;
+    }
+  }
+  function releaseStage() {
+    $("viewer-stage").querySelectorAll("model-viewer").forEach(releaseColoured);
+  }
   async function showByParent(mv, c, on) {
     if (!on) {
       mv.src = mv.dataset.source;
+      releaseColoured(mv);
       return;
     }
     try {
       const buffer = await (await fetch(mv.dataset.source)).arrayBuffer();
       if (!mv.isConnected) return;
-      mv.src = parentColouredGlb(buffer, c.incoming_ids || []);
+      const url = parentColouredGlb(buffer, c.incoming_ids || []);
+      releaseColoured(mv);
+      mv.src = url;
+      mv.dataset.blob = url;
       mv.dataset.coloured = "parents";
     } catch (error) {
       toast(`Cannot colour by parent: ${error.message}`, true);
@@ -830,6 +846,7 @@
   function closeViewer() {
     $("viewer").hidden = true;
     document.body.classList.remove("viewer-open");
+    releaseStage();
     $("viewer-stage").replaceChildren();
     state.open = null;
     document.querySelectorAll(".card.open").forEach((n) => n.classList.remove("open"));

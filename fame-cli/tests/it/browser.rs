@@ -468,7 +468,23 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
     let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("browser");
     std::fs::create_dir_all(&shots).unwrap();
     driver.screenshot(&shots.join("lineage.png"));
+    driver.js(
+        "window.__coloured = document.querySelector('#viewer-stage model-viewer').src; return true;",
+    );
     driver.click("#viewer-close");
+    // Closing the view releases the recoloured copy: its blob URL no longer loads.
+    driver.js(
+        "window.__released = null;
+         fetch(window.__coloured).then(() => { window.__released = false; },
+                                       () => { window.__released = true; });
+         return true;",
+    );
+    driver.wait_for(
+        "the recoloured GLB released",
+        "return window.__released !== null;",
+        Duration::from_secs(30),
+    );
+    assert_eq!(driver.js("return window.__released;"), json!(true));
 
     // The paper's designer at generation 3: picks from generation 2, then the constraint
     // chips beside "Evolve" require storage and rolling (those of the two the picks carry).
