@@ -473,12 +473,10 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
     );
     driver.click("#viewer-close");
     // Closing the view releases the recoloured copy: its blob URL no longer loads.
-    driver.js(
-        "window.__released = null;
+    driver.js("window.__released = null;
          fetch(window.__coloured).then(() => { window.__released = false; },
                                        () => { window.__released = true; });
-         return true;",
-    );
+         return true;");
     driver.wait_for(
         "the recoloured GLB released",
         "return window.__released !== null;",
