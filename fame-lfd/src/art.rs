@@ -16,7 +16,7 @@
 //!    the reflections `x → -x` and `y → -y` of the table about its centre, so the four
 //!    cells `(±x, ±y)` contribute through one cell of the first quadrant, with four signed
 //!    combinations of their weights (cosines of even and of odd `m`, sines of even and of
-//!    odd `m`). Only the 1,976 quadrant cells inside the table's circle are summed, over a
+//!    odd `m`). Only the 2,006 quadrant cells inside the table's circle are summed, over a
 //!    table of their basis values laid out for those four combinations.
 //!
 //! Both are re-associations of v1.8's sum: the coefficients agree with the per-pixel order
@@ -587,5 +587,7 @@ mod tests {
             .count();
         assert_eq!(lut.sources.len(), inside);
         assert_eq!(lut.basis[0].len(), inside);
+        // The count the module docs and docs/algorithms.md give.
+        assert_eq!(inside, 2006);
     }
 }
