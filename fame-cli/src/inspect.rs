@@ -22,9 +22,30 @@ pub(crate) struct InfoArgs {
 #[derive(Args, Debug)]
 pub(crate) struct ImportArgs {
     /// Source files: `.obj` (with `<stem>.fame.json` beside it, if present), `.glb`/`.gltf`,
-    /// IKEA MuJoCo `.xml` assemblies, `.off` (with `<stem>.seg` beside it, if present).
+    /// IKEA MuJoCo `.xml` assemblies, `.off` (with `<stem>.seg` beside it, if present),
+    /// `.stl`. A folder imports every such file under it (a dataset), and then a bad file is
+    /// listed with its error instead of stopping the others.
     #[arg(required = true, value_name = "SRC")]
     sources: Vec<PathBuf>,
+    /// The sources' up axis (`x`, `y`, `z`, `-x`, `-y`, `-z`), or `guess` to turn each shape
+    /// by the guessed axis when the guess is confident. Without it each format's convention
+    /// is kept (+Y for plain glTF, +Z for the others) and the guess is only reported. An OBJ
+    /// sidecar's `up` wins for its file.
+    #[arg(long, value_name = "AXIS|guess")]
+    up: Option<String>,
+    /// The axis the sources' front faces (default: +Z for Y-up files, −Y for Z-up ones).
+    #[arg(long, value_name = "AXIS")]
+    front: Option<String>,
+    /// A uniform scale factor (after `--units`). A sidecar's `size` or `scale` wins.
+    #[arg(long, value_name = "F")]
+    scale: Option<f32>,
+    /// The size of the bounding box, width,depth,height in metres (replaces `--scale` and
+    /// `--units`).
+    #[arg(long, value_name = "W,D,H", value_delimiter = ',', num_args = 3)]
+    size: Option<Vec<f32>>,
+    /// The sources' length unit: `mm`, `cm`, `m` or `in`.
+    #[arg(long, value_name = "UNIT")]
+    units: Option<String>,
     /// The output folder; each source becomes `<DIR>/<name>.glb`.
     #[arg(short, long, value_name = "DIR")]
     out: PathBuf,
@@ -213,9 +234,151 @@ fn predict_labels(
     }))
 }
 
+/// The frame options of `fame import`, checked.
+fn frame_options(args: &ImportArgs) -> anyhow::Result<io::FrameOptions> {
+    let mut options = io::FrameOptions::default();
+    match args.up.as_deref() {
+        None => {}
+        Some(text) if text.eq_ignore_ascii_case("guess") => options.guess_up = true,
+        Some(text) => {
+            options.up = Some(text.parse().map_err(|e| anyhow::anyhow!("--up: {e}"))?);
+        }
+    }
+    if let Some(text) = &args.front {
+        options.front = Some(text.parse().map_err(|e| anyhow::anyhow!("--front: {e}"))?);
+    }
+    if let Some(text) = &args.units {
+        options.units = Some(text.parse().map_err(|e| anyhow::anyhow!("--units: {e}"))?);
+    }
+    options.scale = args.scale;
+    options.size = args.size.as_ref().map(|s| [s[0], s[1], s[2]]);
+    options.validate().map_err(anyhow::Error::msg)?;
+    Ok(options)
+}
+
+/// The files `fame import` reads: each source file, and every supported file under each
+/// source folder (sorted by path). Returns them and whether a folder was given.
+fn import_files(sources: &[PathBuf]) -> anyhow::Result<(Vec<PathBuf>, bool)> {
+    let mut files = Vec::new();
+    let mut any_folder = false;
+    for source in sources {
+        if !source.is_dir() {
+            files.push(source.clone());
+            continue;
+        }
+        any_folder = true;
+        let mut found = Vec::new();
+        let mut stack = vec![source.clone()];
+        while let Some(folder) = stack.pop() {
+            let entries = std::fs::read_dir(&folder)
+                .with_context(|| format!("{}: cannot list", folder.display()))?;
+            for entry in entries {
+                let path = entry
+                    .with_context(|| format!("{}: cannot list", folder.display()))?
+                    .path();
+                if path.is_dir() {
+                    stack.push(path);
+                } else if path.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+                    io::SUPPORTED_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str())
+                }) && !is_part_file(&path)
+                {
+                    found.push(path);
+                }
+            }
+        }
+        if found.is_empty() {
+            anyhow::bail!(
+                "{}: no shape file in the folder (expected {})",
+                source.display(),
+                io::SUPPORTED_EXTENSIONS.join(", ")
+            );
+        }
+        found.sort();
+        files.extend(found);
+    }
+    Ok((files, any_folder))
+}
+
+/// Whether `path` is a mesh that an IKEA MJCF assembly beside it uses (an STL under a
+/// folder that holds an `.xml`), rather than a shape of its own.
+fn is_part_file(path: &Path) -> bool {
+    let is_stl = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("stl"));
+    is_stl
+        && path.ancestors().skip(1).take(3).any(|dir| {
+            std::fs::read_dir(dir).is_ok_and(|entries| {
+                entries.flatten().any(|e| {
+                    e.path()
+                        .extension()
+                        .is_some_and(|x| x.eq_ignore_ascii_case("xml"))
+                })
+            })
+        })
+}
+
+/// One imported file, ready to write.
+struct Prepared {
+    out: PathBuf,
+    shape: Shape,
+    notes: Vec<String>,
+    from_source: usize,
+    predicted: usize,
+}
+
+/// Reads, frames, prepares and labels one source file.
+fn prepare_one(
+    path: &Path,
+    args: &ImportArgs,
+    options: &io::FrameOptions,
+    kb: Option<&KnowledgeBase>,
+) -> anyhow::Result<Prepared> {
+    let io::Loaded {
+        mut shape,
+        mut notes,
+        ..
+    } = io::read_any_with(path, options)?;
+    let from_source = shape.parts.iter().filter(|p| p.label.is_some()).count();
+    let added = finish_shape(&mut shape, args.samples, args.seed)?;
+    notes.push(format!("{added} contacts detected"));
+    if let Some(kb) = kb
+        && let Some(note) = predict_labels(&mut shape, kb, args.category.as_deref())?
+    {
+        notes.push(note);
+    }
+    let predicted = shape.parts.iter().filter(|p| p.label.is_some()).count() - from_source;
+    let unlabelled: Vec<&str> = shape
+        .parts
+        .iter()
+        .filter(|p| p.label.is_none())
+        .map(|p| p.name.as_str())
+        .collect();
+    if !unlabelled.is_empty() {
+        notes.push(format!(
+            "unlabelled parts (label them in the sidecar): {}",
+            unlabelled.join(", ")
+        ));
+    }
+    let out = args.out.join(format!("{}.glb", shape.name));
+    if out.exists() && !args.force {
+        anyhow::bail!("{}: exists; pass --force to replace it", out.display());
+    }
+    Ok(Prepared {
+        out,
+        shape,
+        notes,
+        from_source,
+        predicted,
+    })
+}
+
 /// Runs `fame import`.
 pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
-    // Read and check everything before writing anything: a bad source leaves no output.
+    // Read and check everything before writing anything. Named files are all or nothing (a
+    // bad one leaves no output); the files of a folder are a batch in which a bad one is
+    // listed with its error and the others are written.
+    let options = frame_options(args)?;
+    let (files, keep_going) = import_files(&args.sources)?;
     let kb = if args.no_predict {
         None
     } else {
@@ -236,62 +399,70 @@ pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
         }
         Some(kb)
     };
-    let mut prepared = Vec::new();
-    for path in &args.sources {
-        let io::Loaded {
-            mut shape,
-            mut notes,
-            ..
-        } = io::read_any(path)?;
-        let added = finish_shape(&mut shape, args.samples, args.seed)?;
-        notes.push(format!("{added} contacts detected"));
-        if let Some(kb) = &kb
-            && let Some(note) = predict_labels(&mut shape, kb, args.category.as_deref())?
-        {
-            notes.push(note);
+    let bar = crate::progress::bar(files.len(), "importing", json);
+    // In parallel across files; results are kept in file order, so the output is the same
+    // for any thread count.
+    let results: Vec<anyhow::Result<Prepared>> = {
+        use rayon::prelude::*;
+        files
+            .par_iter()
+            .map(|path| {
+                let result = prepare_one(path, args, &options, kb.as_ref());
+                bar.inc(1);
+                result
+            })
+            .collect()
+    };
+    bar.finish_and_clear();
+    let mut prepared: Vec<(PathBuf, Prepared)> = Vec::new();
+    let mut failures: Vec<(PathBuf, String)> = Vec::new();
+    for (path, result) in files.iter().zip(results) {
+        let result = result.and_then(|p| {
+            if let Some((other, _)) = prepared.iter().find(|(_, q)| q.out == p.out) {
+                anyhow::bail!(
+                    "{}: named {:?}, as {} is; import them separately",
+                    path.display(),
+                    p.shape.name,
+                    other.display()
+                );
+            }
+            Ok(p)
+        });
+        match result {
+            Ok(p) => prepared.push((path.clone(), p)),
+            Err(e) if keep_going => failures.push((path.clone(), format!("{e:#}"))),
+            Err(e) => return Err(e.into()),
         }
-        let unlabelled: Vec<&str> = shape
-            .parts
-            .iter()
-            .filter(|p| p.label.is_none())
-            .map(|p| p.name.as_str())
-            .collect();
-        if !unlabelled.is_empty() {
-            notes.push(format!(
-                "unlabelled parts (label them in the sidecar): {}",
-                unlabelled.join(", ")
-            ));
-        }
-        let out = args.out.join(format!("{}.glb", shape.name));
-        if out.exists() && !args.force {
-            return Err(
-                anyhow::anyhow!("{}: exists; pass --force to replace it", out.display()).into(),
-            );
-        }
-        if prepared
-            .iter()
-            .any(|(o, _, _): &(PathBuf, Shape, Vec<String>)| *o == out)
-        {
-            return Err(anyhow::anyhow!(
-                "{}: two sources are both named {:?}; import them separately",
-                path.display(),
-                shape.name
-            )
-            .into());
-        }
-        prepared.push((out, shape, notes));
     }
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("{}: cannot create", args.out.display()))?;
+    if !prepared.is_empty() {
+        std::fs::create_dir_all(&args.out)
+            .with_context(|| format!("{}: cannot create", args.out.display()))?;
+    }
     let mut infos = Vec::new();
-    for (out, shape, notes) in prepared {
-        io::write_glb(&shape, &out)?;
-        infos.push(describe(&out, &shape, notes));
+    let (mut parts, mut from_source, mut predicted, mut warnings) = (0, 0, 0, 0);
+    for (_, p) in &prepared {
+        io::write_glb(&p.shape, &p.out)?;
+        parts += p.shape.parts.len();
+        from_source += p.from_source;
+        predicted += p.predicted;
+        warnings += p.notes.iter().filter(|n| is_warning(n)).count();
+        infos.push(describe(&p.out, &p.shape, p.notes.clone()));
     }
     if json {
+        let value = if keep_going {
+            serde_json::json!({
+                "imported": infos,
+                "failures": failures
+                    .iter()
+                    .map(|(path, error)| serde_json::json!({"file": path.display().to_string(), "error": error}))
+                    .collect::<Vec<_>>(),
+            })
+        } else {
+            serde_json::to_value(&infos).map_err(|e| crate::CliError::Internal(e.into()))?
+        };
         println!(
             "{}",
-            serde_json::to_string_pretty(&infos)
+            serde_json::to_string_pretty(&value)
                 .map_err(|e| crate::CliError::Internal(e.into()))?
         );
     } else {
@@ -306,6 +477,46 @@ pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
                 println!("  {note}");
             }
         }
+        if files.len() > 1 {
+            println!();
+            println!("{:<28} {:>8}", "summary", "count");
+            for (what, n) in [
+                ("shapes imported", prepared.len()),
+                ("parts", parts),
+                ("labels from the source", from_source),
+                ("labels predicted", predicted),
+                ("parts left unlabelled", parts - from_source - predicted),
+                ("warnings", warnings),
+                ("failures", failures.len()),
+            ] {
+                println!("{what:<28} {n:>8}");
+            }
+            for (path, error) in &failures {
+                // The error names the file already, as every loader's does.
+                let name = path.display().to_string();
+                if error.contains(&name) {
+                    println!("failed: {error}");
+                } else {
+                    println!("failed: {name}: {error}");
+                }
+            }
+        }
+    }
+    if !failures.is_empty() {
+        return Err(anyhow::anyhow!(
+            "{} of {} files failed to import (listed above)",
+            failures.len(),
+            files.len()
+        )
+        .into());
     }
     Ok(())
+}
+
+/// Whether an import note is a warning (something to check), rather than information.
+fn is_warning(note: &str) -> bool {
+    !(note.ends_with("contacts detected")
+        || note.starts_with("predicted labels")
+        || note.contains("became an unlabelled part")
+        || note.contains(": the file's"))
 }

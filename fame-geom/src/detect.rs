@@ -78,10 +78,21 @@ impl<'a> PartGeom<'a> {
         }
     }
 
-    fn distance_to(&self, p: Vector) -> Real {
-        match &self.mesh {
-            Some(m) => m.distance_to_local_point(p, false),
-            None => Real::INFINITY,
+    /// Whether the distance from `p` to the part's surface is at most `band`, decided by the same closest point, but with the
+    /// search of the mesh's tree pruned at (just over) `band`: most probe points are far,
+    /// and their search then stops at the first level instead of reaching the nearest
+    /// triangle.
+    fn within(&self, p: Vector, band: Real) -> bool {
+        let Some(m) = &self.mesh else { return false };
+        // The bound is loosened a little so that rounding in the box distances never prunes
+        // the closest triangle of a point at `band`; the test itself is exact.
+        let bound = band * (1.0 + 1e-4) + Real::MIN_POSITIVE;
+        match m.project_local_point_with_max_dist(p, false, bound) {
+            Some(proj) => {
+                let d = (p - proj.point).length();
+                (if proj.is_inside { -d } else { d }) <= band
+            }
+            None => false,
         }
     }
 }
@@ -174,7 +185,7 @@ const MAX_LATTICE: usize = 64;
 /// `band`) on the triangles of `from` that reach `to`'s box, so large triangles are covered.
 fn near_points(from: &PartGeom, to: &PartGeom, band: Real, out: &mut Vec<Vector>) {
     let zone = to.aabb.expanded(band);
-    let near = |p: Vector| zone.contains(p) && to.distance_to(p) <= band;
+    let near = |p: Vector| zone.contains(p) && to.within(p, band);
     out.extend(from.probes.iter().copied().filter(|&p| near(p)));
     let spacing = band.max(Real::MIN_POSITIVE);
     for [a, b, c] in from.source.triangle_corners() {
@@ -220,7 +231,7 @@ fn pair_contacts(a: &PartGeom, b: &PartGeom, tol: Real, params: &ContactParams) 
         region.push(pa);
         region.push(pb);
     }
-    let within = |p: Vector| a.distance_to(p) <= tol && b.distance_to(p) <= tol;
+    let within = |p: Vector| a.within(p, tol) && b.within(p, tol);
     // A point moved to the midpoint of its projections onto both surfaces (onto the shared
     // plane of touching faces), or, if that is not within the tolerance of both, the nearest
     // region point that is.

@@ -42,6 +42,7 @@ pub mod seed;
 mod shape;
 mod stability;
 mod transform;
+mod upright;
 
 #[cfg(any(test, feature = "testutil"))]
 pub mod testutil;
@@ -61,3 +62,4 @@ pub use crate::sampling::*;
 pub use crate::shape::Shape;
 pub use crate::stability::*;
 pub use crate::transform::PartTransform;
+pub use crate::upright::{HORIZONTAL_COSINE, UpCandidate, UpGuess, guess_up};

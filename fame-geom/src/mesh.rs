@@ -161,6 +161,13 @@ impl Mesh {
         }
     }
 
+    /// Replaces every vertex `v` by `f(v)` (the triangles are kept).
+    pub(crate) fn map_vertices(&mut self, f: impl Fn(Vector) -> Vector) {
+        for v in &mut self.vertices {
+            *v = f(*v);
+        }
+    }
+
     /// A transformed copy.
     pub fn transformed(&self, transform: &PartTransform) -> Mesh {
         let mut out = self.clone();

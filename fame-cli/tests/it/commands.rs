@@ -685,3 +685,72 @@ fn resume_changes_the_settings_of_the_next_generation() {
         json!([])
     );
 }
+
+/// A folder is a batch: a bad file is listed with its error and the others are imported; a
+/// Y-up OBJ stands with `--up y`, and without it the guess is reported.
+#[test]
+fn import_of_a_folder_lists_failures_and_frames_by_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let sources = dir.path().join("dataset");
+    std::fs::create_dir_all(sources.join("sub")).unwrap();
+    let chair = fame_geom::io::read_glb(&crate::root().join(CHAIR)).unwrap();
+    let mut y_up = chair.clone();
+    let m = fame_geom::io::orientation(fame_geom::io::Axis::Y, None).unwrap();
+    fame_geom::io::rotate_shape(&mut y_up, &m.transpose());
+    std::fs::write(
+        sources.join("sub/lying.obj"),
+        fame_geom::io::obj_to_string(&y_up),
+    )
+    .unwrap();
+    std::fs::write(sources.join("broken.off"), "OFF\n3 1 0\n0 0 0\n").unwrap();
+    let out = dir.path().join("out");
+    let (code, stdout, stderr) = crate::fame(&[
+        "import",
+        sources.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--no-predict",
+        "--up",
+        "y",
+    ]);
+    assert_eq!(code, 1, "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("failed: ") && stdout.contains("broken.off"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("shapes imported                     1"),
+        "{stdout}"
+    );
+    assert!(stderr.contains("1 of 2 files failed"), "{stderr}");
+    let imported = fame_geom::io::read_glb(&out.join("lying.glb")).unwrap();
+    let (a, b) = (imported.aabb().extent(), chair.aabb().extent());
+    assert!(
+        (a - b).abs().max_element() < 1e-4,
+        "{a} vs {b}: stands as the chair"
+    );
+
+    // Without --up the Z convention is kept and the guess reported.
+    let (code, stdout, stderr) = crate::fame(&[
+        "import",
+        sources.join("sub/lying.obj").to_str().unwrap(),
+        "-o",
+        dir.path().join("out2").to_str().unwrap(),
+        "--no-predict",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("up axis guessed +y") && stdout.contains("pass --up +y"),
+        "{stdout}"
+    );
+    let (code, _, stderr) = crate::fame(&[
+        "import",
+        sources.join("sub/lying.obj").to_str().unwrap(),
+        "-o",
+        dir.path().join("out3").to_str().unwrap(),
+        "--up",
+        "w",
+    ]);
+    assert_eq!(code, 1);
+    assert!(stderr.contains("--up"), "{stderr}");
+}

@@ -24,8 +24,9 @@ use serde_json::Value;
 use crate::contact::SymmetryGroup;
 use crate::error::{GeomError, Result};
 use crate::io::atomic::{Limits, read_file_limited};
+use crate::io::frame::UpAxis;
 use crate::io::obj::read_obj_mesh;
-use crate::io::sidecar::{Json, UpAxis};
+use crate::io::sidecar::Json;
 use crate::label::{Category, Label, Semantic};
 use crate::math::{Vector, glam};
 use crate::part::{Part, PartId};
@@ -141,12 +142,9 @@ impl Assembly {
             }
             None => None,
         };
-        let up = match json.opt_string(root, "", "up")?.as_deref() {
-            None | Some("z") | Some("Z") => UpAxis::Z,
-            Some("y") | Some("Y") => UpAxis::Y,
-            Some(other) => {
-                return Err(json.err("up", format!("is {other:?}, expected \"y\" or \"z\"")));
-            }
+        let up = match json.opt_string(root, "", "up")? {
+            None => UpAxis::Z,
+            Some(text) => text.parse::<UpAxis>().map_err(|e| json.err("up", e))?,
         };
         let scale = match root.get("scale") {
             Some(value) => {
@@ -293,14 +291,9 @@ pub fn read_assembly_with_limits(
     let rotation = assembly
         .rotation
         .map(|m| glam::Mat3::from_cols_array(&m).transpose());
-    let up = assembly.up;
-    let orient = |v: Vector| {
-        let v = rotation.map_or(v, |r| r * v);
-        match up {
-            UpAxis::Y => Vector::new(v.x, -v.z, v.y),
-            UpAxis::Z => v,
-        }
-    };
+    let up = crate::io::frame::orientation(assembly.up, None)
+        .map_err(|e| GeomError::parse(annotation, "up", e))?;
+    let orient = |v: Vector| up * rotation.map_or(v, |r| r * v);
     let mut shape = Shape::new(assembly.name.clone());
     shape.categories = assembly.categories.clone();
     for (i, spec) in assembly.parts.iter().enumerate() {

@@ -10,6 +10,7 @@
 mod any;
 mod assembly;
 mod atomic;
+mod frame;
 mod glb;
 mod mjcf;
 mod obj;
@@ -18,11 +19,14 @@ mod ply;
 mod sidecar;
 mod stl;
 
-pub use self::any::{Loaded, SUPPORTED_EXTENSIONS, read_any};
+pub use self::any::{
+    GUESS_CONFIDENCE, Loaded, SUPPORTED_EXTENSIONS, UpSource, read_any, read_any_with,
+};
 pub use self::assembly::{
     ASSEMBLY_FORMAT, Assembly, AssemblyPart, read_assembly, read_assembly_with_limits,
 };
 pub use self::atomic::{Limits, read_file_limited, write_atomic};
+pub use self::frame::{Axis, FrameOptions, Units, UpAxis, orientation, resize_shape, rotate_shape};
 pub use self::glb::{
     GLB_FORMAT, glb_to_vec, label_color, read_glb, read_glb_slice, read_glb_slice_with_limits,
     read_glb_with_limits, write_glb,
@@ -40,7 +44,7 @@ pub use self::ply::{
 };
 pub use self::sidecar::{
     NormalisedBox, SIDECAR_FORMAT, Sidecar, SidecarContact, SidecarPart, SplitBy, SplitRule,
-    SplitTarget, UpAxis, default_sidecar_path,
+    SplitTarget, default_sidecar_path,
 };
 pub use self::stl::{parse_stl, read_stl};
 

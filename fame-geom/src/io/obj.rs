@@ -14,7 +14,7 @@ use crate::aabb::Aabb;
 use crate::contact::{Contact, SymmetryGroup};
 use crate::error::{GeomError, Result};
 use crate::io::atomic::{Limits, read_file_limited, write_atomic};
-use crate::io::sidecar::{Sidecar, SplitBy, SplitRule, UpAxis, default_sidecar_path};
+use crate::io::sidecar::{Sidecar, SplitBy, SplitRule, default_sidecar_path};
 use crate::math::{Vector, glam};
 use crate::mesh::Mesh;
 use crate::part::{Part, PartId};
@@ -108,14 +108,6 @@ impl Group {
     }
 }
 
-/// Converts a point of the file's frame to the canonical (Z-up) frame.
-fn to_canonical(up: UpAxis, v: Vector) -> Vector {
-    match up {
-        UpAxis::Y => Vector::new(v.x, -v.z, v.y),
-        UpAxis::Z => v,
-    }
-}
-
 /// Reads an OBJ file and applies its sidecar: `sidecar` if given, else `<stem>.fame.json`
 /// beside the OBJ when that exists, else none (every group becomes an unlabelled part).
 pub fn read_obj(path: &Path, sidecar: Option<&Path>) -> Result<ObjImport> {
@@ -146,6 +138,45 @@ pub fn read_obj_with_limits(
         sidecar_path.as_deref().map(|p| (&sidecar, p)),
         limits,
     )
+}
+
+/// [`read_obj_with_limits`] with the sidecar beside the OBJ (if any), whose missing `up` and
+/// `front` are taken from `up` and `front`. Returns whether the sidecar gave the up axis
+/// (or a rotation) and whether it gave a size or scale.
+pub(crate) fn read_obj_with_frame(
+    path: &Path,
+    up: Option<crate::io::Axis>,
+    front: Option<crate::io::Axis>,
+    limits: &Limits,
+) -> Result<(ObjImport, bool, bool)> {
+    let sidecar_path = default_sidecar_path(path);
+    let found = sidecar_path.is_file();
+    let mut sidecar = if found {
+        Sidecar::read(&sidecar_path)?
+    } else {
+        Sidecar::default()
+    };
+    let frame_given = sidecar.up.is_some() || sidecar.rotation.is_some();
+    let size_given = sidecar.size.is_some() || sidecar.scale.is_some();
+    if !frame_given {
+        sidecar.up = up;
+        if sidecar.front.is_none() {
+            sidecar.front = front;
+        }
+        crate::io::frame::orientation(sidecar.up.unwrap_or_default(), sidecar.front)
+            .map_err(|e| GeomError::parse(path, "--front", e))?;
+    }
+    let bytes = read_file_limited(path, limits)?;
+    let mut import = read_obj_slice(
+        &bytes,
+        path,
+        Some((&sidecar, sidecar_path.as_path())),
+        limits,
+    )?;
+    if !found {
+        import.report.sidecar = None;
+    }
+    Ok((import, frame_given, size_given))
 }
 
 /// Parses OBJ bytes as [`read_obj_with_limits`] does, with an already parsed sidecar and the
@@ -309,7 +340,9 @@ fn build_shape(
     let rotation = sidecar
         .rotation
         .map(|m| glam::Mat3::from_cols_array(&m).transpose());
-    let orient = |v: Vector| to_canonical(sidecar.up, rotation.map_or(v, |r| r * v));
+    let up = crate::io::frame::orientation(sidecar.up.unwrap_or_default(), sidecar.front)
+        .map_err(|e| side_err("front".into(), e))?;
+    let orient = |v: Vector| up * rotation.map_or(v, |r| r * v);
     let file_box = groups
         .iter()
         .flat_map(|g| g.vertices.iter())

@@ -11,21 +11,12 @@ use serde_json::{Map, Value};
 
 use crate::error::{GeomError, Result};
 use crate::io::atomic::{Limits, read_file_limited};
+use crate::io::frame::Axis;
 use crate::label::{Category, Label, Semantic};
 use crate::math::glam;
 
 /// The format tag a sidecar must carry.
 pub const SIDECAR_FORMAT: &str = "fame-sidecar/1";
-
-/// The up axis of an imported file.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum UpAxis {
-    /// +Y is up (most OBJ exporters, Sweet Home 3D): `(x, y, z) -> (x, -z, y)`.
-    Y,
-    /// +Z is up (the canonical frame): no rotation.
-    #[default]
-    Z,
-}
 
 /// How a group is split into several parts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -115,8 +106,11 @@ pub struct Sidecar {
     /// A rotation applied to the file's coordinates before the up conversion: a 3 × 3
     /// matrix, row by row (Sweet Home 3D's `modelRotation`), `v' = M v`.
     pub rotation: Option<[f32; 9]>,
-    /// The up axis of the OBJ file.
-    pub up: UpAxis,
+    /// The up axis of the OBJ file; `None`: the importer's default (+Z, or `fame import
+    /// --up`).
+    pub up: Option<Axis>,
+    /// The axis the OBJ file's front faces; `None`: [`Axis::default_front`] of the up axis.
+    pub front: Option<Axis>,
     /// The extent of the bounding box in the canonical frame, per axis, after scaling.
     pub size: Option<[f32; 3]>,
     /// A uniform scale factor, used when `size` is absent.
@@ -169,6 +163,7 @@ impl Sidecar {
                 "categories",
                 "rotation",
                 "up",
+                "front",
                 "size",
                 "scale",
                 "split",
@@ -226,13 +221,21 @@ impl Sidecar {
             }
             sidecar.max_triangles = Some(n);
         }
-        sidecar.up = match json.opt_string(root, "", "up")?.as_deref() {
-            None | Some("z") | Some("Z") => UpAxis::Z,
-            Some("y") | Some("Y") => UpAxis::Y,
-            Some(other) => {
-                return Err(json.err("up", format!("is {other:?}, expected \"y\" or \"z\"")));
+        for key in ["up", "front"] {
+            let axis = match json.opt_string(root, "", key)? {
+                None => None,
+                Some(text) => Some(text.parse::<Axis>().map_err(|e| json.err(key, e))?),
+            };
+            if key == "up" {
+                sidecar.up = axis;
+            } else {
+                sidecar.front = axis;
             }
-        };
+        }
+        if sidecar.front.is_some() {
+            crate::io::frame::orientation(sidecar.up.unwrap_or_default(), sidecar.front)
+                .map_err(|e| json.err("front", e))?;
+        }
         if let Some(size) = root.get("size") {
             let size = json.vec3(size, "size")?;
             if size.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
@@ -585,7 +588,7 @@ mod tests {
                 "contacts": [{"parts": ["wheel", "barrow"], "position": [0.1, 0.0, 0.3]}]}"#,
         )
         .unwrap();
-        assert_eq!(sidecar.up, UpAxis::Y);
+        assert_eq!(sidecar.up, Some(Axis::Y));
         assert_eq!(sidecar.categories, vec![Category::HANDCART]);
         assert_eq!(sidecar.split[0].by, SplitBy::Components);
         assert_eq!(sidecar.parts[0].label, Some(Label::ROLLING));
@@ -609,7 +612,7 @@ mod tests {
                 "parts[0].lable",
             ),
             (r#"{"format": "fame-sidecar/1", "size": [1, 2]}"#, "size"),
-            (r#"{"format": "fame-sidecar/1", "up": "x"}"#, "up"),
+            (r#"{"format": "fame-sidecar/1", "up": "w"}"#, "up"),
             (
                 r#"{"format": "fame-sidecar/1", "contacts": [{"parts": ["a"], "position": [0,0,0]}]}"#,
                 "contacts[0].parts",

@@ -9,6 +9,7 @@ mod placement;
 mod sampling;
 mod shapes;
 mod stability;
+mod up_guess;
 
 use std::path::PathBuf;
 
