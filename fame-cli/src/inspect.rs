@@ -46,6 +46,23 @@ pub(crate) struct ImportArgs {
     /// The sources' length unit: `mm`, `cm`, `m` or `in`.
     #[arg(long, value_name = "UNIT")]
     units: Option<String>,
+    /// Where a PartNet shape's hierarchy is cut into parts: `semantic` (default: the level
+    /// where seat, back, legs and arms are parts, decided by the label map) or a depth (1:
+    /// the root's children).
+    #[arg(long, value_name = "semantic|N", default_value = "semantic")]
+    partnet_level: String,
+    /// The table from source part names to semantic names and labels (default: the data
+    /// folder's `annotations/label-map.json`).
+    #[arg(long, value_name = "FILE")]
+    names_map: Option<PathBuf>,
+    /// The part names of integer `.seg` labels (COSEG, PSB): a JSON object such as
+    /// `{"1": "back", "2": "seat"}`; the names then go through the label map.
+    #[arg(long, value_name = "FILE")]
+    labels_map: Option<PathBuf>,
+    /// The shipped data folder (default: $FAME_DATA, else ./data, else the one beside the
+    /// sources this binary was built from).
+    #[arg(long, value_name = "DIR")]
+    data: Option<PathBuf>,
     /// The output folder; each source becomes `<DIR>/<name>.glb`.
     #[arg(short, long, value_name = "DIR")]
     out: PathBuf,
@@ -262,7 +279,7 @@ fn import_files(sources: &[PathBuf]) -> anyhow::Result<(Vec<PathBuf>, bool)> {
     let mut files = Vec::new();
     let mut any_folder = false;
     for source in sources {
-        if !source.is_dir() {
+        if !source.is_dir() || io::is_partnet_dir(source) {
             files.push(source.clone());
             continue;
         }
@@ -276,7 +293,9 @@ fn import_files(sources: &[PathBuf]) -> anyhow::Result<(Vec<PathBuf>, bool)> {
                 let path = entry
                     .with_context(|| format!("{}: cannot list", folder.display()))?
                     .path();
-                if path.is_dir() {
+                if path.is_dir() && io::is_partnet_dir(&path) {
+                    found.push(path);
+                } else if path.is_dir() {
                     stack.push(path);
                 } else if path.extension().and_then(|e| e.to_str()).is_some_and(|e| {
                     io::SUPPORTED_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str())
@@ -323,22 +342,107 @@ struct Prepared {
     shape: Shape,
     notes: Vec<String>,
     from_source: usize,
+    from_names: usize,
     predicted: usize,
 }
 
-/// Reads, frames, prepares and labels one source file.
+/// What every file of one `fame import` shares.
+struct ImportContext {
+    options: io::FrameOptions,
+    level: io::PartnetLevel,
+    names_map: Option<io::LabelMap>,
+    seg_names: Option<std::collections::BTreeMap<i64, String>>,
+    kb: Option<KnowledgeBase>,
+}
+
+/// The label map, the seg names and the PartNet level of `fame import`.
+fn import_context(args: &ImportArgs, kb: Option<KnowledgeBase>) -> anyhow::Result<ImportContext> {
+    let options = frame_options(args)?;
+    let level = if args.partnet_level.eq_ignore_ascii_case("semantic") {
+        io::PartnetLevel::Semantic
+    } else {
+        let depth: u32 = args.partnet_level.parse().map_err(|_| {
+            anyhow::anyhow!(
+                "--partnet-level: {:?} is not `semantic` or a depth (1, 2, ...)",
+                args.partnet_level
+            )
+        })?;
+        if depth == 0 {
+            anyhow::bail!("--partnet-level: the depth must be at least 1 (the root's children)");
+        }
+        io::PartnetLevel::Depth(depth)
+    };
+    let names_map = match &args.names_map {
+        Some(path) => Some(io::LabelMap::read(path)?),
+        None => {
+            let path = crate::data::DataDir::locate(args.data.as_deref())
+                .root()
+                .join("annotations/label-map.json");
+            if path.is_file() {
+                Some(io::LabelMap::read(&path)?)
+            } else {
+                None
+            }
+        }
+    };
+    let seg_names = args
+        .labels_map
+        .as_deref()
+        .map(io::read_seg_names)
+        .transpose()?;
+    Ok(ImportContext {
+        options,
+        level,
+        names_map,
+        seg_names,
+        kb,
+    })
+}
+
+/// Reads, frames, prepares and labels one source file (or PartNet folder).
 fn prepare_one(
     path: &Path,
     args: &ImportArgs,
-    options: &io::FrameOptions,
-    kb: Option<&KnowledgeBase>,
+    context: &ImportContext,
 ) -> anyhow::Result<Prepared> {
+    let loaded = if path.is_dir() {
+        let empty = io::LabelMap::default();
+        let map = match (&context.names_map, context.level) {
+            (Some(map), _) => map,
+            (None, io::PartnetLevel::Depth(_)) => &empty,
+            (None, io::PartnetLevel::Semantic) => anyhow::bail!(
+                "{}: the semantic PartNet level needs the label map (annotations/label-map.json \
+                 in the data folder, or --names-map); or pass --partnet-level N",
+                path.display()
+            ),
+        };
+        io::read_partnet_with(path, context.level, map, &context.options)?
+    } else {
+        io::read_any_with(path, &context.options)?
+    };
     let io::Loaded {
         mut shape,
         mut notes,
         ..
-    } = io::read_any_with(path, options)?;
+    } = loaded;
+    if let Some(names) = &context.seg_names {
+        let renamed = io::rename_seg_parts(&mut shape, names);
+        if renamed > 0 {
+            notes.push(format!("{renamed} seg parts named by --labels-map"));
+        }
+    }
     let from_source = shape.parts.iter().filter(|p| p.label.is_some()).count();
+    if let Some(map) = &context.names_map {
+        let given = map.apply(&mut shape);
+        if !given.is_empty() {
+            notes.push(format!(
+                "labels from part names (the label map): {}",
+                given.join(", ")
+            ));
+        }
+    }
+    let from_names = shape.parts.iter().filter(|p| p.label.is_some()).count() - from_source;
+    let kb = context.kb.as_ref();
     let added = finish_shape(&mut shape, args.samples, args.seed)?;
     notes.push(format!("{added} contacts detected"));
     if let Some(kb) = kb
@@ -346,7 +450,8 @@ fn prepare_one(
     {
         notes.push(note);
     }
-    let predicted = shape.parts.iter().filter(|p| p.label.is_some()).count() - from_source;
+    let predicted =
+        shape.parts.iter().filter(|p| p.label.is_some()).count() - from_source - from_names;
     let unlabelled: Vec<&str> = shape
         .parts
         .iter()
@@ -368,6 +473,7 @@ fn prepare_one(
         shape,
         notes,
         from_source,
+        from_names,
         predicted,
     })
 }
@@ -377,7 +483,7 @@ pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
     // Read and check everything before writing anything. Named files are all or nothing (a
     // bad one leaves no output); the files of a folder are a batch in which a bad one is
     // listed with its error and the others are written.
-    let options = frame_options(args)?;
+    frame_options(args)?;
     let (files, keep_going) = import_files(&args.sources)?;
     let kb = if args.no_predict {
         None
@@ -399,6 +505,7 @@ pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
         }
         Some(kb)
     };
+    let context = import_context(args, kb)?;
     let bar = crate::progress::bar(files.len(), "importing", json);
     // In parallel across files; results are kept in file order, so the output is the same
     // for any thread count.
@@ -407,7 +514,7 @@ pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
         files
             .par_iter()
             .map(|path| {
-                let result = prepare_one(path, args, &options, kb.as_ref());
+                let result = prepare_one(path, args, &context);
                 bar.inc(1);
                 result
             })
@@ -439,11 +546,12 @@ pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
             .with_context(|| format!("{}: cannot create", args.out.display()))?;
     }
     let mut infos = Vec::new();
-    let (mut parts, mut from_source, mut predicted, mut warnings) = (0, 0, 0, 0);
+    let (mut parts, mut from_source, mut from_names, mut predicted, mut warnings) = (0, 0, 0, 0, 0);
     for (_, p) in &prepared {
         io::write_glb(&p.shape, &p.out)?;
         parts += p.shape.parts.len();
         from_source += p.from_source;
+        from_names += p.from_names;
         predicted += p.predicted;
         warnings += p.notes.iter().filter(|n| is_warning(n)).count();
         infos.push(describe(&p.out, &p.shape, p.notes.clone()));
@@ -483,9 +591,13 @@ pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
             for (what, n) in [
                 ("shapes imported", prepared.len()),
                 ("parts", parts),
-                ("labels from the source", from_source),
+                ("labels from the file", from_source),
+                ("labels from part names", from_names),
                 ("labels predicted", predicted),
-                ("parts left unlabelled", parts - from_source - predicted),
+                (
+                    "parts left unlabelled",
+                    parts - from_source - from_names - predicted,
+                ),
                 ("warnings", warnings),
                 ("failures", failures.len()),
             ] {
@@ -517,6 +629,8 @@ pub(crate) fn import(args: &ImportArgs, json: bool) -> CliResult {
 fn is_warning(note: &str) -> bool {
     !(note.ends_with("contacts detected")
         || note.starts_with("predicted labels")
+        || note.starts_with("labels from part names")
+        || note.ends_with("named by --labels-map")
         || note.contains("became an unlabelled part")
         || note.contains(": the file's"))
 }

@@ -503,8 +503,12 @@ fn import_predicts_labels_of_unlabelled_parts() {
     let library = crate::root().join("data/library/stool/stool_agne_0007.glb");
     let original = fame_geom::io::read_glb(&library).unwrap();
     let mut bare = original.clone();
-    for part in &mut bare.parts {
+    // Neutral names, so that the label map (which labels `seat`, `leg`, ...) leaves the
+    // prediction to the knowledge base.
+    for (i, part) in bare.parts.iter_mut().enumerate() {
         part.label = None;
+        part.semantic = None;
+        part.name = format!("part{i}");
         part.sample_fields.clear();
     }
     let src = dir.path().join("bare.glb");
@@ -753,4 +757,95 @@ fn import_of_a_folder_lists_failures_and_frames_by_up() {
     ]);
     assert_eq!(code, 1);
     assert!(stderr.contains("--up"), "{stderr}");
+}
+
+/// Part names the label map knows give labels and semantic names from the source, before any
+/// prediction; a PartNet folder imports with its hierarchy cut at the semantic level.
+#[test]
+fn import_labels_parts_by_name_and_reads_partnet() {
+    let dir = tempfile::tempdir().unwrap();
+    let partnet = crate::root().join("fame-geom/tests/data/partnet/1234");
+    let out = dir.path().join("out");
+    let (code, stdout, stderr) = crate::fame(&[
+        "import",
+        partnet.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("labels from part names (the label map): chair_back = leaning (back)"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("up axis guessed +y"), "{stdout}");
+    let shape = fame_geom::io::read_glb(&out.join("partnet_1234.glb")).unwrap();
+    assert_eq!(shape.parts.len(), 9);
+    assert_eq!(shape.categories, [fame_geom::Category::CHAIR]);
+    let seat = shape.parts.iter().find(|p| p.name == "chair_seat").unwrap();
+    assert_eq!(seat.label, Some(fame_geom::Label::SITTING));
+    assert!((shape.aabb().extent().z - 0.99).abs() < 1e-4, "stands Y-up");
+
+    let (code, _, stderr) = crate::fame(&[
+        "import",
+        partnet.to_str().unwrap(),
+        "-o",
+        dir.path().join("o2").to_str().unwrap(),
+        "--partnet-level",
+        "1",
+        "--no-predict",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let shape = fame_geom::io::read_glb(&dir.path().join("o2/partnet_1234.glb")).unwrap();
+    assert_eq!(shape.parts.len(), 4);
+    assert_user_error(
+        crate::fame(&[
+            "import",
+            partnet.to_str().unwrap(),
+            "-o",
+            dir.path().join("o3").to_str().unwrap(),
+            "--partnet-level",
+            "deep",
+        ]),
+        "--partnet-level",
+    );
+}
+
+/// The worked OFF + seg example of docs/formats.md, with COSEG-style label ids named by
+/// `--labels-map`: Y-up, it stands with `--up y` and its parts get labels from the map.
+#[test]
+fn import_of_off_and_seg_with_named_labels() {
+    let dir = tempfile::tempdir().unwrap();
+    let off = dir.path().join("table.off");
+    std::fs::write(
+        &off,
+        "OFF\n8 2 0\n-1 1 -1\n1 1 -1\n1 1 1\n-1 1 1\n-0.1 0 0\n0.1 0 0\n0.1 1 0\n-0.1 1 0\n\
+         4 0 1 2 3\n4 4 5 6 7\n",
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("table.seg"), "1\n2\n").unwrap();
+    let names = dir.path().join("names.json");
+    std::fs::write(&names, r#"{"1": "tabletop", "2": "leg"}"#).unwrap();
+    let out = dir.path().join("out");
+    let (code, stdout, stderr) = crate::fame(&[
+        "import",
+        off.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--up",
+        "y",
+        "--labels-map",
+        names.to_str().unwrap(),
+        "--no-predict",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("2 seg parts named by --labels-map"), "{stdout}");
+    let shape = fame_geom::io::read_glb(&out.join("table.glb")).unwrap();
+    let top = &shape.parts[0];
+    assert_eq!(top.name, "tabletop");
+    assert_eq!(top.label, Some(fame_geom::Label::PLACEMENT));
+    assert_eq!(shape.parts[1].label, Some(fame_geom::Label::SUPPORT));
+    let top_box = top.aabb();
+    assert_eq!(top_box.min.z, top_box.max.z, "the top is horizontal");
+    assert_eq!(shape.aabb().min.z, 0.0);
 }

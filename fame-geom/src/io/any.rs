@@ -36,9 +36,11 @@ pub struct Loaded {
 /// Where the up axis of a [`Loaded`] shape came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum UpSource {
-    /// The file fixes its frame: a FAME GLB (canonical), an IKEA MJCF (Z up), or an OBJ
-    /// sidecar that gives `up` or `rotation`.
+    /// The file fixes its frame: a FAME GLB (canonical) or an IKEA MJCF (Z up). An up axis
+    /// in the options still turns it.
     File,
+    /// The OBJ sidecar gives `up` or `rotation`; it wins over the options' up axis.
+    Sidecar,
     /// The format's convention, since nothing said otherwise: +Z for OBJ, OFF and STL, +Y
     /// for a plain glTF.
     Convention(Axis),
@@ -87,9 +89,7 @@ pub fn read_any_with(path: &Path, options: &FrameOptions) -> Result<Loaded> {
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    // The loaded shape is in the loader's frame: `convention` (the rotation the loader
-    // applied to the file's coordinates) tells how to undo it.
-    let (mut loaded, convention, size_done) = if extension.as_deref() == Some("obj") {
+    if extension.as_deref() == Some("obj") {
         let (import, frame_given, size_given) = super::obj::read_obj_with_frame(
             path,
             options.up,
@@ -98,27 +98,55 @@ pub fn read_any_with(path: &Path, options: &FrameOptions) -> Result<Loaded> {
         )?;
         let mut loaded = obj_loaded(import);
         loaded.up = match (frame_given, options.up) {
-            (true, _) => UpSource::File,
+            (true, _) => UpSource::Sidecar,
             (false, Some(up)) => UpSource::Given(up),
             (false, None) => UpSource::Convention(Axis::Z),
         };
-        (loaded, glam::Mat3::IDENTITY, size_given)
+        frame_loaded(loaded, path, options, size_given)
     } else {
-        let mut loaded = read_any(path)?;
-        let convention = match loaded.up {
-            UpSource::Convention(axis) => {
-                orientation(axis, None).map_err(|e| GeomError::parse(path, "(frame)", e))?
-            }
-            _ => glam::Mat3::IDENTITY,
-        };
-        if let Some(up) = options.up {
-            let m =
-                orientation(up, options.front).map_err(|e| GeomError::parse(path, "--front", e))?;
-            rotate_shape(&mut loaded.shape, &(m * convention.transpose()));
-            loaded.up = UpSource::Given(up);
+        frame_loaded(read_any(path)?, path, options, false)
+    }
+}
+
+/// Brings a shape that a loader read to the canonical frame by `options`, as
+/// [`read_any_with`] does after reading: `loaded.up` says the frame the loader left it in
+/// (for [`UpSource::Convention`], the loader turned the file's coordinates by that axis's
+/// [`orientation`]). For loaders of one's own (a PartNet folder, see
+/// [`super::read_partnet`]); `path` names the source in errors.
+pub fn reframe(loaded: Loaded, path: &Path, options: &FrameOptions) -> Result<Loaded> {
+    options
+        .validate()
+        .map_err(|e| GeomError::parse(path, "(import options)", e))?;
+    frame_loaded(loaded, path, options, false)
+}
+
+/// [`reframe`]; `size_done` says that the loader applied a size or scale of the file's own.
+fn frame_loaded(
+    mut loaded: Loaded,
+    path: &Path,
+    options: &FrameOptions,
+    size_done: bool,
+) -> Result<Loaded> {
+    // The loaded shape is in the loader's frame: `convention` (the rotation the loader
+    // applied to the file's coordinates) tells how to undo it.
+    let convention = match loaded.up {
+        UpSource::Convention(axis) => {
+            orientation(axis, None).map_err(|e| GeomError::parse(path, "(frame)", e))?
         }
-        (loaded, convention, false)
+        _ => glam::Mat3::IDENTITY,
     };
+    if options.up.is_some() && loaded.up == UpSource::Sidecar {
+        loaded
+            .notes
+            .push("the sidecar's up axis is used instead of --up".into());
+    }
+    if let Some(up) = options.up
+        && !matches!(loaded.up, UpSource::Given(_) | UpSource::Sidecar)
+    {
+        let m = orientation(up, options.front).map_err(|e| GeomError::parse(path, "--front", e))?;
+        rotate_shape(&mut loaded.shape, &(m * convention.transpose()));
+        loaded.up = UpSource::Given(up);
+    }
     if let UpSource::Convention(kept) = loaded.up {
         // The guess is made in the loader's frame; report it in the file's coordinates.
         let mut guess = guess_up(&loaded.shape);
@@ -177,15 +205,10 @@ fn obj_loaded(import: super::ObjImport) -> Loaded {
             "group {group:?} became an unlabelled part (name it in the sidecar)"
         ));
     }
-    let up = if import.report.sidecar.is_some() {
-        UpSource::File
-    } else {
-        UpSource::Convention(Axis::Z)
-    };
     Loaded {
         shape: import.shape,
         notes,
-        up,
+        up: UpSource::Convention(Axis::Z),
         up_guess: None,
     }
 }
@@ -213,7 +236,15 @@ pub fn read_any(path: &Path) -> Result<Loaded> {
             },
             up_guess: None,
         }),
-        Some("obj") => Ok(obj_loaded(super::read_obj(path, None)?)),
+        Some("obj") => {
+            let (import, frame_given, _) =
+                super::obj::read_obj_with_frame(path, None, None, &super::Limits::default())?;
+            let mut loaded = obj_loaded(import);
+            if frame_given {
+                loaded.up = UpSource::Sidecar;
+            }
+            Ok(loaded)
+        }
         Some("xml") => {
             let import = super::read_mjcf(path)?;
             Ok(Loaded {
@@ -474,8 +505,9 @@ mod tests {
             },
         )
         .unwrap();
-        assert_eq!(loaded.up, UpSource::File);
+        assert_eq!(loaded.up, UpSource::Sidecar);
         assert!(stands_like_the_chair(&loaded.shape));
+        assert!(loaded.notes.iter().any(|n| n.contains("instead of --up")));
     }
 
     #[test]

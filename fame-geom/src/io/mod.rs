@@ -12,15 +12,17 @@ mod assembly;
 mod atomic;
 mod frame;
 mod glb;
+mod label_map;
 mod mjcf;
 mod obj;
 mod off;
+mod partnet;
 mod ply;
 mod sidecar;
 mod stl;
 
 pub use self::any::{
-    GUESS_CONFIDENCE, Loaded, SUPPORTED_EXTENSIONS, UpSource, read_any, read_any_with,
+    GUESS_CONFIDENCE, Loaded, SUPPORTED_EXTENSIONS, UpSource, read_any, read_any_with, reframe,
 };
 pub use self::assembly::{
     ASSEMBLY_FORMAT, Assembly, AssemblyPart, read_assembly, read_assembly_with_limits,
@@ -31,6 +33,9 @@ pub use self::glb::{
     GLB_FORMAT, glb_to_vec, label_color, read_glb, read_glb_slice, read_glb_slice_with_limits,
     read_glb_with_limits, write_glb,
 };
+pub use self::label_map::{
+    LABEL_MAP_FORMAT, LabelMap, MapEntry, normalise_name, read_seg_names, rename_seg_parts,
+};
 pub use self::mjcf::{
     MjcfImport, MjcfPart, MjcfReport, NameSource, SITE_CONTACT_TOLERANCE, SiteContact,
     category_from_model_name, read_mjcf, read_mjcf_slice, read_mjcf_with_limits,
@@ -39,6 +44,9 @@ pub use self::obj::{
     ObjImport, ObjReport, obj_to_string, read_obj, read_obj_slice, read_obj_with_limits, write_obj,
 };
 pub use self::off::{read_off, read_off_slice};
+pub use self::partnet::{
+    PartnetImport, PartnetLevel, is_partnet_dir, read_partnet, read_partnet_with,
+};
 pub use self::ply::{
     LabelledPoint, PLY_POINT_BYTES, points_ply_to_vec, shape_points, write_points_ply,
 };

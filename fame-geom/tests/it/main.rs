@@ -5,6 +5,7 @@ mod io_glb;
 mod io_ikea;
 mod io_obj;
 mod io_off;
+mod io_partnet;
 mod placement;
 mod sampling;
 mod shapes;
