@@ -15,7 +15,11 @@ const REFUSED: &[(&str, &str, &[&str])] = &[
         "bad-face-index.obj",
         &["index out of bounds"],
     ),
-    ("bad-up-axis.obj", "bad-up-axis.fame.json", &["up", "\"x\""]),
+    (
+        "bad-up-axis.obj",
+        "bad-up-axis.fame.json",
+        &["up", "\"sideways\""],
+    ),
     ("binary-garbage.obj", "binary-garbage.obj", &["no triangle"]),
     (
         "contact-missing-part.obj",

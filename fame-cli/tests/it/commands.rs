@@ -839,7 +839,10 @@ fn import_of_off_and_seg_with_named_labels() {
         "--no-predict",
     ]);
     assert_eq!(code, 0, "{stderr}");
-    assert!(stdout.contains("2 seg parts named by --labels-map"), "{stdout}");
+    assert!(
+        stdout.contains("2 seg parts named by --labels-map"),
+        "{stdout}"
+    );
     let shape = fame_geom::io::read_glb(&out.join("table.glb")).unwrap();
     let top = &shape.parts[0];
     assert_eq!(top.name, "tabletop");

@@ -293,7 +293,8 @@ pub fn read_assembly_with_limits(
         .map(|m| glam::Mat3::from_cols_array(&m).transpose());
     let up = crate::io::frame::orientation(assembly.up, None)
         .map_err(|e| GeomError::parse(annotation, "up", e))?;
-    let orient = |v: Vector| up * rotation.map_or(v, |r| r * v);
+    let up = crate::io::frame::Turn::new(&up);
+    let orient = |v: Vector| up.apply(rotation.map_or(v, |r| r * v));
     let mut shape = Shape::new(assembly.name.clone());
     shape.categories = assembly.categories.clone();
     for (i, spec) in assembly.parts.iter().enumerate() {

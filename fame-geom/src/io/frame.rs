@@ -138,6 +138,45 @@ pub fn orientation(up: Axis, front: Option<Axis>) -> Result<glam::Mat3, String> 
     Ok(glam::Mat3::from_cols(x, y, z).transpose())
 }
 
+/// A rotation applied exactly: a signed permutation ([`orientation`]'s) moves each
+/// coordinate, negated or not, so no rounding happens and signed zeros are kept, as a
+/// hand-written `(x, -z, y)` does; any other matrix is multiplied.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Turn {
+    /// Output axis `i` is input axis `.0[i].0`, negated when `.0[i].1`.
+    Permutation([(usize, bool); 3]),
+    /// A general matrix.
+    Matrix(glam::Mat3),
+}
+
+impl Turn {
+    /// The turn of `m`.
+    pub(crate) fn new(m: &glam::Mat3) -> Turn {
+        let mut axes = [(0usize, false); 3];
+        for (i, slot) in axes.iter_mut().enumerate() {
+            let row = m.row(i).to_array();
+            let nonzero: Vec<usize> = (0..3).filter(|&j| row[j] != 0.0).collect();
+            match nonzero[..] {
+                [j] if row[j].abs() == 1.0 => *slot = (j, row[j] < 0.0),
+                _ => return Turn::Matrix(*m),
+            }
+        }
+        Turn::Permutation(axes)
+    }
+
+    /// `m v`.
+    pub(crate) fn apply(&self, v: Vector) -> Vector {
+        match self {
+            Turn::Permutation(axes) => {
+                let input = v.to_array();
+                let pick = |(j, negate): (usize, bool)| if negate { -input[j] } else { input[j] };
+                Vector::new(pick(axes[0]), pick(axes[1]), pick(axes[2]))
+            }
+            Turn::Matrix(m) => *m * v,
+        }
+    }
+}
+
 /// Length units of a file, as factors to metres.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Units {
@@ -234,21 +273,22 @@ impl FrameOptions {
 }
 
 /// Turns `shape` by the rotation `m` (positions and normals of the meshes, the samples and
-/// the contacts). `m` must be a rotation; [`orientation`]'s are, and move coordinates
-/// exactly.
+/// the contacts). `m` must be a rotation; [`orientation`]'s are signed permutations, which
+/// move coordinates exactly (signed zeros included).
 pub fn rotate_shape(shape: &mut Shape, m: &glam::Mat3) {
     if *m == glam::Mat3::IDENTITY {
         return;
     }
+    let turn = Turn::new(m);
     for part in &mut shape.parts {
-        part.mesh.map_vertices(|v| *m * v);
+        part.mesh.map_vertices(|v| turn.apply(v));
         for sample in &mut part.samples {
-            sample.position = *m * sample.position;
-            sample.normal = *m * sample.normal;
+            sample.position = turn.apply(sample.position);
+            sample.normal = turn.apply(sample.normal);
         }
     }
     for contact in &mut shape.contacts {
-        contact.position = *m * contact.position;
+        contact.position = turn.apply(contact.position);
     }
 }
 
@@ -300,6 +340,22 @@ mod tests {
             let m = orientation(up, None).unwrap();
             assert_eq!(m * up.vector(), Vector::Z);
         }
+    }
+
+    #[test]
+    fn the_turn_is_exact_and_keeps_signed_zeros() {
+        let v = Vector::new(-0.0, 0.1, 0.0);
+        let y = Turn::new(&orientation(Axis::Y, None).unwrap());
+        let turned = y.apply(v);
+        // The hand-written Y-up conversion (x, -z, y).
+        let by_hand = Vector::new(v.x, -v.z, v.y);
+        for (a, b) in turned.to_array().iter().zip(by_hand.to_array()) {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
+        let z = Turn::new(&orientation(Axis::Z, None).unwrap());
+        assert_eq!(z.apply(v).x.to_bits(), (-0.0f32).to_bits());
+        let general = glam::Mat3::from_rotation_z(0.3);
+        assert_eq!(Turn::new(&general), Turn::Matrix(general));
     }
 
     #[test]

@@ -342,7 +342,8 @@ fn build_shape(
         .map(|m| glam::Mat3::from_cols_array(&m).transpose());
     let up = crate::io::frame::orientation(sidecar.up.unwrap_or_default(), sidecar.front)
         .map_err(|e| side_err("front".into(), e))?;
-    let orient = |v: Vector| up * rotation.map_or(v, |r| r * v);
+    let up = crate::io::frame::Turn::new(&up);
+    let orient = |v: Vector| up.apply(rotation.map_or(v, |r| r * v));
     let file_box = groups
         .iter()
         .flat_map(|g| g.vertices.iter())
