@@ -852,3 +852,64 @@ fn import_of_off_and_seg_with_named_labels() {
     assert_eq!(top_box.min.z, top_box.max.z, "the top is horizontal");
     assert_eq!(shape.aabb().min.z, 0.0);
 }
+
+/// A folder import writes the same bytes on one thread and on two.
+#[test]
+fn folder_import_is_the_same_on_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let sources = dir.path().join("in");
+    std::fs::create_dir_all(&sources).unwrap();
+    for name in [CHAIR, TABLE, "data/library/chair/chair_wooden_chair.glb"] {
+        let mut shape = fame_geom::io::read_glb(&crate::root().join(name)).unwrap();
+        for part in &mut shape.parts {
+            part.label = None;
+            part.samples.clear();
+            part.sample_fields.clear();
+        }
+        shape.contacts.clear();
+        std::fs::write(
+            sources.join(format!("{}.obj", shape.name)),
+            fame_geom::io::obj_to_string(&shape),
+        )
+        .unwrap();
+    }
+    let mut outputs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.path().join(format!("out{threads}"));
+        let output = std::process::Command::new(env!("CARGO_BIN_EXE_fame"))
+            .args([
+                "import",
+                sources.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+            ])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(crate::root())
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| {
+                let path = e.unwrap().path();
+                (
+                    path.file_name().unwrap().to_string_lossy().into_owned(),
+                    std::fs::read(&path).unwrap(),
+                )
+            })
+            .collect();
+        files.sort();
+        assert_eq!(files.len(), 3);
+        outputs.push((files, String::from_utf8_lossy(&output.stdout).into_owned()));
+    }
+    assert!(
+        outputs[0].0 == outputs[1].0,
+        "the files differ between 1 and 2 threads"
+    );
+    let strip = |text: &str| text.replace("out1", "out").replace("out2", "out");
+    assert_eq!(strip(&outputs[0].1), strip(&outputs[1].1));
+}

@@ -89,7 +89,7 @@ pub fn read_any_with(path: &Path, options: &FrameOptions) -> Result<Loaded> {
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    if extension.as_deref() == Some("obj") {
+    if extension.as_deref() == Some("obj") && !is_obj_with_seg(path) {
         let (import, frame_given, size_given) = super::obj::read_obj_with_frame(
             path,
             options.up,
@@ -197,6 +197,12 @@ fn frame_loaded(
     Ok(loaded)
 }
 
+/// Whether `path` is an OBJ with a per-face label file (`<stem>.seg`) beside it and no
+/// sidecar: read by [`super::read_obj_seg`].
+fn is_obj_with_seg(path: &Path) -> bool {
+    path.with_extension("seg").is_file() && !super::default_sidecar_path(path).is_file()
+}
+
 /// A [`Loaded`] from an OBJ import, its unlisted groups turned into notes.
 fn obj_loaded(import: super::ObjImport) -> Loaded {
     let mut notes = import.report.warnings.clone();
@@ -214,7 +220,9 @@ fn obj_loaded(import: super::ObjImport) -> Loaded {
 }
 
 /// Reads a shape from `path` by its extension: `.glb` / `.gltf` ([`super::read_glb`]), `.obj`
-/// with its JSON sidecar when there is one ([`super::read_obj`]), `.xml` IKEA MJCF with its STL
+/// with its JSON sidecar when there is one ([`super::read_obj`]) or else, when `<stem>.seg` is
+/// beside it, split by that file's per-face labels ([`super::read_obj_seg`]), `.xml` IKEA
+/// MJCF with its STL
 /// meshes ([`super::read_mjcf`]), `.off` with the `.seg` file beside it when there is one
 /// ([`super::read_off`]), `.stl` as one part named `whole` ([`super::read_stl`], centred and
 /// dropped to the ground). Axes are kept as the file has them (plain glTF's Y up is turned
@@ -234,6 +242,16 @@ pub fn read_any(path: &Path) -> Result<Loaded> {
             } else {
                 UpSource::Convention(Axis::Y)
             },
+            up_guess: None,
+        }),
+        Some("obj") if is_obj_with_seg(path) => Ok(Loaded {
+            shape: super::read_obj_seg(
+                path,
+                &path.with_extension("seg"),
+                &super::Limits::default(),
+            )?,
+            notes: vec!["parts from the per-face labels of the .seg file beside it".into()],
+            up: UpSource::Convention(Axis::Z),
             up_guess: None,
         }),
         Some("obj") => {
@@ -478,6 +496,45 @@ mod tests {
                 "{name} with --up guess"
             );
         }
+    }
+
+    #[test]
+    fn an_obj_with_a_seg_file_is_split_by_face_labels() {
+        let dir = tempfile::tempdir().unwrap();
+        let obj = dir.path().join("table.obj");
+        // A top (one quad, two triangles) and a leg (one triangle), Y-up; the second face
+        // uses negative indices and v/t/n corners.
+        std::fs::write(
+            &obj,
+            "g top\nv -1 1 -1\nv 1 1 -1\nv 1 1 1\nv -1 1 1\nf 1 2 3 4\ng leg\nv 0 0 0\nv 0.1 0 0\nv 0 1 0\nf -3/1/1 -2/2/2 -1/3/3\n",
+        )
+        .unwrap();
+        std::fs::write(dir.path().join("table.seg"), "7\n3\n").unwrap();
+        let loaded = read_any_with(
+            &obj,
+            &FrameOptions {
+                up: Some(Axis::Y),
+                ..FrameOptions::default()
+            },
+        )
+        .unwrap();
+        let names: Vec<&str> = loaded.shape.parts.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["seg3", "seg7"]);
+        assert_eq!(loaded.shape.parts[1].mesh.triangles().len(), 2);
+        let top = loaded.shape.parts[1].aabb();
+        assert_eq!(top.min.z, top.max.z, "the top is horizontal after --up y");
+        std::fs::write(dir.path().join("table.seg"), "7\n").unwrap();
+        let err = read_any(&obj).unwrap_err().to_string();
+        assert!(
+            err.contains("table.seg") && err.contains("1 face labels"),
+            "{err}"
+        );
+        std::fs::write(&obj, "v 0 0 0\nf 1 2 3\n").unwrap();
+        let err = read_any(&obj).unwrap_err().to_string();
+        assert!(
+            err.contains("line 2") && err.contains("out of range"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -43,7 +43,7 @@ pub use self::mjcf::{
 pub use self::obj::{
     ObjImport, ObjReport, obj_to_string, read_obj, read_obj_slice, read_obj_with_limits, write_obj,
 };
-pub use self::off::{read_off, read_off_slice};
+pub use self::off::{read_obj_seg, read_off, read_off_slice};
 pub use self::partnet::{
     PartnetImport, PartnetLevel, is_partnet_dir, read_partnet, read_partnet_with,
 };

@@ -59,6 +59,17 @@ pub fn read_off_slice(
         }
         None => None,
     };
+    shape_from_faces(&off, labels, path, limits)
+}
+
+/// The shape of a face list split by per-face labels (one part `seg<label>` per label, in
+/// ascending label order; one part `whole` without labels), centred and dropped to z = 0.
+fn shape_from_faces(
+    off: &Off,
+    labels: Option<Vec<i64>>,
+    path: &Path,
+    limits: &Limits,
+) -> Result<Shape> {
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -94,6 +105,93 @@ pub fn read_off_slice(
     canonicalize_placement(&mut shape);
     shape.validate()?;
     Ok(shape)
+}
+
+/// Reads a Wavefront OBJ with a per-face label file (the `.seg` convention of OFF, one
+/// integer per `f` line of the OBJ, in file order across every group), split into parts
+/// `seg<label>` as [`read_off`] splits an OFF. Only `v` and `f` lines are read (groups,
+/// materials, normals and texture coordinates are ignored; face corners may be `v`, `v/t`,
+/// `v//n` or `v/t/n`, and negative indices count back from the last vertex); polygons are
+/// fans from their first corner. Errors name the file and the line.
+pub fn read_obj_seg(path: &Path, seg: &Path, limits: &Limits) -> Result<Shape> {
+    let bytes = read_file_limited(path, limits)?;
+    let text = super::atomic::limited_text(&bytes, path, limits, "OBJ")?;
+    let off = parse_obj_faces(text, path, limits)?;
+    let seg_bytes = read_file_limited(seg, limits)?;
+    let labels = parse_seg(&seg_bytes, seg, off.face_count, limits)?;
+    shape_from_faces(&off, Some(labels), path, limits)
+}
+
+/// The `v` and `f` lines of an OBJ as a face list.
+fn parse_obj_faces(text: &str, path: &Path, limits: &Limits) -> Result<Off> {
+    let mut vertices: Vec<Vector> = Vec::new();
+    let mut triangles: Vec<(u32, [u32; 3])> = Vec::new();
+    let mut face_count = 0usize;
+    let bad =
+        |line: usize, message: String| GeomError::parse(path, format!("line {line}"), message);
+    for (i, line) in text.lines().enumerate() {
+        let line_no = i + 1;
+        let mut tokens = line.split_whitespace();
+        match tokens.next() {
+            Some("v") => {
+                let mut c = [0.0f32; 3];
+                for slot in &mut c {
+                    let token = tokens
+                        .next()
+                        .ok_or_else(|| bad(line_no, "a vertex needs three coordinates".into()))?;
+                    *slot = token
+                        .parse::<f32>()
+                        .ok()
+                        .filter(|x| x.is_finite())
+                        .ok_or_else(|| bad(line_no, format!("{token:?} is not a finite number")))?;
+                }
+                vertices.push(Vector::from_array(c));
+                Limits::check(path, "vertices", vertices.len() as u64, limits.max_vertices)?;
+            }
+            Some("f") => {
+                let mut corners: Vec<u32> = Vec::new();
+                for token in tokens {
+                    let index = token.split('/').next().unwrap_or("");
+                    let index: i64 = index
+                        .parse()
+                        .map_err(|_| bad(line_no, format!("{token:?} is not a vertex index")))?;
+                    let n = vertices.len() as i64;
+                    let resolved = if index > 0 { index - 1 } else { n + index };
+                    if index == 0 || !(0..n).contains(&resolved) {
+                        return Err(bad(
+                            line_no,
+                            format!(
+                                "vertex index {index} is out of range (1 to {n}, or -1 to -{n})"
+                            ),
+                        ));
+                    }
+                    corners.push(resolved as u32);
+                }
+                if corners.len() < 3 {
+                    return Err(bad(line_no, "a face needs at least three corners".into()));
+                }
+                for j in 1..corners.len() - 1 {
+                    triangles.push((face_count as u32, [corners[0], corners[j], corners[j + 1]]));
+                }
+                face_count += 1;
+                Limits::check(
+                    path,
+                    "triangles",
+                    triangles.len() as u64,
+                    limits.max_triangles,
+                )?;
+            }
+            _ => {}
+        }
+    }
+    if triangles.is_empty() {
+        return Err(GeomError::parse(path, "faces", "the OBJ has no face"));
+    }
+    Ok(Off {
+        vertices,
+        triangles,
+        face_count,
+    })
 }
 
 /// The mesh made of `triangles` over `vertices`, with only the vertices they use.
@@ -317,7 +415,7 @@ fn parse_seg(bytes: &[u8], path: &Path, face_count: usize, limits: &Limits) -> R
         return Err(GeomError::parse(
             path,
             "labels",
-            format!("the seg file has {found} face labels but the OFF mesh has {face_count} faces"),
+            format!("the seg file has {found} face labels but the mesh has {face_count} faces"),
         ));
     }
     Ok(labels)
