@@ -33,7 +33,8 @@ pub(crate) struct ImportArgs {
     /// sidecar's `up` wins for its file.
     #[arg(long, value_name = "AXIS|guess")]
     up: Option<String>,
-    /// The axis the sources' front faces (default: +Z for Y-up files, −Y for Z-up ones).
+    /// The axis the sources' front faces (default: +Z for Y-up files, −Y for Z-up ones); it
+    /// needs `--up AXIS`.
     #[arg(long, value_name = "AXIS")]
     front: Option<String>,
     /// A uniform scale factor (after `--units`). A sidecar's `size` or `scale` wins.

@@ -229,7 +229,8 @@ pub struct FrameOptions {
     /// The file's up axis; `None` keeps the format's convention, or guesses it (see
     /// [`crate::guess_up`]) when [`FrameOptions::guess_up`] is set.
     pub up: Option<Axis>,
-    /// The axis the file's front faces; `None`: [`Axis::default_front`] of the up axis.
+    /// The axis the file's front faces; `None`: [`Axis::default_front`] of the up axis. It
+    /// needs [`FrameOptions::up`].
     pub front: Option<Axis>,
     /// A uniform scale factor applied after [`FrameOptions::units`].
     pub scale: Option<f32>,
@@ -264,9 +265,13 @@ impl FrameOptions {
                 "--size: {size:?}: every extent must be positive and finite"
             ));
         }
-        if self.front.is_some() {
-            orientation(self.up.unwrap_or_default(), self.front)
-                .map_err(|e| format!("--front: {e}"))?;
+        if let Some(front) = self.front {
+            let Some(up) = self.up else {
+                return Err(format!(
+                    "--front: {front} needs --up (the front is only used to turn a file by a given up axis)"
+                ));
+            };
+            orientation(up, Some(front)).map_err(|e| format!("--front: {e}"))?;
         }
         Ok(())
     }
@@ -387,6 +392,11 @@ mod tests {
             ..FrameOptions::default()
         };
         assert!(bad.validate().unwrap_err().starts_with("--front"));
+        let alone = FrameOptions {
+            front: Some(Axis::Z),
+            ..FrameOptions::default()
+        };
+        assert!(alone.validate().unwrap_err().contains("needs --up"));
         let bad = FrameOptions {
             scale: Some(0.0),
             ..FrameOptions::default()
