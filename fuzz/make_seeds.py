@@ -115,6 +115,16 @@ for candidate in [ikea, '/work/shared/data/ikea-furniture/objects/chair_agne_000
 put('off', 'cube.off', 'OFF\n8 6 0\n' + ''.join('%g %g %g\n' % v for v in V) +
     '4 0 2 3 1\n4 4 5 7 6\n4 0 1 5 4\n4 2 6 7 3\n4 0 4 6 2\n4 1 3 7 5\n' + '\0' + '1\n1\n2\n2\n3\n3\n')
 put('off', 'coff.off', 'COFF8 2 0 # comment\n' + ''.join('%g %g %g 255 0 0\n' % v for v in V) + '3 0 1 2\n3 4 5 6 1 2 3\n')
+# Point sets: a cube's corners and face centres, split in two, with and without normals.
+CUBE_POINTS = V + [(0.5, 0.5, 0), (0.5, 0.5, 1), (0.5, 0, 0.5), (0.5, 1, 0.5), (0, 0.5, 0.5), (1, 0.5, 0.5)]
+put('pts', 'cube.pts', ''.join('%g %g %g\n' % p for p in CUBE_POINTS) + '\0' +
+    ''.join('%d\n' % (1 + (i % 2)) for i in range(len(CUBE_POINTS))))
+put('pts', 'cube-normals.pts', '# with normals\n' + ''.join(
+    '%g %g %g %g %g %g\n' % (p + tuple(c - 0.5 for c in p)) for p in CUBE_POINTS))
+put('pts', 'grid.pts', ''.join('%d %d %g\n' % (i % 6, i // 6, 0.1 * (i % 3)) for i in range(36)) + '\0' +
+    ''.join('%d\n' % (i // 12) for i in range(36)))
+put('pts', 'bad-count.pts', '0 0 0\n1 0\n')
+put('pts', 'bad-seg.pts', '0 0 0\n1 0 0\n\0' + '7\n')
 extra = sys.argv[sys.argv.index('--extra') + 1] if '--extra' in sys.argv else None
 if extra:
     for name in sorted(os.listdir(extra)):

@@ -16,7 +16,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 export RUSTC_BOOTSTRAP=1
 SANITIZER="${FUZZ_SANITIZER:-none}"
-ALL=(obj glb mjcf stl off kb run)
+ALL=(obj glb mjcf stl off pts kb run)
 
 max_len() {
     case "$1" in

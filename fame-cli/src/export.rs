@@ -46,7 +46,8 @@ pub(crate) struct ExportArgs {
     /// The output format.
     #[arg(long, value_enum)]
     format: Format,
-    /// Points per shape with `--format points` (sampled afresh, area-weighted).
+    /// Points per shape with `--format points` (sampled afresh, area-weighted; a `.pts`
+    /// point set gives this many of its own points, or all of them when it has fewer).
     #[arg(long, default_value_t = 2048, value_name = "N")]
     points: usize,
     /// The sampling seed of `--format points`.
@@ -175,6 +176,13 @@ fn write(dir: &Path, job: &Job, shape: &Shape, args: &ExportArgs) -> anyhow::Res
     let file = format!("{}.{}", job.stem, args.format.extension());
     let path = dir.join(&file);
     let mut points = None;
+    if shape.is_point_set() && args.format != Format::Points {
+        anyhow::bail!(
+            "{}: a point set has no surface to write as {}; export it with --format points",
+            job.source.display(),
+            args.format.extension().to_ascii_uppercase()
+        );
+    }
     match args.format {
         Format::Glb => io::write_glb(shape, &path)?,
         Format::Obj => io::write_obj(shape, &path)?,

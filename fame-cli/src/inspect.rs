@@ -298,9 +298,11 @@ fn import_files(sources: &[PathBuf]) -> anyhow::Result<(Vec<PathBuf>, bool)> {
                     found.push(path);
                 } else if path.is_dir() {
                     stack.push(path);
-                } else if path.extension().and_then(|e| e.to_str()).is_some_and(|e| {
-                    io::SUPPORTED_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str())
-                }) && !is_part_file(&path)
+                } else if path
+                    .extension()
+                    .and_then(|e| e.to_str())
+                    .is_some_and(|e| importable(&e.to_ascii_lowercase()))
+                    && !is_part_file(&path)
                 {
                     found.push(path);
                 }
@@ -310,13 +312,38 @@ fn import_files(sources: &[PathBuf]) -> anyhow::Result<(Vec<PathBuf>, bool)> {
             anyhow::bail!(
                 "{}: no shape file in the folder (expected {})",
                 source.display(),
-                io::SUPPORTED_EXTENSIONS.join(", ")
+                io::SUPPORTED_EXTENSIONS
+                    .into_iter()
+                    .filter(|e| importable(e))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             );
         }
         found.sort();
         files.extend(found);
     }
     Ok((files, any_folder))
+}
+
+/// Whether files of the (lower-case) extension `e` can join a library: every format
+/// `read_any` reads but `.pts` point sets, which have no surfaces (a folder walk leaves them
+/// out; a named one is refused by [`refuse_point_set`]).
+fn importable(e: &str) -> bool {
+    e != "pts" && io::SUPPORTED_EXTENSIONS.contains(&e)
+}
+
+/// Refuses a `.pts` point set, naming the file and what to do with it instead.
+fn refuse_point_set(path: &Path) -> anyhow::Result<()> {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("pts"))
+    {
+        anyhow::bail!(
+            "{}: a point set cannot join a library (its parts have no surfaces to exchange,              render or export as meshes); score it with `fame score`, or write it as labelled              points with `fame export --format points`",
+            path.display()
+        );
+    }
+    Ok(())
 }
 
 /// Whether `path` is a mesh that an IKEA MJCF assembly beside it uses (an STL under a
@@ -406,6 +433,7 @@ fn prepare_one(
     args: &ImportArgs,
     context: &ImportContext,
 ) -> anyhow::Result<Prepared> {
+    refuse_point_set(path)?;
     let loaded = if path.is_dir() {
         let empty = io::LabelMap::default();
         let map = match (&context.names_map, context.level) {

@@ -216,6 +216,13 @@ pub(crate) fn run(args: &RenderArgs) -> CliResult {
     };
     for path in &args.shapes {
         let shape = fame_geom::io::read_any(path)?.shape;
+        if shape.parts.iter().any(|p| p.is_point_set()) {
+            return Err(anyhow::anyhow!(
+                "{}: a point set has no surface to render (fame render draws triangles)",
+                path.display()
+            )
+            .into());
+        }
         let image = render(&shape, &view);
         let out = args.out.join(format!(
             "{}.png",

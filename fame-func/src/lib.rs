@@ -47,7 +47,7 @@
 //! # let path = dir.path().join("chair.glb");
 //! # fame_func::fame_geom::io::write_glb(&fame_func::fame_geom::testutil::box_chair(), &path)?;
 //! let kb = KnowledgeBase::default_model()?;
-//! let shape = fame_func::load(&path)?; // .glb, .obj (+ sidecar), IKEA .xml, .off (+ .seg)
+//! let shape = fame_func::load(&path)?; // .glb, .obj (+ sidecar), IKEA .xml, .off/.pts (+ .seg)
 //! let verdict = kb.score(&shape)?;
 //! let judged = verdict.judged_category().expect("the model has categories");
 //! println!("{}: plausibility {:.3} as a {}", shape.name, verdict.plausibility, judged.category);
@@ -188,7 +188,8 @@ pub use crate::subsets::SubsetScorer;
 pub use crate::train::{CategoryTrainReport, TrainParams, TrainingSet};
 
 /// Reads a shape from any file [`fame_geom::io::read_any`] reads (GLB, OBJ with its sidecar,
-/// IKEA MJCF, OFF with its `.seg`) and prepares it for scoring: a GLB with surface samples
+/// IKEA MJCF, OFF with its `.seg`, STL, `.pts` point sets with their `.seg`) and prepares it
+/// for scoring: a GLB with surface samples
 /// (as FAME writes them) is used as it is; any other shape gets [`prepare`] (seed 0), that is
 /// detected contacts and, when it has none, surface samples. The loaders' notes are dropped;
 /// call `read_any` and `prepare` to keep them. Errors name the file.

@@ -21,7 +21,9 @@
 //! except those with the same label (a cushion on a seat is the same surface), cover more
 //! than [`OBSTRUCTED_FRACTION`] of its footprint: the footprint is a 16 x 16 grid, and a cell
 //! is covered when a triangle of such a part, clipped to the box and projected down, holds
-//! its centre or a vertex of the clipped triangle falls in it. This catches a lid or a plank
+//! its centre or a vertex of the clipped triangle falls in it (a point of a point set covers
+//! the cells under the square of side its part's point spacing about it, when it lies within
+//! the box's heights). This catches a lid or a plank
 //! over the patch and lets a thin wall through it pass, like the authors' test (a fitted
 //! cuboid filling more than half of the box). Coverage is computed once per (box, part), so
 //! a subset's verdict is a union of bit masks.
@@ -104,8 +106,15 @@ impl FunctionalSpaces {
                     continue;
                 }
                 let mut mask = [0u64; WORDS];
-                for tri in other.mesh.triangle_corners() {
-                    cover_triangle(&region, tri, &mut mask);
+                if other.is_point_set() {
+                    let half = 0.5 * other.point_spacing();
+                    for v in other.mesh.vertices() {
+                        cover_square(&region, *v, half, &mut mask);
+                    }
+                } else {
+                    for tri in other.mesh.triangle_corners() {
+                        cover_triangle(&region, tri, &mut mask);
+                    }
                 }
                 if mask.iter().any(|w| *w != 0) {
                     covers.push((b, mask));
@@ -181,6 +190,36 @@ impl FunctionalSpaces {
 
 fn overlaps(a: &Aabb, b: &Aabb) -> bool {
     !a.is_empty() && a.min.cmple(b.max).all() && b.min.cmple(a.max).all()
+}
+
+/// Marks the footprint cells of `region` that the horizontal square of half side `half`
+/// about `p` overlaps, when `p` is within the region's heights: a point of a point set
+/// stands for the patch of surface around it.
+fn cover_square(region: &Aabb, p: Vector, half: f32, mask: &mut [u64; WORDS]) {
+    if !(p.z >= region.min.z && p.z <= region.max.z) {
+        return;
+    }
+    let ext = region.extent();
+    if ext.x.is_nan() || ext.y.is_nan() || ext.x <= 0.0 || ext.y <= 0.0 {
+        return;
+    }
+    let range = |axis: usize| -> Option<(usize, usize)> {
+        let lo = (p[axis] - half - region.min[axis]) / ext[axis] * CELLS as f32;
+        let hi = (p[axis] + half - region.min[axis]) / ext[axis] * CELLS as f32;
+        if !(hi >= 0.0 && lo < CELLS as f32) {
+            return None;
+        }
+        Some(((lo.max(0.0)) as usize, (hi as usize).min(CELLS - 1)))
+    };
+    let (Some((x0, x1)), Some((y0, y1))) = (range(0), range(1)) else {
+        return;
+    };
+    for cy in y0..=y1 {
+        for cx in x0..=x1 {
+            let k = cy * CELLS + cx;
+            mask[k / 64] |= 1 << (k % 64);
+        }
+    }
 }
 
 /// Marks the footprint cells of `region` covered by triangle `tri` clipped to it.
@@ -299,6 +338,53 @@ mod tests {
         let mut mask = [0u64; WORDS];
         cover_triangle(&region, tri, &mut mask);
         assert!(mask.iter().all(|w| *w == u64::MAX));
+    }
+
+    /// A box seat and, above it, a point-set lid: a grid of points of spacing `step` at
+    /// height `z`.
+    fn seat_with_point_lid(step: f32, z: f32) -> Shape {
+        use fame_geom::{Mesh, Part, PartId, Sample};
+        let mut shape = Shape::new("lidded");
+        shape.parts.push(fame_geom::testutil::box_part(
+            0,
+            "seat",
+            [0.0, 0.0, 0.4],
+            [0.5, 0.5, 0.45],
+            Some(Label::SITTING),
+        ));
+        let n = (0.5 / step).round() as usize + 1;
+        let points: Vec<Vector> = (0..n * n)
+            .map(|i| Vector::new((i % n) as f32 * step, (i / n) as f32 * step, z))
+            .collect();
+        let mut lid = Part::new(
+            PartId(1),
+            "lid",
+            Mesh::try_new(points.clone(), vec![]).unwrap(),
+        );
+        lid.samples = points
+            .iter()
+            .map(|&position| Sample {
+                position,
+                normal: Vector::Z,
+                triangle: Sample::NO_TRIANGLE,
+            })
+            .collect();
+        shape.parts.push(lid);
+        shape
+    }
+
+    #[test]
+    fn a_point_set_lid_covers_the_seat_however_sparse() {
+        for step in [0.01, 0.05, 0.1] {
+            let spaces = FunctionalSpaces::new(&seat_with_point_lid(step, 0.5));
+            let both = PartSet::from_indices([0, 1]);
+            assert_eq!(spaces.coverage(0, both), 1.0, "step {step}");
+            assert!(spaces.is_obstructed(both, None));
+            assert_eq!(spaces.coverage(0, PartSet::single(0)), 0.0);
+        }
+        // Above the space (the shape's diagonal is about 1.2: the space ends near 0.75).
+        let spaces = FunctionalSpaces::new(&seat_with_point_lid(0.05, 1.0));
+        assert_eq!(spaces.coverage(0, PartSet::from_indices([0, 1])), 0.0);
     }
 
     #[test]

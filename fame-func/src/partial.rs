@@ -258,15 +258,20 @@ impl PartialMatch {
 }
 
 /// The share of `shape`'s surface area in the largest connected piece of its relation
-/// graph, or 1 when [`PartialParams::whole_object`] is off (or the shape has no area).
+/// graph, or 1 when [`PartialParams::whole_object`] is off (or the shape has no area). A
+/// point set, which has no area, is weighed by its points (they sample the surface evenly).
 pub(crate) fn wholeness(shape: &Shape, graph: &RelationGraph, params: &PartialParams) -> f64 {
     if !params.whole_object {
         return 1.0;
     }
+    let points = shape.is_point_set();
     let area: Vec<f64> = shape
         .parts
         .iter()
-        .map(|p| f64::from(p.mesh.area()))
+        .map(|p| match points {
+            true => p.samples.len() as f64,
+            false => f64::from(p.mesh.area()),
+        })
         .collect();
     let total: f64 = area.iter().sum();
     if total.is_nan() || total <= 0.0 {

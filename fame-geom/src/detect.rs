@@ -7,6 +7,8 @@
 
 use parry3d::query::{ClosestPoints, PointQuery};
 use parry3d::shape::TriMesh;
+use rstar::RTree;
+use rstar::primitives::GeomWithData;
 
 use crate::aabb::Aabb;
 use crate::contact::Contact;
@@ -55,6 +57,41 @@ fn mesh_distance(a: &TriMesh, b: &TriMesh) -> Real {
         .unwrap_or(Real::INFINITY)
 }
 
+/// A point of a point-set part's tree.
+type TreePoint = GeomWithData<[Real; 3], ()>;
+
+/// What detection needs of a point-set part ([`Part::is_point_set`]): its points in a tree,
+/// and their spacing.
+struct PointGeom {
+    tree: RTree<TreePoint>,
+    /// The median distance from a point to its nearest other point.
+    spacing: Real,
+}
+
+impl PointGeom {
+    fn new(points: &[Vector]) -> Option<Self> {
+        if points.is_empty() {
+            return None;
+        }
+        let tree = RTree::bulk_load(
+            points
+                .iter()
+                .map(|p| TreePoint::new(p.to_array(), ()))
+                .collect(),
+        );
+        let spacing = crate::normals::point_spacing(points);
+        Some(PointGeom { tree, spacing })
+    }
+
+    /// The distance from `p` to the nearest point.
+    fn distance(&self, p: Vector) -> Real {
+        self.tree
+            .nearest_neighbor_iter_with_distance_2(p.to_array())
+            .next()
+            .map_or(Real::INFINITY, |(_, d2)| d2.sqrt())
+    }
+}
+
 /// What detection needs of one part, computed once.
 struct PartGeom<'a> {
     id: PartId,
@@ -62,19 +99,30 @@ struct PartGeom<'a> {
     aabb: Aabb,
     mesh: Option<TriMesh>,
     probes: Vec<Vector>,
+    /// The tree of a point-set part's points (`None` for surfaces).
+    points: Option<PointGeom>,
 }
 
 impl<'a> PartGeom<'a> {
     fn new(part: &'a Part) -> Self {
         let mut probes: Vec<Vector> = part.mesh.vertices().to_vec();
-        probes.extend(part.samples.iter().map(|s| s.position));
+        if !part.is_point_set() {
+            // A point set's samples are its vertices.
+            probes.extend(part.samples.iter().map(|s| s.position));
+        }
         probes.retain(|p| p.is_finite());
+        let points = if part.is_point_set() {
+            PointGeom::new(&probes)
+        } else {
+            None
+        };
         PartGeom {
             id: part.id,
             source: &part.mesh,
             aabb: part.aabb(),
             mesh: part.mesh.to_trimesh(),
             probes,
+            points,
         }
     }
 
@@ -128,6 +176,16 @@ impl<'a> PartGeom<'a> {
 ///
 /// Surface samples (see [`crate::sample_surface`]) refine the region of curved parts; box
 /// parts need none.
+///
+/// # Point sets
+///
+/// Two point-set parts ([`Part::is_point_set`]) have no surfaces to measure: the same rule
+/// runs on their points, with the distance to a part the distance to its nearest point and
+/// `tol` widened by the larger of the two parts' point spacings (the median distance from a
+/// point to its nearest neighbour), since touching surfaces sampled apart are still that far
+/// apart. The closest pair is the closest pair of points; the region is the points within
+/// `band` of the other part; ends and corners move to the nearest region point. A point-set
+/// part and a surface part get no contacts.
 pub fn detect_contacts(shape: &Shape, params: &ContactParams) -> Vec<Contact> {
     let tol = params.tolerance_fraction * shape.diagonal();
     if !tol.is_finite() || tol < 0.0 {
@@ -138,10 +196,21 @@ pub fn detect_contacts(shape: &Shape, params: &ContactParams) -> Vec<Contact> {
         .flat_map(|i| (i + 1..geoms.len()).map(move |j| (i, j)))
         .filter(|&(i, j)| {
             let (a, b) = (&geoms[i], &geoms[j]);
-            a.mesh.is_some() && b.mesh.is_some() && a.aabb.distance(&b.aabb) <= tol
+            match (&a.points, &b.points) {
+                (Some(pa), Some(pb)) => {
+                    a.aabb.distance(&b.aabb) <= tol + pa.spacing.max(pb.spacing)
+                }
+                _ => a.mesh.is_some() && b.mesh.is_some() && a.aabb.distance(&b.aabb) <= tol,
+            }
         })
         .collect();
-    let detect = |&(i, j): &(usize, usize)| pair_contacts(&geoms[i], &geoms[j], tol, params);
+    let detect = |&(i, j): &(usize, usize)| {
+        let (a, b) = (&geoms[i], &geoms[j]);
+        match (&a.points, &b.points) {
+            (Some(pa), Some(pb)) => point_pair_contacts(a, pa, b, pb, tol, params),
+            _ => pair_contacts(a, b, tol, params),
+        }
+    };
     #[cfg(feature = "parallel")]
     let found: Vec<Vec<Contact>> = {
         use rayon::prelude::*;
@@ -275,6 +344,18 @@ fn pair_contacts(a: &PartGeom, b: &PartGeom, tol: Real, params: &ContactParams) 
         Pattern::Edge(ends) => points.extend(ends.into_iter().filter_map(snap)),
         Pattern::Patch(corners) => points.extend(corners.into_iter().filter_map(snap)),
     }
+    finish_contacts(points, midpoint, tol, a.id, b.id)
+}
+
+/// The contacts of one pair from its emitted points: coincident points merged, the midpoint
+/// when none is left, non-finite points dropped.
+fn finish_contacts(
+    points: Vec<Vector>,
+    midpoint: Option<Vector>,
+    tol: Real,
+    a: PartId,
+    b: PartId,
+) -> Vec<Contact> {
     let mut unique: Vec<Vector> = Vec::with_capacity(points.len());
     for p in points {
         if !unique
@@ -290,8 +371,68 @@ fn pair_contacts(a: &PartGeom, b: &PartGeom, tol: Real, params: &ContactParams) 
     unique
         .into_iter()
         .filter(|p| p.is_finite())
-        .map(|p| Contact::new(p, a.id, b.id))
+        .map(|p| Contact::new(p, a, b))
         .collect()
+}
+
+/// [`pair_contacts`] for two point-set parts (see "Point sets" on [`detect_contacts`]).
+fn point_pair_contacts(
+    a: &PartGeom,
+    pa: &PointGeom,
+    b: &PartGeom,
+    pb: &PointGeom,
+    tol: Real,
+    params: &ContactParams,
+) -> Vec<Contact> {
+    let reach = tol + pa.spacing.max(pb.spacing);
+    // Every point's distance to the other part, and the closest pair (first found wins).
+    let to_b: Vec<Real> = a.probes.iter().map(|&p| pb.distance(p)).collect();
+    let to_a: Vec<Real> = b.probes.iter().map(|&p| pa.distance(p)).collect();
+    let Some((i, gap)) = to_b
+        .iter()
+        .copied()
+        .enumerate()
+        .min_by(|x, y| x.1.total_cmp(&y.1).then(x.0.cmp(&y.0)))
+    else {
+        return Vec::new();
+    };
+    if gap.is_nan() || gap > reach {
+        return Vec::new();
+    }
+    let near_a = a.probes[i];
+    let near_b = b
+        .probes
+        .iter()
+        .copied()
+        .min_by(|x, y| {
+            (*x - near_a)
+                .length_squared()
+                .total_cmp(&(*y - near_a).length_squared())
+        })
+        .unwrap_or(near_a);
+    let band = (gap + REGION_BAND * reach).min(reach);
+    let region: Vec<Vector> = a
+        .probes
+        .iter()
+        .zip(&to_b)
+        .chain(b.probes.iter().zip(&to_a))
+        .filter(|&(_, &d)| d <= band)
+        .map(|(&p, _)| p)
+        .collect();
+    let midpoint = Some((near_a + near_b) * 0.5);
+    let nearest_region = |p: Vector| {
+        region.iter().copied().min_by(|x, y| {
+            (*x - p)
+                .length_squared()
+                .total_cmp(&(*y - p).length_squared())
+        })
+    };
+    let points: Vec<Vector> = match classify(&region, reach, params) {
+        Pattern::Point => midpoint.into_iter().collect(),
+        Pattern::Edge(ends) => ends.into_iter().filter_map(nearest_region).collect(),
+        Pattern::Patch(corners) => corners.into_iter().filter_map(nearest_region).collect(),
+    };
+    finish_contacts(points, midpoint, reach, a.id, b.id)
 }
 
 /// The region band beyond the gap, as a fraction of the tolerance.

@@ -4,7 +4,10 @@
 //! A [`Shape`] is a segmented 3D object in the canonical frame (+Z up, resting on z = 0): a
 //! set of [`Part`]s (a triangle [`Mesh`], an optional functionality [`Label`] and the part's
 //! own surface [`Sample`]s), the [`Contact`] points where parts touch, [`SymmetryGroup`]s and
-//! the shape's [`Category`]s. Everything the evolution needs from geometry lives here.
+//! the shape's [`Category`]s. Everything the evolution needs from geometry lives here. A part
+//! may instead be a point set ([`Part::is_point_set`], read from a `.pts` file with
+//! [`io::read_pts`], normals by [`estimate_normals`]): scored and exported as points, never
+//! evolved.
 //!
 //! # Overview
 //!
@@ -34,6 +37,7 @@ pub mod io;
 mod label;
 pub mod math;
 mod mesh;
+mod normals;
 mod overlap;
 mod part;
 mod placement;
@@ -55,6 +59,7 @@ pub use crate::error::{GeomError, Result};
 pub use crate::hull::*;
 pub use crate::label::{Category, Label, Semantic};
 pub use crate::mesh::Mesh;
+pub use crate::normals::{NORMAL_NEIGHBOURS, estimate_normals};
 pub use crate::overlap::PartMeshes;
 pub use crate::part::{Part, PartId, Sample};
 pub use crate::placement::*;

@@ -5,7 +5,7 @@ use std::fmt;
 
 use crate::aabb::Aabb;
 use crate::label::{Label, Semantic};
-use crate::math::Vector;
+use crate::math::{Real, Vector};
 use crate::mesh::Mesh;
 use crate::transform::PartTransform;
 
@@ -48,8 +48,14 @@ pub struct Sample {
     pub position: Vector,
     /// The unit normal of the triangle it lies on.
     pub normal: Vector,
-    /// The index of that triangle in the part's mesh.
+    /// The index of that triangle in the part's mesh; [`Sample::NO_TRIANGLE`] for a point
+    /// of a point set, which lies on no triangle.
     pub triangle: u32,
+}
+
+impl Sample {
+    /// The [`Sample::triangle`] of a point set's points (see [`Part::is_point_set`]).
+    pub const NO_TRIANGLE: u32 = u32::MAX;
 }
 
 /// A part of a shape.
@@ -110,9 +116,38 @@ impl Part {
         self
     }
 
-    /// The bounding box of the mesh.
+    /// Whether the part is a point set (read from a `.pts` file, see
+    /// [`crate::io::read_pts`]) rather than a surface: its mesh has vertices (the points) but
+    /// no triangles, and it has samples, every one of them [`Sample::NO_TRIANGLE`] (the
+    /// points with their normals). Point sets can be scored and exported as points, but have
+    /// no surface to sample, render or cut. (A mesh left with no triangles and no samples is
+    /// an empty surface, not a point set.)
+    pub fn is_point_set(&self) -> bool {
+        self.mesh.triangles().is_empty()
+            && !self.mesh.vertices().is_empty()
+            && !self.samples.is_empty()
+            && self
+                .samples
+                .iter()
+                .all(|s| s.triangle == Sample::NO_TRIANGLE)
+    }
+
+    /// The spacing of a point set's points: the median distance from a point to its nearest
+    /// other point (0 for a surface, or a point set of coincident points).
+    pub fn point_spacing(&self) -> Real {
+        if !self.is_point_set() {
+            return 0.0;
+        }
+        crate::normals::point_spacing(self.mesh.vertices())
+    }
+
+    /// The bounding box of the mesh (of its points, for a point set).
     pub fn aabb(&self) -> Aabb {
-        self.mesh.aabb()
+        if self.is_point_set() {
+            Aabb::from_points(self.mesh.vertices())
+        } else {
+            self.mesh.aabb()
+        }
     }
 
     /// Whether the part has `label`.

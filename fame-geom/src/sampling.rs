@@ -136,7 +136,15 @@ fn part_rng(seed: u64, part_id: u32) -> ChaCha8Rng {
 /// sample_surface(&mut chair, 2000, 7);
 /// assert_eq!(chair.parts.iter().map(|p| p.samples.len()).sum::<usize>(), 2000);
 /// ```
+///
+/// A point set ([`Shape::is_point_set`]) has no surface: its parts' samples are thinned to
+/// `total` of their points instead ([`sample_points`]). In a shape that mixes surfaces with
+/// point-set parts, the point-set parts keep their samples.
 pub fn sample_surface(shape: &mut Shape, total: usize, seed: u64) {
+    if shape.is_point_set() {
+        sample_points(shape, total, seed);
+        return;
+    }
     let areas: Vec<f64> = shape
         .parts
         .iter()
@@ -165,7 +173,55 @@ pub fn sample_surface(shape: &mut Shape, total: usize, seed: u64) {
         .map(sample_part)
         .collect();
     for (part, s) in shape.parts.iter_mut().zip(samples) {
-        part.samples = s;
+        if !part.is_point_set() {
+            part.samples = s;
+        }
+    }
+}
+
+/// Thins a point set's samples to `total` points, split among the parts in proportion to
+/// their sample counts (largest remainders, as [`sample_surface`] splits by area), each
+/// part's drawn without replacement on the ChaCha8 stream of `(seed, part id)` and kept in
+/// their file order. A shape with at most `total` samples keeps them all: a point set has
+/// no more points to give. The points are drawn from the current samples, so thinning twice
+/// draws from the first draw.
+///
+/// ```
+/// use fame_geom::{Part, PartId, Sample, Shape, Mesh, sample_points, math::Vector};
+///
+/// let points: Vec<Vector> = (0..100).map(|i| Vector::new(i as f32, 0.0, 0.0)).collect();
+/// let mut part = Part::new(PartId(0), "whole", Mesh::try_new(points.clone(), vec![])?);
+/// part.samples = points
+///     .iter()
+///     .map(|&position| Sample { position, normal: Vector::Z, triangle: Sample::NO_TRIANGLE })
+///     .collect();
+/// let mut shape = Shape::new("line");
+/// shape.parts.push(part);
+/// sample_points(&mut shape, 10, 7);
+/// assert_eq!(shape.parts[0].samples.len(), 10);
+/// # Ok::<(), fame_geom::GeomError>(())
+/// ```
+pub fn sample_points(shape: &mut Shape, total: usize, seed: u64) {
+    let counts: Vec<usize> = shape.parts.iter().map(|p| p.samples.len()).collect();
+    if counts.iter().sum::<usize>() <= total {
+        return;
+    }
+    let weights: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
+    let quotas = apportion(&weights, total);
+    for ((part, &quota), &count) in shape.parts.iter_mut().zip(&quotas).zip(&counts) {
+        let keep = quota.min(count);
+        let mut rng = part_rng(seed, part.id.0);
+        let mut order: Vec<usize> = (0..count).collect();
+        for i in 0..keep {
+            let j = rng.random_range(i..count);
+            order.swap(i, j);
+        }
+        let mut chosen = order[..keep].to_vec();
+        chosen.sort_unstable();
+        part.samples = chosen.iter().map(|&i| part.samples[i]).collect();
+        for values in part.sample_fields.values_mut() {
+            *values = chosen.iter().map(|&i| values[i]).collect();
+        }
     }
 }
 

@@ -158,6 +158,11 @@ impl Shape {
         self.aabb().diagonal()
     }
 
+    /// Whether every part is a point set ([`Part::is_point_set`]) and there is at least one.
+    pub fn is_point_set(&self) -> bool {
+        !self.parts.is_empty() && self.parts.iter().all(Part::is_point_set)
+    }
+
     /// The set of functionality labels the parts carry.
     pub fn labels(&self) -> BTreeSet<Label> {
         self.parts.iter().filter_map(|p| p.label.clone()).collect()

@@ -124,6 +124,48 @@ pub(crate) fn off(data: &[u8]) {
     }
 }
 
+/// `.pts` + seg: the point text, optionally a NUL and the seg file. An accepted point set
+/// must be valid, with unit normals on every point, and contacts, thinning, its PLY points
+/// and a GLB round trip must work on it.
+pub(crate) fn pts(data: &[u8]) {
+    let (pts, seg) = split(data);
+    let pts_path = Path::new("fuzz.pts");
+    let seg_path = Path::new("fuzz.seg");
+    match io::read_pts_slice(
+        pts,
+        pts_path,
+        seg.map(|s| (s, seg_path)),
+        &Limits::default(),
+    ) {
+        Ok(mut shape) => {
+            shape.validate().expect("a loaded point set is valid");
+            assert!(shape.is_point_set());
+            for part in &shape.parts {
+                assert_eq!(part.samples.len(), part.mesh.vertices().len());
+                for s in &part.samples {
+                    assert!(s.position.is_finite());
+                    assert!((s.normal.length() - 1.0).abs() < 1e-3, "{}", s.normal);
+                }
+            }
+            fame_geom::add_detected_contacts(&mut shape, &fame_geom::ContactParams::default());
+            shape.validate().expect("contacts on a point set are valid");
+            let total: usize = shape.parts.iter().map(|p| p.samples.len()).sum();
+            fame_geom::sample_surface(&mut shape, total / 2, 0);
+            let kept: usize = shape.parts.iter().map(|p| p.samples.len()).sum();
+            assert_eq!(kept, total / 2);
+            assert_eq!(io::shape_points(&shape).len(), kept);
+            check_loaded(&shape);
+        }
+        Err(e) => {
+            let message = e.to_string();
+            assert!(
+                message.contains("fuzz.pts") || message.contains("fuzz.seg"),
+                "{message}"
+            );
+        }
+    }
+}
+
 fn box_chair() -> &'static Shape {
     static SHAPE: OnceLock<Shape> = OnceLock::new();
     SHAPE.get_or_init(|| {

@@ -913,3 +913,72 @@ fn folder_import_is_the_same_on_any_thread_count() {
     let strip = |text: &str| text.replace("out1", "out").replace("out2", "out");
     assert_eq!(strip(&outputs[0].1), strip(&outputs[1].1));
 }
+
+/// A `.pts` + `.seg` point set (ShapeNet-Part's files): `fame score` scores it, `fame export
+/// --format points` thins it to `--points`, and import, GLB export and render refuse it
+/// with one line naming the file.
+#[test]
+fn point_sets_score_and_export_but_do_not_import() {
+    use std::fmt::Write as _;
+    let dir = tempfile::tempdir().unwrap();
+    let mut chair = fame_geom::io::read_glb(&crate::root().join(CHAIR)).unwrap();
+    fame_geom::sample_surface(&mut chair, 2500, 5);
+    let (mut pts, mut seg) = (String::new(), String::new());
+    for (i, part) in chair.parts.iter().enumerate() {
+        for s in &part.samples {
+            let p = s.position;
+            writeln!(pts, "{} {} {}", p.x, p.z, -p.y).unwrap();
+            writeln!(seg, "{}", i + 1).unwrap();
+        }
+    }
+    let path = dir.path().join("chair.pts");
+    std::fs::write(&path, pts).unwrap();
+    std::fs::write(dir.path().join("chair.seg"), seg).unwrap();
+    let file = path.to_str().unwrap();
+
+    let (code, stdout, stderr) = crate::fame(&["score", file, "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let reports: Vec<Value> = serde_json::from_str(&stdout).unwrap();
+    let plausibility = reports[0]["plausibility"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&plausibility), "{}", reports[0]);
+
+    let out = dir.path().join("points");
+    let (code, _, stderr) = crate::fame(&[
+        "export",
+        file,
+        "--format",
+        "points",
+        "--points",
+        "1000",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let (count, _, _) = ply_labels(&out.join("chair.ply"));
+    assert_eq!(count, 1000);
+
+    let glb_out = dir.path().join("glb");
+    assert_user_error(
+        crate::fame(&[
+            "export",
+            file,
+            "--format",
+            "glb",
+            "-o",
+            glb_out.to_str().unwrap(),
+        ]),
+        "a point set has no surface to write as GLB",
+    );
+    assert!(!glb_out.exists());
+    let lib = dir.path().join("lib");
+    assert_user_error(
+        crate::fame(&["import", file, "-o", lib.to_str().unwrap()]),
+        "chair.pts: a point set cannot join a library",
+    );
+    assert!(!lib.exists());
+    let renders = dir.path().join("renders");
+    assert_user_error(
+        crate::fame(&["render", file, "-o", renders.to_str().unwrap()]),
+        "chair.pts: a point set has no surface to render",
+    );
+}

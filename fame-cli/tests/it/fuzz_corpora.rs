@@ -72,6 +72,11 @@ fn off_corpus_replays() {
 }
 
 #[test]
+fn pts_corpus_replays() {
+    replay("pts", checks::pts);
+}
+
+#[test]
 fn kb_corpus_replays() {
     replay("kb", checks::kb);
 }

@@ -6,6 +6,7 @@ mod library;
 mod partial;
 mod partial_props;
 mod plugin;
+mod points;
 mod predict;
 mod quality;
 mod reference;

@@ -10,7 +10,7 @@ use crate::upright::{UpGuess, guess_up};
 use crate::{GeomError, Result, Shape};
 
 /// The file extensions [`read_any`] reads (lower case; matched case-insensitively).
-pub const SUPPORTED_EXTENSIONS: [&str; 6] = ["glb", "gltf", "obj", "xml", "off", "stl"];
+pub const SUPPORTED_EXTENSIONS: [&str; 7] = ["glb", "gltf", "obj", "xml", "off", "stl", "pts"];
 
 /// The confidence a guess of the up axis needs before [`FrameOptions::guess_up`] turns a
 /// shape by it.
@@ -147,7 +147,14 @@ fn frame_loaded(
         rotate_shape(&mut loaded.shape, &(m * convention.transpose()));
         loaded.up = UpSource::Given(up);
     }
-    if let UpSource::Convention(kept) = loaded.up {
+    if let UpSource::Convention(kept) = loaded.up
+        && loaded.shape.is_point_set()
+    {
+        // The guess weighs ground contact, support planes and mirror symmetry of surfaces.
+        loaded.notes.push(format!(
+            "no guess of the up axis for a point set: the format's {kept} is kept (pass --up to choose)"
+        ));
+    } else if let UpSource::Convention(kept) = loaded.up {
         // The guess is made in the loader's frame; report it in the file's coordinates.
         let mut guess = guess_up(&loaded.shape);
         let loader_axis = guess.up;
@@ -225,8 +232,10 @@ fn obj_loaded(import: super::ObjImport) -> Loaded {
 /// MJCF with its STL
 /// meshes ([`super::read_mjcf`]), `.off` with the `.seg` file beside it when there is one
 /// ([`super::read_off`]), `.stl` as one part named `whole` ([`super::read_stl`], centred and
-/// dropped to the ground). Axes are kept as the file has them (plain glTF's Y up is turned
-/// to Z up); [`read_any_with`] changes them. Every loader's limits apply ([`super::Limits::default`]). Any other
+/// dropped to the ground), `.pts` point sets with their per-point `.seg` ([`super::read_pts`],
+/// the seg found by [`super::pts_seg_path`]). Axes are kept as the file has them, except
+/// the Y up of plain glTF and of `.pts` (ShapeNet-Part's convention), turned to Z up;
+/// [`read_any_with`] changes them. Every loader's limits apply ([`super::Limits::default`]). Any other
 /// extension is an error naming the file.
 pub fn read_any(path: &Path) -> Result<Loaded> {
     let extension = path
@@ -279,6 +288,29 @@ pub fn read_any(path: &Path) -> Result<Loaded> {
                 shape: super::read_off(path, seg.as_deref(), &super::Limits::default())?,
                 notes: Vec::new(),
                 up: UpSource::Convention(Axis::Z),
+                up_guess: None,
+            })
+        }
+        Some("pts") => {
+            let seg = super::pts_seg_path(path);
+            let mut shape = super::read_pts(path, seg.as_deref(), &super::Limits::default())?;
+            // ShapeNet-Part, where .pts files come from, is Y up.
+            let m = orientation(Axis::Y, None).map_err(|e| GeomError::parse(path, "(frame)", e))?;
+            rotate_shape(&mut shape, &m);
+            canonicalize_placement(&mut shape);
+            let mut notes = vec![match &seg {
+                Some(seg) => format!("a point set, split by {}", seg.display()),
+                None => "a point set with no .seg beside it: one part".to_owned(),
+            }];
+            if let Some(category) = super::shapenet_part_category(path) {
+                notes.push(format!(
+                    "ShapeNet-Part category {category} (by its synset folder)"
+                ));
+            }
+            Ok(Loaded {
+                shape,
+                notes,
+                up: UpSource::Convention(Axis::Y),
                 up_guess: None,
             })
         }

@@ -1,5 +1,5 @@
 //! File I/O: the canonical GLB, importers (OBJ + JSON sidecar, IKEA MJCF + STL, OFF + seg,
-//! assemblies of part OBJ files)
+//! assemblies of part OBJ files, `.pts` + seg point sets)
 //! and exporters (OBJ, labelled PLY point clouds).
 //!
 //! Every loader names the file and the field at fault in its errors, and refuses inputs past
@@ -18,6 +18,7 @@ mod obj;
 mod off;
 mod partnet;
 mod ply;
+mod pts;
 mod sidecar;
 mod stl;
 
@@ -49,6 +50,9 @@ pub use self::partnet::{
 };
 pub use self::ply::{
     LabelledPoint, PLY_POINT_BYTES, points_ply_to_vec, shape_points, write_points_ply,
+};
+pub use self::pts::{
+    SHAPENET_PART_SYNSETS, pts_seg_path, read_pts, read_pts_slice, shapenet_part_category,
 };
 pub use self::sidecar::{
     NormalisedBox, SIDECAR_FORMAT, Sidecar, SidecarContact, SidecarPart, SplitBy, SplitRule,

@@ -54,9 +54,13 @@ pub fn read_off_slice(
     let text = super::atomic::limited_text(bytes, path, limits, "OFF")?;
     let off = parse_off(text, path, limits)?;
     let labels = match seg {
-        Some((seg_bytes, seg_path)) => {
-            Some(parse_seg(seg_bytes, seg_path, off.face_count, limits)?)
-        }
+        Some((seg_bytes, seg_path)) => Some(parse_seg(
+            seg_bytes,
+            seg_path,
+            off.face_count,
+            "face",
+            limits,
+        )?),
         None => None,
     };
     shape_from_faces(&off, labels, path, limits)
@@ -118,7 +122,7 @@ pub fn read_obj_seg(path: &Path, seg: &Path, limits: &Limits) -> Result<Shape> {
     let text = super::atomic::limited_text(&bytes, path, limits, "OBJ")?;
     let off = parse_obj_faces(text, path, limits)?;
     let seg_bytes = read_file_limited(seg, limits)?;
-    let labels = parse_seg(&seg_bytes, seg, off.face_count, limits)?;
+    let labels = parse_seg(&seg_bytes, seg, off.face_count, "face", limits)?;
     shape_from_faces(&off, Some(labels), path, limits)
 }
 
@@ -385,8 +389,15 @@ fn parse_off(text: &str, path: &Path, limits: &Limits) -> Result<Off> {
     })
 }
 
-/// Parses one integer label per face from the bytes of a seg file.
-fn parse_seg(bytes: &[u8], path: &Path, face_count: usize, limits: &Limits) -> Result<Vec<i64>> {
+/// Parses one integer label per `unit` (a face of a mesh, or a point of a point set) from the
+/// bytes of a seg file, which must hold exactly `face_count` of them.
+pub(crate) fn parse_seg(
+    bytes: &[u8],
+    path: &Path,
+    face_count: usize,
+    unit: &str,
+    limits: &Limits,
+) -> Result<Vec<i64>> {
     let text = super::atomic::limited_text(bytes, path, limits, "seg")?;
     let mut labels = Vec::with_capacity(face_count.min(bytes.len() / 2 + 1));
     for (line_idx, line) in text.lines().enumerate() {
@@ -398,7 +409,7 @@ fn parse_seg(bytes: &[u8], path: &Path, face_count: usize, limits: &Limits) -> R
             GeomError::parse(
                 path,
                 format!("line {}", line_idx + 1),
-                format!("expected an integer face label, found {token:?}"),
+                format!("expected an integer {unit} label, found {token:?}"),
             )
         })?;
         labels.push(label);
@@ -415,7 +426,10 @@ fn parse_seg(bytes: &[u8], path: &Path, face_count: usize, limits: &Limits) -> R
         return Err(GeomError::parse(
             path,
             "labels",
-            format!("the seg file has {found} face labels but the mesh has {face_count} faces"),
+            format!(
+                "the seg file has {found} {unit} labels but the {} has {face_count} {unit}s",
+                if unit == "face" { "mesh" } else { "point set" }
+            ),
         ));
     }
     Ok(labels)

@@ -6,6 +6,7 @@ mod io_ikea;
 mod io_obj;
 mod io_off;
 mod io_partnet;
+mod io_pts;
 mod placement;
 mod sampling;
 mod shapes;
