@@ -56,6 +56,16 @@ pub(crate) struct ExportArgs {
     /// With a run: export only this generation's offspring (0 = the initial population).
     #[arg(long, value_name = "N")]
     generation: Option<usize>,
+    /// With shape files: the part names of integer `.seg` labels (a JSON object such as
+    /// `{"1": "back", "2": "seat"}`, as `fame import --labels-map` takes); the named parts then
+    /// get semantic names and labels from the label map, so that a `.pts` + `.seg` point set
+    /// exports labelled.
+    #[arg(long, value_name = "FILE")]
+    labels_map: Option<PathBuf>,
+    /// The label map `--labels-map` names go through (default: the data folder's
+    /// `annotations/label-map.json`).
+    #[arg(long, value_name = "FILE", requires = "labels_map")]
+    names_map: Option<PathBuf>,
     /// The output folder (must not exist, or be empty).
     #[arg(short, long, value_name = "DIR")]
     out: PathBuf,
@@ -69,6 +79,8 @@ struct Job {
     stem: String,
     /// Its scores, when it comes from a run.
     scores: Option<serde_json::Value>,
+    /// Whether it was named as a shape file (not a run's shape).
+    shape_file: bool,
 }
 
 /// One written file, in `export.json`.
@@ -100,6 +112,7 @@ fn jobs(args: &ExportArgs) -> anyhow::Result<Vec<Job>> {
                         source: input.join(file),
                         stem: format!("gen-000-{stem}"),
                         scores: None,
+                        shape_file: false,
                     });
                     added += 1;
                 }
@@ -121,6 +134,7 @@ fn jobs(args: &ExportArgs) -> anyhow::Result<Vec<Job>> {
                             "target": o.target,
                             "donor": o.donor,
                         })),
+                        shape_file: false,
                     });
                     added += 1;
                 }
@@ -145,6 +159,7 @@ fn jobs(args: &ExportArgs) -> anyhow::Result<Vec<Job>> {
                 source: input.clone(),
                 stem,
                 scores: None,
+                shape_file: true,
             });
         }
     }
@@ -161,9 +176,45 @@ fn jobs(args: &ExportArgs) -> anyhow::Result<Vec<Job>> {
     Ok(jobs)
 }
 
-/// Reads one shape.
-fn load(job: &Job) -> anyhow::Result<Shape> {
+/// Names for the `seg<label>` parts of shape files, and the label map they go through.
+struct Naming {
+    seg_names: std::collections::BTreeMap<i64, String>,
+    map: Option<io::LabelMap>,
+}
+
+impl Naming {
+    /// `--labels-map` and `--names-map`, read once.
+    fn of(args: &ExportArgs) -> anyhow::Result<Option<Naming>> {
+        let Some(labels_map) = &args.labels_map else {
+            return Ok(None);
+        };
+        let seg_names = io::read_seg_names(labels_map)?;
+        let map = match &args.names_map {
+            Some(path) => Some(io::LabelMap::read(path)?),
+            None => {
+                let path = crate::data::DataDir::locate(None)
+                    .root()
+                    .join("annotations/label-map.json");
+                path.is_file()
+                    .then(|| io::LabelMap::read(&path))
+                    .transpose()?
+            }
+        };
+        Ok(Some(Naming { seg_names, map }))
+    }
+}
+
+/// Reads one shape (naming the seg parts of a shape file by `naming`).
+fn load(job: &Job, naming: Option<&Naming>) -> anyhow::Result<Shape> {
     let mut shape = fame_geom::io::read_any(&job.source)?.shape;
+    if let Some(naming) = naming
+        && job.shape_file
+    {
+        io::rename_seg_parts(&mut shape, &naming.seg_names);
+        if let Some(map) = &naming.map {
+            map.apply(&mut shape);
+        }
+    }
     if shape.contacts.is_empty() || shape.parts.iter().all(|p| p.samples.is_empty()) {
         crate::inspect::finish_shape(&mut shape, fame_geom::DEFAULT_SAMPLES_PER_SHAPE, 0)
             .map_err(|e| anyhow::anyhow!("{}: {e:#}", job.source.display()))?;
@@ -230,11 +281,12 @@ pub(crate) fn run(args: &ExportArgs, json: bool) -> CliResult {
     }
     check_out(&args.out)?;
     let jobs = jobs(args)?;
+    let naming = Naming::of(args)?;
     let bar = crate::progress::bar(jobs.len(), "reading", json);
     let shapes: Vec<Shape> = jobs
         .par_iter()
         .progress_with(bar.clone())
-        .map(load)
+        .map(|job| load(job, naming.as_ref()))
         .collect::<anyhow::Result<_>>()?;
     bar.finish_and_clear();
 

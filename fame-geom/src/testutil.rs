@@ -193,3 +193,33 @@ pub fn box_cart() -> Shape {
     ];
     shape
 }
+
+/// `shape` as the text of a ShapeNet-Part `.pts` file and its `.seg`: `count` surface
+/// samples (seed `seed`), in ShapeNet-Part's Y-up frame (the file's y is the shape's z, its
+/// z the shape's -y), with their normals on each line when `normals`; the seg label of a
+/// point is its part's index + 1. Also returns the samples' normals in file order, in the
+/// shape's frame, to compare estimated normals with.
+pub fn point_set_files(
+    shape: &Shape,
+    count: usize,
+    seed: u64,
+    normals: bool,
+) -> (String, String, Vec<Vector>) {
+    use std::fmt::Write as _;
+    let mut sampled = shape.clone();
+    crate::sample_surface(&mut sampled, count, seed);
+    let (mut pts, mut seg, mut truth) = (String::new(), String::new(), Vec::new());
+    for (i, part) in sampled.parts.iter().enumerate() {
+        for s in &part.samples {
+            let (p, n) = (s.position, s.normal);
+            let _ = if normals {
+                writeln!(pts, "{} {} {} {} {} {}", p.x, p.z, -p.y, n.x, n.z, -n.y)
+            } else {
+                writeln!(pts, "{} {} {}", p.x, p.z, -p.y)
+            };
+            let _ = writeln!(seg, "{}", i + 1);
+            truth.push(n);
+        }
+    }
+    (pts, seg, truth)
+}

@@ -919,18 +919,9 @@ fn folder_import_is_the_same_on_any_thread_count() {
 /// with one line naming the file.
 #[test]
 fn point_sets_score_and_export_but_do_not_import() {
-    use std::fmt::Write as _;
     let dir = tempfile::tempdir().unwrap();
-    let mut chair = fame_geom::io::read_glb(&crate::root().join(CHAIR)).unwrap();
-    fame_geom::sample_surface(&mut chair, 2500, 5);
-    let (mut pts, mut seg) = (String::new(), String::new());
-    for (i, part) in chair.parts.iter().enumerate() {
-        for s in &part.samples {
-            let p = s.position;
-            writeln!(pts, "{} {} {}", p.x, p.z, -p.y).unwrap();
-            writeln!(seg, "{}", i + 1).unwrap();
-        }
-    }
+    let chair = fame_geom::io::read_glb(&crate::root().join(CHAIR)).unwrap();
+    let (pts, seg, _) = fame_geom::testutil::point_set_files(&chair, 2500, 5, false);
     let path = dir.path().join("chair.pts");
     std::fs::write(&path, pts).unwrap();
     std::fs::write(dir.path().join("chair.seg"), seg).unwrap();
@@ -954,8 +945,36 @@ fn point_sets_score_and_export_but_do_not_import() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{stderr}");
-    let (count, _, _) = ply_labels(&out.join("chair.ply"));
+    let (count, labels, _) = ply_labels(&out.join("chair.ply"));
     assert_eq!(count, 1000);
+    assert!(
+        labels.iter().all(|&l| l < 0),
+        "no labels without --labels-map"
+    );
+    // With the seg ids named (here by the source's own part names), the label map labels them.
+    let names: serde_json::Map<String, Value> = chair
+        .parts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| ((i + 1).to_string(), json!(p.name)))
+        .collect();
+    let names_file = dir.path().join("names.json");
+    std::fs::write(&names_file, Value::Object(names).to_string()).unwrap();
+    let named = dir.path().join("named");
+    let (code, _, stderr) = crate::fame(&[
+        "export",
+        file,
+        "--format",
+        "points",
+        "--labels-map",
+        names_file.to_str().unwrap(),
+        "-o",
+        named.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let (count, labels, semantics) = ply_labels(&named.join("chair.ply"));
+    assert_eq!(count, 2048, "the default --points of the 2,500");
+    assert!(labels.iter().any(|&l| l >= 0) && semantics.iter().any(|&s| s >= 0));
 
     let glb_out = dir.path().join("glb");
     assert_user_error(

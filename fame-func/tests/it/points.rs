@@ -2,7 +2,6 @@
 //! sampled at ShapeNet-Part's 2,500 points without normals, scored unlabelled by the built-in
 //! knowledge base, against the same shapes scored as surfaces the same way.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use fame_func::{Categories, KnowledgeBase, PartialParams, Patches, ScoreOptions};
@@ -20,19 +19,10 @@ fn unlabelled(shape: &Shape) -> Shape {
     s
 }
 
-/// Writes `shape` sampled at `count` points as `<dir>/<stem>.pts` + `.seg` (Y up, seg label
-/// = part index + 1).
+/// Writes `shape` sampled at `count` points as `<dir>/<stem>.pts` + `.seg`
+/// ([`fame_geom::testutil::point_set_files`], without normals).
 fn write_pts(dir: &Path, stem: &str, shape: &Shape, count: usize) -> std::path::PathBuf {
-    let mut sampled = shape.clone();
-    fame_geom::sample_surface(&mut sampled, count, 11);
-    let (mut pts, mut seg) = (String::new(), String::new());
-    for (i, part) in sampled.parts.iter().enumerate() {
-        for s in &part.samples {
-            let p = s.position;
-            writeln!(pts, "{} {} {}", p.x, p.z, -p.y).unwrap();
-            writeln!(seg, "{}", i + 1).unwrap();
-        }
-    }
+    let (pts, seg, _) = fame_geom::testutil::point_set_files(shape, count, 11, false);
     let path = dir.join(format!("{stem}.pts"));
     std::fs::write(&path, pts).unwrap();
     std::fs::write(path.with_extension("seg"), seg).unwrap();

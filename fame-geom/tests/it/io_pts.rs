@@ -2,12 +2,11 @@
 //! one label per point), read back through `read_any`.
 
 use std::collections::BTreeSet;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use fame_geom::io::{Axis, FrameOptions, UpSource, read_any, read_any_with, read_glb};
 use fame_geom::math::Vector;
-use fame_geom::{ContactParams, PartId, Shape, detect_contacts, sample_surface};
+use fame_geom::{ContactParams, PartId, Shape, detect_contacts};
 
 /// The library's chairs and tables, the ShapeNet-Part categories FAME has.
 fn library_shapes() -> Vec<PathBuf> {
@@ -25,10 +24,9 @@ fn library_shapes() -> Vec<PathBuf> {
     out
 }
 
-/// `shape` sampled with `count` points and written as `<dir>/<stem>.pts` + `.seg` in
-/// ShapeNet-Part's frame (Y up: the file's y is the shape's z, its z the shape's −y), with
-/// `normals` or without; the seg labels are the part indices + 1. Returns the points'
-/// path and the samples' true normals in file order, in FAME's frame.
+/// `shape` sampled with `count` points and written as `<dir>/<stem>.pts` + `.seg`
+/// ([`fame_geom::testutil::point_set_files`]). Returns the points' path and the samples'
+/// true normals in file order.
 fn write_pts(
     dir: &Path,
     stem: &str,
@@ -36,21 +34,7 @@ fn write_pts(
     count: usize,
     normals: bool,
 ) -> (PathBuf, Vec<Vector>) {
-    let mut sampled = shape.clone();
-    sample_surface(&mut sampled, count, 3);
-    let (mut pts, mut seg, mut truth) = (String::new(), String::new(), Vec::new());
-    for (i, part) in sampled.parts.iter().enumerate() {
-        for s in &part.samples {
-            let (p, n) = (s.position, s.normal);
-            if normals {
-                writeln!(pts, "{} {} {} {} {} {}", p.x, p.z, -p.y, n.x, n.z, -n.y).unwrap();
-            } else {
-                writeln!(pts, "{} {} {}", p.x, p.z, -p.y).unwrap();
-            }
-            writeln!(seg, "{}", i + 1).unwrap();
-            truth.push(n);
-        }
-    }
+    let (pts, seg, truth) = fame_geom::testutil::point_set_files(shape, count, 3, normals);
     let path = dir.join(format!("{stem}.pts"));
     std::fs::write(&path, pts).unwrap();
     std::fs::write(path.with_extension("seg"), seg).unwrap();
