@@ -176,44 +176,13 @@ fn jobs(args: &ExportArgs) -> anyhow::Result<Vec<Job>> {
     Ok(jobs)
 }
 
-/// Names for the `seg<label>` parts of shape files, and the label map they go through.
-struct Naming {
-    seg_names: std::collections::BTreeMap<i64, String>,
-    map: Option<io::LabelMap>,
-}
-
-impl Naming {
-    /// `--labels-map` and `--names-map`, read once.
-    fn of(args: &ExportArgs) -> anyhow::Result<Option<Naming>> {
-        let Some(labels_map) = &args.labels_map else {
-            return Ok(None);
-        };
-        let seg_names = io::read_seg_names(labels_map)?;
-        let map = match &args.names_map {
-            Some(path) => Some(io::LabelMap::read(path)?),
-            None => {
-                let path = crate::data::DataDir::locate(None)
-                    .root()
-                    .join("annotations/label-map.json");
-                path.is_file()
-                    .then(|| io::LabelMap::read(&path))
-                    .transpose()?
-            }
-        };
-        Ok(Some(Naming { seg_names, map }))
-    }
-}
-
 /// Reads one shape (naming the seg parts of a shape file by `naming`).
-fn load(job: &Job, naming: Option<&Naming>) -> anyhow::Result<Shape> {
+fn load(job: &Job, naming: Option<&crate::inspect::SegNaming>) -> anyhow::Result<Shape> {
     let mut shape = fame_geom::io::read_any(&job.source)?.shape;
     if let Some(naming) = naming
         && job.shape_file
     {
-        io::rename_seg_parts(&mut shape, &naming.seg_names);
-        if let Some(map) = &naming.map {
-            map.apply(&mut shape);
-        }
+        naming.apply(&mut shape);
     }
     if shape.contacts.is_empty() || shape.parts.iter().all(|p| p.samples.is_empty()) {
         crate::inspect::finish_shape(&mut shape, fame_geom::DEFAULT_SAMPLES_PER_SHAPE, 0)
@@ -281,7 +250,11 @@ pub(crate) fn run(args: &ExportArgs, json: bool) -> CliResult {
     }
     check_out(&args.out)?;
     let jobs = jobs(args)?;
-    let naming = Naming::of(args)?;
+    let naming = args
+        .labels_map
+        .as_deref()
+        .map(|l| crate::inspect::SegNaming::read(l, args.names_map.as_deref()))
+        .transpose()?;
     let bar = crate::progress::bar(jobs.len(), "reading", json);
     let shapes: Vec<Shape> = jobs
         .par_iter()

@@ -374,6 +374,44 @@ struct Prepared {
     predicted: usize,
 }
 
+/// `--labels-map` (and `--names-map`) of `fame score` and `fame export`: names for the
+/// `seg<label>` parts of OFF, OBJ and `.pts` files, then labels and semantic names from the
+/// label map for the names it knows.
+pub(crate) struct SegNaming {
+    seg_names: std::collections::BTreeMap<i64, String>,
+    map: Option<io::LabelMap>,
+}
+
+impl SegNaming {
+    /// Reads the seg names `labels_map` and the label map `names_map` (default: the data
+    /// folder's `annotations/label-map.json`, when there is one).
+    pub(crate) fn read(labels_map: &Path, names_map: Option<&Path>) -> anyhow::Result<Self> {
+        let seg_names = io::read_seg_names(labels_map)?;
+        let map = match names_map {
+            Some(path) => Some(io::LabelMap::read(path)?),
+            None => {
+                let path = crate::data::DataDir::locate(None)
+                    .root()
+                    .join("annotations/label-map.json");
+                path.is_file()
+                    .then(|| io::LabelMap::read(&path))
+                    .transpose()?
+            }
+        };
+        Ok(SegNaming { seg_names, map })
+    }
+
+    /// Names the seg parts of `shape`, then labels the parts the label map knows (parts
+    /// with labels keep them). Returns how many parts were named.
+    pub(crate) fn apply(&self, shape: &mut Shape) -> usize {
+        let named = io::rename_seg_parts(shape, &self.seg_names);
+        if let Some(map) = &self.map {
+            map.apply(shape);
+        }
+        named
+    }
+}
+
 /// What every file of one `fame import` shares.
 struct ImportContext {
     options: io::FrameOptions,

@@ -33,6 +33,15 @@ pub(crate) struct ScoreArgs {
     /// `--json`).
     #[arg(long, default_value_t = 5, value_name = "N")]
     top: usize,
+    /// The part names of integer `.seg` labels of OFF, OBJ and `.pts` shapes (a JSON object
+    /// such as `{"1": "back", "2": "seat"}`, as `fame import --labels-map` takes); the label
+    /// map then labels the named parts, and `--patches auto` scores by those labels.
+    #[arg(long, value_name = "FILE")]
+    labels_map: Option<PathBuf>,
+    /// The label map `--labels-map` names go through (default: the data folder's
+    /// `annotations/label-map.json`).
+    #[arg(long, value_name = "FILE", requires = "labels_map")]
+    names_map: Option<PathBuf>,
     /// Where the proto-patch weight fields come from: `auto` (the labels when any part is
     /// labelled, else predicted by each category model), `labels` or `predicted`.
     #[arg(long, value_enum, default_value_t = PatchesArg::Auto)]
@@ -243,11 +252,21 @@ fn score(
 /// Runs `fame score`.
 pub(crate) fn run(args: &ScoreArgs, json: bool) -> CliResult {
     // Read everything first: a bad file fails before any work.
-    let shapes: Vec<Shape> = args
+    let naming = args
+        .labels_map
+        .as_deref()
+        .map(|l| crate::inspect::SegNaming::read(l, args.names_map.as_deref()))
+        .transpose()?;
+    let mut shapes: Vec<Shape> = args
         .shapes
         .iter()
         .map(|p| fame_func::load(p))
         .collect::<fame_func::Result<_>>()?;
+    if let Some(naming) = &naming {
+        for shape in &mut shapes {
+            naming.apply(shape);
+        }
+    }
     let (kb, model) = crate::evolve::knowledge_base(args.model.as_deref())?;
     if kb.models.is_empty() {
         return Err(anyhow::anyhow!("{model}: models: the knowledge base is empty").into());

@@ -79,21 +79,18 @@ pub fn estimate_normals(points: &[Vector], k: usize) -> Vec<Vector> {
             .collect(),
     );
     let neighbours = nearest_neighbours(&tree, points, k);
-    let planes: Vec<Plane> = (0..n)
-        .map(|i| plane_of(points, i, &neighbours[i * k..(i + 1) * k]))
-        .collect();
+    let planes: Vec<Plane> =
+        map_points(n, |i| plane_of(points, i, &neighbours[i * k..(i + 1) * k]));
     let spacing = median_spacing(points, &neighbours, k);
-    let mut normals: Vec<Vector> = (0..n)
-        .map(|i| {
-            choose_plane(
-                points,
-                &planes,
-                &neighbours[i * k..(i + 1) * k],
-                i,
-                0.25 * spacing,
-            )
-        })
-        .collect();
+    let mut normals: Vec<Vector> = map_points(n, |i| {
+        choose_plane(
+            points,
+            &planes,
+            &neighbours[i * k..(i + 1) * k],
+            i,
+            0.25 * spacing,
+        )
+    });
     let decided = visibility_signs(&tree, points, &neighbours, k, &normals);
     orient(points, &neighbours, k, &decided, &mut normals);
     normals
@@ -155,21 +152,33 @@ fn visibility_signs(
     // The search stops after MAX_STEPS balls, however far apart the points are.
     let radius = 1.5 * spacing;
     let search = (0.25 * spacing, radius, reach.min(MAX_STEPS as f32 * radius));
-    points
-        .iter()
-        .zip(normals)
-        .map(|(&p, &n)| {
-            let ahead = first_hit(tree, points, p, n, search);
-            let behind = first_hit(tree, points, p, -n, search);
-            match (ahead, behind) {
-                (None, Some(_)) => Some(true),
-                (Some(_), None) => Some(false),
-                (Some(a), Some(b)) if a > 2.0 * b => Some(true),
-                (Some(a), Some(b)) if b > 2.0 * a => Some(false),
-                _ => None,
-            }
-        })
-        .collect()
+    map_points(points.len(), |i| {
+        let (p, n) = (points[i], normals[i]);
+        let ahead = first_hit(tree, points, p, n, search);
+        let behind = first_hit(tree, points, p, -n, search);
+        match (ahead, behind) {
+            (None, Some(_)) => Some(true),
+            (Some(_), None) => Some(false),
+            (Some(a), Some(b)) if a > 2.0 * b => Some(true),
+            (Some(a), Some(b)) if b > 2.0 * a => Some(false),
+            _ => None,
+        }
+    })
+}
+
+/// `f(i)` for every point index `i < n`, in index order; spread over threads with the
+/// `parallel` feature (each point's value depends on the inputs only, so the result is the
+/// same on any thread count).
+fn map_points<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync + Send) -> Vec<T> {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        (0..n).into_par_iter().map(f).collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        (0..n).map(f).collect()
+    }
 }
 
 /// The median distance from a point of `points` to its nearest other point (coincident
@@ -201,12 +210,10 @@ fn median_spacing(points: &[Vector], neighbours: &[u32], k: usize) -> f32 {
 /// The `k` nearest neighbours of every point but itself, `k` per point in a flat list,
 /// nearest first (ties by lower index).
 fn nearest_neighbours(tree: &RTree<Indexed>, points: &[Vector], k: usize) -> Vec<u32> {
-    let mut out = Vec::with_capacity(points.len() * k);
-    let mut found: Vec<(f32, u32)> = Vec::with_capacity(k + 8);
-    for (i, p) in points.iter().enumerate() {
+    let lists = map_points(points.len(), |i| {
         // Take every neighbour tied with the k-th, so that the index order decides ties.
-        found.clear();
-        for (item, d2) in tree.nearest_neighbor_iter_with_distance_2(p.to_array()) {
+        let mut found: Vec<(f32, u32)> = Vec::with_capacity(k + 8);
+        for (item, d2) in tree.nearest_neighbor_iter_with_distance_2(points[i].to_array()) {
             if item.data as usize == i {
                 continue;
             }
@@ -216,9 +223,13 @@ fn nearest_neighbours(tree: &RTree<Indexed>, points: &[Vector], k: usize) -> Vec
             found.push((d2, item.data));
         }
         found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        out.extend(found.iter().take(k).map(|&(_, j)| j));
-    }
-    out
+        found.truncate(k);
+        found
+    });
+    lists
+        .into_iter()
+        .flat_map(|list| list.into_iter().map(|(_, j)| j))
+        .collect()
 }
 
 /// The plane fitted to a point and its neighbours.
@@ -493,6 +504,24 @@ mod tests {
             "{flat} of {}",
             points.len()
         );
+    }
+
+    #[cfg(feature = "parallel")]
+    #[test]
+    fn one_thread_and_two_give_the_same_normals() {
+        let points = sphere(3000, Vector::new(0.1, 0.2, 0.3), 0.7);
+        let on = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| estimate_normals(&points, NORMAL_NEIGHBOURS))
+        };
+        let (one, two) = (on(1), on(2));
+        let bits = |v: &[Vector]| -> Vec<[u32; 3]> {
+            v.iter().map(|n| n.to_array().map(f32::to_bits)).collect()
+        };
+        assert_eq!(bits(&one), bits(&two));
     }
 
     #[test]

@@ -975,6 +975,18 @@ fn point_sets_score_and_export_but_do_not_import() {
     let (count, labels, semantics) = ply_labels(&named.join("chair.ply"));
     assert_eq!(count, 2048, "the default --points of the 2,500");
     assert!(labels.iter().any(|&l| l >= 0) && semantics.iter().any(|&s| s >= 0));
+    // fame score names them the same way, and then scores by the labels.
+    assert_eq!(reports[0]["fields"], "predicted", "{}", reports[0]);
+    let (code, stdout, stderr) = crate::fame(&[
+        "score",
+        file,
+        "--json",
+        "--labels-map",
+        names_file.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let reports: Vec<Value> = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(reports[0]["fields"], "labels", "{}", reports[0]);
 
     let glb_out = dir.path().join("glb");
     assert_user_error(
