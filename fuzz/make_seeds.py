@@ -123,6 +123,9 @@ put('pts', 'cube-normals.pts', '# with normals\n' + ''.join(
     '%g %g %g %g %g %g\n' % (p + tuple(c - 0.5 for c in p)) for p in CUBE_POINTS))
 put('pts', 'grid.pts', ''.join('%d %d %g\n' % (i % 6, i // 6, 0.1 * (i % 3)) for i in range(36)) + '\0' +
     ''.join('%d\n' % (i // 12) for i in range(36)))
+put('pts', 'labelled.txt', ''.join('%g %g %g %g %g %g %d.000000\n' % (p + tuple(c - 0.5 for c in p) + (12 + i % 3,))
+                                   for i, p in enumerate(CUBE_POINTS)))
+put('pts', 'labelled4.pts', ''.join('%g %g %g %d\n' % (p + (i % 2,)) for i, p in enumerate(CUBE_POINTS)))
 put('pts', 'bad-count.pts', '0 0 0\n1 0\n')
 put('pts', 'bad-seg.pts', '0 0 0\n1 0 0\n\0' + '7\n')
 extra = sys.argv[sys.argv.index('--extra') + 1] if '--extra' in sys.argv else None

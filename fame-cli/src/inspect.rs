@@ -326,17 +326,17 @@ fn import_files(sources: &[PathBuf]) -> anyhow::Result<(Vec<PathBuf>, bool)> {
 }
 
 /// Whether files of the (lower-case) extension `e` can join a library: every format
-/// `read_any` reads but `.pts` point sets, which have no surfaces (a folder walk leaves them
-/// out; a named one is refused by [`refuse_point_set`]).
+/// `read_any` reads but `.pts` and `.txt` point sets, which have no surfaces (a folder walk
+/// leaves them out; a named one is refused by [`refuse_point_set`]).
 fn importable(e: &str) -> bool {
-    e != "pts" && io::SUPPORTED_EXTENSIONS.contains(&e)
+    !matches!(e, "pts" | "txt") && io::SUPPORTED_EXTENSIONS.contains(&e)
 }
 
-/// Refuses a `.pts` point set, naming the file and what to do with it instead.
+/// Refuses a `.pts` or `.txt` point set, naming the file and what to do with it instead.
 fn refuse_point_set(path: &Path) -> anyhow::Result<()> {
     if path
         .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("pts"))
+        .is_some_and(|e| e.eq_ignore_ascii_case("pts") || e.eq_ignore_ascii_case("txt"))
     {
         anyhow::bail!(
             "{}: a point set cannot join a library (its parts have no surfaces to exchange,              render or export as meshes); score it with `fame score`, or write it as labelled              points with `fame export --format points`",

@@ -17,8 +17,8 @@ use crate::{CliError, CliResult};
 /// Arguments of `fame score`.
 #[derive(Args, Debug)]
 pub(crate) struct ScoreArgs {
-    /// Shape files (canonical `.glb`, or anything `fame import` reads; those are given
-    /// detected contacts and surface samples first).
+    /// Shape files (canonical `.glb`, anything `fame import` reads, or `.pts` / `.txt` point
+    /// sets; those are given detected contacts and surface samples first).
     #[arg(required = true, value_name = "SHAPE")]
     shapes: Vec<PathBuf>,
     /// The knowledge base (default: the one built into fame-func, trained on the shipped

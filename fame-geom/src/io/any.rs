@@ -10,7 +10,8 @@ use crate::upright::{UpGuess, guess_up};
 use crate::{GeomError, Result, Shape};
 
 /// The file extensions [`read_any`] reads (lower case; matched case-insensitively).
-pub const SUPPORTED_EXTENSIONS: [&str; 7] = ["glb", "gltf", "obj", "xml", "off", "stl", "pts"];
+pub const SUPPORTED_EXTENSIONS: [&str; 8] =
+    ["glb", "gltf", "obj", "xml", "off", "stl", "pts", "txt"];
 
 /// The confidence a guess of the up axis needs before [`FrameOptions::guess_up`] turns a
 /// shape by it.
@@ -233,8 +234,9 @@ fn obj_loaded(import: super::ObjImport) -> Loaded {
 /// meshes ([`super::read_mjcf`]), `.off` with the `.seg` file beside it when there is one
 /// ([`super::read_off`]), `.stl` as one part named `whole` ([`super::read_stl`], centred and
 /// dropped to the ground), `.pts` point sets with their per-point `.seg` ([`super::read_pts`],
-/// the seg found by [`super::pts_seg_path`]). Axes are kept as the file has them, except
-/// the Y up of plain glTF and of `.pts` (ShapeNet-Part's convention), turned to Z up;
+/// the seg found by [`super::pts_seg_path`]) and `.txt` point sets (ShapeNet-Part's normal
+/// variant, labels on the lines, read the same way). Axes are kept as the file has them, except
+/// the Y up of plain glTF and of `.pts` / `.txt` (ShapeNet-Part's convention), turned to Z up;
 /// [`read_any_with`] changes them. Every loader's limits apply ([`super::Limits::default`]). Any other
 /// extension is an error naming the file.
 pub fn read_any(path: &Path) -> Result<Loaded> {
@@ -291,16 +293,18 @@ pub fn read_any(path: &Path) -> Result<Loaded> {
                 up_guess: None,
             })
         }
-        Some("pts") => {
+        Some("pts" | "txt") => {
             let seg = super::pts_seg_path(path);
             let mut shape = super::read_pts(path, seg.as_deref(), &super::Limits::default())?;
             // ShapeNet-Part, where .pts files come from, is Y up.
             let m = orientation(Axis::Y, None).map_err(|e| GeomError::parse(path, "(frame)", e))?;
             rotate_shape(&mut shape, &m);
             canonicalize_placement(&mut shape);
-            let mut notes = vec![match &seg {
-                Some(seg) => format!("a point set, split by {}", seg.display()),
-                None => "a point set with no .seg beside it: one part".to_owned(),
+            let labelled = shape.parts.iter().any(|p| p.name != "whole");
+            let mut notes = vec![match (&seg, labelled) {
+                (Some(seg), _) => format!("a point set, split by {}", seg.display()),
+                (None, true) => "a point set, split by the labels on its lines".to_owned(),
+                (None, false) => "a point set with no labels: one part".to_owned(),
             }];
             if let Some(category) = super::shapenet_part_category(path) {
                 notes.push(format!(

@@ -1,5 +1,6 @@
 //! Point sets: `.pts` files (ShapeNet-Part, Yi et al. 2016) with an optional per-point `.seg`
-//! segmentation.
+//! segmentation, and the `.txt` files of ShapeNet-Part's normal variant, whose lines carry
+//! the labels.
 //!
 //! A point set has no surface: its parts are [point sets](crate::Part::is_point_set), good
 //! for scoring (every descriptor FAME computes comes from points and normals) and for export
@@ -56,14 +57,17 @@ pub fn pts_seg_path(path: &Path) -> Option<PathBuf> {
     other.is_file().then_some(other)
 }
 
-/// The ShapeNet-Part category of a `.pts` file in the benchmark's layout
-/// (`<synset>/points/<id>.pts`), by its synset folder.
+/// The ShapeNet-Part category of a point-set file in the benchmark's layout
+/// (`<synset>/points/<id>.pts`) or its normal variant's (`<synset>/<id>.txt`), by its
+/// synset folder.
 pub fn shapenet_part_category(path: &Path) -> Option<&'static str> {
     let parent = path.parent()?;
-    if parent.file_name()? != "points" {
-        return None;
-    }
-    let synset = parent.parent()?.file_name()?.to_str()?;
+    let folder = if parent.file_name()? == "points" {
+        parent.parent()?
+    } else {
+        parent
+    };
+    let synset = folder.file_name()?.to_str()?;
     SHAPENET_PART_SYNSETS
         .iter()
         .find(|(id, _)| *id == synset)
@@ -73,11 +77,14 @@ pub fn shapenet_part_category(path: &Path) -> Option<&'static str> {
 /// Reads a point set from a `.pts` file, split into parts by an optional per-point `.seg`
 /// file, as a [`Shape`] of [point-set parts](crate::Part::is_point_set).
 ///
-/// The file holds one point per line: `x y z`, or `x y z nx ny nz` with its normal (every
-/// line has the same count, separated by spaces or tabs; blank lines and `#` comments are
-/// skipped). Without normals, they are estimated from the points of each part
+/// The file holds one point per line: `x y z`, or `x y z nx ny nz` with its normal, either
+/// optionally followed by the point's integer part label (`x y z nx ny nz label` is the
+/// layout of ShapeNet-Part's normal variant, `<synset>/<id>.txt`; the label may be written
+/// as a float such as `12.000000`). Every line has the same count, separated by spaces or
+/// tabs; blank lines and `#` comments are skipped. Without normals, they are estimated from the points of each part
 /// ([`crate::estimate_normals`], [`NORMAL_NEIGHBOURS`] neighbours). The seg file holds one
-/// integer label per point, one per line, in point order; points with the same label form
+/// integer label per point, one per line, in point order (labels on the lines and a seg file
+/// together are an error); points with the same label form
 /// one part named `seg<label>` (ascending label order), as in [`super::read_off`], so
 /// [`super::rename_seg_parts`] names them. Without a seg file the points are one part named
 /// `whole`.
@@ -109,16 +116,27 @@ pub fn read_pts_slice(
     limits: &Limits,
 ) -> Result<Shape> {
     let text = super::atomic::limited_text(bytes, path, limits, "pts")?;
-    let (points, normals) = parse_pts(text, path, limits)?;
-    let labels = match seg {
-        Some((seg_bytes, seg_path)) => Some(super::off::parse_seg(
+    let Parsed {
+        points,
+        normals,
+        labels,
+    } = parse_pts(text, path, limits)?;
+    let labels = match (seg, labels) {
+        (Some(_), Some(_)) => {
+            return Err(GeomError::parse(
+                path,
+                "labels",
+                "every point has a label on its line, and a seg file is given too: use one",
+            ));
+        }
+        (Some((seg_bytes, seg_path)), None) => Some(super::off::parse_seg(
             seg_bytes,
             seg_path,
             points.len(),
             "point",
             limits,
         )?),
-        None => None,
+        (None, inline) => inline,
     };
     let mut groups: BTreeMap<i64, Vec<usize>> = BTreeMap::new();
     match &labels {
@@ -168,16 +186,30 @@ pub fn read_pts_slice(
     Ok(shape)
 }
 
-/// The points (and normals, when the lines have six numbers) of a `.pts` text.
-fn parse_pts(
-    text: &str,
-    path: &Path,
-    limits: &Limits,
-) -> Result<(Vec<Vector>, Option<Vec<Vector>>)> {
+/// What a point-set text holds: its points, their normals when the lines give them, and
+/// their labels when the lines end in one.
+struct Parsed {
+    points: Vec<Vector>,
+    normals: Option<Vec<Vector>>,
+    labels: Option<Vec<i64>>,
+}
+
+/// The line layouts a point set may have: `(count, has normal, has label)`.
+const LAYOUTS: [(usize, bool, bool); 4] = [
+    (3, false, false),
+    (4, false, true),
+    (6, true, false),
+    (7, true, true),
+];
+
+/// The points, normals and labels of a point-set text (see [`read_pts`]).
+fn parse_pts(text: &str, path: &Path, limits: &Limits) -> Result<Parsed> {
+    const WHAT: &str = "a point is x y z, x y z label, x y z nx ny nz or x y z nx ny nz label";
     let mut points = Vec::new();
     let mut normals = Vec::new();
-    let mut columns = None;
-    let mut values = [0.0f32; 6];
+    let mut labels = Vec::new();
+    let mut layout: Option<(usize, bool, bool)> = None;
+    let mut values = [0.0f64; 7];
     for (line_idx, line) in text.lines().enumerate() {
         let line = line.split('#').next().unwrap_or("").trim();
         if line.is_empty() {
@@ -187,47 +219,62 @@ fn parse_pts(
             |message: String| GeomError::parse(path, format!("line {}", line_idx + 1), message);
         let mut count = 0usize;
         for token in line.split_ascii_whitespace() {
-            if count == 6 {
+            if count == 7 {
                 return Err(line_error(format!(
-                    "more than six numbers (a point is x y z, or x y z nx ny nz): {line:?}"
+                    "more than seven numbers ({WHAT}): {line:?}"
                 )));
             }
             values[count] = token
                 .parse()
                 .ok()
-                .filter(|v: &f32| v.is_finite())
+                .filter(|v: &f64| v.is_finite() && v.abs() <= f64::from(f32::MAX))
                 .ok_or_else(|| line_error(format!("bad number {token:?}")))?;
             count += 1;
         }
-        if count != 3 && count != 6 {
-            return Err(line_error(format!(
-                "{count} numbers: a point is x y z, or x y z nx ny nz"
-            )));
-        }
-        match columns {
-            None => columns = Some(count),
-            Some(c) if c != count => {
+        let Some(&this) = LAYOUTS.iter().find(|l| l.0 == count) else {
+            return Err(line_error(format!("{count} numbers: {WHAT}")));
+        };
+        match layout {
+            None => layout = Some(this),
+            Some(first) if first != this => {
                 return Err(line_error(format!(
-                    "{count} numbers, but the first point has {c}: every line needs the same"
+                    "{count} numbers, but the first point has {}: every line needs the same",
+                    first.0
                 )));
             }
             Some(_) => {}
         }
-        points.push(Vector::new(values[0], values[1], values[2]));
-        if count == 6 {
-            let normal = Vector::new(values[3], values[4], values[5]);
+        let (_, has_normal, has_label) = this;
+        let v = |i: usize| values[i] as f32;
+        points.push(Vector::new(v(0), v(1), v(2)));
+        if has_normal {
+            let normal = Vector::new(v(3), v(4), v(5));
             let unit = normal.normalize_or_zero();
             if unit == Vector::ZERO {
                 return Err(line_error(format!("the normal {normal} has no direction")));
             }
             normals.push(unit);
         }
+        if has_label {
+            let label = values[count - 1];
+            if label.fract() != 0.0 || label.abs() > 1e15 {
+                return Err(line_error(format!(
+                    "the last number {label} is a part label and must be an integer"
+                )));
+            }
+            labels.push(label as i64);
+        }
         Limits::check(path, "points", points.len() as u64, limits.max_vertices)?;
     }
     if points.is_empty() {
         return Err(GeomError::parse(path, "points", "the file has no point"));
     }
-    Ok((points, (columns == Some(6)).then_some(normals)))
+    let (has_normal, has_label) = layout.map_or((false, false), |l| (l.1, l.2));
+    Ok(Parsed {
+        points,
+        normals: has_normal.then_some(normals),
+        labels: has_label.then_some(labels),
+    })
 }
 
 #[cfg(test)]
@@ -290,8 +337,18 @@ mod tests {
         );
         let e = err("0 0 0 0 0 0\n", None);
         assert!(e.contains("line 1") && e.contains("no direction"), "{e}");
-        let e = err("0 0 0 1 2 3 4\n", None);
-        assert!(e.contains("more than six"), "{e}");
+        let e = err("0 0 0 1 2 3 4 5\n", None);
+        assert!(e.contains("more than seven"), "{e}");
+        let e = err("0 0 0 1 0 0 2.5\n", None);
+        assert!(
+            e.contains("line 1") && e.contains("must be an integer"),
+            "{e}"
+        );
+        let e = err("0 0 0 3\n1 0 0 3\n", Some("1\n1\n"));
+        assert!(
+            e.contains("p.pts") && e.contains("seg file is given too"),
+            "{e}"
+        );
         let e = err("# nothing\n", None);
         assert!(e.contains("no point"), "{e}");
         let e = err("0 0 0\n1 0 0\n", Some("1\n"));
@@ -306,6 +363,19 @@ mod tests {
         );
         let e = err("nan 0 0\n", None);
         assert!(e.contains("bad number"), "{e}");
+    }
+
+    #[test]
+    fn labels_on_the_lines_split_the_points() {
+        // ShapeNet-Part's normal variant: x y z nx ny nz label, the label written as a float.
+        let text = "0 0 0 0 0 1 12.000000\n1 0 0 0 0 1 12\n0 0 1 1 0 0 1.3e+01\n";
+        let shape = read(text, None).unwrap();
+        let names: Vec<&str> = shape.parts.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["seg12", "seg13"]);
+        assert_eq!(shape.parts[1].samples[0].normal, Vector::X);
+        let shape = read("0 0 0 2\n1 0 0 1\n0 1 0 2\n", None).unwrap();
+        assert_eq!(shape.parts[0].samples.len(), 1);
+        assert_eq!(shape.parts[1].samples.len(), 2);
     }
 
     #[test]
@@ -330,5 +400,10 @@ mod tests {
             Some(synset.join("points").join("1a2b.seg"))
         );
         assert_eq!(shapenet_part_category(&dir.path().join("x.pts")), None);
+        // The normal variant keeps its files in the synset folder itself.
+        assert_eq!(
+            shapenet_part_category(&synset.join("1a2b.txt")),
+            Some("Chair")
+        );
     }
 }

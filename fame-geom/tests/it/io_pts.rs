@@ -186,3 +186,40 @@ fn the_documented_example_reads_as_documented() {
     assert!(!contacts.is_empty());
     assert!(contacts.iter().all(|c| c.parts == [PartId(0), PartId(1)]));
 }
+
+/// ShapeNet-Part's normal variant: `<synset>/<id>.txt`, lines `x y z nx ny nz label`, Y up.
+#[test]
+fn the_normal_variant_reads_its_labels_normals_and_category() {
+    let dir = tempfile::tempdir().unwrap();
+    let synset = dir.path().join("04379243");
+    std::fs::create_dir_all(&synset).unwrap();
+    let table = read_glb(library_shapes().last().unwrap()).unwrap();
+    let (pts, seg, truth) = fame_geom::testutil::point_set_files(&table, 2000, 9, true);
+    // Global labels, written as floats, as the variant's files have them.
+    let text: String = pts
+        .lines()
+        .zip(seg.lines())
+        .map(|(p, s)| format!("{p} {}.000000\n", 46 + s.parse::<usize>().unwrap()))
+        .collect();
+    let path = synset.join("t1.txt");
+    std::fs::write(&path, text).unwrap();
+    let loaded = read_any(&path).unwrap();
+    assert_eq!(loaded.up, UpSource::Convention(Axis::Y));
+    let notes = loaded.notes.join("; ");
+    assert!(
+        notes.contains("split by the labels on its lines"),
+        "{notes}"
+    );
+    assert!(notes.contains("ShapeNet-Part category Table"), "{notes}");
+    let shape = loaded.shape;
+    assert_eq!(shape.parts.len(), table.parts.len());
+    assert_eq!(shape.parts[0].name, "seg47");
+    // The file's normals are kept (turned to Z up), not estimated.
+    let normals: Vec<Vector> = shape
+        .parts
+        .iter()
+        .flat_map(|p| p.samples.iter().map(|s| s.normal))
+        .collect();
+    assert!(normals.iter().zip(&truth).all(|(n, t)| n.dot(*t) > 0.999));
+    assert!((shape.aabb().extent().z - table.aabb().extent().z).abs() < 0.05);
+}
