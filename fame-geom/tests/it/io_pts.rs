@@ -223,3 +223,17 @@ fn the_normal_variant_reads_its_labels_normals_and_category() {
     assert!(normals.iter().zip(&truth).all(|(n, t)| n.dot(*t) > 0.999));
     assert!((shape.aabb().extent().z - table.aabb().extent().z).abs() < 0.05);
 }
+
+/// The canonical GLB stores a point set as it is (points, normals, no triangles), and reads
+/// it back as a point set, as `docs/formats.md` says.
+#[test]
+fn a_point_set_survives_a_glb_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let chair = fame_geom::testutil::box_chair();
+    let (path, _) = write_pts(dir.path(), "chair", &chair, 1500, false);
+    let shape = read_any(&path).unwrap().shape;
+    let bytes = fame_geom::io::glb_to_vec(&shape).unwrap();
+    let back = fame_geom::io::read_glb_slice(&bytes, Path::new("chair.glb")).unwrap();
+    assert!(back.is_point_set());
+    assert_eq!(back.parts, shape.parts);
+}
