@@ -86,6 +86,8 @@ impl FunctionalSpaces {
             .filter(|b| b.min.is_finite() && b.max.is_finite())
             .fold(Aabb::EMPTY, |a, b| a.union(*b));
         let diagonal = whole.diagonal();
+        // A point-set part's spacing, computed once per part when a space first needs it.
+        let mut spacing: Vec<Option<f32>> = vec![None; shape.parts.len()];
         let mut labels: Vec<Label> = Vec::new();
         let mut spaces = Vec::new();
         for (a, part) in shape.parts.iter().enumerate() {
@@ -107,7 +109,7 @@ impl FunctionalSpaces {
                 }
                 let mut mask = [0u64; WORDS];
                 if other.is_point_set() {
-                    let half = 0.5 * other.point_spacing();
+                    let half = 0.5 * *spacing[b].get_or_insert_with(|| other.point_spacing());
                     for v in other.mesh.vertices() {
                         cover_square(&region, *v, half, &mut mask);
                     }

@@ -8,7 +8,6 @@
 use parry3d::query::{ClosestPoints, PointQuery};
 use parry3d::shape::TriMesh;
 use rstar::RTree;
-use rstar::primitives::GeomWithData;
 
 use crate::aabb::Aabb;
 use crate::contact::Contact;
@@ -57,13 +56,10 @@ fn mesh_distance(a: &TriMesh, b: &TriMesh) -> Real {
         .unwrap_or(Real::INFINITY)
 }
 
-/// A point of a point-set part's tree.
-type TreePoint = GeomWithData<[Real; 3], ()>;
-
 /// What detection needs of a point-set part ([`Part::is_point_set`]): its points in a tree,
 /// and their spacing.
 struct PointGeom {
-    tree: RTree<TreePoint>,
+    tree: RTree<[Real; 3]>,
     /// The median distance from a point to its nearest other point.
     spacing: Real,
 }
@@ -73,13 +69,8 @@ impl PointGeom {
         if points.is_empty() {
             return None;
         }
-        let tree = RTree::bulk_load(
-            points
-                .iter()
-                .map(|p| TreePoint::new(p.to_array(), ()))
-                .collect(),
-        );
-        let spacing = crate::normals::point_spacing(points);
+        let tree = RTree::bulk_load(points.iter().map(|p| p.to_array()).collect());
+        let spacing = crate::normals::spacing_in(&tree, points);
         Some(PointGeom { tree, spacing })
     }
 

@@ -91,7 +91,7 @@ pub fn estimate_normals(points: &[Vector], k: usize) -> Vec<Vector> {
             0.25 * spacing,
         )
     });
-    let decided = visibility_signs(&tree, points, &neighbours, k, &normals);
+    let decided = visibility_signs(&tree, points, spacing, &normals);
     orient(points, &neighbours, k, &decided, &mut normals);
     normals
 }
@@ -135,11 +135,9 @@ fn first_hit(
 fn visibility_signs(
     tree: &RTree<Indexed>,
     points: &[Vector],
-    neighbours: &[u32],
-    k: usize,
+    spacing: f32,
     normals: &[Vector],
 ) -> Vec<Option<bool>> {
-    let spacing = median_spacing(points, neighbours, k);
     let lo = points.iter().copied().fold(Vector::INFINITY, Vector::min);
     let hi = points
         .iter()
@@ -184,7 +182,14 @@ fn map_points<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync + Send) -> Vec<T>
 /// The median distance from a point of `points` to its nearest other point (coincident
 /// points do not count; 0 when there is no such pair).
 pub(crate) fn point_spacing(points: &[Vector]) -> f32 {
-    let tree = RTree::bulk_load(points.iter().map(|p| p.to_array()).collect());
+    spacing_in(
+        &RTree::bulk_load(points.iter().map(|p| p.to_array()).collect()),
+        points,
+    )
+}
+
+/// [`point_spacing`] of `points`, which `tree` holds.
+pub(crate) fn spacing_in(tree: &RTree<[f32; 3]>, points: &[Vector]) -> f32 {
     let mut nearest: Vec<f32> = points
         .iter()
         .filter_map(|p| {
