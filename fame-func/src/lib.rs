@@ -164,6 +164,8 @@ pub mod query;
 #[cfg(feature = "oracles")]
 pub mod reference;
 pub mod set;
+pub mod spaces;
+pub mod spaces_eval;
 pub mod subsets;
 pub mod train;
 

@@ -24,6 +24,7 @@ use crate::hist::{BLOCKS, PatchHistograms, block_distances};
 use crate::normalise::{Normalisation, ScoreScale};
 use crate::predict::{LabelRule, PREDICTOR_FEATURES, PatchPredictor, part_labels};
 use crate::query::Query;
+use crate::spaces::LearnedSpace;
 
 /// How a [`FunctionalityModel`] judges the part subsets of a shape
 /// ([`crate::PartialParams::redescribe`]).
@@ -124,6 +125,13 @@ pub trait FunctionalityModel: Send + Sync {
         &[]
     }
 
+    /// The functional spaces learned for the model's patch labels ([`crate::spaces`]).
+    /// Partial matching checks a label's learned space in place of its hand-made box
+    /// ([`crate::obstruction`]); the default, none, checks the boxes.
+    fn functional_spaces(&self) -> &[LearnedSpace] {
+        &[]
+    }
+
     /// Prepares the scoring of part subsets of `query`'s shape: partial matching calls this
     /// once per shape, then [`SubsetScores::raw`] for every subset it visits. `query` holds
     /// the shape, the source of weight fields asked for ([`Query::source`]), the training
@@ -196,6 +204,10 @@ pub struct CategoryModel {
     pub predicted: Option<ScoreScale>,
     /// The per-point patch predictor.
     pub predictor: PatchPredictor,
+    /// The functional spaces learned for its patch labels ([`crate::spaces`]), one per
+    /// label that has one. A file without them checks the hand-made boxes.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub spaces: Vec<LearnedSpace>,
 }
 
 impl CategoryModel {
@@ -243,6 +255,15 @@ impl CategoryModel {
                 return Err((
                     name.into(),
                     "holds a value that is not a finite number".into(),
+                ));
+            }
+        }
+        for (k, space) in self.spaces.iter().enumerate() {
+            space.check().map_err(|m| (format!("spaces[{k}]"), m))?;
+            if !self.patch_labels.contains(&space.label) {
+                return Err((
+                    format!("spaces[{k}].label"),
+                    format!("{:?} is not a patch label", space.label.as_str()),
                 ));
             }
         }
@@ -425,6 +446,10 @@ impl FunctionalityModel for CategoryModel {
 
     fn patch_labels(&self) -> &[Label] {
         &self.patch_labels
+    }
+
+    fn functional_spaces(&self) -> &[LearnedSpace] {
+        &self.spaces
     }
 
     fn subsets<'q>(

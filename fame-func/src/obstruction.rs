@@ -1,10 +1,16 @@
-//! Functional-space obstruction: the free box a sitter, a placed object or a hand needs.
+//! Functional-space obstruction: the free space a sitter, a placed object or a hand needs.
 //!
 //! The paper (section "Functionality score of partial shapes", constraint iii) requires that
 //! "the space needed to perform the function associated to the label is free", using the
-//! functional spaces of Hu et al.'s model. Those are not published, so FAME-rs defines one
-//! axis-aligned box per labelled part from the part's bounding box `b` and the diagonal `D` of
-//! the whole shape (+Z up), which keeps the test invariant to translation and uniform scaling:
+//! functional spaces of Hu et al.'s model. Those are not published. FAME-rs learns them from
+//! the library, per category and label ([`crate::spaces`], stored in each
+//! [`crate::CategoryModel`]), and checks them through [`FunctionalSpaces::check`]. A label
+//! whose model has no learned space (too few training shapes with it, or a model of a
+//! program's own) falls back to a hand-made box where it has one.
+//!
+//! **The hand-made boxes.** One axis-aligned box per labelled part from the part's bounding
+//! box `b` and the diagonal `D` of the whole shape (+Z up), which keeps the test invariant to
+//! translation and uniform scaling:
 //!
 //! | label | box | why |
 //! |---|---|---|
@@ -31,6 +37,9 @@
 use fame_geom::math::Vector;
 use fame_geom::{Aabb, Label, Shape};
 use fame_graph::PartSet;
+use serde::{Deserialize, Serialize};
+
+use crate::spaces::{self, CellMask, LearnedSpace, Patch};
 
 /// Footprint cells per axis.
 const CELLS: usize = 16;
@@ -70,11 +79,70 @@ struct Space {
     covers: Vec<(usize, [u64; WORDS])>,
 }
 
-/// The functional spaces of a shape's labelled parts and their coverage by the other parts.
+/// A patch's grid and the cells each other part occupies.
+#[derive(Clone, Debug)]
+struct GridPatch {
+    patch: Patch,
+    /// `(part, occupied cells)` for the parts that occupy any.
+    covers: Vec<(usize, CellMask)>,
+}
+
+/// The functional spaces of a shape: its hand-made boxes ([`Self::spaces`]) and the grids of
+/// its patches ([`Self::patches`]), with what the other parts cover of each. One per shape;
+/// [`Self::check`] then applies a model's learned spaces.
 #[derive(Clone, Debug)]
 pub struct FunctionalSpaces {
     labels: Vec<Label>,
     spaces: Vec<Space>,
+    grids: Vec<GridPatch>,
+}
+
+/// Where a space checked by [`SpaceCheck`] came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum SpaceKind {
+    /// Learned from the model's own category ([`crate::spaces`]).
+    Learned,
+    /// Learned over every training shape with the label (the category had too few).
+    Pooled,
+    /// The hand-made box of the label (no learned space).
+    Box,
+}
+
+/// One space of a shape checked against a part subset ([`SpaceCheck::verdicts`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub struct SpaceVerdict {
+    /// The label whose function needs the space.
+    pub label: Label,
+    /// The parts of the patch (indices into `Shape::parts`).
+    pub parts: Vec<usize>,
+    /// Where the space came from.
+    pub kind: SpaceKind,
+    /// The obstruction: the blocked fraction of the worst region of a learned space, or the
+    /// covered fraction of a box's footprint.
+    pub obstruction: f64,
+    /// Whether the space is obstructed (the obstruction is above its kind's threshold).
+    pub obstructed: bool,
+    /// The boxes to draw, in shape coordinates: a learned space's regions (each the box of
+    /// its space cells, with its blocked fraction), or the box itself.
+    pub boxes: Vec<(Aabb, f64)>,
+}
+
+/// What a model checks of a shape's functional spaces: for each patch of one of its labels,
+/// the learned space of the label, else the label's box ([`FunctionalSpaces::check`]).
+#[derive(Clone, Debug)]
+pub struct SpaceCheck<'a> {
+    items: Vec<Item<'a>>,
+}
+
+#[derive(Clone, Debug)]
+enum Item<'a> {
+    /// A hand-made box (index into the boxes).
+    Box(usize),
+    /// A patch grid (index) and its label's learned space.
+    Grid(usize, &'a LearnedSpace),
 }
 
 impl FunctionalSpaces {
@@ -129,7 +197,68 @@ impl FunctionalSpaces {
                 covers,
             });
         }
-        FunctionalSpaces { labels, spaces }
+        let grids = spaces::patches(shape)
+            .into_iter()
+            .map(|patch| GridPatch {
+                covers: spaces::occupancy(shape, &patch, &mut spacing),
+                patch,
+            })
+            .collect();
+        FunctionalSpaces {
+            labels,
+            spaces,
+            grids,
+        }
+    }
+
+    /// The patches of the shape ([`crate::spaces::patches`]), in the order [`Self::occupied`]
+    /// takes.
+    pub fn patches(&self) -> impl Iterator<Item = &Patch> + '_ {
+        self.grids.iter().map(|g| &g.patch)
+    }
+
+    /// The cells of patch `patch` that the parts of `set` occupy, or `None` when no part of
+    /// the patch is in `set`.
+    pub fn occupied(&self, patch: usize, set: PartSet) -> Option<CellMask> {
+        let g = &self.grids[patch];
+        if !g.patch.parts.iter().any(|&p| set.contains(p)) {
+            return None;
+        }
+        let mut mask = [0u64; spaces::WORDS];
+        for (b, m) in &g.covers {
+            if set.contains(*b) {
+                for (x, y) in mask.iter_mut().zip(m) {
+                    *x |= y;
+                }
+            }
+        }
+        Some(mask)
+    }
+
+    /// What a model with patch labels `labels` and learned spaces `learned` checks: every
+    /// patch of a label in `labels` against the learned space of its label, and where
+    /// `learned` has none, the label's hand-made boxes.
+    pub fn check<'a>(&self, labels: &[Label], learned: &'a [LearnedSpace]) -> SpaceCheck<'a> {
+        let mut items = Vec::new();
+        for label in labels {
+            match learned.iter().find(|s| &s.label == label) {
+                Some(space) => {
+                    for (k, g) in self.grids.iter().enumerate() {
+                        if &g.patch.label == label {
+                            items.push(Item::Grid(k, space));
+                        }
+                    }
+                }
+                None => {
+                    for (k, s) in self.spaces.iter().enumerate() {
+                        if &self.labels[s.label] == label {
+                            items.push(Item::Box(k));
+                        }
+                    }
+                }
+            }
+        }
+        SpaceCheck { items }
     }
 
     /// The spaces: `(part index, label, box)`.
@@ -157,36 +286,79 @@ impl FunctionalSpaces {
         mask.iter().map(|w| w.count_ones()).sum::<u32>() as f64 / (CELLS * CELLS) as f64
     }
 
-    /// Bit `i` set when a space of label `i` (an internal index) is obstructed in `set`.
-    pub(crate) fn obstructed_label_bits(&self, set: PartSet) -> u64 {
-        let mut bits = 0u64;
-        for (k, s) in self.spaces.iter().enumerate() {
-            if s.label < 64 && self.coverage(k, set) > OBSTRUCTED_FRACTION {
-                bits |= 1 << s.label;
-            }
-        }
-        bits
-    }
-
-    /// The bits of [`Self::obstructed_label_bits`] that belong to `labels`.
-    pub(crate) fn label_bits(&self, labels: &[Label]) -> u64 {
-        let mut bits = 0u64;
-        for (i, l) in self.labels.iter().enumerate().take(64) {
-            if labels.contains(l) {
-                bits |= 1 << i;
-            }
-        }
-        bits
-    }
-
-    /// Whether a space of a label in `labels` (every label when `None`) is obstructed in
-    /// `set`.
+    /// Whether a hand-made box of a label in `labels` (every label when `None`) is
+    /// obstructed in `set`. Learned spaces are checked through [`Self::check`].
     pub fn is_obstructed(&self, set: PartSet, labels: Option<&[Label]>) -> bool {
-        let bits = self.obstructed_label_bits(set);
-        match labels {
-            None => bits != 0,
-            Some(l) => bits & self.label_bits(l) != 0,
+        self.spaces.iter().enumerate().any(|(k, s)| {
+            labels.is_none_or(|l| l.contains(&self.labels[s.label]))
+                && self.coverage(k, set) > OBSTRUCTED_FRACTION
+        })
+    }
+}
+
+impl SpaceCheck<'_> {
+    /// Whether any space checked is obstructed in part subset `set` (a space whose patch
+    /// has no part in `set` is not checked).
+    pub fn is_obstructed(&self, spaces: &FunctionalSpaces, set: PartSet) -> bool {
+        self.items.iter().any(|item| match *item {
+            Item::Box(k) => spaces.coverage(k, set) > OBSTRUCTED_FRACTION,
+            Item::Grid(k, space) => spaces.occupied(k, set).is_some_and(|o| {
+                space
+                    .obstruction(&o)
+                    .is_some_and(|f| f > spaces::OBSTRUCTED_FRACTION)
+            }),
+        })
+    }
+
+    /// Whether nothing is checked.
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    /// Every space checked in `set`, with its verdict and the boxes to draw it with.
+    pub fn verdicts(&self, spaces: &FunctionalSpaces, set: PartSet) -> Vec<SpaceVerdict> {
+        let mut out = Vec::new();
+        for item in &self.items {
+            match *item {
+                Item::Box(k) => {
+                    let s = &spaces.spaces[k];
+                    if !set.contains(s.part) {
+                        continue;
+                    }
+                    let c = spaces.coverage(k, set);
+                    out.push(SpaceVerdict {
+                        label: spaces.labels[s.label].clone(),
+                        parts: vec![s.part],
+                        kind: SpaceKind::Box,
+                        obstruction: c,
+                        obstructed: c > OBSTRUCTED_FRACTION,
+                        boxes: vec![(s.region, c)],
+                    });
+                }
+                Item::Grid(k, space) => {
+                    let Some(occupied) = spaces.occupied(k, set) else {
+                        continue;
+                    };
+                    let g = &spaces.grids[k];
+                    let Some(f) = space.obstruction(&occupied) else {
+                        continue;
+                    };
+                    out.push(SpaceVerdict {
+                        label: g.patch.label.clone(),
+                        parts: g.patch.parts.clone(),
+                        kind: if space.pooled {
+                            SpaceKind::Pooled
+                        } else {
+                            SpaceKind::Learned
+                        },
+                        obstruction: f,
+                        obstructed: f > spaces::OBSTRUCTED_FRACTION,
+                        boxes: spaces::region_boxes(&g.patch.grid, space, &occupied),
+                    });
+                }
+            }
         }
+        out
     }
 }
 

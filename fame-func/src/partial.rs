@@ -33,7 +33,7 @@ use crate::error::{FuncError, Result};
 use crate::fields::FieldSource;
 use crate::kb::KnowledgeBase;
 use crate::model::{SubsetMode, SubsetScores};
-use crate::obstruction::FunctionalSpaces;
+use crate::obstruction::{FunctionalSpaces, SpaceCheck};
 use crate::query::{Categories, Query, ScoreOptions, relevant_models};
 use crate::set::ModelSet;
 
@@ -289,44 +289,39 @@ pub const MULTI_FUNCTIONALITY_THRESHOLD: f64 = 0.9;
 
 /// The search state shared by the categories of one shape.
 struct Search {
-    /// Per subset: stable, and the obstructed labels' bits.
-    verdicts: HashMap<PartSet, (bool, u64)>,
+    /// Per subset: stable.
+    verdicts: HashMap<PartSet, bool>,
     support: PartSupportCache,
-    spaces: Option<FunctionalSpaces>,
     ids: Vec<PartId>,
     scratch: Vec<Vector2>,
 }
 
 impl Search {
-    fn verdict(&mut self, set: PartSet) -> (bool, u64) {
+    fn stable(&mut self, set: PartSet) -> bool {
         if let Some(v) = self.verdicts.get(&set) {
             return *v;
         }
         let ids: Vec<PartId> = set.iter().map(|i| self.ids[i]).collect();
         let stable = self.support.is_stable_with(&ids, &mut self.scratch);
-        let obstructed = self
-            .spaces
-            .as_ref()
-            .map_or(0, |s| s.obstructed_label_bits(set));
-        self.verdicts.insert(set, (stable, obstructed));
-        (stable, obstructed)
+        self.verdicts.insert(set, stable);
+        stable
     }
 
-    /// `set`'s raw score under `scorer`, and its verdicts (obstructed only by the labels of
-    /// `label_mask`).
+    /// `set`'s raw score under `scorer`, and its verdicts (obstructed by the spaces `check`
+    /// checks).
     fn score(
         &mut self,
         scorer: &mut dyn SubsetScores,
         set: PartSet,
-        label_mask: u64,
+        check: Option<(&FunctionalSpaces, &SpaceCheck<'_>)>,
     ) -> Result<Scored> {
         let raw = scorer.raw(set)?;
-        let (stable, obstructed) = self.verdict(set);
+        let stable = self.stable(set);
         Ok(Scored {
             set,
             raw,
             stable,
-            obstructed: obstructed & label_mask != 0,
+            obstructed: check.is_some_and(|(spaces, c)| c.is_obstructed(spaces, set)),
         })
     }
 }
@@ -394,7 +389,6 @@ impl ModelSet<'_> {
         let mut search = Search {
             verdicts: HashMap::new(),
             support: PartSupportCache::new(shape, &params.stability),
-            spaces,
             ids: shape.part_ids().collect(),
             scratch: Vec::new(),
         };
@@ -404,11 +398,11 @@ impl ModelSet<'_> {
         for (&m, scorer) in models.iter().zip(&mut scorers) {
             let model = self.model(m);
             let scorer = scorer.as_mut();
-            let label_mask = search
-                .spaces
+            let check = spaces
                 .as_ref()
-                .map_or(0, |s| s.label_bits(model.patch_labels()));
-            let whole = search.score(scorer, full, label_mask)?;
+                .map(|s| s.check(model.patch_labels(), model.functional_spaces()));
+            let check = spaces.as_ref().zip(check.as_ref());
+            let whole = search.score(scorer, full, check)?;
             let whole_connected = graph.is_connected(&full);
             let mut best: Option<Scored> = None;
             let mut best_stable: Option<Scored> = None;
@@ -440,7 +434,7 @@ impl ModelSet<'_> {
                         {
                             continue;
                         }
-                        let s = search.score(scorer, sub, label_mask)?;
+                        let s = search.score(scorer, sub, check)?;
                         consider(s);
                         next.push((sub, s.raw));
                     }
@@ -553,8 +547,17 @@ impl ModelSet<'_> {
         let spaces = params
             .functional_space
             .then(|| FunctionalSpaces::new(shape));
-        // (parts, raw per model, stable, obstructed label bits)
-        type Candidate = (Vec<usize>, Vec<f64>, bool, u64);
+        let checks: Vec<Option<SpaceCheck<'_>>> = models
+            .iter()
+            .map(|&m| {
+                let model = self.model(m);
+                spaces
+                    .as_ref()
+                    .map(|sp| sp.check(model.patch_labels(), model.functional_spaces()))
+            })
+            .collect();
+        // (parts, raw per model, stable, obstructed per model)
+        type Candidate = (Vec<usize>, Vec<f64>, bool, Vec<bool>);
         let mut scored: Vec<Candidate> = Vec::with_capacity(subsets.len());
         for s in subsets {
             let set = PartSet::from_indices(s.iter().copied());
@@ -564,9 +567,15 @@ impl ModelSet<'_> {
                 .collect::<Result<Vec<f64>>>()?;
             let sid: Vec<PartId> = s.iter().map(|&i| ids[i]).collect();
             let stable = support.is_stable_with(&sid, &mut scratch);
-            let obstructed = spaces
-                .as_ref()
-                .map_or(0, |sp| sp.obstructed_label_bits(set));
+            let obstructed = checks
+                .iter()
+                .map(|c| {
+                    spaces
+                        .as_ref()
+                        .zip(c.as_ref())
+                        .is_some_and(|(sp, c)| c.is_obstructed(sp, set))
+                })
+                .collect();
             scored.push((s, raws, stable, obstructed));
         }
         let mut categories = Vec::new();
@@ -574,10 +583,7 @@ impl ModelSet<'_> {
         for (c, &m) in models.iter().enumerate() {
             let model = self.model(m);
             let source = scorers[c].source();
-            let mask = spaces
-                .as_ref()
-                .map_or(0, |sp| sp.label_bits(model.patch_labels()));
-            let blocked = |s: &Candidate| s.3 & mask != 0;
+            let blocked = |s: &Candidate| s.3[c];
             let mk = |s: &Candidate| SubsetScore {
                 parts: s.0.clone(),
                 raw: s.1[c],

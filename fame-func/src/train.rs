@@ -40,6 +40,7 @@ use crate::kb::KnowledgeBase;
 use crate::model::{CategoryModel, check_training, predicted_fields};
 use crate::normalise::{Normalisation, ScoreScale, pairwise_auc};
 use crate::predict::{PREDICTOR_FEATURES, PatchPredictor, PredictorExample};
+use crate::spaces::{self, LearnedSpace};
 
 /// Options of [`KnowledgeBase::train`].
 ///
@@ -132,6 +133,8 @@ pub struct TrainingSet<'a> {
     described: Vec<DescribedShape>,
     features: Vec<Vec<[f32; PREDICTOR_FEATURES]>>,
     cat_of: Vec<Option<String>>,
+    /// Per shape, the occupied cells of its patches ([`crate::spaces::shape_occupancy`]).
+    occupancy: Vec<Vec<spaces::PatchOccupancy>>,
     hists: RefCell<HistCache>,
     fits: RefCell<HashMap<(String, TrainKey), CategoryFit>>,
 }
@@ -174,9 +177,28 @@ impl<'a> TrainingSet<'a> {
                 .iter()
                 .map(|s| s.categories.first().map(|c| c.as_str().to_string()))
                 .collect(),
+            occupancy: shapes.iter().map(spaces::shape_occupancy).collect(),
             hists: RefCell::new(HashMap::new()),
             fits: RefCell::new(HashMap::new()),
         }
+    }
+
+    /// The functional spaces of a model of `cat` with patch labels `labels`, learned from
+    /// the training shapes but `leave_out` ([`spaces::learn_spaces`]).
+    fn learn_spaces(
+        &self,
+        cat: &str,
+        labels: &[Label],
+        leave_out: Option<usize>,
+    ) -> Vec<LearnedSpace> {
+        let shapes: Vec<spaces::TrainingPatches<'_>> = self
+            .cat_of
+            .iter()
+            .zip(&self.occupancy)
+            .enumerate()
+            .map(|(i, (c, o))| (c.as_deref().filter(|_| Some(i) != leave_out), o.as_slice()))
+            .collect();
+        spaces::learn_spaces(cat, labels, &shapes)
     }
 
     /// The shapes.
@@ -239,9 +261,10 @@ impl<'a> TrainingSet<'a> {
         let mut reports = Vec::new();
         let mut fits = Vec::new();
         for cat in names {
-            if let Some((model, report, labelled, predicted)) =
+            if let Some((mut model, report, labelled, predicted)) =
                 self.train_category(cat, params, leave_out)?
             {
+                model.spaces = self.learn_spaces(cat, &model.patch_labels, leave_out);
                 models.push(model);
                 reports.push(report);
                 fits.push((labelled, predicted));
@@ -421,6 +444,7 @@ impl<'a> TrainingSet<'a> {
             labelled: ScoreScale::fit(&[], &[]),
             predicted: None,
             predictor: PatchPredictor::empty(0),
+            spaces: Vec::new(),
         };
         let labelled = (
             members

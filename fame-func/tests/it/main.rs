@@ -11,6 +11,7 @@ mod predict;
 mod quality;
 mod reference;
 mod regression;
+mod spaces;
 mod units;
 
 use std::path::PathBuf;

@@ -53,8 +53,11 @@ fn wide_beam_equals_exhaustive_search() {
                 *b = b.max(r);
             }
         }
+        // The brute force above scores every subset: so does the search without the
+        // functional-space rule (`partial_props` checks the search with it).
         let params = PartialParams {
             beam_width: 1 << n,
+            functional_space: false,
             ..crate::library::params()
         };
         let m = kb.partial_match(shape, &params).expect("partial match");

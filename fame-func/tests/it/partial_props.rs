@@ -94,7 +94,11 @@ fn exhaustive(
         let sid: Vec<PartId> = parts.iter().map(|&i| ids[i]).collect();
         let stable = support.stability_of(&sid).stable;
         for (c, (o, m)) in out.iter_mut().zip(&kb.models).enumerate() {
-            if params.functional_space && spaces.is_obstructed(set, Some(&m.patch_labels)) {
+            if params.functional_space
+                && spaces
+                    .check(&m.patch_labels, &m.spaces)
+                    .is_obstructed(&spaces, set)
+            {
                 continue;
             }
             let r = scorer.raw_score(c, &parts);

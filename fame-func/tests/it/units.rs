@@ -73,6 +73,7 @@ fn toy_model(norm: Normalisation) -> CategoryModel {
         normalisation: norm,
         k: 5,
         predictor: Default::default(),
+        spaces: vec![],
     }
 }
 
