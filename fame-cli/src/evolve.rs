@@ -73,6 +73,11 @@ pub(crate) struct EvolveArgs {
     /// instead of the reverse beam search.
     #[arg(long)]
     simplified: bool,
+    /// Remove offspring whose whole shape obstructs a functional space of one of their
+    /// categories (a board across a seat, a box in a drawer) before they are scored; the
+    /// counts report them as `obstructed`. Fixed when the run is created.
+    #[arg(long)]
+    space_filter: bool,
     /// Rank by multi-functionality instead of plausibility (the same as `--ranking
     /// multi-functionality`).
     #[arg(long, conflicts_with = "ranking")]
@@ -151,6 +156,7 @@ impl EvolveArgs {
             keep: Some(4),
             seed: Some(seed),
             simplified: false,
+            space_filter: false,
             multi_functionality: false,
             ranking: None,
             all_categories: false,
@@ -478,6 +484,7 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
                 keep: args.keep.unwrap_or(4),
                 categories: fame_evolve::population_categories(&parents),
                 all_categories: args.all_categories,
+                space_filter: args.space_filter,
             };
             Run::create(&out, &parents, config)?
         }
@@ -493,7 +500,7 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
         None
     } else {
         Some(
-            crate::gallery::write_gallery(&dir, &crate::render::View::default(), false, json)?
+            crate::gallery::write_gallery(&dir, &crate::render::View::default(), false, json, &kb)?
                 .index,
         )
     };
@@ -532,6 +539,8 @@ pub(crate) struct StepOptions {
     pub(crate) categories: Vec<fame_func::Category>,
     /// Score with every model.
     pub(crate) all_categories: bool,
+    /// Remove offspring with an obstructed functional space before scoring.
+    pub(crate) space_filter: bool,
 }
 
 impl StepOptions {
@@ -544,6 +553,7 @@ impl StepOptions {
             keep: config.keep,
             categories: config.categories.clone(),
             all_categories: config.all_categories,
+            space_filter: config.space_filter,
         }
     }
 }
@@ -611,6 +621,13 @@ fn check_resume_flags(args: &EvolveArgs, run: &Run, dir: &Path) -> CliResult<()>
         )
         .into());
     }
+    if args.space_filter && !config.space_filter {
+        return Err(anyhow::anyhow!(
+            "--space-filter: {} was created without it; a resume continues as the run began (drop --space-filter)",
+            file.display()
+        )
+        .into());
+    }
     if args.all_categories && !config.all_categories {
         return Err(anyhow::anyhow!(
             "--all-categories: {} scores offspring with the run's categories; a resume continues as the run began",
@@ -637,6 +654,7 @@ pub(crate) fn step(
     if options.simplified {
         fitness.matcher = Matcher::Simplified;
     }
+    fitness.space_filter = options.space_filter;
     let diversity = LfdDiversity::default();
     let index = run.record().generations.len() + 1;
     let spinner = crate::progress::spinner(
@@ -670,7 +688,7 @@ pub(crate) fn step(
     let c = &generation.counts.crossovers;
     if !json {
         println!(
-            "generation {}: {} crossovers{}, {} made; removed: {} intersecting, {} detached, {} loose, {} unstable, {} missing a label, {} duplicates, {} failed; {} valid, {} kept after diversity",
+            "generation {}: {} crossovers{}, {} made; removed: {} intersecting, {} detached, {} loose, {} unstable, {}{} missing a label, {} duplicates, {} failed; {} valid, {} kept after diversity",
             generation.index,
             c.candidates,
             if c.capped { " (capped)" } else { "" },
@@ -679,6 +697,11 @@ pub(crate) fn step(
             c.disconnected,
             c.loose,
             c.unstable,
+            if options.space_filter {
+                format!("{} obstructed, ", c.obstructed)
+            } else {
+                String::new()
+            },
             c.missing_label,
             c.duplicate,
             c.failed,

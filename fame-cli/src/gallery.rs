@@ -42,6 +42,48 @@ pub(crate) struct GalleryArgs {
     /// Render every thumbnail again, even those newer than their GLB.
     #[arg(long)]
     force: bool,
+    /// The knowledge base whose functional spaces the 3D view draws (default: the one built
+    /// into fame-func).
+    #[arg(long, value_name = "MODEL")]
+    model: Option<PathBuf>,
+}
+
+/// The functional spaces of `shape` under each of its own categories that `kb` models:
+/// `{category: [space, ...]}`, each space its label, parts (names), kind, verdict and boxes
+/// (`[min x, y, z, max x, y, z, blocked share, 1 when blocked above the kind's threshold]`,
+/// rounded to 0.1 mm), as the 3D view draws them.
+fn spaces_facts(shape: &Shape, kb: &fame_func::KnowledgeBase) -> Value {
+    let round = |x: f64| (x * 1e4).round() / 1e4;
+    let mut out = serde_json::Map::new();
+    for c in &shape.categories {
+        let Ok(verdicts) = kb.functional_spaces(shape, c.as_str()) else {
+            continue;
+        };
+        let threshold = |kind| match kind {
+            fame_func::obstruction::SpaceKind::Box => fame_func::obstruction::OBSTRUCTED_FRACTION,
+            _ => fame_func::spaces::OBSTRUCTED_FRACTION,
+        };
+        let spaces: Vec<Value> = verdicts
+            .iter()
+            .map(|v| {
+                json!({
+                    "label": v.label.as_str(),
+                    "kind": v.kind,
+                    "obstructed": v.obstructed,
+                    "obstruction": round(v.obstruction),
+                    "parts": v.parts.iter().filter_map(|&p| shape.parts.get(p).map(|p| p.name.as_str())).collect::<Vec<_>>(),
+                    "boxes": v.boxes.iter().map(|(b, f)| {
+                        let mut row: Vec<f64> = b.min.to_array().into_iter().chain(b.max.to_array()).map(|x| round(f64::from(x))).collect();
+                        row.push(round(*f));
+                        row.push(f64::from(u8::from(*f > threshold(v.kind))));
+                        row
+                    }).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        out.insert(c.to_string(), Value::Array(spaces));
+    }
+    Value::Object(out)
 }
 
 /// The page template and its inline styles and script.
@@ -197,7 +239,13 @@ fn html_escape(text: &str) -> String {
 
 /// Renders the thumbnail and writes the view script of one shape, unless both are up to
 /// date. Returns whether it rendered, and the shape's card facts.
-fn prepare(dir: &Path, item: &Item, view: &View, force: bool) -> CliResult<(bool, Value)> {
+fn prepare(
+    dir: &Path,
+    item: &Item,
+    view: &View,
+    force: bool,
+    kb: &fame_func::KnowledgeBase,
+) -> CliResult<(bool, Value)> {
     let glb = dir.join(&item.file);
     let thumb = dir.join(&item.thumb);
     let script = dir.join(&item.view);
@@ -231,6 +279,7 @@ fn prepare(dir: &Path, item: &Item, view: &View, force: bool) -> CliResult<(bool
         "parts": shape.parts.len(),
         "labels": labels,
         "categories": categories,
+        "spaces": spaces_facts(&shape, kb),
     });
     Ok((!fresh, facts))
 }
@@ -241,6 +290,7 @@ pub(crate) fn write_gallery(
     view: &View,
     force: bool,
     json: bool,
+    kb: &fame_func::KnowledgeBase,
 ) -> CliResult<GallerySummary> {
     let started = std::time::Instant::now();
     let record = read_record(dir)?;
@@ -281,7 +331,7 @@ pub(crate) fn write_gallery(
     let prepared: Vec<(bool, Value)> = flat
         .par_iter()
         .progress_with(bar.clone())
-        .map(|item| prepare(dir, item, view, force))
+        .map(|item| prepare(dir, item, view, force, kb))
         .collect::<CliResult<_>>()?;
     bar.finish_and_clear();
     let rendered = prepared.iter().filter(|(r, _)| *r).count();
@@ -314,6 +364,22 @@ pub(crate) fn write_gallery(
                 "labels": fact["labels"],
                 "parent_next": selected.contains(&rank),
             });
+            // The spaces of the best-scoring own category (the first for an initial shape).
+            let spaces = fact["spaces"].as_object();
+            let best_own = offspring
+                .and_then(|gen_record| gen_record.offspring.get(rank))
+                .and_then(|o| {
+                    o.per_category
+                        .iter()
+                        .filter(|(c, _)| spaces.is_some_and(|s| s.contains_key(c.as_str())))
+                        .max_by(|a, b| a.1.total_cmp(&b.1))
+                        .map(|(c, _)| c.to_string())
+                })
+                .or_else(|| spaces.and_then(|s| s.keys().next().cloned()));
+            if let Some(c) = &best_own {
+                card["spaces_category"] = json!(c);
+                card["spaces"] = fact["spaces"][c.as_str()].clone();
+            }
             match offspring.and_then(|gen_record| gen_record.offspring.get(rank)) {
                 Some(o) => {
                     let mut per_category = o.per_category.clone();
@@ -403,7 +469,8 @@ pub(crate) fn run(args: &GalleryArgs, json: bool) -> CliResult {
         size: args.thumb_size,
         ..View::default()
     };
-    let summary = write_gallery(&args.run, &view, args.force, json)?;
+    let (kb, _) = crate::evolve::knowledge_base(args.model.as_deref())?;
+    let summary = write_gallery(&args.run, &view, args.force, json, &kb)?;
     if json {
         println!(
             "{}",

@@ -46,6 +46,33 @@ pub(crate) struct ScoreArgs {
     /// labelled, else predicted by each category model), `labels` or `predicted`.
     #[arg(long, value_enum, default_value_t = PatchesArg::Auto)]
     patches: PatchesArg,
+    /// Also list the functional spaces of the best match's category: each labelled part's
+    /// space (learned from the library, or the label's box), free or obstructed, and how
+    /// much of it is blocked. `--json` always carries them.
+    #[arg(long)]
+    explain: bool,
+    /// Draw each shape's functional spaces (as `--explain` lists them) as translucent boxes,
+    /// green when free and red when obstructed, into `DIR/<file stem>.spaces.glb`: a glTF
+    /// picture for any viewer, not a shape file.
+    #[arg(long, value_name = "DIR")]
+    draw_spaces: Option<PathBuf>,
+}
+
+/// One functional space of a shape ([`fame_func::obstruction::SpaceVerdict`]).
+#[derive(Serialize, Debug)]
+struct SpaceReport {
+    /// The label whose function needs the space.
+    label: fame_geom::Label,
+    /// The patch's parts (names).
+    parts: Vec<String>,
+    /// Where the space came from: `learned`, `pooled` or `box`.
+    kind: fame_func::obstruction::SpaceKind,
+    /// How much of it is blocked.
+    obstruction: f64,
+    /// Whether it is obstructed.
+    obstructed: bool,
+    /// The boxes it is drawn with: `(min, max, blocked share)`, in the shape's frame.
+    boxes: Vec<([f32; 3], [f32; 3], f64)>,
 }
 
 /// `--patches`.
@@ -137,6 +164,11 @@ struct ShapeScore {
     left_out: Vec<String>,
     /// Every category, best first.
     categories: Vec<CategoryReport>,
+    /// The functional spaces of the best match's category on the whole shape (none for a
+    /// shape without part labels).
+    spaces: Vec<SpaceReport>,
+    /// The category whose spaces these are.
+    spaces_category: Option<fame_func::Category>,
 }
 
 /// Scores one shape.
@@ -233,7 +265,33 @@ fn score(
                 .then_with(|| b.category.cmp(&a.category))
         })
         .map(|c| (c.category.clone(), c.probability));
+    let spaces_category = best
+        .as_ref()
+        .map(|b| b.category.clone())
+        .filter(|c| kb.model(c.as_str()).is_some());
+    let spaces = match &spaces_category {
+        Some(c) => kb
+            .functional_spaces(shape, c.as_str())
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?
+            .into_iter()
+            .map(|v| SpaceReport {
+                label: v.label.clone(),
+                parts: names(&v.parts),
+                kind: v.kind,
+                obstruction: v.obstruction,
+                obstructed: v.obstructed,
+                boxes: v
+                    .boxes
+                    .iter()
+                    .map(|(b, f)| (b.min.to_array(), b.max.to_array(), *f))
+                    .collect(),
+            })
+            .collect(),
+        None => Vec::new(),
+    };
     Ok(ShapeScore {
+        spaces,
+        spaces_category,
         most_probable,
         fields: Patches::from(args.patches).source_for(shape),
         left_out,
@@ -280,6 +338,24 @@ pub(crate) fn run(args: &ScoreArgs, json: bool) -> CliResult {
         .map(|(path, shape)| score(path, shape, &kb, args))
         .collect::<anyhow::Result<_>>()?;
     bar.finish_and_clear();
+    if let Some(dir) = &args.draw_spaces {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow::anyhow!("{}: cannot create: {e}", dir.display()))?;
+        for (r, shape) in reports.iter().zip(&shapes) {
+            let file = r
+                .file
+                .file_stem()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_else(|| r.name.clone());
+            let out = dir.join(format!("{file}.spaces.glb"));
+            let bytes = fame_geom::io::glb_with_boxes_to_vec(shape, &overlay_boxes(&r.spaces))
+                .map_err(|e| anyhow::anyhow!("{}: {e}", r.file.display()))?;
+            fame_geom::io::write_atomic(&out, &bytes)?;
+            if !json {
+                println!("drew {} spaces into {}", r.spaces.len(), out.display());
+            }
+        }
+    }
     if json {
         println!(
             "{}",
@@ -344,6 +420,33 @@ pub(crate) fn run(args: &ScoreArgs, json: bool) -> CliResult {
                 }
             );
         }
+        if args.explain {
+            match &r.spaces_category {
+                None => println!("  functional spaces: no model of the best match's category"),
+                Some(_) if r.spaces.is_empty() => println!(
+                    "  functional spaces: none checked (no part carries a label of the category's patches)"
+                ),
+                Some(c) => {
+                    println!("  functional spaces under the {c} model (whole shape):");
+                    for sp in &r.spaces {
+                        println!(
+                            "    {:<10} {:<11} {:>4.0} % blocked  {} ({})",
+                            sp.label.as_str(),
+                            if sp.obstructed { "obstructed" } else { "free" },
+                            100.0 * sp.obstruction,
+                            sp.parts.join(", "),
+                            match sp.kind {
+                                fame_func::obstruction::SpaceKind::Learned =>
+                                    "learned from the category",
+                                fame_func::obstruction::SpaceKind::Pooled =>
+                                    "learned from every category",
+                                _ => "the label's box",
+                            }
+                        );
+                    }
+                }
+            }
+        }
         println!(
             "  {:<14} {:>6} {:>6} {:>6}  subset",
             "category", "score", "whole", "stable"
@@ -355,7 +458,7 @@ pub(crate) fn run(args: &ScoreArgs, json: bool) -> CliResult {
             }
             println!(
                 "  {:<14} {:>6.3} {:>6.3} {:>6}  {} parts{}{}",
-                c.category,
+                c.category.as_str(),
                 c.score,
                 c.whole_shape,
                 if c.stable { "yes" } else { "no" },
@@ -370,4 +473,33 @@ pub(crate) fn run(args: &ScoreArgs, json: bool) -> CliResult {
         }
     }
     Ok(())
+}
+
+/// The translucent boxes of `spaces`: each region green when free, red when blocked above
+/// its kind's threshold.
+fn overlay_boxes(spaces: &[SpaceReport]) -> Vec<fame_geom::io::OverlayBox> {
+    let mut out = Vec::new();
+    for (k, sp) in spaces.iter().enumerate() {
+        let threshold = match sp.kind {
+            fame_func::obstruction::SpaceKind::Box => fame_func::obstruction::OBSTRUCTED_FRACTION,
+            _ => fame_func::spaces::OBSTRUCTED_FRACTION,
+        };
+        for (j, (min, max, blocked)) in sp.boxes.iter().enumerate() {
+            let (rgba, state) = if *blocked > threshold {
+                ([0.9, 0.15, 0.12, 0.45], "blocked")
+            } else {
+                ([0.15, 0.8, 0.3, 0.3], "free")
+            };
+            out.push(fame_geom::io::OverlayBox {
+                name: format!(
+                    "space {k}.{j}: {} of {} ({state})",
+                    sp.label.as_str(),
+                    sp.parts.join(", ")
+                ),
+                aabb: fame_geom::Aabb::new((*min).into(), (*max).into()),
+                rgba,
+            });
+        }
+    }
+    out
 }

@@ -247,10 +247,12 @@ fn evolve_next(served: &Served, body: &str) -> Result<String, (StatusCode, Strin
             return Err((StatusCode::INTERNAL_SERVER_ERROR, format!("{e:#}")));
         }
     };
-    crate::gallery::write_gallery(&served.run, &View::default(), false, true).map_err(|e| {
-        let (CliError::User(e) | CliError::Internal(e)) = e;
-        (StatusCode::INTERNAL_SERVER_ERROR, format!("{e:#}"))
-    })?;
+    crate::gallery::write_gallery(&served.run, &View::default(), false, true, &served.kb).map_err(
+        |e| {
+            let (CliError::User(e) | CliError::Internal(e)) = e;
+            (StatusCode::INTERNAL_SERVER_ERROR, format!("{e:#}"))
+        },
+    )?;
     eprintln!(
         "generation {next}: {} offspring; the page shows it",
         summary.offspring
@@ -281,7 +283,7 @@ pub(crate) fn run(args: &ServeArgs, json: bool) -> CliResult {
         StepOptions::of(&run)
     };
     let (kb, _) = crate::evolve::knowledge_base(args.model.as_deref())?;
-    crate::gallery::write_gallery(&args.run, &View::default(), false, json)?;
+    crate::gallery::write_gallery(&args.run, &View::default(), false, json, &kb)?;
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_io()
         .build()

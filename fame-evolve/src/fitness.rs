@@ -2,6 +2,7 @@
 
 use std::collections::BTreeSet;
 
+use fame_func::obstruction::FunctionalSpaces;
 use fame_func::{Categories, ModelSet, PartialMatch, PartialParams};
 use fame_geom::{Category, Shape};
 
@@ -37,6 +38,11 @@ pub struct FunctionalFitness<'a> {
     pub matcher: Matcher,
     /// Its parameters (beam width 2, stability test).
     pub params: PartialParams,
+    /// Remove an offspring before scoring when, on its whole shape, a functional space of
+    /// one of its own categories' models is obstructed ([`Fitness::is_obstructed`],
+    /// [`fame_func::obstruction`]): a board across a seat, a box in a drawer. Off by default:
+    /// partial matching already refuses obstructed subsets, and scores what is left.
+    pub space_filter: bool,
 }
 
 impl<'a> FunctionalFitness<'a> {
@@ -47,6 +53,7 @@ impl<'a> FunctionalFitness<'a> {
             models: models.into(),
             matcher: Matcher::BeamSearch,
             params: PartialParams::default(),
+            space_filter: false,
         }
     }
 
@@ -111,5 +118,27 @@ impl Fitness for FunctionalFitness<'_> {
             multi_functionality: matched.multi_functionality as u32,
             per_category,
         })
+    }
+
+    fn is_obstructed(&self, offspring: &Offspring) -> Result<bool, FitnessError> {
+        if !self.space_filter {
+            return Ok(false);
+        }
+        let shape = &offspring.shape;
+        let all = fame_graph::PartSet::first_n(shape.parts.len());
+        let mut spaces = None;
+        for model in self.models.models() {
+            if !shape.categories.contains(model.category()) {
+                continue;
+            }
+            let spaces = spaces.get_or_insert_with(|| FunctionalSpaces::new(shape));
+            if spaces
+                .check(model.patch_labels(), model.functional_spaces())
+                .is_obstructed(spaces, all)
+            {
+                return Ok(true);
+            }
+        }
+        Ok(false)
     }
 }

@@ -269,13 +269,22 @@ pub fn evolve_compact_with<'a>(
                 return None;
             }
             let outcome = make_valid(candidate, parents, &plan.groups, &settings, &plan.resting)
-                .map(|offspring| {
-                    let key = diversity.describe(&offspring.shape);
-                    Streamed {
+                .and_then(|offspring| match fitness.is_obstructed(&offspring) {
+                    Ok(true) => Err(Rejection::Obstructed),
+                    Ok(false) => Ok(Streamed {
                         candidate: *candidate,
+                        key: diversity.describe(&offspring.shape),
                         lineage: offspring.lineage,
-                        key,
-                    }
+                    }),
+                    // The error surfaces where the key is used, in enumeration order.
+                    Err(source) => Ok(Streamed {
+                        candidate: *candidate,
+                        key: Err(EvolveError::Fitness {
+                            offspring: offspring.shape.name.clone(),
+                            source,
+                        }),
+                        lineage: offspring.lineage,
+                    }),
                 });
             control.tick();
             Some(outcome)

@@ -67,6 +67,10 @@ pub struct RunConfig {
     /// `--all-categories`).
     #[serde(default)]
     pub all_categories: bool,
+    /// Whether offspring with an obstructed functional space are removed before scoring
+    /// (the CLI's `--space-filter`, [`crate::FunctionalFitness::space_filter`]).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub space_filter: bool,
 }
 
 /// [`RunConfig::keep`] of a `run.json` that does not record it.

@@ -30,11 +30,25 @@ pub trait Fitness: Sync {
     /// The offspring's scores, or the reason it could not be scored: the generation then
     /// fails with [`EvolveError::Fitness`] (an error is never turned into a zero score).
     fn score(&self, offspring: &Offspring) -> std::result::Result<Scores, FitnessError>;
+
+    /// Whether a valid offspring is removed before diversity selection and scoring because
+    /// the space one of its functions needs is filled (counted as
+    /// [`crate::CrossoverCounts::obstructed`]). The provided method removes none;
+    /// [`crate::FunctionalFitness`] checks its models' functional spaces when
+    /// [`crate::FunctionalFitness::space_filter`] is set.
+    fn is_obstructed(&self, offspring: &Offspring) -> std::result::Result<bool, FitnessError> {
+        let _ = offspring;
+        Ok(false)
+    }
 }
 
 impl<T: Fitness + ?Sized> Fitness for &T {
     fn score(&self, offspring: &Offspring) -> std::result::Result<Scores, FitnessError> {
         (**self).score(offspring)
+    }
+
+    fn is_obstructed(&self, offspring: &Offspring) -> std::result::Result<bool, FitnessError> {
+        (**self).is_obstructed(offspring)
     }
 }
 

@@ -6,8 +6,9 @@
 //! [library dir]`
 //!
 //! Prints the spaces of the default knowledge base, the evaluation table (the one in
-//! `docs/algorithms.md`), the real patches the learned check judges obstructed, and, for
-//! every shipped shape, the spaces of its own category that its whole shape obstructs.
+//! `docs/algorithms.md`), the real patches the learned check judges obstructed, the
+//! learned verdicts at other thresholds, and, for every shipped shape, the spaces of its own
+//! category that its whole shape obstructs.
 
 use std::path::{Path, PathBuf};
 
@@ -109,72 +110,63 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .iter()
                     .map(|&p| shape.parts[p].name.as_str())
                     .collect();
+                // The parts that block it on their own.
+                let own = PartSet::from_indices(v.parts.iter().copied());
+                let blockers: Vec<&str> = (0..shape.parts.len())
+                    .filter(|p| !v.parts.contains(p))
+                    .filter(|&p| {
+                        let mut set = own;
+                        set.insert(p);
+                        check.verdicts(&spaces, set).iter().any(|w| {
+                            w.parts == v.parts && w.label == v.label && w.obstruction > 0.0
+                        })
+                    })
+                    .map(|p| shape.parts[p].name.as_str())
+                    .collect();
                 println!(
-                    "- {} ({}): {} space of {} obstructed {:.2} ({:?})",
+                    "- {} ({}): {} space of {} obstructed {:.2} ({:?}), by {}",
                     shape.name,
                     m.category,
                     v.label,
                     names.join(", "),
                     v.obstruction,
-                    v.kind
+                    v.kind,
+                    blockers.join(", ")
                 );
             }
         }
     }
     println!("{n} obstructed spaces");
-    if std::env::var("SWEEP").is_ok() {
-        sweep(&eval);
-    }
-    if let Ok(l) = std::env::var("DUMP") {
-        dump(&eval, &l);
+    println!(
+        "\nThe learned spaces' verdicts at other thresholds (patches judged by a learned or pooled space; the default is {:.3}):\n",
+        fame_func::spaces::OBSTRUCTED_FRACTION
+    );
+    println!("| threshold | detected | false alarms |\n|---|---|---|");
+    let learned: Vec<_> = eval
+        .records
+        .iter()
+        .filter(|r| {
+            r.kind
+                .is_some_and(|k| k != fame_func::obstruction::SpaceKind::Box)
+        })
+        .collect();
+    let broken = learned.iter().map(|r| r.broken.len()).sum::<usize>().max(1);
+    for t in [0.1, 0.2, 0.25, 1.0 / 3.0, 0.4, 0.5] {
+        let detected = learned
+            .iter()
+            .flat_map(|r| &r.broken)
+            .filter(|b| b.1[0] > t)
+            .count();
+        let alarms = learned.iter().filter(|r| r.real[0] > t).count();
+        println!(
+            "| {t:.3} | {:.1} % | {:.1} % |",
+            100.0 * detected as f64 / broken as f64,
+            100.0 * alarms as f64 / learned.len().max(1) as f64
+        );
     }
     if let Some(path) = json {
         std::fs::write(&path, serde_json::to_string_pretty(&eval)?)?;
         println!("wrote {}", path.display());
     }
     Ok(())
-}
-#[allow(dead_code)]
-fn sweep(eval: &fame_func::spaces_eval::SpaceEvaluation) {
-    for t in [0.1, 0.2, 0.25, 0.3, 0.4, 0.5] {
-        for l in eval.labels() {
-            let rs: Vec<_> = eval
-                .records
-                .iter()
-                .filter(|r| {
-                    r.label == l
-                        && r.kind
-                            .is_some_and(|k| k != fame_func::obstruction::SpaceKind::Box)
-                })
-                .collect();
-            let fa = rs.iter().filter(|r| r.real[0] > t).count();
-            let nb: usize = rs.iter().map(|r| r.broken.len()).sum();
-            let det = rs
-                .iter()
-                .flat_map(|r| &r.broken)
-                .filter(|b| b.1[0] > t)
-                .count();
-            println!(
-                "t {t} {l}: false alarms {fa}/{} detected {det}/{nb}",
-                rs.len()
-            );
-        }
-    }
-}
-#[allow(dead_code)]
-fn dump(eval: &fame_func::spaces_eval::SpaceEvaluation, label: &str) {
-    for r in eval.records.iter().filter(|r| r.label.as_str() == label) {
-        println!(
-            "{} {} {:?} real {:.2}/{:.2} broken {:?}",
-            r.shape,
-            r.category,
-            r.kind,
-            r.real[0],
-            r.real[1],
-            r.broken
-                .iter()
-                .map(|b| format!("{:.2}/{:.2}", b.1[0], b.1[1]))
-                .collect::<Vec<_>>()
-        );
-    }
 }

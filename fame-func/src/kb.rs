@@ -126,6 +126,27 @@ impl KnowledgeBase {
         Ok(m.predict_part_labels(shape))
     }
 
+    /// The functional spaces of `shape` that the model of `category` checks, judged on the
+    /// whole shape: for each patch of one of the model's labels, its learned space (or the
+    /// label's hand-made box), whether it is obstructed, and boxes to draw it with
+    /// ([`crate::obstruction::SpaceCheck::verdicts`]). Errors when the knowledge base has no
+    /// model of that category. A shape without part labels has no patches, so none.
+    pub fn functional_spaces(
+        &self,
+        shape: &Shape,
+        category: &str,
+    ) -> Result<Vec<crate::obstruction::SpaceVerdict>> {
+        let m = self.model(category).ok_or_else(|| {
+            FuncError::InvalidArgument(format!(
+                "the knowledge base has no model of category {category:?}"
+            ))
+        })?;
+        let spaces = crate::obstruction::FunctionalSpaces::new(shape);
+        Ok(spaces
+            .check(&m.patch_labels, &m.spaces)
+            .verdicts(&spaces, fame_graph::PartSet::first_n(shape.parts.len())))
+    }
+
     /// Serialises to JSON.
     pub fn to_json(&self) -> Result<String> {
         serde_json::to_string(self).map_err(|e| FuncError::InvalidArgument(e.to_string()))

@@ -233,14 +233,41 @@
     }
     return li;
   }
-  // The GLB with every part coloured by the parent it came from: the receiver's parts
-  // slate, the incoming (donor's) parts orange. Parts are the nodes with `extras.fame.id`.
-  function parentColouredGlb(buffer, incoming) {
+  // A GLB's JSON and binary chunks, and the GLB made back from them.
+  function parseGlb(buffer) {
     const view = new DataView(buffer);
     if (view.getUint32(0, true) !== 0x46546c67) throw new Error("not a GLB");
     const jsonLength = view.getUint32(12, true);
     const gltf = JSON.parse(new TextDecoder().decode(new Uint8Array(buffer, 20, jsonLength)));
-    const rest = new Uint8Array(buffer, 20 + jsonLength);
+    const at = 20 + jsonLength;
+    const bin = buffer.byteLength >= at + 8
+      ? new Uint8Array(buffer, at + 8, view.getUint32(at, true))
+      : new Uint8Array(0);
+    return { gltf, bin };
+  }
+  function packGlb(gltf, bin) {
+    const text = new TextEncoder().encode(JSON.stringify(gltf));
+    const padded = Math.ceil(text.length / 4) * 4;
+    const binPadded = Math.ceil(bin.length / 4) * 4;
+    const out = new Uint8Array(20 + padded + (bin.length ? 8 + binPadded : 0));
+    const o = new DataView(out.buffer);
+    o.setUint32(0, 0x46546c67, true);
+    o.setUint32(4, 2, true);
+    o.setUint32(8, out.length, true);
+    o.setUint32(12, padded, true);
+    o.setUint32(16, 0x4e4f534a, true);
+    out.set(text, 20);
+    out.fill(0x20, 20 + text.length, 20 + padded);
+    if (bin.length) {
+      o.setUint32(20 + padded, binPadded, true);
+      o.setUint32(24 + padded, 0x004e4942, true);
+      out.set(bin, 28 + padded);
+    }
+    return URL.createObjectURL(new Blob([out], { type: "model/gltf-binary" }));
+  }
+  // Every part coloured by the parent it came from: the receiver's parts slate, the
+  // incoming (donor's) parts orange. Parts are the nodes with `extras.fame.id`.
+  function colourByParent(gltf, incoming) {
     gltf.materials = gltf.materials || [];
     const base = gltf.materials.length;
     const pbr = (rgb) => ({ baseColorFactor: [...rgb, 1], metallicFactor: 0, roughnessFactor: 0.75 });
@@ -252,19 +279,58 @@
       if (!fame || node.mesh === undefined) continue;
       for (const p of gltf.meshes[node.mesh].primitives) p.material = ids.has(fame.id) ? base + 1 : base;
     }
-    const text = new TextEncoder().encode(JSON.stringify(gltf));
-    const padded = Math.ceil(text.length / 4) * 4;
-    const out = new Uint8Array(20 + padded + rest.length);
-    const o = new DataView(out.buffer);
-    o.setUint32(0, 0x46546c67, true);
-    o.setUint32(4, 2, true);
-    o.setUint32(8, out.length, true);
-    o.setUint32(12, padded, true);
-    o.setUint32(16, 0x4e4f534a, true);
-    out.set(text, 20);
-    out.fill(0x20, 20 + text.length, 20 + padded);
-    out.set(rest, 20 + padded);
-    return URL.createObjectURL(new Blob([out], { type: "model/gltf-binary" }));
+  }
+  // The functional spaces drawn as translucent boxes, green when free and red when blocked:
+  // each box `[min x, y, z, max x, y, z, blocked share, blocked]` in the shape's frame, a
+  // child of the root node (which turns the shape's +Z up to glTF's +Y). Returns the new
+  // binary chunk.
+  function addSpaceBoxes(gltf, bin, spaces) {
+    const boxes = spaces.flatMap((s) => s.boxes.map((b) => [s, b]));
+    if (!boxes.length) return bin;
+    const start = Math.ceil(bin.length / 4) * 4;
+    const out = new Uint8Array(start + boxes.length * (96 + 72));
+    out.set(bin, 0);
+    gltf.buffers = gltf.buffers || [{}];
+    gltf.buffers[0].byteLength = out.length;
+    gltf.bufferViews = gltf.bufferViews || [];
+    gltf.accessors = gltf.accessors || [];
+    gltf.meshes = gltf.meshes || [];
+    gltf.nodes = gltf.nodes || [];
+    gltf.materials = gltf.materials || [];
+    const material = (name, rgba) => {
+      gltf.materials.push({ name, alphaMode: "BLEND", doubleSided: true,
+        pbrMetallicRoughness: { baseColorFactor: rgba, metallicFactor: 0, roughnessFactor: 1 } });
+      return gltf.materials.length - 1;
+    };
+    const free = material("fame:space-free", [0.15, 0.8, 0.3, 0.3]);
+    const blocked = material("fame:space-blocked", [0.9, 0.15, 0.12, 0.45]);
+    const root = gltf.nodes[(gltf.scenes && gltf.scenes[0] && gltf.scenes[0].nodes[0]) || 0];
+    root.children = root.children || [];
+    // Corner k has x from bit 0, y from bit 1 and z from bit 2; two triangles a face.
+    const faces = [0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1,
+      2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3];
+    boxes.forEach(([s, b], k) => {
+      const at = start + k * 168;
+      const v = new Float32Array(out.buffer, at, 24);
+      for (let c = 0; c < 8; c++) {
+        v[3 * c] = c & 1 ? b[3] : b[0];
+        v[3 * c + 1] = c & 2 ? b[4] : b[1];
+        v[3 * c + 2] = c & 4 ? b[5] : b[2];
+      }
+      new Uint16Array(out.buffer, at + 96, 36).set(faces);
+      gltf.bufferViews.push({ buffer: 0, byteOffset: at, byteLength: 96, target: 34962 });
+      gltf.bufferViews.push({ buffer: 0, byteOffset: at + 96, byteLength: 72, target: 34963 });
+      const views = gltf.bufferViews.length;
+      gltf.accessors.push({ bufferView: views - 2, componentType: 5126, count: 8, type: "VEC3",
+        min: [b[0], b[1], b[2]], max: [b[3], b[4], b[5]] });
+      gltf.accessors.push({ bufferView: views - 1, componentType: 5123, count: 36, type: "SCALAR" });
+      const accessors = gltf.accessors.length;
+      gltf.meshes.push({ name: `space: ${s.label}`, primitives: [{ attributes: { POSITION: accessors - 2 },
+        indices: accessors - 1, mode: 4, material: b[7] ? blocked : free }] });
+      gltf.nodes.push({ name: `space: ${s.label} of ${s.parts.join(", ")}`, mesh: gltf.meshes.length - 1 });
+      root.children.push(gltf.nodes.length - 1);
+    });
+    return out;
   }
   function cardElement(g, c) {
     const node = el("article", "card");
@@ -395,7 +461,7 @@
         const f = el("span", "funnel");
         f.title = `candidates ${k.candidates}${k.capped ? " (capped)" : ""}, generated ${k.generated}, ` +
           `placement failed ${k.failed}, missing label ${k.missing_label}, duplicate ${k.duplicate}, ` +
-          `intersecting ${k.intersecting}, disconnected ${k.disconnected}, loose ${k.loose ?? 0}, unstable ${k.unstable}, ` +
+          `intersecting ${k.intersecting}, disconnected ${k.disconnected}, loose ${k.loose ?? 0}, unstable ${k.unstable}, ${k.obstructed ? `obstructed ${k.obstructed}, ` : ""}` +
           `valid ${k.kept}, kept for diversity ${k.kept_after_diversity}`;
         f.innerHTML = "";
         f.append(
@@ -734,7 +800,8 @@
       mv.lastChild.setAttribute("slot", "progress-bar");
       mv.src = src;
       mv.dataset.source = src;
-      if (c.operation && (c.incoming_ids || []).length && state.byParent) showByParent(mv, c, true);
+      if ((c.operation && (c.incoming_ids || []).length && state.byParent)
+        || (state.showSpaces && (c.spaces || []).length)) refreshView(mv, c);
       stage.append(mv, el("div", "hint", "drag to orbit · scroll to zoom · right-drag to pan"));
     } catch (error) {
       stage.replaceChildren(el("div", "loading", `The 3D view is unavailable: ${error.message}`));
@@ -752,22 +819,33 @@
   function releaseStage() {
     $("viewer-stage").querySelectorAll("model-viewer").forEach(releaseColoured);
   }
-  async function showByParent(mv, c, on) {
-    if (!on) {
+  // Redraws the open 3D view from its GLB: parts coloured by parent and the functional
+  // spaces drawn, as the toggles say, in one blob URL.
+  async function refreshView(mv, c) {
+    const parents = !!state.byParent && !!c.operation && (c.incoming_ids || []).length > 0;
+    const spaces = !!state.showSpaces && (c.spaces || []).length > 0;
+    if (!parents && !spaces) {
       mv.src = mv.dataset.source;
       releaseColoured(mv);
+      delete mv.dataset.coloured;
+      delete mv.dataset.spaces;
       return;
     }
     try {
       const buffer = await (await fetch(mv.dataset.source)).arrayBuffer();
       if (!mv.isConnected) return;
-      const url = parentColouredGlb(buffer, c.incoming_ids || []);
+      const { gltf, bin } = parseGlb(buffer);
+      if (parents) colourByParent(gltf, c.incoming_ids);
+      const url = packGlb(gltf, spaces ? addSpaceBoxes(gltf, bin, c.spaces) : bin);
       releaseColoured(mv);
       mv.src = url;
       mv.dataset.blob = url;
-      mv.dataset.coloured = "parents";
+      if (parents) mv.dataset.coloured = "parents";
+      else delete mv.dataset.coloured;
+      if (spaces) mv.dataset.spaces = String(c.spaces.reduce((n, s) => n + s.boxes.length, 0));
+      else delete mv.dataset.spaces;
     } catch (error) {
-      toast(`Cannot colour by parent: ${error.message}`, true);
+      toast(`Cannot redraw the 3D view: ${error.message}`, true);
     }
   }
   function details(g, c) {
@@ -794,6 +872,31 @@
     for (const l of c.labels || []) chips.append(chip(l));
     if (!(c.labels || []).length) chips.append(el("span", "muted", "none"));
     d.append(chips);
+    if ((c.spaces || []).length) {
+      d.append(el("h3", null, `Functional spaces (${c.spaces_category})`));
+      const list = el("ul", "spaces-list");
+      for (const sp of c.spaces) {
+        const li = el("li", sp.obstructed ? "space blocked" : "space free");
+        const how = sp.kind === "box" ? "box" : sp.kind === "pooled" ? "learned, all categories" : "learned";
+        li.append(el("span", "space-label", sp.label), document.createTextNode(
+          ` of ${sp.parts.join(", ")}: ${sp.obstructed ? "obstructed" : "free"}, ${Math.round(100 * sp.obstruction)} % blocked (${how})`));
+        list.append(li);
+      }
+      d.append(list);
+      const toggle = el("label", "show-spaces");
+      const box = el("input");
+      box.type = "checkbox";
+      box.id = "show-spaces";
+      box.checked = !!state.showSpaces;
+      box.addEventListener("change", () => {
+        state.showSpaces = box.checked;
+        const mv = document.querySelector("#viewer-stage model-viewer");
+        if (mv) refreshView(mv, c);
+      });
+      toggle.append(box, document.createTextNode(" Draw them in the 3D view: "),
+        el("span", "swatch space-free", "free"), document.createTextNode(" "), el("span", "swatch space-blocked", "obstructed"));
+      d.append(toggle);
+    }
     if (c.operation) {
       d.append(el("h3", null, "Made by"));
       const p = el("div", "lineage");
@@ -818,7 +921,7 @@
         box.addEventListener("change", () => {
           state.byParent = box.checked;
           const mv = document.querySelector("#viewer-stage model-viewer");
-          if (mv) showByParent(mv, c, box.checked);
+          if (mv) refreshView(mv, c);
         });
         toggle.append(box, document.createTextNode(" Colour the parts by parent: "),
           el("span", "swatch receiver", "receiver"), document.createTextNode(" "), el("span", "swatch donor", "donor"));

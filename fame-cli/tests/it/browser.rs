@@ -468,6 +468,27 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
     let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("browser");
     std::fs::create_dir_all(&shots).unwrap();
     driver.screenshot(&shots.join("lineage.png"));
+    // The functional spaces: listed in the details, and drawn over the shape (still
+    // coloured by parent) as translucent boxes, one per listed region.
+    let listed =
+        driver.js("return document.querySelectorAll('#viewer-details .spaces-list li').length;");
+    assert!(listed.as_u64().unwrap() > 0, "spaces listed: {listed}");
+    driver.click("#show-spaces");
+    driver.wait_for(
+        "the functional spaces drawn",
+        "const mv = document.querySelector('#viewer-stage model-viewer');
+         return !!mv && Number(mv.dataset.spaces || 0) > 0 && mv.dataset.coloured === 'parents'
+           && mv.src.startsWith('blob:') && mv.loaded === true;",
+        Duration::from_secs(60),
+    );
+    driver.screenshot(&shots.join("spaces.png"));
+    driver.click("#show-spaces");
+    driver.wait_for(
+        "the spaces hidden again",
+        "const mv = document.querySelector('#viewer-stage model-viewer');
+         return !!mv && !mv.dataset.spaces && mv.dataset.coloured === 'parents' && mv.loaded === true;",
+        Duration::from_secs(60),
+    );
     driver.js(
         "window.__coloured = document.querySelector('#viewer-stage model-viewer').src; return true;",
     );

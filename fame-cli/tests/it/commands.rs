@@ -595,7 +595,84 @@ fn resume_refuses_flags_that_contradict_the_run() {
         ]),
         "\"hanging\"",
     );
+    assert_user_error(
+        crate::fame(&[
+            "evolve",
+            "--resume",
+            run_arg,
+            "--space-filter",
+            "--no-gallery",
+        ]),
+        "--space-filter",
+    );
     assert_eq!(std::fs::read(run.join("run.json")).unwrap(), before);
+}
+
+/// `fame score --explain` lists the functional spaces of the best match's category, and
+/// `--draw-spaces` draws them over the shape; a board across the seat makes the sitting
+/// space obstructed and red.
+#[test]
+fn score_explains_and_draws_functional_spaces() {
+    let dir = tempfile::tempdir().unwrap();
+    let chair =
+        fame_geom::io::read_glb(&crate::root().join("data/library/chair/chair_agam_0005.glb"))
+            .unwrap();
+    let spaces = fame_func::obstruction::FunctionalSpaces::new(&chair);
+    let seat = spaces
+        .patches()
+        .find(|p| p.label == fame_geom::Label::SITTING)
+        .unwrap()
+        .clone();
+    let mut boarded = fame_func::spaces_eval::filled_variant(
+        &chair,
+        &seat,
+        fame_func::spaces_eval::Filling::BoardAcross,
+    );
+    boarded.name = "boarded".into();
+    fame_func::prepare(&mut boarded, 0).unwrap();
+    let file = dir.path().join("boarded.glb");
+    fame_geom::io::write_glb(&boarded, &file).unwrap();
+    let drawn = dir.path().join("drawn");
+    let (code, stdout, stderr) = crate::fame(&[
+        "score",
+        file.to_str().unwrap(),
+        "--explain",
+        "--draw-spaces",
+        drawn.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("functional spaces under the chair model"),
+        "{stdout}"
+    );
+    let line = stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with("sitting"))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    assert!(
+        line.contains("obstructed") && line.contains("learned"),
+        "{line}"
+    );
+    let bytes = std::fs::read(drawn.join("boarded.spaces.glb")).unwrap();
+    let text = String::from_utf8_lossy(&bytes);
+    assert!(
+        text.contains("alphaMode") && text.contains("space 0"),
+        "boxes drawn"
+    );
+    // Red (blocked) and green (free) boxes both appear: the back's space is free.
+    assert!(
+        text.contains("(blocked)") && text.contains("(free)"),
+        "both colours"
+    );
+    let (code, stdout, stderr) = crate::fame(&["score", file.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let report: Vec<Value> = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(report[0]["spaces_category"], "chair");
+    let spaces = report[0]["spaces"].as_array().unwrap();
+    let sitting = spaces.iter().find(|s| s["label"] == "sitting").unwrap();
+    assert_eq!(sitting["obstructed"], true);
+    assert_eq!(sitting["kind"], "learned");
+    assert!(!sitting["boxes"].as_array().unwrap().is_empty());
 }
 
 /// The paper's designer adds constraints mid-run: `--labels`, `--keep`, `--max-offspring`

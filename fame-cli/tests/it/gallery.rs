@@ -53,6 +53,7 @@ pub(crate) fn small_run(dir: &Path, generations: usize, max_offspring: usize) {
         keep: 3,
         categories: Vec::new(),
         all_categories: false,
+        space_filter: false,
     };
     let mut run = Run::create(dir, &parents(), config).expect("a run");
     run.run_to_end(&Margin, &BoxDiversity { fraction: 0.7 }, &mut TopK(3))

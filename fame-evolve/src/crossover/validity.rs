@@ -65,6 +65,9 @@ pub enum Rejection {
     /// held at its side, it would tip over at a small tilt (a board upright on its edge;
     /// [`ValidityParams::min_tipping_ratio`]).
     Loose,
+    /// A space its functions need is filled ([`crate::Fitness::is_obstructed`]; only when
+    /// the fitness checks it, as [`crate::FunctionalFitness::space_filter`] asks).
+    Obstructed,
 }
 
 /// How many offspring were generated and how many each filter removed.
@@ -91,6 +94,9 @@ pub struct CrossoverCounts {
     /// Removed for an incoming group standing loose on top of the others.
     #[serde(default)]
     pub loose: usize,
+    /// Removed for an obstructed functional space ([`Rejection::Obstructed`]).
+    #[serde(default)]
+    pub obstructed: usize,
     /// Kept.
     pub kept: usize,
     /// Kept offspring that break a symmetry group ([`crate::Lineage::breaks_symmetry`]).
@@ -112,6 +118,7 @@ impl CrossoverCounts {
             Rejection::Disconnected => self.disconnected += 1,
             Rejection::Unstable => self.unstable += 1,
             Rejection::Loose => self.loose += 1,
+            Rejection::Obstructed => self.obstructed += 1,
         }
     }
 }

@@ -34,7 +34,8 @@ fn check_counts(counts: &CrossoverCounts) {
         + counts.intersecting
         + counts.disconnected
         + counts.unstable
-        + counts.loose;
+        + counts.loose
+        + counts.obstructed;
     assert_eq!(counts.generated, removed + counts.kept, "{counts:?}");
 }
 
@@ -232,6 +233,90 @@ fn mixed_population_of_the_library_evolves_with_lfd_diversity() {
         generation.kept_after_diversity,
         generation.counts.kept.div_ceil(2)
     );
+}
+
+/// The shipped four-shape population.
+fn mixed4() -> Vec<Shape> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+    let population: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root.join("populations/mixed4.json")).unwrap(),
+    )
+    .unwrap();
+    population["shapes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|name| {
+            let name = name.as_str().unwrap();
+            let dir = std::fs::read_dir(root.join("library"))
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .find(|d| d.join(format!("{name}.glb")).is_file())
+                .unwrap_or_else(|| panic!("{name} in the library"));
+            fame_geom::io::read_glb(&dir.join(format!("{name}.glb"))).unwrap()
+        })
+        .collect()
+}
+
+/// With the space filter on, an offspring whose whole shape obstructs a functional space of
+/// its categories is removed before scoring and counted; the rest of the generation's
+/// filters count as before, and every kept offspring is free.
+#[test]
+fn the_space_filter_removes_offspring_with_a_filled_space() {
+    let parents = mixed4();
+    let kb = fame_func::KnowledgeBase::default_model().unwrap();
+    let config = EvolveConfig {
+        max_offspring: 80,
+        ..Default::default()
+    };
+    let plain = fame_evolve::FunctionalFitness::for_population(&kb, &parents);
+    let mut filtering = plain.clone();
+    filtering.space_filter = true;
+    let diversity = BoxDiversity { fraction: 0.5 };
+    let off = evolve_generation(&parents, &config, &Margin, &diversity, 5).unwrap();
+    let counted = |fitness: &fame_evolve::FunctionalFitness<'_>| {
+        // Margin scores; the functional fitness only filters.
+        struct Filter<'a, 'b>(&'a fame_evolve::FunctionalFitness<'b>);
+        impl fame_evolve::Fitness for Filter<'_, '_> {
+            fn score(
+                &self,
+                o: &Offspring,
+            ) -> Result<fame_evolve::Scores, fame_evolve::FitnessError> {
+                Margin.score(o)
+            }
+            fn is_obstructed(&self, o: &Offspring) -> Result<bool, fame_evolve::FitnessError> {
+                self.0.is_obstructed(o)
+            }
+        }
+        evolve_generation(&parents, &config, &Filter(fitness), &diversity, 5).unwrap()
+    };
+    use fame_evolve::Fitness;
+    let unfiltered = counted(&plain);
+    assert_eq!(
+        unfiltered.counts, off.counts,
+        "the filter is off by default"
+    );
+    let on = counted(&filtering);
+    check_counts(&on.counts);
+    eprintln!("with the filter: {:?}", on.counts);
+    assert!(on.counts.obstructed > 0, "{:?}", on.counts);
+    assert_eq!(
+        on.counts.kept + on.counts.obstructed + on.counts.duplicate,
+        off.counts.kept + off.counts.duplicate,
+        "{:?} / {:?}",
+        on.counts,
+        off.counts
+    );
+    for r in &on.offspring {
+        assert!(!filtering.is_obstructed(&r.offspring).unwrap());
+    }
+    // What it removed is obstructed.
+    let removed = off
+        .offspring
+        .iter()
+        .filter(|r| filtering.is_obstructed(&r.offspring).unwrap())
+        .count();
+    assert!(removed > 0);
 }
 
 #[test]

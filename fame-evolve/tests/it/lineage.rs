@@ -198,6 +198,7 @@ fn a_run_records_structure_breaking_and_replays_from_run_json() {
         keep: 4,
         categories: Vec::new(),
         all_categories: false,
+        space_filter: false,
     };
     let mut run = Run::create(dir.path(), &fixtures(), config).unwrap();
     let evolve = run.record().config.evolve_config();

@@ -32,6 +32,7 @@ fn config() -> RunConfig {
         keep: 4,
         categories: Vec::new(),
         all_categories: false,
+        space_filter: false,
     }
 }
 

@@ -90,12 +90,39 @@ impl Builder {
 
 /// Serialises a shape as canonical GLB bytes (the shape is validated first).
 pub fn glb_to_vec(shape: &Shape) -> Result<Vec<u8>> {
+    encode(shape, &[])
+}
+
+/// A translucent box drawn over a shape ([`glb_with_boxes_to_vec`]): its extent and its
+/// colour, linear RGB and alpha.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OverlayBox {
+    /// The name of its node.
+    pub name: String,
+    /// The box, in the shape's frame.
+    pub aabb: crate::Aabb,
+    /// Red, green, blue and alpha in `[0, 1]`.
+    pub rgba: [f32; 4],
+}
+
+/// Serialises a shape with translucent boxes drawn over it, for viewing (in the gallery or
+/// any glTF viewer): the parts as [`glb_to_vec`] writes them, and one blended, double-sided
+/// box mesh per overlay. The file is plain glTF, not canonical: it carries no `fame` extras,
+/// so it is a picture, not a shape file to evolve.
+pub fn glb_with_boxes_to_vec(shape: &Shape, boxes: &[OverlayBox]) -> Result<Vec<u8>> {
+    encode(shape, boxes)
+}
+
+/// [`glb_to_vec`], with `boxes` drawn over the shape and no `fame` extras when there are
+/// any.
+fn encode(shape: &Shape, boxes: &[OverlayBox]) -> Result<Vec<u8>> {
     shape.validate()?;
+    let canonical = boxes.is_empty();
     let mut builder = Builder::default();
     let mut nodes = vec![json!({
         "name": ROOT_NODE,
         "rotation": [-std::f64::consts::FRAC_1_SQRT_2, 0.0, 0.0, std::f64::consts::FRAC_1_SQRT_2],
-        "children": (1..=shape.parts.len()).collect::<Vec<_>>(),
+        "children": (1..=shape.parts.len() + boxes.len()).collect::<Vec<_>>(),
     })];
     let mut meshes = Vec::new();
     let mut materials: Vec<Value> = Vec::new();
@@ -138,7 +165,11 @@ pub fn glb_to_vec(shape: &Shape) -> Result<Vec<u8>> {
             }
             fame["sample_fields"] = Value::Object(fields);
         }
-        let mut node = json!({"name": part.name, "extras": {"fame": fame}});
+        let mut node = if canonical {
+            json!({"name": part.name, "extras": {"fame": fame}})
+        } else {
+            json!({"name": part.name})
+        };
         let vertices = part.mesh.vertices();
         if !vertices.is_empty() {
             let mut bytes = Vec::with_capacity(vertices.len() * 12);
@@ -195,6 +226,44 @@ pub fn glb_to_vec(shape: &Shape) -> Result<Vec<u8>> {
         }
         nodes.push(node);
     }
+    for b in boxes {
+        let mesh = crate::Mesh::cuboid(&b.aabb);
+        let mut bytes = Vec::with_capacity(mesh.vertices().len() * 12);
+        for v in mesh.vertices() {
+            for x in v.to_array() {
+                bytes.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        let view = builder.view(&bytes, Some(34962));
+        let position = builder.accessor(json!({
+            "bufferView": view, "componentType": 5126, "count": mesh.vertices().len(), "type": "VEC3",
+            "min": vec3_json(b.aabb.min), "max": vec3_json(b.aabb.max),
+        }));
+        let mut bytes = Vec::with_capacity(mesh.triangles().len() * 12);
+        for index in mesh.triangles().iter().flatten() {
+            bytes.extend_from_slice(&index.to_le_bytes());
+        }
+        let view = builder.view(&bytes, Some(34963));
+        let indices = builder.accessor(json!({
+            "bufferView": view, "componentType": 5125, "count": mesh.triangles().len() * 3, "type": "SCALAR",
+        }));
+        let [r, g, bl, a] = b.rgba;
+        materials.push(json!({
+            "name": format!("overlay:{}", b.name),
+            "pbrMetallicRoughness": {
+                "baseColorFactor": [num(r), num(g), num(bl), num(a)],
+                "metallicFactor": 0.0, "roughnessFactor": 1.0,
+            },
+            "alphaMode": "BLEND",
+            "doubleSided": true,
+        }));
+        let primitive = json!({
+            "attributes": {"POSITION": position}, "indices": indices, "mode": 4,
+            "material": materials.len() - 1,
+        });
+        nodes.push(json!({"name": b.name, "mesh": meshes.len()}));
+        meshes.push(json!({"name": b.name, "primitives": [primitive]}));
+    }
     let scene_extras = json!({"fame": {
         "format": GLB_FORMAT,
         "name": shape.name,
@@ -209,7 +278,11 @@ pub fn glb_to_vec(shape: &Shape) -> Result<Vec<u8>> {
     let mut root = json!({
         "asset": {"version": "2.0", "generator": "fame-rs"},
         "scene": 0,
-        "scenes": [{"name": shape.name, "nodes": [0], "extras": scene_extras}],
+        "scenes": [if canonical {
+            json!({"name": shape.name, "nodes": [0], "extras": scene_extras})
+        } else {
+            json!({"name": shape.name, "nodes": [0]})
+        }],
         "nodes": nodes,
     });
     if !meshes.is_empty() {
@@ -1051,6 +1124,40 @@ impl Reader<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn boxes_drawn_over_a_shape_read_back_as_plain_parts_in_the_same_frame() {
+        let chair = crate::testutil::box_chair();
+        let b = crate::Aabb::new(Vector::new(0.1, 0.1, 0.5), Vector::new(0.4, 0.4, 0.7));
+        let bytes = glb_with_boxes_to_vec(
+            &chair,
+            &[OverlayBox {
+                name: "space".into(),
+                aabb: b,
+                rgba: [0.2, 0.8, 0.3, 0.35],
+            }],
+        )
+        .unwrap();
+        let text = String::from_utf8_lossy(&bytes);
+        assert!(text.contains("\"alphaMode\":\"BLEND\""));
+        assert!(!text.contains(GLB_FORMAT), "not a canonical file");
+        let back = read_glb_slice(&bytes, Path::new("chair.spaces.glb")).unwrap();
+        assert_eq!(back.parts.len(), chair.parts.len() + 1);
+        // The plain reader centres the shape: the box keeps its place beside the parts.
+        let drawn = back.parts.last().unwrap().aabb();
+        let offset = drawn.min - back.parts[0].aabb().min;
+        let expected = b.min - chair.parts[0].aabb().min;
+        assert!((offset - expected).abs().max_element() < 1e-5, "{drawn:?}");
+        assert!(
+            (drawn.extent() - b.extent()).abs().max_element() < 1e-5,
+            "{drawn:?}"
+        );
+        // Without boxes the bytes are the canonical file's.
+        assert_eq!(
+            glb_with_boxes_to_vec(&chair, &[]).unwrap(),
+            glb_to_vec(&chair).unwrap()
+        );
+    }
 
     #[test]
     fn a_missing_external_buffer_names_the_gltf_and_the_field() {

@@ -31,8 +31,8 @@ pub use self::assembly::{
 pub use self::atomic::{Limits, read_file_limited, write_atomic};
 pub use self::frame::{Axis, FrameOptions, Units, UpAxis, orientation, resize_shape, rotate_shape};
 pub use self::glb::{
-    GLB_FORMAT, glb_to_vec, label_color, read_glb, read_glb_slice, read_glb_slice_with_limits,
-    read_glb_with_limits, write_glb,
+    GLB_FORMAT, OverlayBox, glb_to_vec, glb_with_boxes_to_vec, label_color, read_glb,
+    read_glb_slice, read_glb_slice_with_limits, read_glb_with_limits, write_glb,
 };
 pub use self::label_map::{
     LABEL_MAP_FORMAT, LabelMap, MapEntry, normalise_name, read_seg_names, rename_seg_parts,
