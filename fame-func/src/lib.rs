@@ -24,7 +24,10 @@
 //!   from, ancestors left out so that every score is on the leave-one-out scale) and
 //!   [`query::prepare`] for an imported shape.
 //! * [`classify`]: the joint category classifier over every model's raw score.
-//! * [`obstruction`]: the functional-space boxes per label.
+//! * [`spaces`]: functional spaces learned from the library per category and label (the
+//!   free space a function needs), stored in each model; [`obstruction`]: how partial
+//!   matching checks them (with hand-made boxes as the fallback); [`spaces_eval`]: how well
+//!   they tell real shapes from filled ones, leave-one-shape-out.
 //! * [`evaluate`]: leave-one-shape-out quality figures, with labels removed and predicted.
 //! * [`FunctionalityModel`]: the seam through which every model is used; [`ModelSet`]:
 //!   models that judge shapes together, a knowledge base's or a program's own (see

@@ -23,8 +23,8 @@
 //!
 //! Each axis is cut into [`INNER`] cells across `b` and [`OUTER`] cells beyond each side, to
 //! a depth of [`SLAB_DEPTH`] `s`. The grid keeps the [`INNER`]³ cells inside `b` and the six
-//! slabs of cells beyond its faces ([`CELLS`] = 256 cells in all; edge and corner cells are
-//! left out). Every cell is relative to the patch, so the grid transfers to any size and to
+//! slabs of cells beyond its faces ([`CELLS`] = 1,280 cells in all; edge and corner cells
+//! are left out). Every cell is relative to the patch, so the grid transfers to any size and to
 //! any proportion of the patch. A cell is *occupied* when a triangle of a part outside the
 //! patch meets it (the cell shrunk by 1 % of its size on each side, so that a part merely
 //! touching a face does not count; a point of a point set meets it when it lies within half
@@ -34,24 +34,29 @@
 //! of the patch its function faces: above a seat or a top, in front of a back rest, inside
 //! and at the opening of a container, around a wheel, below a rail. Everything else about
 //! the space, how far it reaches and which part of the face it covers, is learned. Without
-//! this, the space would take in every region that happens to be empty in real shapes, the
-//! sides of a table top say, and a real table with a rail beside its top would be judged
-//! obstructed.
+//! this, the space would take in every region that happens to be empty in most real
+//! shapes, the sides of a table top say, and a real table with rails beside its top would be
+//! judged obstructed.
 //!
 //! **Learning** ([`learn`]). For a category and a label, every training patch of that label
 //! gives the cells that are empty. A cell's *free fraction* is the share of the training
 //! patches in which it is empty. The functional space is the set of cells of the label's
-//! regions whose free fraction is at least [`FREE_FRACTION`] (90 %). A (category, label) with fewer than
-//! [`MIN_SHAPES`] training shapes takes the space pooled over every training shape with the
-//! label ([`LearnedSpace::pooled`]), and a label with fewer in all the library has none (the
-//! hand-made boxes of [`crate::obstruction`] stand in for `sitting` and `placement`).
+//! regions whose free fraction is at least [`FREE_FRACTION`] (90 %). A (category, label)
+//! with fewer than [`MIN_SHAPES`] training shapes takes the space pooled over every training
+//! shape with the label ([`LearnedSpace::pooled`]), and a label with fewer in all the library
+//! has none (the hand-made boxes of [`crate::obstruction`] stand in for `sitting` and
+//! `placement`). So does a space whose regions all have fewer than [`MIN_COLUMNS`] space
+//! columns: no part of it stays free in nearly all the shapes (in front of a sofa's back rest
+//! lie its seat cushions and pillows).
 //!
 //! **Obstruction** ([`obstruction`]). The grid's seven regions (the inside and the six
 //! slabs) are each seen as [`INNER`] × [`INNER`] columns: along `w` inside, away from the
 //! face in a slab. A column is part of the space when one of its cells is, and blocked when
-//! one of its space cells is occupied. A region with at least [`MIN_COLUMNS`] space columns
-//! scores the fraction of them blocked; the patch's obstruction is the largest region score,
-//! and the space is obstructed above [`OBSTRUCTED_FRACTION`]. So a board across a seat, at
+//! one of its space cells is occupied. A column weighs as its surest space cell: from nearly
+//! 0 at a free fraction of 90 % to 1 when no training patch fills it. A region with at least
+//! [`MIN_COLUMNS`] space columns scores the blocked share of their weight; the patch's
+//! obstruction is the largest region score, and the space is obstructed above
+//! [`OBSTRUCTED_FRACTION`]. So a board across a seat, at
 //! whatever height within the space, blocks every column above the seat; a thin wall through
 //! the space blocks one row of columns, and passes.
 
@@ -225,7 +230,8 @@ fn cell_weight(free: u16) -> f64 {
 /// The blocked share of each region ([`REGIONS`]) of a patch whose learned space is `space`
 /// (its cells' free shares `free`, or every cell sure when `None`) and whose occupied cells
 /// are `occupied`: `None` for a region with fewer than [`MIN_COLUMNS`] space columns. A
-/// column weighs as its surest space cell ([`cell_weight`]), so that a cell that some real
+/// column weighs as its surest space cell (from nearly 0 at a free share of
+/// [`FREE_FRACTION`] to 1 when no training patch fills it), so that a cell that some real
 /// shapes fill counts less than one that none does.
 pub fn region_scores(
     space: &CellMask,

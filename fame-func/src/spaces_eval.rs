@@ -291,8 +291,9 @@ impl SpaceEvaluation {
     }
 }
 
-/// The obstruction of the spaces of `patch` that `check_spaces` checks in the whole of
-/// `spaces`' shape: the worst verdict among the spaces of the patch's parts.
+/// The worst verdict, in the whole of `spaces`' shape (`n_parts` parts), among the spaces
+/// of `patch`'s parts that its label's learned space in `learned` (or, without one, its
+/// box) gives: `(obstruction, obstructed, kind)`, `(0, false, None)` when nothing checks it.
 fn patch_verdict(
     spaces: &FunctionalSpaces,
     patch: &Patch,

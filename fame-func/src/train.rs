@@ -16,6 +16,11 @@
 //!    So every raw score behind the normalisation was computed as a new user's shape would
 //!    be: by a model that never saw it.
 //!
+//! 6. **The functional spaces** of its patch labels ([`crate::spaces::learn_spaces`]): the
+//!    cells around each label's patches that stay empty in 90 % of the category's training
+//!    patches (pooled over every category for a label the category has fewer than five
+//!    shapes with).
+//!
 //! Then, over all categories: **the joint category classifiers**
 //! ([`crate::classify::CategoryClassifier`], one for label fields and one for predicted
 //! ones), fitted on each training shape's raw scores under every model, the same honest

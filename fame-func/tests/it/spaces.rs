@@ -20,28 +20,82 @@ const NO_SPACE: [(&str, &str); 2] = [("bed", "leaning"), ("sofa", "leaning")];
 /// what (`cargo run --release -p fame-func --example spaces` lists them for the whole library,
 /// with the parts that block each space).
 const OBSTRUCTED: [(&str, &str); 22] = [
-    ("bed_hospital_bed", "holding (pooled): the mattress and footboard beside the rails"),
-    ("bed_mezzanine_bed", "storage (pooled): the stair drawers inside the stairs"),
-    ("bookcase_besta_0170", "placement: the shelves close above the bottom"),
-    ("bookcase_besta_0172", "placement: boards close above one another"),
-    ("bookcase_dining_room_display", "holding (pooled): the low unit over the handles"),
+    (
+        "bed_hospital_bed",
+        "holding (pooled): the mattress and footboard beside the rails",
+    ),
+    (
+        "bed_mezzanine_bed",
+        "storage (pooled): the stair drawers inside the stairs",
+    ),
+    (
+        "bookcase_besta_0170",
+        "placement: the shelves close above the bottom",
+    ),
+    (
+        "bookcase_besta_0172",
+        "placement: boards close above one another",
+    ),
+    (
+        "bookcase_dining_room_display",
+        "holding (pooled): the low unit over the handles",
+    ),
     ("box_bread_box", "storage: the bread inside it"),
-    ("cabinet_bathroom_vanity", "holding: the basin over the handles"),
-    ("cabinet_bedside_cabinet", "holding: the body over the handles"),
-    ("cabinet_chest_of_drawers", "holding: the body over the handles"),
+    (
+        "cabinet_bathroom_vanity",
+        "holding: the basin over the handles",
+    ),
+    (
+        "cabinet_bedside_cabinet",
+        "holding: the body over the handles",
+    ),
+    (
+        "cabinet_chest_of_drawers",
+        "holding: the body over the handles",
+    ),
     ("cabinet_cupboard", "storage: the body around the drawers"),
-    ("cabinet_hemnes_0539", "placement: the next shelf close above"),
-    ("cabinet_kitchen_drawers_cabinet", "holding: the top over the handles"),
-    ("cabinet_wardrobe_mirror", "placement: the body and divider close above the shelves"),
-    ("chair_garden_lounge_chair", "leaning: the pillows on the back"),
-    ("shelf_vertical_shelves", "placement: the lower drawer on the bottom board"),
+    (
+        "cabinet_hemnes_0539",
+        "placement: the next shelf close above",
+    ),
+    (
+        "cabinet_kitchen_drawers_cabinet",
+        "holding: the top over the handles",
+    ),
+    (
+        "cabinet_wardrobe_mirror",
+        "placement: the body and divider close above the shelves",
+    ),
+    (
+        "chair_garden_lounge_chair",
+        "leaning: the pillows on the back",
+    ),
+    (
+        "shelf_vertical_shelves",
+        "placement: the lower drawer on the bottom board",
+    ),
     ("sofa_corner_couch", "holding: the back over the arms"),
-    ("table_benno_0141", "placement: the top close above the lower shelf"),
-    ("table_liden_0921", "placement: the top and walls close above the lower shelf"),
-    ("table_saloon_coffee_table", "placement: the top and drawer above the shelf"),
-    ("table_table_with_tablecloth", "placement: the cloth on the top"),
+    (
+        "table_benno_0141",
+        "placement: the top close above the lower shelf",
+    ),
+    (
+        "table_liden_0921",
+        "placement: the top and walls close above the lower shelf",
+    ),
+    (
+        "table_saloon_coffee_table",
+        "placement: the top and drawer above the shelf",
+    ),
+    (
+        "table_table_with_tablecloth",
+        "placement: the cloth on the top",
+    ),
     ("vase_flower_box", "storage: the soil and flowers in it"),
-    ("vase_vase_with_flowers", "storage: the flowers and stones in it"),
+    (
+        "vase_vase_with_flowers",
+        "storage: the flowers and stones in it",
+    ),
 ];
 
 #[test]
