@@ -218,9 +218,9 @@ impl FunctionalSpaces {
     }
 
     /// The cells of patch `patch` that the parts of `set` occupy, or `None` when no part of
-    /// the patch is in `set`.
+    /// the patch is in `set` (or there is no such patch).
     pub fn occupied(&self, patch: usize, set: PartSet) -> Option<CellMask> {
-        let g = &self.grids[patch];
+        let g = self.grids.get(patch)?;
         if !g.patch.parts.iter().any(|&p| set.contains(p)) {
             return None;
         }
