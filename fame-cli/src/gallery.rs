@@ -59,10 +59,6 @@ fn spaces_facts(shape: &Shape, kb: &fame_func::KnowledgeBase) -> Value {
         let Ok(verdicts) = kb.functional_spaces(shape, c.as_str()) else {
             continue;
         };
-        let threshold = |kind| match kind {
-            fame_func::obstruction::SpaceKind::Box => fame_func::obstruction::OBSTRUCTED_FRACTION,
-            _ => fame_func::spaces::OBSTRUCTED_FRACTION,
-        };
         let spaces: Vec<Value> = verdicts
             .iter()
             .map(|v| {
@@ -75,7 +71,7 @@ fn spaces_facts(shape: &Shape, kb: &fame_func::KnowledgeBase) -> Value {
                     "boxes": v.boxes.iter().map(|(b, f)| {
                         let mut row: Vec<f64> = b.min.to_array().into_iter().chain(b.max.to_array()).map(|x| round(f64::from(x))).collect();
                         row.push(round(*f));
-                        row.push(f64::from(u8::from(*f > threshold(v.kind))));
+                        row.push(f64::from(u8::from(*f > v.kind.threshold())));
                         row
                     }).collect::<Vec<_>>(),
                 })

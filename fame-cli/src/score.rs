@@ -480,10 +480,7 @@ pub(crate) fn run(args: &ScoreArgs, json: bool) -> CliResult {
 fn overlay_boxes(spaces: &[SpaceReport]) -> Vec<fame_geom::io::OverlayBox> {
     let mut out = Vec::new();
     for (k, sp) in spaces.iter().enumerate() {
-        let threshold = match sp.kind {
-            fame_func::obstruction::SpaceKind::Box => fame_func::obstruction::OBSTRUCTED_FRACTION,
-            _ => fame_func::spaces::OBSTRUCTED_FRACTION,
-        };
+        let threshold = sp.kind.threshold();
         for (j, (min, max, blocked)) in sp.boxes.iter().enumerate() {
             let (rgba, state) = if *blocked > threshold {
                 ([0.9, 0.15, 0.12, 0.45], "blocked")

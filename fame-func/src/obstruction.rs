@@ -110,6 +110,18 @@ pub enum SpaceKind {
     Box,
 }
 
+impl SpaceKind {
+    /// The obstruction above which a space (or one of its drawn regions) of this kind is
+    /// obstructed: [`crate::spaces::OBSTRUCTED_FRACTION`] for a learned space,
+    /// [`OBSTRUCTED_FRACTION`] for a box.
+    pub fn threshold(self) -> f64 {
+        match self {
+            SpaceKind::Box => OBSTRUCTED_FRACTION,
+            SpaceKind::Learned | SpaceKind::Pooled => spaces::OBSTRUCTED_FRACTION,
+        }
+    }
+}
+
 /// One space of a shape checked against a part subset ([`SpaceCheck::verdicts`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
