@@ -147,14 +147,16 @@ pub struct SpaceVerdict {
 #[derive(Clone, Debug)]
 pub struct SpaceCheck<'a> {
     items: Vec<Item<'a>>,
+    /// The columns of each learned space checked, prepared once ([`spaces::SpaceColumns`]).
+    columns: Vec<spaces::SpaceColumns>,
 }
 
 #[derive(Clone, Debug)]
 enum Item<'a> {
     /// A hand-made box (index into the boxes).
     Box(usize),
-    /// A patch grid (index) and its label's learned space.
-    Grid(usize, &'a LearnedSpace),
+    /// A patch grid (index), its label's learned space and that space's columns (index).
+    Grid(usize, &'a LearnedSpace, usize),
 }
 
 impl FunctionalSpaces {
@@ -252,12 +254,18 @@ impl FunctionalSpaces {
     /// `learned` has none, the label's hand-made boxes.
     pub fn check<'a>(&self, labels: &[Label], learned: &'a [LearnedSpace]) -> SpaceCheck<'a> {
         let mut items = Vec::new();
+        let mut columns = Vec::new();
         for label in labels {
             match learned.iter().find(|s| &s.label == label) {
                 Some(space) => {
+                    let mut prepared = None;
                     for (k, g) in self.grids.iter().enumerate() {
                         if &g.patch.label == label {
-                            items.push(Item::Grid(k, space));
+                            let c = *prepared.get_or_insert_with(|| {
+                                columns.push(space.columns());
+                                columns.len() - 1
+                            });
+                            items.push(Item::Grid(k, space, c));
                         }
                     }
                 }
@@ -270,7 +278,7 @@ impl FunctionalSpaces {
                 }
             }
         }
-        SpaceCheck { items }
+        SpaceCheck { items, columns }
     }
 
     /// The spaces: `(part index, label, box)`.
@@ -314,10 +322,10 @@ impl SpaceCheck<'_> {
     pub fn is_obstructed(&self, spaces: &FunctionalSpaces, set: PartSet) -> bool {
         self.items.iter().any(|item| match *item {
             Item::Box(k) => spaces.coverage(k, set) > OBSTRUCTED_FRACTION,
-            Item::Grid(k, space) => spaces.occupied(k, set).is_some_and(|o| {
-                space
+            Item::Grid(k, _, c) => spaces.occupied(k, set).is_some_and(|o| {
+                self.columns[c]
                     .obstruction(&o)
-                    .is_some_and(|f| f > spaces::OBSTRUCTED_FRACTION)
+                    .is_some_and(|f| f > SpaceKind::Learned.threshold())
             }),
         })
     }
@@ -343,28 +351,29 @@ impl SpaceCheck<'_> {
                         parts: vec![s.part],
                         kind: SpaceKind::Box,
                         obstruction: c,
-                        obstructed: c > OBSTRUCTED_FRACTION,
+                        obstructed: c > SpaceKind::Box.threshold(),
                         boxes: vec![(s.region, c)],
                     });
                 }
-                Item::Grid(k, space) => {
+                Item::Grid(k, space, c) => {
                     let Some(occupied) = spaces.occupied(k, set) else {
                         continue;
                     };
                     let g = &spaces.grids[k];
-                    let Some(f) = space.obstruction(&occupied) else {
+                    let Some(f) = self.columns[c].obstruction(&occupied) else {
                         continue;
+                    };
+                    let kind = if space.pooled {
+                        SpaceKind::Pooled
+                    } else {
+                        SpaceKind::Learned
                     };
                     out.push(SpaceVerdict {
                         label: g.patch.label.clone(),
                         parts: g.patch.parts.clone(),
-                        kind: if space.pooled {
-                            SpaceKind::Pooled
-                        } else {
-                            SpaceKind::Learned
-                        },
+                        kind,
                         obstruction: f,
-                        obstructed: f > spaces::OBSTRUCTED_FRACTION,
+                        obstructed: f > kind.threshold(),
                         boxes: spaces::region_boxes(&g.patch.grid, space, &occupied),
                     });
                 }

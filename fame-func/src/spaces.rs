@@ -238,35 +238,102 @@ pub fn region_scores(
     free: Option<&[u16]>,
     occupied: &CellMask,
 ) -> [Option<f64>; 7] {
-    let mut out = [None; 7];
-    for (r, region) in columns().iter().enumerate() {
-        let (mut in_space, mut total, mut blocked) = (0usize, 0.0f64, 0.0f64);
-        for col in region {
-            let mut weight: Option<f64> = None;
-            let mut hit = false;
-            for k in 0..WORDS {
-                let mut s = col[k] & space[k];
-                hit |= s & occupied[k] != 0;
-                while s != 0 {
-                    let cell = k * 64 + s.trailing_zeros() as usize;
-                    s &= s - 1;
-                    let w = free.map_or(1.0, |f| cell_weight(f[cell]));
-                    weight = Some(weight.map_or(w, |x: f64| x.max(w)));
+    SpaceColumns::new(space, free).region_scores(occupied)
+}
+
+/// A space's columns prepared for testing many occupancies ([`region_scores`] without
+/// redoing the per-cell work): per region that counts, its space columns, each the words of
+/// its space cells and its weight.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpaceColumns {
+    /// The regions that count.
+    regions: Vec<RegionColumns>,
+    /// `(word, space bits)` of every column, in order.
+    words: Vec<(usize, u64)>,
+}
+
+/// A region of a [`SpaceColumns`].
+#[derive(Clone, Debug, PartialEq)]
+struct RegionColumns {
+    /// Its index in [`REGIONS`].
+    region: usize,
+    /// The total weight of its space columns.
+    total: f64,
+    /// Each space column: its weight and its range of [`SpaceColumns::words`].
+    columns: Vec<(f64, std::ops::Range<usize>)>,
+}
+
+impl SpaceColumns {
+    /// The columns of the space `space` whose cells have free shares `free` (every cell sure
+    /// when `None`).
+    pub fn new(space: &CellMask, free: Option<&[u16]>) -> Self {
+        let mut regions = Vec::new();
+        let mut words = Vec::new();
+        for (r, region) in columns().iter().enumerate() {
+            let start = words.len();
+            let mut cols = Vec::new();
+            let mut total = 0.0f64;
+            for col in region {
+                let first = words.len();
+                let mut weight: Option<f64> = None;
+                for k in 0..WORDS {
+                    let bits = col[k] & space[k];
+                    if bits == 0 {
+                        continue;
+                    }
+                    words.push((k, bits));
+                    let mut s = bits;
+                    while s != 0 {
+                        let cell = k * 64 + s.trailing_zeros() as usize;
+                        s &= s - 1;
+                        let w = free.map_or(1.0, |f| cell_weight(f[cell]));
+                        weight = Some(weight.map_or(w, |x: f64| x.max(w)));
+                    }
+                }
+                if let Some(w) = weight {
+                    total += w;
+                    cols.push((w, first..words.len()));
                 }
             }
-            if let Some(w) = weight {
-                in_space += 1;
-                total += w;
-                if hit {
+            if cols.len() >= MIN_COLUMNS && total > 0.0 {
+                regions.push(RegionColumns {
+                    region: r,
+                    total,
+                    columns: cols,
+                });
+            } else {
+                words.truncate(start);
+            }
+        }
+        SpaceColumns { regions, words }
+    }
+
+    /// The blocked share of each region when `occupied` cells are occupied ([`region_scores`]).
+    pub fn region_scores(&self, occupied: &CellMask) -> [Option<f64>; 7] {
+        let mut out = [None; 7];
+        for r in &self.regions {
+            let mut blocked = 0.0f64;
+            for (w, words) in &r.columns {
+                if self.words[words.clone()]
+                    .iter()
+                    .any(|&(k, bits)| bits & occupied[k] != 0)
+                {
                     blocked += w;
                 }
             }
+            out[r.region] = Some(blocked / r.total);
         }
-        if in_space >= MIN_COLUMNS && total > 0.0 {
-            out[r] = Some(blocked / total);
-        }
+        out
     }
-    out
+
+    /// The largest blocked share over the regions that count, or `None` when none does
+    /// ([`obstruction`]).
+    pub fn obstruction(&self, occupied: &CellMask) -> Option<f64> {
+        self.region_scores(occupied)
+            .into_iter()
+            .flatten()
+            .reduce(f64::max)
+    }
 }
 
 /// The obstruction of a patch whose learned space is `space` (free shares `free`, see
@@ -274,10 +341,7 @@ pub fn region_scores(
 /// largest blocked share over the regions with at least [`MIN_COLUMNS`] space columns, or
 /// `None` when no region has that many (the space says nothing).
 pub fn obstruction(space: &CellMask, free: Option<&[u16]>, occupied: &CellMask) -> Option<f64> {
-    region_scores(space, free, occupied)
-        .into_iter()
-        .flatten()
-        .reduce(f64::max)
+    SpaceColumns::new(space, free).obstruction(occupied)
 }
 
 /// The regions of a patch's learned space to draw: for each region that counts, the box of
@@ -730,7 +794,12 @@ impl LearnedSpace {
     /// The obstruction of a patch of this space's label whose occupied cells are
     /// `occupied` ([`obstruction`]).
     pub fn obstruction(&self, occupied: &CellMask) -> Option<f64> {
-        obstruction(&self.cells, Some(&self.free), occupied)
+        self.columns().obstruction(occupied)
+    }
+
+    /// Its columns, prepared to test many occupancies ([`SpaceColumns`]).
+    pub fn columns(&self) -> SpaceColumns {
+        SpaceColumns::new(&self.cells, Some(&self.free))
     }
 }
 

@@ -848,6 +848,26 @@
       toast(`Cannot redraw the 3D view: ${error.message}`, true);
     }
   }
+  // A checkbox of the 3D view's pane: `#id` (also its label's class) sets `state[key]` and
+  // redraws the open view; `swatches` are `[class, text]` legend chips after `text`.
+  function viewToggle(c, id, key, text, swatches) {
+    const toggle = el("label", id);
+    const box = el("input");
+    box.type = "checkbox";
+    box.id = id;
+    box.checked = !!state[key];
+    box.addEventListener("change", () => {
+      state[key] = box.checked;
+      const mv = document.querySelector("#viewer-stage model-viewer");
+      if (mv) refreshView(mv, c);
+    });
+    toggle.append(box, document.createTextNode(text));
+    swatches.forEach(([cls, label], i) => {
+      if (i) toggle.append(document.createTextNode(" "));
+      toggle.append(el("span", `swatch ${cls}`, label));
+    });
+    return toggle;
+  }
   function details(g, c) {
     const d = $("viewer-details");
     d.replaceChildren();
@@ -883,19 +903,8 @@
         list.append(li);
       }
       d.append(list);
-      const toggle = el("label", "show-spaces");
-      const box = el("input");
-      box.type = "checkbox";
-      box.id = "show-spaces";
-      box.checked = !!state.showSpaces;
-      box.addEventListener("change", () => {
-        state.showSpaces = box.checked;
-        const mv = document.querySelector("#viewer-stage model-viewer");
-        if (mv) refreshView(mv, c);
-      });
-      toggle.append(box, document.createTextNode(" Draw them in the 3D view: "),
-        el("span", "swatch space-free", "free"), document.createTextNode(" "), el("span", "swatch space-blocked", "obstructed"));
-      d.append(toggle);
+      d.append(viewToggle(c, "show-spaces", "showSpaces", " Draw them in the 3D view: ",
+        [["space-free", "free"], ["space-blocked", "obstructed"]]));
     }
     if (c.operation) {
       d.append(el("h3", null, "Made by"));
@@ -913,19 +922,8 @@
       }
       d.append(parts);
       if ((c.incoming_ids || []).length) {
-        const toggle = el("label", "by-parent");
-        const box = el("input");
-        box.type = "checkbox";
-        box.id = "by-parent";
-        box.checked = !!state.byParent;
-        box.addEventListener("change", () => {
-          state.byParent = box.checked;
-          const mv = document.querySelector("#viewer-stage model-viewer");
-          if (mv) refreshView(mv, c);
-        });
-        toggle.append(box, document.createTextNode(" Colour the parts by parent: "),
-          el("span", "swatch receiver", "receiver"), document.createTextNode(" "), el("span", "swatch donor", "donor"));
-        d.append(toggle);
+        d.append(viewToggle(c, "by-parent", "byParent", " Colour the parts by parent: ",
+          [["receiver", "receiver"], ["donor", "donor"]]));
       }
       d.append(el("h3", null, "Family tree"));
       const tree = el("ul", "tree root");
