@@ -37,6 +37,27 @@ impl Format {
     }
 }
 
+/// The label columns of `fame export --format points`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum PointLabelsArg {
+    /// `label_id` and `semantic_id`.
+    Both,
+    /// `label_id` only: the functionality labels (sitting, support, ...).
+    Functionality,
+    /// `semantic_id` only: the part names (seat, leg, ...), as a segmentation network learns.
+    Semantic,
+}
+
+impl PointLabelsArg {
+    fn columns(self) -> io::PointLabels {
+        match self {
+            PointLabelsArg::Both => io::PointLabels::Both,
+            PointLabelsArg::Functionality => io::PointLabels::Functionality,
+            PointLabelsArg::Semantic => io::PointLabels::Semantic,
+        }
+    }
+}
+
 /// Arguments of `fame export`.
 #[derive(Args, Debug)]
 pub(crate) struct ExportArgs {
@@ -50,6 +71,10 @@ pub(crate) struct ExportArgs {
     /// point set gives this many of its own points, or all of them when it has fewer).
     #[arg(long, default_value_t = 2048, value_name = "N")]
     points: usize,
+    /// The per-point labels of `--format points`: functionality labels, semantic part
+    /// names, or both (one PLY column each; `export.json` lists each vocabulary in id order).
+    #[arg(long, value_enum, default_value = "both", value_name = "KIND")]
+    labels: PointLabelsArg,
     /// The sampling seed of `--format points`.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -192,7 +217,13 @@ fn load(job: &Job, naming: Option<&crate::inspect::SegNaming>) -> anyhow::Result
 }
 
 /// Writes one shape into `dir`.
-fn write(dir: &Path, job: &Job, shape: &Shape, args: &ExportArgs) -> anyhow::Result<Written> {
+fn write(
+    dir: &Path,
+    job: &Job,
+    shape: &Shape,
+    args: &ExportArgs,
+    ply: &io::PlyOptions,
+) -> anyhow::Result<Written> {
     let file = format!("{}.{}", job.stem, args.format.extension());
     let path = dir.join(&file);
     let mut points = None;
@@ -211,7 +242,7 @@ fn write(dir: &Path, job: &Job, shape: &Shape, args: &ExportArgs) -> anyhow::Res
             fame_geom::sample_surface(&mut sampled, args.points, args.seed);
             let cloud = io::shape_points(&sampled);
             points = Some(cloud.len());
-            io::write_points_ply(&cloud, &path)?;
+            io::write_points_ply_with(&cloud, &path, ply)?;
         }
     }
     Ok(Written {
@@ -281,23 +312,66 @@ pub(crate) fn run(args: &ExportArgs, json: bool) -> CliResult {
     }
     std::fs::create_dir(&staging)
         .with_context(|| format!("{}: cannot create", staging.display()))?;
+    // Custom labels and names are numbered after the built-in ones in one order for the
+    // whole export, so that an id means the same in every file.
+    let custom = |names: Vec<&str>, known: &[&str]| -> Vec<String> {
+        let set: std::collections::BTreeSet<&str> =
+            names.into_iter().filter(|n| !known.contains(n)).collect();
+        set.into_iter().map(str::to_owned).collect()
+    };
+    let parts = || shapes.iter().flat_map(|s| &s.parts);
+    let ply = io::PlyOptions {
+        labels: args.labels.columns(),
+        custom_labels: custom(
+            parts()
+                .filter_map(|p| p.label.as_ref().map(|l| l.as_str()))
+                .collect(),
+            fame_geom::Label::KNOWN,
+        ),
+        custom_semantics: custom(
+            parts()
+                .filter_map(|p| p.semantic.as_ref().map(|l| l.as_str()))
+                .collect(),
+            fame_geom::Semantic::KNOWN,
+        ),
+    };
+    let vocabulary = |known: &[&str], custom: &[String]| -> Vec<String> {
+        known
+            .iter()
+            .map(|k| k.to_string())
+            .chain(custom.iter().cloned())
+            .collect()
+    };
+    let points = args.format == Format::Points;
     let outcome = (|| -> CliResult<Vec<Written>> {
         let bar = crate::progress::bar(jobs.len(), "writing", json);
         let written: Vec<Written> = jobs
             .par_iter()
             .zip(shapes.par_iter())
             .progress_with(bar.clone())
-            .map(|(job, shape)| write(&staging, job, shape, args))
+            .map(|(job, shape)| write(&staging, job, shape, args, &ply))
             .collect::<anyhow::Result<_>>()?;
         bar.finish_and_clear();
-        let manifest = json!({
+        let mut manifest = json!({
             "format": "fame-export/1",
             "shape_format": args.format.extension(),
-            "points_per_shape": (args.format == Format::Points).then_some(args.points),
-            "label_ids": fame_geom::Label::KNOWN,
-            "semantic_ids": fame_geom::Semantic::KNOWN,
+            "points_per_shape": points.then_some(args.points),
+            "point_labels": points.then_some(match args.labels {
+                PointLabelsArg::Both => "both",
+                PointLabelsArg::Functionality => "functionality",
+                PointLabelsArg::Semantic => "semantic",
+            }),
             "shapes": written,
         });
+        if !points || ply.labels.functionality() {
+            manifest["label_ids"] = json!(vocabulary(fame_geom::Label::KNOWN, &ply.custom_labels));
+        }
+        if !points || ply.labels.semantic() {
+            manifest["semantic_ids"] = json!(vocabulary(
+                fame_geom::Semantic::KNOWN,
+                &ply.custom_semantics
+            ));
+        }
         let text =
             serde_json::to_string_pretty(&manifest).map_err(|e| CliError::Internal(e.into()))?;
         io::write_atomic(&staging.join("export.json"), text.as_bytes())?;

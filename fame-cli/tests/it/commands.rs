@@ -147,6 +147,102 @@ fn ply_labels(path: &Path) -> (usize, Vec<i32>, Vec<i32>) {
 }
 
 #[test]
+fn export_labels_choose_the_columns_and_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let chair = crate::root().join("data/library/chair/chair_agam_0005.glb");
+    let shape = fame_geom::io::read_glb(&chair).unwrap();
+    for (kind, functionality, semantic) in [
+        ("semantic", false, true),
+        ("functionality", true, false),
+        ("both", true, true),
+    ] {
+        let out = dir.path().join(kind);
+        let (code, stdout, stderr) = crate::fame(&[
+            "export",
+            chair.to_str().unwrap(),
+            "--format",
+            "points",
+            "--labels",
+            kind,
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{stdout}{stderr}");
+        let manifest: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("export.json")).unwrap())
+                .unwrap();
+        assert_eq!(manifest["point_labels"], kind);
+        assert_eq!(
+            manifest.get("label_ids").is_some(),
+            functionality,
+            "{manifest}"
+        );
+        assert_eq!(
+            manifest.get("semantic_ids").is_some(),
+            semantic,
+            "{manifest}"
+        );
+        let points = fame_geom::io::read_points_ply(&out.join("chair_agam_0005.ply")).unwrap();
+        assert_eq!(points.len(), 2048);
+        for point in &points {
+            let part = shape.part(point.part).expect("a part of the chair");
+            let label = if functionality {
+                part.label.clone()
+            } else {
+                None
+            };
+            let name = if semantic {
+                part.semantic.clone()
+            } else {
+                None
+            };
+            assert_eq!((&point.label, &point.semantic), (&label, &name), "{kind}");
+        }
+        if semantic {
+            // The vocabulary names the ids: the seat's points carry the id of "seat".
+            let vocabulary = manifest["semantic_ids"].as_array().unwrap();
+            let seat = fame_geom::Semantic::KNOWN
+                .iter()
+                .position(|n| *n == "seat")
+                .unwrap();
+            assert_eq!(vocabulary[seat], "seat", "{vocabulary:?}");
+            let seat_points = points
+                .iter()
+                .filter(|p| p.semantic == Some(fame_geom::Semantic::SEAT))
+                .count();
+            assert!(seat_points > 0);
+            // The raw ids, as a data loader reads them, name the same parts by the manifest.
+            let bytes = std::fs::read(out.join("chair_agam_0005.ply")).unwrap();
+            let end = bytes
+                .windows(11)
+                .position(|w| w == b"end_header\n")
+                .unwrap()
+                + 11;
+            let (record, at) = if functionality { (36, 32) } else { (32, 28) };
+            for (raw, point) in bytes[end..].chunks(record).zip(&points) {
+                let id = i32::from_le_bytes(raw[at..at + 4].try_into().unwrap());
+                assert_eq!(
+                    vocabulary[id as usize].as_str(),
+                    point.semantic.as_ref().map(|s| s.as_str())
+                );
+            }
+        }
+    }
+    let (code, _, stderr) = crate::fame(&[
+        "export",
+        chair.to_str().unwrap(),
+        "--format",
+        "points",
+        "--labels",
+        "parts",
+        "-o",
+        dir.path().join("bad").to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0);
+    assert!(stderr.contains("--labels"), "{stderr}");
+}
+
+#[test]
 fn export_writes_labelled_point_clouds_of_a_run() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");

@@ -49,7 +49,9 @@ pub use self::partnet::{
     PartnetImport, PartnetLevel, is_partnet_dir, read_partnet, read_partnet_with,
 };
 pub use self::ply::{
-    LabelledPoint, PLY_POINT_BYTES, points_ply_to_vec, shape_points, write_points_ply,
+    LabelledPoint, PLY_POINT_BYTES, PlyOptions, PointLabels, points_ply_from_slice,
+    points_ply_to_vec, points_ply_to_vec_with, read_points_ply, shape_points, write_points_ply,
+    write_points_ply_with,
 };
 pub use self::pts::{
     SHAPENET_PART_SYNSETS, pts_seg_path, read_pts, read_pts_slice, shapenet_part_category,
