@@ -174,11 +174,7 @@ pub fn check_split<'a>(
 pub fn split_names(names: &[String], test_fraction: f64, seed: u64) -> (Vec<String>, Vec<String>) {
     let mut names = names.to_vec();
     names.sort();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    for i in (1..names.len()).rev() {
-        let j = rng.random_range(0..=i);
-        names.swap(i, j);
-    }
+    shuffle(&mut names, seed);
     let tests = ((test_fraction * names.len() as f64).round() as usize)
         .clamp(1, names.len().saturating_sub(1).max(1));
     let mut test = names[..tests].to_vec();
@@ -365,6 +361,7 @@ pub fn prepare(
     })
 }
 
+/// A seeded Fisher-Yates shuffle.
 fn shuffle<T>(items: &mut [T], seed: u64) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     for i in (1..items.len()).rev() {
