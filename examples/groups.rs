@@ -10,7 +10,8 @@
 //! earlier per-part enumeration (`GroupParams::per_part()`) is printed beside it, from the
 //! same run.
 //!
-//! Run with `cargo run -p fame-examples --example groups`.
+//! Run with `cargo run -p fame-examples --example groups`; with `-- --list`, every group's
+//! kind and parts are printed under its shape.
 
 use std::path::Path;
 
@@ -18,6 +19,7 @@ use anyhow::Context;
 use fame_graph::{GroupKind, GroupParams};
 
 fn main() -> anyhow::Result<()> {
+    let list = std::env::args().skip(1).any(|a| a == "--list");
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
     let mut populations: Vec<_> = std::fs::read_dir(data.join("populations"))?
         .map(|e| e.map(|e| e.path()))
@@ -54,6 +56,16 @@ fn main() -> anyhow::Result<()> {
             ));
             let old = fame_graph::enumerate_groups(&shape, &GroupParams::per_part())?.len();
             lines.push(format!("  {:<34} {old:>4} groups per part", ""));
+            if list {
+                for group in &groups.groups {
+                    let parts: Vec<&str> = group
+                        .parts
+                        .iter()
+                        .map(|i| shape.parts[i].name.as_str())
+                        .collect();
+                    lines.push(format!("      {:?}: {}", group.kind, parts.join(" + ")));
+                }
+            }
             pool += groups.len();
             per_part += old;
             truncated += usize::from(groups.truncated);

@@ -58,7 +58,7 @@ fn main() -> anyhow::Result<()> {
         let graph = fame_graph::RelationGraph::from_shape(&shape)?;
         let meshes = PartMeshes::new(&shape);
         let tolerance = params.attach_fraction * shape.diagonal();
-        for unit in graph.units(0.25) {
+        for unit in graph.units(&fame_graph::GroupParams::default()) {
             units += 1;
             let group: Vec<usize> = unit.iter().collect();
             if let Some(ratio) = tipping_ratio(&meshes, &group, tolerance, &params.stability) {
@@ -82,7 +82,7 @@ fn main() -> anyhow::Result<()> {
     for line in loose {
         println!("{line}");
     }
-    let allowed = RestingLabels::of_shapes(&library, &params, 0.25);
+    let allowed = RestingLabels::of_shapes(&library, &params, &fame_graph::GroupParams::default());
     println!(
         "pairs (resting label, supporting label) the library's tippy units give: {:?}",
         allowed.pairs().collect::<Vec<_>>()

@@ -36,6 +36,7 @@ if [ "$run" = 1 ]; then
     cargo build --locked --release -p fame-examples --example unconstrained
     cargo build --locked --release -p fame-lfd --example baseline
     cargo build --locked --release -p fame-evolve --example scaling
+    cargo build --locked --release -p fame-examples --example groups
 
     step "criterion benches"
     rm -rf target/criterion
@@ -61,11 +62,21 @@ if [ "$run" = 1 ]; then
     timed paper-size target/release/examples/unconstrained --max-offspring 80 --generations 1 \
         --out "$out/paper-size" > "$out/paper-size.txt"
     timed demo target/release/fame demo -o "$out/demo" > "$out/demo.txt"
+    rm -rf "$out/demo-uncapped"
+    timed demo-uncapped target/release/fame demo --max-offspring 1000000 -o "$out/demo-uncapped" \
+        > "$out/demo-uncapped.txt"
 
     step "one uncapped generation (peak memory)"
     rm -rf "$out/uncapped"
     timed uncapped target/release/fame evolve mixed4 -o "$out/uncapped" --generations 1 \
         --max-offspring 1000000 --no-gallery > "$out/uncapped.txt"
+    rm -rf "$out/large17-uncapped"
+    timed large17-uncapped target/release/fame evolve large17 --labels sitting,leaning \
+        -o "$out/large17-uncapped" --generations 1 --max-offspring 1000000 --no-gallery \
+        > "$out/large17-uncapped.txt"
+
+    step "part-group pools"
+    target/release/examples/groups | tee "$out/groups.txt"
 fi
 
 step "docs/benchmarks.md"

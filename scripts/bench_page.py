@@ -25,6 +25,9 @@ SCALING = "cargo run --release -p fame-evolve --example scaling -- --json target
 PAPER_SIZE = "target/release/examples/unconstrained --max-offspring 80 --generations 1"
 DEMO = "target/release/fame demo"
 UNCAPPED = "target/release/fame evolve mixed4 --generations 1 --max-offspring 1000000 --no-gallery"
+DEMO_UNCAPPED = "target/release/fame demo --max-offspring 1000000"
+LARGE17_UNCAPPED = "target/release/fame evolve large17 --labels sitting,leaning --generations 1 --max-offspring 1000000 --no-gallery"
+GROUPS = "cargo run --release -p fame-examples --example groups"
 
 
 def criterion(root):
@@ -186,12 +189,26 @@ def main():
     row(s, "large17, two labels, 100 crossovers, crossovers and filters", crit_s("generation/large17_two_labels_cap100_crossovers_and_filters"), command=BENCH_GENERATION + " -- generation")
     for name, figure, command in [
         ("paper-size", "one generation of mixed4 at the paper's size (80 crossovers), all threads", PAPER_SIZE),
-        ("demo", "the demo: two generations of 200 crossovers, gallery written, all threads", DEMO),
+        ("demo", "the demo: two generations of at most 400 crossovers, gallery written, all threads", DEMO),
+        ("demo-uncapped", "the demo uncapped (every crossover of both generations), gallery written, all threads", DEMO_UNCAPPED),
         ("uncapped", "one uncapped generation of mixed4 (every crossover), offspring written, all threads", UNCAPPED),
+        ("large17-uncapped", "one uncapped generation of large17 with sitting and leaning required, offspring written, all threads", LARGE17_UNCAPPED),
     ]:
         t = load_time(Path(results) / f"{name}.time")
         row(s, figure + ": wall time", t and t[0], command=command + " (under /usr/bin/time)")
         row(s, figure + ": peak memory", None if t is None else f"{t[1]:.0f} MiB", command=command + " (under /usr/bin/time)", kind="count")
+
+    groups_txt = Path(results) / "groups.txt"
+    if groups_txt.is_file():
+        import re
+        for line in groups_txt.read_text().splitlines():
+            m_pool = re.match(r"^(\w+): (\d+) shapes, a pool of (\d+) part groups \((\d+) per part\)", line)
+            if m_pool and m_pool.group(1) in ("mixed4", "large17"):
+                name, shapes, pool, per_part = m_pool.groups()
+                row("Part-group pools", f"{name} ({shapes} shapes): part groups, null groups included (paper, mixed4: 17)",
+                    f"{pool}", "the per-part enumeration (GroupParams::per_part)", None, command=GROUPS, kind="count",
+                    note=f"{per_part} per part")
+                rows[-1]["baseline_value_text"] = per_part
 
     scaling_rows = []
     speedup = None
@@ -218,10 +235,14 @@ def main():
         if ours is None:
             ours = "not measured"
         base = r["baseline"] or "—"
-        base_v = "—" if r["baseline"] is None else fmt_time(r["baseline_value"])
+        if r.get("baseline_value_text") is not None:
+            base_v = r["baseline_value_text"]
+        else:
+            base_v = "—" if r["baseline"] is None else fmt_time(r["baseline_value"])
         ratio = "—" if r["ratio"] is None else f"{r['ratio']:.1f}×"
         page.append(f"| {r['figure']} | {ours} | {base} | {base_v} | {ratio} | `{r['command']}` |")
-    page.append("\n## Scaling of one generation (mixed4)\n")
+    population = scaling.get("population", "mixed4") if isinstance(scaling, dict) else "mixed4"
+    page.append(f"\n## Scaling of one generation ({population})\n")
     if scaling_rows:
         page.append(f"Command: `{SCALING}`.\n")
         if speedup is not None:

@@ -1,9 +1,9 @@
-//! How one generation scales: the shipped mixed set of four (`data/populations/mixed4.json`)
+//! How one generation scales: the shipped 17-shape population (`data/populations/large17.json`)
 //! evolved for one generation (reverse beam search scoring against the default knowledge
-//! base, LFD diversity, as `fame evolve` does) at 1 and 2 threads, for 100, 250, 500 and
-//! 1,030 crossovers (every crossover mixed4 has, since part groups are made of units), with
-//! each row's wall time, peak memory and the offspring kept; then the 1-vs-2-thread speed-up
-//! per crossover count.
+//! base, LFD diversity, as `fame evolve` does) at 1 and 2 threads, for 100, 400, 1,600 and
+//! 3,000 of its 11,082 crossovers, with each row's wall time, peak memory and the offspring
+//! kept; then the 1-vs-2-thread speed-up per crossover count. (The mixed set of four has 372
+//! crossovers in all, too few for the larger rows: `--population mixed4` measures it.)
 //!
 //! ```text
 //! cargo run --release -p fame-evolve --example scaling -- --json target/bench/scaling.json
@@ -12,7 +12,8 @@
 //! Flags (all optional):
 //!
 //! - `--json FILE`: also write the rows as JSON (written to `FILE.tmp`, then renamed);
-//! - `--crossovers LIST`: the crossover counts, comma-separated (default `100,250,500,1030`;
+//! - `--population NAME`: the population of the data folder (default `large17`);
+//! - `--crossovers LIST`: the crossover counts, comma-separated (default `100,400,1600,3000`;
 //!   a count above the generation's crossovers makes all of them);
 //! - `--threads LIST`: the thread counts, comma-separated (default `1,2`);
 //! - `--seed N`: the run seed (default 0, as `fame evolve`; the generation's seed is
@@ -20,8 +21,8 @@
 //!
 //! The data folder is `$FAME_DATA`, else the `data/` beside these sources.
 //!
-//! **Which crossovers.** The mixed set enumerates every ordered parent pair's group
-//! exchanges (7,770 crossovers with the shipped library). A row of `N` crossovers sets
+//! **Which crossovers.** The population enumerates every ordered parent pair's group
+//! exchanges. A row of `N` crossovers sets
 //! `EvolveConfig::max_offspring = N`, the cap `fame evolve --max-offspring` sets: crossover
 //! `i * total / N` of the enumeration for `i` in `0..N`, an evenly spread, deterministic
 //! subset in which every parent pair keeps its share. A count past the total performs them
@@ -95,6 +96,7 @@ impl Row {
 /// The command line.
 struct Args {
     json: Option<PathBuf>,
+    population: String,
     crossovers: Vec<usize>,
     threads: Vec<usize>,
     seed: u64,
@@ -117,7 +119,8 @@ fn list(text: &str, flag: &str) -> Result<Vec<usize>> {
 fn parse_args() -> Result<Args> {
     let mut args = Args {
         json: None,
-        crossovers: vec![100, 250, 500, 1030],
+        population: "large17".to_owned(),
+        crossovers: vec![100, 400, 1600, 3000],
         threads: vec![1, 2],
         seed: 0,
         row: None,
@@ -127,6 +130,7 @@ fn parse_args() -> Result<Args> {
         let mut value = || it.next().ok_or_else(|| format!("{flag}: missing value"));
         match flag.as_str() {
             "--json" => args.json = Some(PathBuf::from(value()?)),
+            "--population" => args.population = value()?,
             "--crossovers" => args.crossovers = list(&value()?, "--crossovers")?,
             "--threads" => args.threads = list(&value()?, "--threads")?,
             "--seed" => args.seed = value()?.parse().map_err(|e| format!("--seed: {e}"))?,
@@ -137,7 +141,7 @@ fn parse_args() -> Result<Args> {
             }
             "-h" | "--help" => {
                 println!(
-                    "usage: scaling [--json FILE] [--crossovers 100,250,500,1030] [--threads 1,2] [--seed N]"
+                    "usage: scaling [--json FILE] [--population large17] [--crossovers 100,400,1600,3000] [--threads 1,2] [--seed N]"
                 );
                 std::process::exit(0);
             }
@@ -184,8 +188,8 @@ fn peak_mib() -> Option<f64> {
 }
 
 /// The child: one generation of `crossovers` crossovers on `threads` threads.
-fn measure(crossovers: usize, threads: usize, seed: u64) -> Result<()> {
-    let parents = population("mixed4")?;
+fn measure(population_name: &str, crossovers: usize, threads: usize, seed: u64) -> Result<()> {
+    let parents = population(population_name)?;
     let kb = KnowledgeBase::default_model()?;
     let fitness = FunctionalFitness::for_population(&kb, &parents);
     let diversity = LfdDiversity::default();
@@ -216,8 +220,9 @@ fn measure(crossovers: usize, threads: usize, seed: u64) -> Result<()> {
 }
 
 /// Runs one row in a child process and reads its result line.
-fn run_row(crossovers: usize, threads: usize, seed: u64) -> Result<Row> {
+fn run_row(population: &str, crossovers: usize, threads: usize, seed: u64) -> Result<Row> {
     let output = Command::new(std::env::current_exe()?)
+        .args(["--population", population])
         .args(["--row", &crossovers.to_string(), &threads.to_string()])
         .args(["--seed", &seed.to_string()])
         .output()?;
@@ -244,11 +249,11 @@ fn fmt_peak(peak: Option<f64>) -> String {
 fn main() -> Result<()> {
     let args = parse_args()?;
     if let Some((crossovers, threads)) = args.row {
-        return measure(crossovers, threads, args.seed);
+        return measure(&args.population, crossovers, threads, args.seed);
     }
     println!(
-        "one generation of mixed4 (seed {}), every row in its own process",
-        args.seed
+        "one generation of {} (seed {}), every row in its own process",
+        args.population, args.seed
     );
     println!(
         "{:>10} {:>7} {:>9} {:>9} {:>6} {:>6}",
@@ -257,7 +262,7 @@ fn main() -> Result<()> {
     let mut rows = Vec::new();
     for &crossovers in &args.crossovers {
         for &threads in &args.threads {
-            let row = run_row(crossovers, threads, args.seed)?;
+            let row = run_row(&args.population, crossovers, threads, args.seed)?;
             println!(
                 "{:>10} {:>7} {:>9.2} {:>9} {:>6} {:>6}",
                 row.crossovers,
@@ -300,7 +305,7 @@ fn main() -> Result<()> {
     }
     if let Some(path) = &args.json {
         let report = json!({
-            "population": "mixed4",
+            "population": args.population,
             "seed": args.seed,
             "rows": rows.iter().map(|(_, r)| r.to_json()).collect::<Vec<_>>(),
             "speedup": mean_speedup,

@@ -152,6 +152,20 @@ pub struct GroupParams {
     /// holds a fragment a person would not swap alone. Off, every part is its own unit (the
     /// enumeration of earlier versions).
     pub units: bool,
+    /// With [`GroupParams::units`]: whether *repeated copies* also move together: units of one
+    /// label, with the same number of parts, whose bounding boxes have the same extents on
+    /// every axis within [`GroupParams::copy_tolerance`] (the boards of a bookcase, the
+    /// drawers of a chest, two dividers), the translational repetitions that a symmetry
+    /// detector finds beside mirror pairs. Off, only annotated symmetric copies join.
+    pub repeated_copies: bool,
+    /// With [`GroupParams::repeated_copies`]: how far two extents may differ, as a fraction of
+    /// the longer of the two units' longest extents.
+    pub copy_tolerance: f32,
+    /// With [`GroupParams::units`]: whether the symmetric components of one label form one
+    /// unit together (the four legs of a chair, annotated as a front and a back mirror pair),
+    /// as the paper's symmetric base group does. Off, each mirror pair is its own unit, and
+    /// their union is a symmetric group of its own ([`GroupParams::symmetric_unions`]).
+    pub symmetric_units: bool,
     /// With [`GroupParams::units`]: a unit that touches exactly one other unit joins it when
     /// its bounding-box diagonal is at most this fraction of the other's (a quarter: a knob
     /// on a drawer, not a leg under a top).
@@ -173,6 +187,9 @@ impl Default for GroupParams {
             single_symmetric: false,
             units: true,
             attachment_ratio: 0.25,
+            repeated_copies: true,
+            copy_tolerance: 0.05,
+            symmetric_units: true,
             single_frontier_units: false,
         }
     }
@@ -181,8 +198,8 @@ impl Default for GroupParams {
 impl GroupParams {
     /// The enumeration over single parts of earlier versions: no units, two breadth-first
     /// layers offered also one part at a time, and every symmetric part alone as a base
-    /// (structure breaking). It gives about three times the groups of the default (mixed4:
-    /// 118 against 41; `cargo run -p fame-examples --example groups`).
+    /// (structure breaking). It gives about four times the groups of the default (mixed4:
+    /// 117 against 27; `cargo run -p fame-examples --example groups`).
     pub fn per_part() -> Self {
         GroupParams {
             max_depth: 2,
@@ -360,7 +377,7 @@ impl RelationGraph {
     /// pairs (the four legs) form one group, restricted here to symmetric parts.
     pub fn enumerate_groups(&self, params: &GroupParams) -> Enumeration {
         let units = if params.units {
-            self.units(params.attachment_ratio)
+            self.units(params)
         } else {
             self.parts().iter().map(PartSet::single).collect()
         };
@@ -414,18 +431,51 @@ impl RelationGraph {
     ///
     /// First the parts of each label are split into their connected components (the base
     /// groups of the paper), and components of one label whose parts are symmetric copies of
-    /// each other's become one unit (the four legs of a table move together); unlabelled
-    /// parts stay alone. Then a unit that touches exactly one
-    /// other unit, and whose bounding-box diagonal is at most `attachment_ratio` of the
+    /// each other's become one unit (the four legs of a table move together), and so do, with
+    /// [`GroupParams::repeated_copies`], components of one label that are repeated copies of
+    /// each other (same part count, same box extents within [`GroupParams::copy_tolerance`]:
+    /// the boards of a bookcase); unlabelled parts stay alone. Then a unit that touches exactly one
+    /// other unit, and whose bounding-box diagonal is at most [`GroupParams::attachment_ratio`] of the
     /// other's, joins it (a knob and its drawer, a cushion and its seat frame, a wheel's hub
     /// and its wheel), unless the two would carry more than two labels or make up the whole
     /// shape. Joins are tried in unit order (labels in `Label` order, then unlabelled parts),
     /// the size and contact tests on the components, the label cap on what the join would
     /// hold; if the joins would make the whole shape one unit, none is made.
-    pub fn units(&self, attachment_ratio: f32) -> Vec<PartSet> {
+    pub fn units(&self, params: &GroupParams) -> Vec<PartSet> {
+        let attachment_ratio = params.attachment_ratio;
         let mut units: Vec<PartSet> = Vec::new();
         for (_, parts) in self.label_sets() {
             units.extend(self.components(&parts));
+        }
+        if params.repeated_copies {
+            // Repeated copies move together: each component joins the first earlier one of its
+            // label that it copies (compared with that first one only, so that the tolerance
+            // does not drift along a row of slightly growing boards).
+            let components = std::mem::take(&mut units);
+            let mut class: Vec<usize> = (0..components.len()).collect();
+            for b in 0..components.len() {
+                class[b] = (0..b)
+                    .find(|&a| {
+                        class[a] == a
+                            && self.label_count(&(components[a] | components[b])) == 1
+                            && self.are_copies(
+                                &components[a],
+                                &components[b],
+                                params.copy_tolerance,
+                            )
+                    })
+                    .unwrap_or(b);
+            }
+            for (b, component) in components.iter().enumerate() {
+                if class[b] == b {
+                    units.push(*component);
+                } else {
+                    let first = components[class[b]];
+                    if let Some(unit) = units.iter_mut().find(|u| first.is_subset(u)) {
+                        *unit |= *component;
+                    }
+                }
+            }
         }
         // Symmetric copies move together: components whose parts are mirrors of each other
         // and carry one label become one unit (the four legs of a table).
@@ -438,7 +488,14 @@ impl RelationGraph {
                         .iter()
                         .filter_map(|i| self.symmetry_of(i))
                         .any(|sym| sym.intersects(&units[b]));
-                    if mirrored && self.label_count(&(units[a] | units[b])) == 1 {
+                    let symmetric = |u: &PartSet| {
+                        u.iter()
+                            .any(|i| self.symmetry_of(i).is_some_and(|s| s.len() >= 2))
+                    };
+                    let both_symmetric =
+                        params.symmetric_units && symmetric(&units[a]) && symmetric(&units[b]);
+                    if (mirrored || both_symmetric) && self.label_count(&(units[a] | units[b])) == 1
+                    {
                         let b_parts = units.remove(b);
                         units[a] |= b_parts;
                         joined = true;
@@ -494,6 +551,33 @@ impl RelationGraph {
         let mut out: Vec<PartSet> = merged.into_iter().filter(|u| !u.is_empty()).collect();
         out.sort_by_key(|u| u.first());
         out
+    }
+
+    /// Whether `a` and `b` are repeated copies: the same number of parts, and, part by part
+    /// (sorted by extent), box extents equal on every axis within `tolerance` of the longest
+    /// extent of either.
+    fn are_copies(&self, a: &PartSet, b: &PartSet, tolerance: f32) -> bool {
+        if a.len() != b.len() {
+            return false;
+        }
+        let extents = |set: &PartSet| {
+            let mut e: Vec<[f32; 3]> = set
+                .iter()
+                .map(|i| self.aabb(&PartSet::single(i)).extent().to_array())
+                .collect();
+            e.sort_by(|p, q| p.partial_cmp(q).unwrap_or(std::cmp::Ordering::Equal));
+            e
+        };
+        let (ea, eb) = (extents(a), extents(b));
+        let longest = ea
+            .iter()
+            .chain(&eb)
+            .flat_map(|e| e.iter().copied())
+            .fold(0.0f32, f32::max);
+        let slack = tolerance * longest;
+        ea.iter()
+            .zip(&eb)
+            .all(|(p, q)| p.iter().zip(q).all(|(x, y)| (x - y).abs() <= slack))
     }
 
     /// The candidate base groups, in the documented order.

@@ -7,7 +7,8 @@
 //! exchanges and inserts: base groups of adjacent same-label parts or of symmetric parts,
 //! their breadth-first expansions, single symmetric parts (structure breaking, off by
 //! default) and the null group (insertion). By default groups are made of whole units
-//! ([`RelationGraph::units`]), so a drawer moves with its knob.
+//! ([`RelationGraph::units`]), so a drawer moves with its knob, the four legs move together,
+//! and so do repeated copies such as a bookcase's equal boards.
 //!
 //! # Overview
 //!
@@ -25,9 +26,9 @@
 //!
 //! let groups = graph.enumerate_groups(&GroupParams::default());
 //! assert_eq!(groups.groups[0].kind, GroupKind::Null);
-//! // The four legs, stored as two mirror pairs, form one symmetric group.
+//! // The four legs, stored as two mirror pairs, form one unit and one base group.
 //! let four_legs = groups.find(&legs).unwrap();
-//! assert_eq!(four_legs.kind, GroupKind::Symmetric);
+//! assert_eq!(four_legs.kind, GroupKind::Base);
 //! assert_eq!(four_legs.adjacent_labels, [Some(Label::SITTING)]);
 //! assert!(groups.groups.iter().all(|g| g.labels.len() <= 2));
 //! # Ok::<(), fame_graph::GraphError>(())

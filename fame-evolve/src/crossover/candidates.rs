@@ -155,8 +155,7 @@ pub(crate) fn plan(parents: &[Shape], settings: &CrossoverSettings<'_>) -> Resul
         all = (0..cap).map(|i| all[i * n / cap]).collect();
     }
     counts.generated = all.len();
-    let resting =
-        RestingLabels::of_shapes(parents, settings.validity, settings.groups.attachment_ratio);
+    let resting = RestingLabels::of_shapes(parents, settings.validity, settings.groups);
     Ok(Plan {
         groups,
         candidates: all,

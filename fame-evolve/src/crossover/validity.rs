@@ -5,6 +5,7 @@
 use std::collections::{BTreeSet, HashSet};
 
 use fame_geom::{Aabb, Label, PartMeshes, Shape, StabilityParams};
+use fame_graph::GroupParams;
 
 use super::Offspring;
 
@@ -191,11 +192,10 @@ pub struct RestingLabels {
 }
 
 impl RestingLabels {
-    /// The pairs of `shapes`' units ([`fame_graph::RelationGraph::units`], attachments
-    /// joined at `attachment_ratio`) whose [`tipping_ratio`] is below
+    /// The pairs of `shapes`' units ([`fame_graph::RelationGraph::units`] under `groups`) whose [`tipping_ratio`] is below
     /// [`ValidityParams::min_tipping_ratio`]. A shape whose relation graph cannot be built
     /// contributes nothing.
-    pub fn of_shapes(shapes: &[Shape], params: &ValidityParams, attachment_ratio: f32) -> Self {
+    pub fn of_shapes(shapes: &[Shape], params: &ValidityParams, groups: &GroupParams) -> Self {
         let mut pairs = BTreeSet::new();
         for shape in shapes {
             let Ok(graph) = fame_graph::RelationGraph::from_shape(shape) else {
@@ -203,7 +203,7 @@ impl RestingLabels {
             };
             let meshes = PartMeshes::new(shape);
             let tolerance = params.attach_fraction * shape.diagonal();
-            for unit in graph.units(attachment_ratio) {
+            for unit in graph.units(groups) {
                 let group: Vec<usize> = unit.iter().collect();
                 let Some((_, touched)) = resting_on_top(
                     &meshes,

@@ -261,9 +261,17 @@ fn compact_generations_are_identical_for_one_and_two_threads() {
         ..Default::default()
     };
     check_threads(&mixed4(), &config, &LfdDiversity::default(), 2, 5);
-    // Two user labels: offspring that still miss one get a seeded further insertion.
+    // Two user labels: offspring that still miss one get a seeded further insertion. On
+    // these box fixtures that needs a mirror pair of legs to be a group of its own (with the
+    // default units all four legs move together, and trading them for the cart's wheels
+    // gives both labels at once).
     let config = EvolveConfig {
         user_labels: BTreeSet::from([Label::ROLLING, Label::SITTING]),
+        groups: fame_graph::GroupParams {
+            symmetric_units: false,
+            repeated_copies: false,
+            ..Default::default()
+        },
         ..Default::default()
     };
     let parents = fixtures();

@@ -9,6 +9,7 @@ use fame_evolve::{
     evolve_generation,
 };
 use fame_geom::{Label, Shape, testutil};
+use fame_graph::GroupParams;
 
 use crate::Margin;
 
@@ -77,7 +78,11 @@ fn unconstrained_generation_exchanges_every_group_pair() {
         generation.kept_after_diversity,
         generation.counts.kept.div_ceil(2)
     );
-    let resting = RestingLabels::of_shapes(&parents, &ValidityParams::default(), 0.25);
+    let resting = RestingLabels::of_shapes(
+        &parents,
+        &ValidityParams::default(),
+        &GroupParams::default(),
+    );
     for ranked in &generation.offspring {
         assert_eq!(ranked.offspring.lineage.operation, Operation::Exchange);
         assert_eq!(
@@ -447,12 +452,16 @@ fn a_board_standing_on_its_edge_on_top_is_loose_unless_a_parent_stands_one_so() 
     assert_eq!(check_validity(&table_with_board(false), &params), None);
     // Parents without such a board change nothing; a parent that stands a support board on a
     // placement top allows it.
-    let plain = RestingLabels::of_shapes(&fixtures(), &params, 0.25);
+    let plain = RestingLabels::of_shapes(&fixtures(), &params, &GroupParams::default());
     assert_eq!(
         check_validity_among(&standing, &params, &plain),
         Some(fame_evolve::Rejection::Loose)
     );
-    let parent = RestingLabels::of_shapes(std::slice::from_ref(&standing.shape), &params, 0.25);
+    let parent = RestingLabels::of_shapes(
+        std::slice::from_ref(&standing.shape),
+        &params,
+        &GroupParams::default(),
+    );
     assert_eq!(
         parent.pairs().collect::<Vec<_>>(),
         [&(Label::SUPPORT, Label::PLACEMENT)]

@@ -244,17 +244,35 @@ fn label_queries_on_groups() {
     );
 }
 
-/// The default enumeration works on units: mirror legs of one label move together, the
-/// whole shape is never a group, and one layer is offered whole or by mirror pairs.
+/// The default enumeration works on units: the four legs (two mirror pairs of one label)
+/// move together, the whole shape is never a group, and one layer is offered whole.
 #[test]
 fn default_groups_are_made_of_units() {
-    // The legs touch only the seat; each mirror pair is one `support` unit. Seat, back and
-    // the two pairs are the bases; the seat grows by its back, by all legs or by one pair;
-    // the back by the seat; a pair by the seat (a duplicate). Eight with the null group,
-    // against 18 part by part.
+    // The legs touch only the seat; the two mirror pairs of `support` are one unit, as the
+    // paper's symmetric base group. Seat, back and legs are the bases; the seat grows by its
+    // back or by the legs; the back by the seat and the legs by the seat (duplicates). Six
+    // with the null group, against 18 part by part.
     check_with(
         &testutil::box_chair(),
         &GroupParams::default(),
+        &[
+            "Null: ",
+            "Base: back",
+            "Base: seat",
+            "Base: leg_front_left+leg_front_right+leg_back_left+leg_back_right",
+            "Expanded: seat+back",
+            "Expanded: seat+leg_front_left+leg_front_right+leg_back_left+leg_back_right",
+        ],
+    );
+    // Without symmetric units and copies (the legs are equal boxes) each mirror pair is a
+    // unit, and their union a symmetric group.
+    check_with(
+        &testutil::box_chair(),
+        &GroupParams {
+            symmetric_units: false,
+            repeated_copies: false,
+            ..GroupParams::default()
+        },
         &[
             "Null: ",
             "Base: back",
@@ -270,31 +288,100 @@ fn default_groups_are_made_of_units() {
     );
 }
 
+fn shelf() -> Shape {
+    fame_geom::io::read_glb(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../data/library/shelf/shelf_shelves.glb"),
+    )
+    .unwrap()
+}
+
+fn unit_names(shape: &Shape, params: &GroupParams) -> Vec<Vec<String>> {
+    RelationGraph::from_shape(shape)
+        .unwrap()
+        .units(params)
+        .iter()
+        .map(|u| u.iter().map(|i| shape.parts[i].name.clone()).collect())
+        .collect()
+}
+
+fn names(list: &[&str]) -> Vec<String> {
+    list.iter().map(|s| s.to_string()).collect()
+}
+
+/// Repeated copies of one label move together: the bookcase's top and bottom boards (0.79 ×
+/// 0.39 × 0.04 each), its two dividers, its drawer and two boxes (0.34 × 0.36 × 0.345); the
+/// middle board (0.71 × 0.39 × 0.015) is no copy of the others and stays alone.
+#[test]
+fn repeated_copies_form_one_unit() {
+    let shelf = shelf();
+    let units = unit_names(&shelf, &GroupParams::default());
+    for unit in [
+        names(&["top", "bottom"]),
+        names(&["shelf"]),
+        names(&["side_right", "side_left"]),
+        names(&["divider_lower", "divider_upper"]),
+    ] {
+        assert!(units.contains(&unit), "{unit:?} in {units:?}");
+    }
+    // Without them, each board and divider is its own unit.
+    let apart = unit_names(
+        &shelf,
+        &GroupParams {
+            repeated_copies: false,
+            ..GroupParams::default()
+        },
+    );
+    for unit in [
+        names(&["top"]),
+        names(&["bottom"]),
+        names(&["divider_lower"]),
+        names(&["divider_upper"]),
+    ] {
+        assert!(apart.contains(&unit), "{unit:?} in {apart:?}");
+    }
+    // A tolerance of zero joins only exact copies: the dividers (0.347 and 0.346 high) part.
+    let exact = unit_names(
+        &shelf,
+        &GroupParams {
+            copy_tolerance: 0.0,
+            ..GroupParams::default()
+        },
+    );
+    assert!(exact.contains(&names(&["top", "bottom"])), "{exact:?}");
+    assert!(exact.contains(&names(&["divider_lower"])), "{exact:?}");
+}
+
 /// A small part that touches one unit only joins it (a knob on its drawer); one that is
 /// not small (a leg under a top), or that would make the whole shape one unit, does not.
 #[test]
 fn small_attachments_join_their_unit() {
-    let shelf = fame_geom::io::read_glb(
-        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../data/library/shelf/shelf_shelves.glb"),
-    )
-    .unwrap();
-    let graph = RelationGraph::from_shape(&shelf).unwrap();
-    let name = |i: usize| shelf.parts[i].name.clone();
-    let units: Vec<Vec<String>> = graph
-        .units(GroupParams::default().attachment_ratio)
-        .iter()
-        .map(|u| u.iter().map(name).collect())
-        .collect();
+    let shelf = shelf();
+    // Each knob touches only the storage unit (the drawer and its two copies) and joins it.
+    let units = unit_names(&shelf, &GroupParams::default());
     assert!(
-        units.contains(&vec!["box_left".to_owned(), "knob_left".to_owned()]),
+        units.contains(&names(&[
+            "drawer",
+            "box_left",
+            "box_right",
+            "knob_left",
+            "knob_right"
+        ])),
         "{units:?}"
     );
-    assert!(
-        units.contains(&vec!["box_right".to_owned(), "knob_right".to_owned()]),
-        "{units:?}"
+    // Without copies, each knob joins its own box.
+    let apart = unit_names(
+        &shelf,
+        &GroupParams {
+            repeated_copies: false,
+            ..GroupParams::default()
+        },
     );
-    assert!(units.contains(&vec!["drawer".to_owned()]), "{units:?}");
+    assert!(
+        apart.contains(&names(&["box_left", "knob_left"])),
+        "{apart:?}"
+    );
+    assert!(apart.contains(&names(&["drawer"])), "{apart:?}");
     // Every part is in exactly one unit.
     let mut all: Vec<String> = units.concat();
     all.sort();
@@ -302,10 +389,15 @@ fn small_attachments_join_their_unit() {
     parts.sort();
     assert_eq!(all, parts);
     // The table's legs do not join its top even when the size bound allows it: they would
-    // make the whole table one unit. The top, and one unit per mirror pair of legs.
+    // make the whole table one unit. The top, and the legs.
     let table = testutil::box_table();
-    let units = RelationGraph::from_shape(&table).unwrap().units(0.99);
-    assert_eq!(units.len(), 3, "{units:?}");
+    let units = RelationGraph::from_shape(&table)
+        .unwrap()
+        .units(&GroupParams {
+            attachment_ratio: 0.99,
+            ..GroupParams::default()
+        });
+    assert_eq!(units.len(), 2, "{units:?}");
     assert!(
         units
             .iter()

@@ -197,7 +197,7 @@ proptest! {
     fn default_groups_are_unions_of_units(shape in shapes()) {
         let graph = RelationGraph::from_shape(&shape).unwrap();
         let params = GroupParams::default();
-        let units = graph.units(params.attachment_ratio);
+        let units = graph.units(&params);
         let mut covered = PartSet::EMPTY;
         for unit in &units {
             prop_assert!(!unit.is_empty() && !unit.intersects(&covered), "{:?}", units);
