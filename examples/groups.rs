@@ -6,7 +6,7 @@
 //! part groups, null groups included, for its four-shape example (our `mixed4`).
 //!
 //! Groups are made of units (`GroupParams::default()`: contact-connected parts of one label
-//! with their symmetric copies, small attachments joined to their host). The pool of the
+//! with their symmetric and repeated copies, small attachments joined to their host). The pool of the
 //! earlier per-part enumeration (`GroupParams::per_part()`) is printed beside it, from the
 //! same run.
 //!

@@ -23,8 +23,9 @@ pub(crate) struct DemoArgs {
     /// Generations to evolve.
     #[arg(long, default_value_t = 2)]
     generations: usize,
-    /// At most this many crossovers per generation (as `fame evolve`'s default: the first
-    /// generation's 372 crossovers all run, the second's are an evenly spaced 400).
+    /// At most this many crossovers per generation, as `fame evolve`'s default (on mixed4 the
+    /// first generation's 372 crossovers all run, and the second makes an evenly spaced 400
+    /// of its 886).
     #[arg(long, default_value_t = 400)]
     max_offspring: usize,
     /// The run's seed.

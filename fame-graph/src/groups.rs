@@ -140,7 +140,8 @@ pub struct GroupParams {
     pub null_group: bool,
     /// Whether the symmetry groups whose parts all carry one label (or all are unlabelled)
     /// form one more symmetric base group together, when there are two or more of them (the
-    /// four legs of a chair stored as two mirror pairs).
+    /// four legs of a chair stored as two mirror pairs; with [`GroupParams::symmetric_units`]
+    /// the labelled ones are one unit already, and this adds only unlabelled unions).
     pub symmetric_unions: bool,
     /// Whether each symmetric part forms a base group on its own (structure breaking: one
     /// arm rest), even when it belongs to a larger unit. Off by default: with units, the
@@ -434,9 +435,10 @@ impl RelationGraph {
     /// each other's become one unit (the four legs of a table move together), and so do, with
     /// [`GroupParams::repeated_copies`], components of one label that are repeated copies of
     /// each other (same part count, same box extents within [`GroupParams::copy_tolerance`]:
-    /// the boards of a bookcase); unlabelled parts stay alone. Then a unit that touches exactly one
-    /// other unit, and whose bounding-box diagonal is at most [`GroupParams::attachment_ratio`] of the
-    /// other's, joins it (a knob and its drawer, a cushion and its seat frame, a wheel's hub
+    /// the boards of a bookcase) and, with [`GroupParams::symmetric_units`], all symmetric
+    /// components of one label (a chair's front and back pairs of legs); unlabelled parts
+    /// stay alone. Then a unit that touches exactly one other unit, and whose bounding-box
+    /// diagonal is at most [`GroupParams::attachment_ratio`] of the other's, joins it (a knob and its drawer, a cushion and its seat frame, a wheel's hub
     /// and its wheel), unless the two would carry more than two labels or make up the whole
     /// shape. Joins are tried in unit order (labels in `Label` order, then unlabelled parts),
     /// the size and contact tests on the components, the label cap on what the join would

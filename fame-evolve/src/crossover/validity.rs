@@ -192,9 +192,9 @@ pub struct RestingLabels {
 }
 
 impl RestingLabels {
-    /// The pairs of `shapes`' units ([`fame_graph::RelationGraph::units`] under `groups`) whose [`tipping_ratio`] is below
-    /// [`ValidityParams::min_tipping_ratio`]. A shape whose relation graph cannot be built
-    /// contributes nothing.
+    /// The pairs of `shapes`' units ([`fame_graph::RelationGraph::units`] under `groups`)
+    /// whose [`tipping_ratio`] is below [`ValidityParams::min_tipping_ratio`]. A shape whose
+    /// relation graph cannot be built contributes nothing.
     pub fn of_shapes(shapes: &[Shape], params: &ValidityParams, groups: &GroupParams) -> Self {
         let mut pairs = BTreeSet::new();
         for shape in shapes {
