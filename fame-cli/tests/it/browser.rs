@@ -402,6 +402,29 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
          return !document.getElementById('viewer').hidden && !!mv && mv.loaded === true;",
         Duration::from_secs(60),
     );
+    // The header wraps beside the open 3D view: the Require chips keep rows of several chips
+    // (squeezed, they used to stack one per line), and the filter bar stays below the header
+    // when the page is scrolled (both stick to the top).
+    let layout = driver.js("window.scrollTo(0, 600);
+         const top = document.querySelector('.top').getBoundingClientRect();
+         const bar = document.querySelector('.toolbar').getBoundingClientRect();
+         const chips = [...document.querySelectorAll('#constraints .chip')];
+         const rows = new Set(chips.map(c => Math.round(c.getBoundingClientRect().top))).size;
+         const scrolled = window.scrollY;
+         window.scrollTo(0, 0);
+         return { chips: chips.length, rows, gap: bar.top - top.bottom, scrolled };");
+    let chips = layout["chips"].as_u64().unwrap_or(0);
+    let rows = layout["rows"].as_u64().unwrap_or(u64::MAX);
+    assert!(chips >= 6, "the Require chips: {layout}");
+    assert!(layout["scrolled"].as_f64().unwrap_or(0.0) > 0.0, "{layout}");
+    assert!(
+        rows <= 3,
+        "the Require chips stack beside the 3D view: {layout}"
+    );
+    assert!(
+        layout["gap"].as_f64().unwrap_or(-1e9) >= -1.0,
+        "the header covers the filter bar: {layout}"
+    );
     driver.click("#viewer-close");
 
     // Two picks, then "Evolve" through fame serve: generation 2 appears. The first is ticked,
