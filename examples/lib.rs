@@ -13,10 +13,26 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
 use fame_evolve::{
-    EvolveConfig, FunctionalFitness, Generation, LfdDiversity, Matcher, evolve_generation,
+    EvolveConfig, Fitness, FitnessError, FunctionalFitness, Generation, LfdDiversity, Matcher,
+    Offspring, Scores, evolve_generation,
 };
 use fame_func::KnowledgeBase;
 use fame_geom::{Label, Shape};
+
+/// A geometric fitness, the stability margin over the diagonal: enough to count what the
+/// validity filters do, with no knowledge base (the `loose` and `severed` examples).
+pub struct Margin;
+
+impl Fitness for Margin {
+    fn score(&self, o: &Offspring) -> Result<Scores, FitnessError> {
+        let v = fame_geom::stability(&o.shape, &Default::default());
+        Ok(Scores {
+            plausibility: (v.margin / o.shape.diagonal()).max(0.0),
+            multi_functionality: 0,
+            per_category: Vec::new(),
+        })
+    }
+}
 
 /// The shipped data folder (`data/` at the workspace root).
 pub fn data_dir() -> PathBuf {
@@ -272,7 +288,7 @@ pub fn print_generation(
         labels.join(", ")
     );
     println!(
-        "  offspring generated {} (of {} crossovers{}); removed: {} placement failed, {} missing a label, {} duplicate, {} intersecting, {} detached, {} loose, {} unstable",
+        "  offspring generated {} (of {} crossovers{}); removed: {} placement failed, {} missing a label, {} duplicate, {} intersecting, {} detached, {} severed, {} loose, {} unstable",
         c.generated,
         c.candidates,
         if c.capped { ", capped" } else { "" },
@@ -281,6 +297,7 @@ pub fn print_generation(
         c.duplicate,
         c.intersecting,
         c.disconnected,
+        c.severed,
         c.loose,
         c.unstable
     );

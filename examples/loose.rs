@@ -14,24 +14,10 @@
 use std::path::Path;
 
 use fame_evolve::{
-    BoxDiversity, EvolveConfig, Fitness, FitnessError, Offspring, RestingLabels, Scores,
-    ValidityParams, evolve_generation, tipping_ratio,
+    BoxDiversity, EvolveConfig, RestingLabels, ValidityParams, evolve_generation, tipping_ratio,
 };
+use fame_examples::Margin;
 use fame_geom::{PartMeshes, Shape};
-
-/// Stability margin over diagonal: a geometric score, enough to count what the filters do.
-struct Margin;
-
-impl Fitness for Margin {
-    fn score(&self, o: &Offspring) -> Result<Scores, FitnessError> {
-        let v = fame_geom::stability(&o.shape, &Default::default());
-        Ok(Scores {
-            plausibility: (v.margin / o.shape.diagonal()).max(0.0),
-            multi_functionality: 0,
-            per_category: Vec::new(),
-        })
-    }
-}
 
 fn main() -> anyhow::Result<()> {
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");

@@ -62,9 +62,6 @@ if [ "$run" = 1 ]; then
     timed paper-size target/release/examples/unconstrained --max-offspring 80 --generations 1 \
         --out "$out/paper-size" > "$out/paper-size.txt"
     timed demo target/release/fame demo -o "$out/demo" > "$out/demo.txt"
-    rm -rf "$out/demo-uncapped"
-    timed demo-uncapped target/release/fame demo --max-offspring 1000000 -o "$out/demo-uncapped" \
-        > "$out/demo-uncapped.txt"
 
     step "one uncapped generation (peak memory)"
     rm -rf "$out/uncapped"

@@ -25,7 +25,6 @@ SCALING = "cargo run --release -p fame-evolve --example scaling -- --json target
 PAPER_SIZE = "target/release/examples/unconstrained --max-offspring 80 --generations 1"
 DEMO = "target/release/fame demo"
 UNCAPPED = "target/release/fame evolve mixed4 --generations 1 --max-offspring 1000000 --no-gallery"
-DEMO_UNCAPPED = "target/release/fame demo --max-offspring 1000000"
 LARGE17_UNCAPPED = "target/release/fame evolve large17 --labels sitting,leaning --generations 1 --max-offspring 1000000 --no-gallery"
 GROUPS = "cargo run --release -p fame-examples --example groups"
 
@@ -189,8 +188,7 @@ def main():
     row(s, "large17, two labels, 100 crossovers, crossovers and filters", crit_s("generation/large17_two_labels_cap100_crossovers_and_filters"), command=BENCH_GENERATION + " -- generation")
     for name, figure, command in [
         ("paper-size", "one generation of mixed4 at the paper's size (80 crossovers), all threads", PAPER_SIZE),
-        ("demo", "the demo: two generations of at most 400 crossovers, gallery written, all threads", DEMO),
-        ("demo-uncapped", "the demo uncapped (every crossover of both generations), gallery written, all threads", DEMO_UNCAPPED),
+        ("demo", "the demo: two generations, every crossover (the cap is not reached), gallery written, all threads", DEMO),
         ("uncapped", "one uncapped generation of mixed4 (every crossover), offspring written, all threads", UNCAPPED),
         ("large17-uncapped", "one uncapped generation of large17 with sitting and leaning required, offspring written, all threads", LARGE17_UNCAPPED),
     ]:

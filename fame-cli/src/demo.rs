@@ -23,10 +23,10 @@ pub(crate) struct DemoArgs {
     /// Generations to evolve.
     #[arg(long, default_value_t = 2)]
     generations: usize,
-    /// At most this many crossovers per generation, as `fame evolve`'s default (on mixed4 the
-    /// first generation's 372 crossovers all run, and the second makes an evenly spaced 400
-    /// of its 886).
-    #[arg(long, default_value_t = 400)]
+    /// At most this many crossovers per generation, as `fame evolve`'s default: a safety limit
+    /// that the demo does not reach (on mixed4 both generations run all their crossovers, 232
+    /// and 372).
+    #[arg(long, default_value_t = crate::evolve::DEFAULT_MAX_OFFSPRING)]
     max_offspring: usize,
     /// The run's seed.
     #[arg(long, default_value_t = 0)]

@@ -91,8 +91,9 @@ pub(crate) struct EvolveArgs {
     /// nobody expected. Plausibility stays the best score of the offspring's own categories.
     #[arg(long)]
     all_categories: bool,
-    /// At most this many crossovers per generation (default 400; with `--resume`, it
-    /// changes from the next generation on).
+    /// At most this many crossovers per generation, an evenly spaced selection when a
+    /// generation has more (default 4096, a safety limit; with `--resume`, it changes from
+    /// the next generation on).
     #[arg(long, value_name = "N")]
     max_offspring: Option<usize>,
     /// The knowledge base (default: the one built into fame-func, trained on the shipped
@@ -558,8 +559,10 @@ impl StepOptions {
     }
 }
 
-/// The crossover cap of a new run when `--max-offspring` is not given.
-const DEFAULT_MAX_OFFSPRING: usize = 400;
+/// The crossover cap of a new run when `--max-offspring` is not given: a safety limit that a
+/// normal run does not reach (mixed4's generations have 232 and 372 crossovers), the same as
+/// `EvolveConfig::default()`.
+pub(crate) const DEFAULT_MAX_OFFSPRING: usize = fame_evolve::EvolveConfig::DEFAULT_MAX_OFFSPRING;
 
 /// A resume changes the settings of the next generation on that the flags (or the
 /// selection file's labels) give: labels, crossover cap, ranking, `--keep`. `--labels` wins
@@ -688,13 +691,14 @@ pub(crate) fn step(
     let c = &generation.counts.crossovers;
     if !json {
         println!(
-            "generation {}: {} crossovers{}, {} made; removed: {} intersecting, {} detached, {} loose, {} unstable, {}{} missing a label, {} duplicates, {} failed; {} valid, {} kept after diversity",
+            "generation {}: {} crossovers{}, {} made; removed: {} intersecting, {} detached, {} severed, {} loose, {} unstable, {}{} missing a label, {} duplicates, {} failed; {} valid, {} kept after diversity",
             generation.index,
             c.candidates,
             if c.capped { " (capped)" } else { "" },
             c.generated,
             c.intersecting,
             c.disconnected,
+            c.severed,
             c.loose,
             c.unstable,
             if options.space_filter {

@@ -1,9 +1,10 @@
 //! How one generation scales: the shipped 17-shape population (`data/populations/large17.json`)
 //! evolved for one generation (reverse beam search scoring against the default knowledge
 //! base, LFD diversity, as `fame evolve` does) at 1 and 2 threads, for 100, 400, 1,600 and
-//! 3,000 of its 11,082 crossovers, with each row's wall time, peak memory and the offspring
-//! kept; then the 1-vs-2-thread speed-up per crossover count. (The mixed set of four has 372
-//! crossovers in all, too few for the larger rows: `--population mixed4` measures it.)
+//! 3,000 of its 9,302 crossovers, with each row's wall time, peak memory and the offspring
+//! kept; then the 1-vs-2-thread speed-up per crossover count. (The mixed set of four has 232
+//! crossovers in its first generation, too few for the larger rows: `--population mixed4`
+//! measures it.)
 //!
 //! ```text
 //! cargo run --release -p fame-evolve --example scaling -- --json target/bench/scaling.json

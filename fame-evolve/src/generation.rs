@@ -44,6 +44,13 @@ pub struct EvolveConfig {
     pub ranking: Ranking,
 }
 
+impl EvolveConfig {
+    /// The default [`EvolveConfig::max_offspring`]: a safety limit, well above a paper-sized
+    /// generation (the mixed set of four has 232 crossovers, its second generation 372 with
+    /// seed 0).
+    pub const DEFAULT_MAX_OFFSPRING: usize = 4096;
+}
+
 impl Default for EvolveConfig {
     fn default() -> Self {
         EvolveConfig {
@@ -52,7 +59,7 @@ impl Default for EvolveConfig {
             exchange: ExchangeParams::default(),
             insert: InsertParams::default(),
             validity: ValidityParams::default(),
-            max_offspring: 4096,
+            max_offspring: EvolveConfig::DEFAULT_MAX_OFFSPRING,
             ranking: Ranking::Plausibility,
         }
     }

@@ -49,8 +49,9 @@ mod traits;
 
 pub use crate::control::{Control, Progress, Stage};
 pub use crate::crossover::{
-    CrossoverCounts, Lineage, Offspring, Operation, Rejection, RestingLabels, Step, ValidityParams,
-    check_validity, check_validity_among, replay, tipping_ratio,
+    CrossoverCounts, Lineage, Offspring, Operation, Rejection, RestingLabels, SeveredPart, Step,
+    ValidityParams, check_validity, check_validity_among, check_validity_from, replay,
+    severed_parts, tipping_ratio,
 };
 pub use crate::error::{EvolveError, Result};
 pub use crate::fitness::{FunctionalFitness, Matcher, population_categories};

@@ -1,5 +1,6 @@
 //! Mesh queries between the parts of one shape: whether two parts intersect deeply, and
-//! whether they come within a distance of each other. Each part's triangle mesh (a parry3d
+//! whether they come within a distance of each other, and how much of one rests against
+//! others. Each part's triangle mesh (a parry3d
 //! `TriMesh` with its bounding-volume tree) is built on first use and kept for later queries,
 //! so checking one offspring's pairs builds every mesh at most once.
 
@@ -106,6 +107,30 @@ impl<'s> PartMeshes<'s> {
         }
         let id = Pose::IDENTITY;
         parry3d::query::distance(&id, mesh_a, &id, mesh_b).is_ok_and(|d| d.distance <= tolerance)
+    }
+
+    /// How many of part `from`'s surface samples lie within `tolerance` of the surface of
+    /// any part in `onto` (`from` itself is skipped): how much of `from` rests against them,
+    /// in samples, which are spread by area. 0 when `from` has no samples.
+    pub fn samples_near(&self, from: usize, onto: &[usize], tolerance: f32) -> usize {
+        let targets: Vec<(&TriMesh, Aabb)> = onto
+            .iter()
+            .filter(|&&j| j != from && self.boxes[from].distance(&self.boxes[j]) <= tolerance)
+            .filter_map(|&j| Some((self.mesh(j)?, self.boxes[j].expanded(tolerance))))
+            .collect();
+        if targets.is_empty() {
+            return 0;
+        }
+        self.shape.parts[from]
+            .samples
+            .iter()
+            .filter(|s| {
+                targets.iter().any(|(mesh, near)| {
+                    near.contains(s.position)
+                        && mesh.distance_to_local_point(s.position, false) <= tolerance
+                })
+            })
+            .count()
     }
 }
 

@@ -2,7 +2,7 @@
 
 use std::collections::BTreeSet;
 
-use fame_geom::{Aabb, Label, PartId, Shape};
+use fame_geom::{Aabb, Label, PartId, Semantic, Shape};
 use petgraph::stable_graph::{EdgeIndex, NodeIndex, StableUnGraph};
 use petgraph::visit::{EdgeRef, IntoEdgeReferences};
 
@@ -18,7 +18,7 @@ use crate::partset::PartSet;
 /// stay valid when parts are removed with [`RelationGraph::remove_parts`].
 ///
 /// Beside the petgraph graph, it caches per part index the adjacency as a [`PartSet`], the
-/// label, the bounding box and the symmetry group, so that connectivity queries
+/// label, the semantic name, the bounding box and the symmetry group, so that connectivity queries
 /// ([`RelationGraph::is_connected`], [`RelationGraph::components`],
 /// [`RelationGraph::adjacent_to`]) are bit-parallel and allocation-free, and so that
 /// [`RelationGraph::enumerate_groups`] needs nothing else.
@@ -32,11 +32,13 @@ use crate::partset::PartSet;
 pub struct RelationGraph {
     shape_name: String,
     graph: StableUnGraph<PartId, Vec<usize>>,
-    /// By part index: the node, the id, the neighbours, the label, the box, the symmetry group.
+    /// By part index: the node, the id, the neighbours, the label, the semantic name, the box,
+    /// the symmetry group.
     nodes: Vec<NodeIndex>,
     ids: Vec<PartId>,
     adjacency: Vec<PartSet>,
     labels: Vec<Option<Label>>,
+    semantics: Vec<Option<Semantic>>,
     boxes: Vec<Aabb>,
     symmetry_of: Vec<Option<usize>>,
     /// `(id, index)` sorted by id, for lookups.
@@ -67,6 +69,7 @@ impl RelationGraph {
             ids: Vec::new(),
             adjacency: Vec::new(),
             labels: Vec::new(),
+            semantics: Vec::new(),
             boxes: Vec::new(),
             symmetry_of: Vec::new(),
             by_id: Vec::new(),
@@ -98,6 +101,7 @@ impl RelationGraph {
         self.ids.clear();
         self.adjacency.clear();
         self.labels.clear();
+        self.semantics.clear();
         self.boxes.clear();
         self.symmetry_of.clear();
         self.by_id.clear();
@@ -123,6 +127,7 @@ impl RelationGraph {
             self.ids.push(part.id);
             self.by_id.push((part.id, part_idx));
             self.labels.push(part.label.clone());
+            self.semantics.push(part.semantic.clone());
             self.boxes.push(part.aabb());
             self.adjacency.push(PartSet::EMPTY);
             self.symmetry_of.push(None);
@@ -250,6 +255,15 @@ impl RelationGraph {
     pub fn label(&self, index: usize) -> Option<&Label> {
         if self.present.contains(index) {
             self.labels[index].as_ref()
+        } else {
+            None
+        }
+    }
+
+    /// The semantic name of the part at `index` (`None` when it has none or is absent).
+    pub fn semantic(&self, index: usize) -> Option<&Semantic> {
+        if self.present.contains(index) {
+            self.semantics[index].as_ref()
         } else {
             None
         }

@@ -162,6 +162,13 @@ pub struct GroupParams {
     /// With [`GroupParams::repeated_copies`]: how far two extents may differ, as a fraction of
     /// the longer of the two units' longest extents.
     pub copy_tolerance: f32,
+    /// With [`GroupParams::units`]: whether units of one label whose parts share a semantic
+    /// name also move together, even when they differ in size and do not touch: the boards
+    /// of a shelf (`shelf`), its side walls and inner dividers (`side`), the wheels of a
+    /// stroller (`wheel`). The library names the *kind* of a part, so two parts of one kind
+    /// and one function are what a person swaps as one. Parts without a semantic name (an
+    /// imported shape's) are unaffected.
+    pub semantic_units: bool,
     /// With [`GroupParams::units`]: whether the symmetric components of one label form one
     /// unit together (the four legs of a chair, annotated as a front and a back mirror pair),
     /// as the paper's symmetric base group does. Off, each mirror pair is its own unit, and
@@ -190,6 +197,7 @@ impl Default for GroupParams {
             attachment_ratio: 0.25,
             repeated_copies: true,
             copy_tolerance: 0.05,
+            semantic_units: true,
             symmetric_units: true,
             single_frontier_units: false,
         }
@@ -206,6 +214,7 @@ impl GroupParams {
             max_depth: 2,
             single_symmetric: true,
             units: false,
+            semantic_units: false,
             single_frontier_units: true,
             ..GroupParams::default()
         }
@@ -435,7 +444,9 @@ impl RelationGraph {
     /// each other's become one unit (the four legs of a table move together), and so do, with
     /// [`GroupParams::repeated_copies`], components of one label that are repeated copies of
     /// each other (same part count, same box extents within [`GroupParams::copy_tolerance`]:
-    /// the boards of a bookcase) and, with [`GroupParams::symmetric_units`], all symmetric
+    /// the boards of a bookcase), with [`GroupParams::semantic_units`], units of one label
+    /// whose parts share a semantic name (a shelf's boards of two sizes), and, with
+    /// [`GroupParams::symmetric_units`], all symmetric
     /// components of one label (a chair's front and back pairs of legs); unlabelled parts
     /// stay alone. Then a unit that touches exactly one other unit, and whose bounding-box
     /// diagonal is at most [`GroupParams::attachment_ratio`] of the other's, joins it (a knob and its drawer, a cushion and its seat frame, a wheel's hub
@@ -475,6 +486,29 @@ impl RelationGraph {
                     let first = components[class[b]];
                     if let Some(unit) = units.iter_mut().find(|u| first.is_subset(u)) {
                         *unit |= *component;
+                    }
+                }
+            }
+        }
+        if params.semantic_units {
+            // Units of one label that share a semantic name move together (transitively:
+            // the first join can bring in a name that a third unit shares).
+            let mut joined = true;
+            while joined {
+                joined = false;
+                'semantic: for a in 0..units.len() {
+                    for b in a + 1..units.len() {
+                        let shares_kind = units[a].iter().any(|i| {
+                            self.semantic(i).is_some_and(|s| {
+                                units[b].iter().any(|j| self.semantic(j) == Some(s))
+                            })
+                        });
+                        if shares_kind && self.label_count(&(units[a] | units[b])) == 1 {
+                            let b_parts = units.remove(b);
+                            units[a] |= b_parts;
+                            joined = true;
+                            break 'semantic;
+                        }
                     }
                 }
             }

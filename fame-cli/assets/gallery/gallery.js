@@ -461,7 +461,7 @@
         const f = el("span", "funnel");
         f.title = `candidates ${k.candidates}${k.capped ? " (capped)" : ""}, generated ${k.generated}, ` +
           `placement failed ${k.failed}, missing label ${k.missing_label}, duplicate ${k.duplicate}, ` +
-          `intersecting ${k.intersecting}, disconnected ${k.disconnected}, loose ${k.loose ?? 0}, unstable ${k.unstable}, ${k.obstructed ? `obstructed ${k.obstructed}, ` : ""}` +
+          `intersecting ${k.intersecting}, disconnected ${k.disconnected}, severed ${k.severed ?? 0}, loose ${k.loose ?? 0}, unstable ${k.unstable}, ${k.obstructed ? `obstructed ${k.obstructed}, ` : ""}` +
           `valid ${k.kept}, kept for diversity ${k.kept_after_diversity}`;
         f.innerHTML = "";
         f.append(

@@ -309,7 +309,7 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
         "--generations",
         "1",
         "--max-offspring",
-        "30",
+        "64",
         "--simplified",
     ]);
     assert_eq!(code, 0, "{out}{err}");
@@ -528,6 +528,8 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
     );
     assert_eq!(driver.js("return window.__released;"), json!(true));
 
+    cancel_a_long_generation(&driver, &run, 2);
+
     // The paper's designer at generation 3: picks from generation 2, then the constraint
     // chips beside "Evolve" require storage and rolling (those of the two the picks carry).
     let picked = driver.js(
@@ -607,33 +609,52 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
     let shot = shots.join("gallery.png");
     driver.screenshot(&shot);
     eprintln!("screenshot: {}", shot.display());
+}
 
-    // A long generation (no offspring cap, as a resume with --max-offspring would set)
-    // streams its progress to the page and is cancelled from it: the run stays as it was.
+/// Picks four cards of the newest generation (`newest`) and evolves them with no constraint
+/// and no offspring cap: a long generation, which streams its progress (crossovers, then
+/// scores) to the page and is cancelled from it, leaving the run as it was.
+fn cancel_a_long_generation(driver: &Driver, run: &Path, newest: usize) {
     let mut record: Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    // No offspring cap from the next generation on (the server reads run.json's settings at
+    // each step).
     record["config"]["max_offspring"] = json!(1_000_000);
-    record["config"]["user_labels"] = json!([]);
     std::fs::write(run.join("run.json"), record.to_string()).unwrap();
     let before = std::fs::read(run.join("run.json")).unwrap();
     driver.js("location.reload(); return true;");
     driver.wait_for(
-        "generation 3's cards after the reload",
-        "return document.querySelectorAll('#generation-3 .card .pick input').length >= 2;",
+        "the newest generation's cards after the reload",
+        &format!("return document.querySelectorAll('#generation-{newest} .card .pick input').length >= 2;"),
         Duration::from_secs(30),
     );
     driver.js("document.querySelectorAll('.gen-head button').forEach(b => b.textContent.startsWith('Show all') && b.click()); return true;");
-    let cards =
-        driver.js("return [...document.querySelectorAll('#generation-3 .card')].map(c => c.id);");
+    let cards = driver.js(&format!(
+        "return [...document.querySelectorAll('#generation-{newest} .card')].map(c => c.id);"
+    ));
     let cards = cards.as_array().unwrap();
+    assert!(
+        cards.len() >= 4,
+        "generation {newest} has {} cards",
+        cards.len()
+    );
     for card in cards.iter().take(cards.len().min(4)) {
         driver.click(&format!("#{} .pick input", card.as_str().unwrap()));
     }
+    // No constraint: every exchange of the picks runs, long enough for its progress to be
+    // seen.
+    driver.js(
+        "document.querySelectorAll('#constraints .chip.on').forEach(c => c.click()); return true;",
+    );
+    assert_eq!(
+        driver.js("return document.querySelectorAll('#constraints .chip.on').length;"),
+        json!(0)
+    );
     driver.click("#evolve");
     driver.wait_for(
-        "crossovers counted in the page",
+        "crossovers or scores counted in the page",
         "const t = document.getElementById('busy-text').textContent;
-         const m = t.match(/crossovers (\\d+) \\/ (\\d+)/);
+         const m = t.match(/(?:crossovers|scoring) (\\d+) \\/ (\\d+)/);
          return !document.getElementById('busy').hidden && !!m && +m[1] > 0 && +m[1] < +m[2];",
         Duration::from_secs(120),
     );
@@ -650,7 +671,14 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
         "a cancelled generation leaves run.json as it was"
     );
     assert!(
-        !run.join("gen-004").exists(),
-        "nothing of generation 4 is written"
+        !run.join(format!("gen-{:03}", newest + 1)).exists(),
+        "nothing of generation {} is written",
+        newest + 1
+    );
+    // The picks are the page's to clear.
+    driver.click("#clear-picks");
+    assert_eq!(
+        driver.js("return document.querySelectorAll('.card .pick input:checked').length;"),
+        json!(0)
     );
 }

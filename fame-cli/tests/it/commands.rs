@@ -246,7 +246,7 @@ fn export_labels_choose_the_columns_and_round_trip() {
 fn export_writes_labelled_point_clouds_of_a_run() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
-    crate::gallery::small_run(&run, 2, 12);
+    crate::gallery::small_run(&run, 2, 40);
     let out = dir.path().join("points");
     let (code, stdout, stderr) = crate::fame(&[
         "export",
@@ -411,7 +411,7 @@ fn selection(dir: &Path, generation: usize, ranks: &[usize]) -> String {
 fn evolve_resumes_from_picked_parents() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
-    crate::gallery::small_run(&run, 2, 12);
+    crate::gallery::small_run(&run, 2, 40);
     let run_arg = run.to_str().unwrap();
     // Picks from an older generation are refused, the run untouched.
     let before = std::fs::read(run.join("run.json")).unwrap();
@@ -468,7 +468,7 @@ fn evolve_resumes_from_picked_parents() {
 fn serve_evolves_the_picks_and_refuses_bad_requests() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
-    crate::gallery::small_run(&run, 1, 12);
+    crate::gallery::small_run(&run, 1, 40);
     let (server, url) = crate::browser::serve(&run);
     let port: u16 = url
         .strip_prefix("http://127.0.0.1:")
@@ -671,7 +671,7 @@ fn import_predicts_labels_of_unlabelled_parts() {
 fn resume_refuses_flags_that_contradict_the_run() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
-    crate::gallery::small_run(&run, 1, 12);
+    crate::gallery::small_run(&run, 1, 40);
     let before = std::fs::read(run.join("run.json")).unwrap();
     let run_arg = run.to_str().unwrap();
     // One line (assert_user_error checks it).
@@ -778,7 +778,7 @@ fn score_explains_and_draws_functional_spaces() {
 fn resume_changes_the_settings_of_the_next_generation() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
-    crate::gallery::small_run(&run, 2, 12);
+    crate::gallery::small_run(&run, 2, 40);
     let run_arg = run.to_str().unwrap();
     // A label that the next parents carry and some offspring of generation 2 lack.
     let record: Value =
@@ -813,7 +813,7 @@ fn resume_changes_the_settings_of_the_next_generation() {
         "--keep",
         "2",
         "--max-offspring",
-        "10",
+        "24",
         "--ranking",
         "multi-functionality",
         "--simplified",
@@ -834,10 +834,10 @@ fn resume_changes_the_settings_of_the_next_generation() {
     let third = &record["generations"][2];
     assert_eq!(
         third["settings"],
-        json!({"user_labels": [label], "max_offspring": 10, "ranking": "multi-functionality", "keep": 2})
+        json!({"user_labels": [label], "max_offspring": 24, "ranking": "multi-functionality", "keep": 2})
     );
     assert_eq!(third["selected"].as_array().unwrap().len(), 2);
-    assert!(third["counts"]["generated"].as_u64().unwrap() <= 10);
+    assert!(third["counts"]["generated"].as_u64().unwrap() <= 24);
     let made = third["offspring"].as_array().unwrap();
     assert!(!made.is_empty());
     for o in made {

@@ -15,7 +15,7 @@ const RUN_ARGS: &[&str] = &[
     "--seed",
     "5",
     "--max-offspring",
-    "12",
+    "40",
     "--keep",
     "3",
     "--simplified",

@@ -78,7 +78,7 @@ fn referenced(page: &str) -> BTreeSet<String> {
 fn the_gallery_references_every_shape_and_every_reference_exists() {
     let dir = tempfile::tempdir().unwrap();
     let run_dir = dir.path().join("run");
-    small_run(&run_dir, 2, 12);
+    small_run(&run_dir, 2, 40);
     let run_arg = run_dir.to_str().unwrap();
     let (code, out, err) = crate::fame(&["gallery", run_arg]);
     assert_eq!(code, 0, "{out}{err}");
@@ -149,7 +149,7 @@ fn the_gallery_references_every_shape_and_every_reference_exists() {
 fn a_view_script_holds_the_glb_in_base64() {
     let dir = tempfile::tempdir().unwrap();
     let run_dir = dir.path().join("run");
-    small_run(&run_dir, 1, 4);
+    small_run(&run_dir, 1, 24);
     let (code, _, err) = crate::fame(&["gallery", run_dir.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     let run = Run::open(&run_dir).unwrap();
@@ -199,7 +199,7 @@ fn a_missing_or_bad_run_json_is_a_user_error_naming_the_file() {
 
     // A run listing a GLB that is not there names that file.
     let run_dir = dir.path().join("run");
-    small_run(&run_dir, 1, 4);
+    small_run(&run_dir, 1, 24);
     std::fs::remove_file(run_dir.join("gen-001/0000.glb")).unwrap();
     let (code, _, err) = crate::fame(&["gallery", run_dir.to_str().unwrap()]);
     assert_eq!(code, 1, "{err}");

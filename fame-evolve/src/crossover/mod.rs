@@ -18,8 +18,8 @@ pub(crate) use self::candidates::{Candidate, CrossoverSettings, Tally, plan};
 pub use self::operations::replay;
 pub(crate) use self::operations::{make_valid, rebuild};
 pub use self::validity::{
-    CrossoverCounts, Rejection, RestingLabels, ValidityParams, check_validity,
-    check_validity_among, tipping_ratio,
+    CrossoverCounts, Rejection, RestingLabels, SeveredPart, ValidityParams, check_validity,
+    check_validity_among, check_validity_from, severed_parts, tipping_ratio,
 };
 
 /// How an offspring was made.

@@ -7,7 +7,7 @@ use fame_graph::Enumeration;
 
 use super::{
     Candidate, CrossoverSettings, Lineage, Offspring, Operation, Rejection, RestingLabels, Step,
-    check_validity_among,
+    check_validity_from,
 };
 use crate::error::{EvolveError, Result};
 use crate::generation::EvolveConfig;
@@ -291,7 +291,8 @@ pub(crate) fn make_valid(
     if settings.user_labels.iter().any(|l| !labels.contains(l)) {
         return Err(Rejection::MissingLabel);
     }
-    match check_validity_among(&offspring, settings.validity, resting) {
+    let target = &parents[candidate.target];
+    match check_validity_from(&offspring, Some(target), settings.validity, resting) {
         Some(rejection) => Err(rejection),
         None => Ok(offspring),
     }

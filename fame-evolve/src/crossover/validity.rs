@@ -1,6 +1,7 @@
 //! The validity filters every offspring passes before scoring (no deep intersection, a
-//! connected relation graph counting only real joints, no incoming group balanced loose on
-//! top of the others, static stability), and the counts of what each removed. The mesh queries are fame-geom's ([`fame_geom::PartMeshes`]).
+//! connected relation graph counting only real joints, no part of the receiving parent
+//! severed from what came in, no incoming group balanced loose on top of the others, static
+//! stability), and the counts of what each removed. The mesh queries are fame-geom's ([`fame_geom::PartMeshes`]).
 
 use std::collections::{BTreeSet, HashSet};
 
@@ -30,6 +31,17 @@ pub struct ValidityParams {
     /// its edge (ratio about thickness over height) is loose, a box or a board lying flat is
     /// not. `0.0` turns the filter off.
     pub min_tipping_ratio: f32,
+    /// A part of the receiving shape that rested against the exchanged-out group is
+    /// *severed* when it keeps less than this share of that contact with the incoming group:
+    /// its surface samples within [`ValidityParams::attach_fraction`] of the incoming parts,
+    /// against those within it of the removed parts in the receiving parent (a side board
+    /// whose shelves came in too short, left standing apart, held by the tip of a handle).
+    /// Parts that touched the removed group with fewer than
+    /// [`ValidityParams::min_severed_samples`] samples are not judged. `0.0` turns the
+    /// filter off.
+    pub min_kept_contact: f32,
+    /// See [`ValidityParams::min_kept_contact`].
+    pub min_severed_samples: usize,
 }
 
 impl Default for ValidityParams {
@@ -40,6 +52,8 @@ impl Default for ValidityParams {
             overlap_margin_fraction: 0.01,
             attach_fraction: 0.02,
             min_tipping_ratio: 0.2,
+            min_kept_contact: 0.25,
+            min_severed_samples: 4,
         }
     }
 }
@@ -66,6 +80,10 @@ pub enum Rejection {
     /// held at its side, it would tip over at a small tilt (a board upright on its edge;
     /// [`ValidityParams::min_tipping_ratio`]).
     Loose,
+    /// A part of the receiving parent that leaned on the exchanged-out group keeps almost
+    /// none of that contact with the group that came in
+    /// ([`ValidityParams::min_kept_contact`]).
+    Severed,
     /// A space its functions need is filled ([`crate::Fitness::is_obstructed`]; only when
     /// the fitness checks it, as [`crate::FunctionalFitness::space_filter`] asks).
     Obstructed,
@@ -95,6 +113,9 @@ pub struct CrossoverCounts {
     /// Removed for an incoming group standing loose on top of the others.
     #[serde(default)]
     pub loose: usize,
+    /// Removed for a part severed from the incoming group ([`Rejection::Severed`]).
+    #[serde(default)]
+    pub severed: usize,
     /// Removed for an obstructed functional space ([`Rejection::Obstructed`]).
     #[serde(default)]
     pub obstructed: usize,
@@ -119,6 +140,7 @@ impl CrossoverCounts {
             Rejection::Disconnected => self.disconnected += 1,
             Rejection::Unstable => self.unstable += 1,
             Rejection::Loose => self.loose += 1,
+            Rejection::Severed => self.severed += 1,
             Rejection::Obstructed => self.obstructed += 1,
         }
     }
@@ -141,13 +163,20 @@ pub fn check_validity_among(
     params: &ValidityParams,
     resting: &RestingLabels,
 ) -> Option<Rejection> {
+    check_validity_from(offspring, None, params, resting)
+}
+
+/// [`check_validity_among`] that also knows the receiving parent (`target`, the shape
+/// [`crate::Lineage::target`] names), so that it can tell a part the exchange left severed
+/// ([`Rejection::Severed`], [`severed_parts`]). The generation checks every offspring so.
+pub fn check_validity_from(
+    offspring: &Offspring,
+    target: Option<&Shape>,
+    params: &ValidityParams,
+    resting: &RestingLabels,
+) -> Option<Rejection> {
     let shape = &offspring.shape;
-    let incoming: Vec<usize> = offspring
-        .lineage
-        .incoming_ids
-        .iter()
-        .filter_map(|id| shape.part_index(*id))
-        .collect();
+    let incoming = incoming_indices(offspring);
     let meshes = PartMeshes::new(shape);
     let margin = params.overlap_margin_fraction * shape.diagonal();
     for &i in &incoming {
@@ -159,6 +188,12 @@ pub fn check_validity_among(
     }
     if !attached_and_connected(&meshes, params) {
         return Some(Rejection::Disconnected);
+    }
+    if let Some(target) = target
+        && params.min_kept_contact > 0.0
+        && !severed_in(&meshes, &incoming, offspring, target, params).is_empty()
+    {
+        return Some(Rejection::Severed);
     }
     if params.min_tipping_ratio > 0.0 {
         let tolerance = params.attach_fraction * shape.diagonal();
@@ -239,6 +274,100 @@ impl RestingLabels {
                 .any(|b| self.pairs.contains(&(a.clone(), b.clone())))
         })
     }
+}
+
+/// A part that an exchange left severed ([`severed_parts`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SeveredPart {
+    /// The part's id (the same in the receiving parent and in the offspring).
+    pub part: fame_geom::PartId,
+    /// Its surface samples within the attach distance of the removed group, in the parent.
+    pub held: usize,
+    /// Its surface samples within the attach distance of the incoming parts, in the
+    /// offspring.
+    pub kept: usize,
+}
+
+/// The parts of the offspring that the exchange left severed: parts of the receiving
+/// parent `target` that rested against the removed group with at least
+/// [`ValidityParams::min_severed_samples`] surface samples and keep less than
+/// [`ValidityParams::min_kept_contact`] of that count against the incoming parts. Empty
+/// for an insertion (nothing was removed) or a `target` that is not the offspring's.
+pub fn severed_parts(
+    offspring: &Offspring,
+    target: &Shape,
+    params: &ValidityParams,
+) -> Vec<SeveredPart> {
+    let shape = &offspring.shape;
+    let incoming = incoming_indices(offspring);
+    severed_in(
+        &PartMeshes::new(shape),
+        &incoming,
+        offspring,
+        target,
+        params,
+    )
+}
+
+fn severed_in(
+    meshes: &PartMeshes<'_>,
+    incoming: &[usize],
+    offspring: &Offspring,
+    target: &Shape,
+    params: &ValidityParams,
+) -> Vec<SeveredPart> {
+    let lineage = &offspring.lineage;
+    if lineage.operation != super::Operation::Exchange
+        || lineage.removed.is_empty()
+        || target.name != lineage.target
+    {
+        return Vec::new();
+    }
+    let removed: Vec<usize> = lineage
+        .removed
+        .iter()
+        .filter_map(|name| target.parts.iter().position(|p| &p.name == name))
+        .collect();
+    let before = PartMeshes::new(target);
+    let (tol_before, tol_after) = (
+        params.attach_fraction * target.diagonal(),
+        params.attach_fraction * offspring.shape.diagonal(),
+    );
+    let mut severed = Vec::new();
+    for (i, part) in target.parts.iter().enumerate() {
+        if removed.contains(&i) {
+            continue;
+        }
+        let Some(j) = offspring.shape.part_index(part.id) else {
+            continue;
+        };
+        if incoming.contains(&j) {
+            continue;
+        }
+        let held = before.samples_near(i, &removed, tol_before);
+        if held < params.min_severed_samples.max(1) {
+            continue;
+        }
+        let kept = meshes.samples_near(j, incoming, tol_after);
+        if (kept as f32) < params.min_kept_contact * held as f32 {
+            severed.push(SeveredPart {
+                part: part.id,
+                held,
+                kept,
+            });
+        }
+    }
+    severed
+}
+
+/// The indices in the offspring of the parts that came in.
+fn incoming_indices(offspring: &Offspring) -> Vec<usize> {
+    offspring
+        .lineage
+        .incoming_ids
+        .iter()
+        .filter_map(|id| offspring.shape.part_index(*id))
+        .collect()
 }
 
 /// The distinct labels of the parts `parts` (indices into `shape`).

@@ -210,16 +210,13 @@ fn streamed_generations_equal_held_ones_on_the_fixtures() {
     assert!(generation.counts.capped);
 }
 
-/// The shipped mixed set with the paper's LFD diversity, capped at 120 crossovers (an
-/// evenly spread subset of its enumeration).
+/// The shipped mixed set with the paper's LFD diversity, uncapped (all 232 crossovers).
 #[test]
 fn streamed_generation_equals_the_held_one_on_the_mixed_set() {
     let parents = mixed4();
-    let config = EvolveConfig {
-        max_offspring: 120,
-        ..Default::default()
-    };
+    let config = EvolveConfig::default();
     let generation = check(&parents, &config, &LfdDiversity::default(), 5);
+    assert!(!generation.counts.capped, "{:?}", generation.counts);
     assert!(generation.offspring.len() >= 10, "{:?}", generation.counts);
 }
 

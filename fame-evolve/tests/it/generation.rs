@@ -6,7 +6,7 @@ use std::path::Path;
 use fame_evolve::{
     BoxDiversity, CrossoverCounts, EvolveConfig, Generation, LfdDiversity, Offspring, Operation,
     Ranking, RestingLabels, ValidityParams, check_validity, check_validity_among,
-    evolve_generation,
+    check_validity_from, evolve_generation, severed_parts,
 };
 use fame_geom::{Label, Shape, testutil};
 use fame_graph::GroupParams;
@@ -36,6 +36,7 @@ fn check_counts(counts: &CrossoverCounts) {
         + counts.disconnected
         + counts.unstable
         + counts.loose
+        + counts.severed
         + counts.obstructed;
     assert_eq!(counts.generated, removed + counts.kept, "{counts:?}");
 }
@@ -473,4 +474,98 @@ fn a_board_standing_on_its_edge_on_top_is_loose_unless_a_parent_stands_one_so() 
         ..params
     };
     assert_eq!(check_validity(&standing, &off), None);
+}
+
+/// The box table with its four legs exchanged for `legs` (ids from 11, contacts with the
+/// top where they touch it).
+fn table_on(legs: &[([f32; 3], [f32; 3])]) -> (Shape, Offspring) {
+    let mut target = testutil::box_table();
+    fame_geom::sample_surface(&mut target, 1500, 4);
+    let mut shape = target.clone();
+    let removed: Vec<String> = shape.parts[1..].iter().map(|p| p.name.clone()).collect();
+    shape.parts.truncate(1);
+    shape.contacts.clear();
+    shape.symmetry.clear();
+    let mut incoming_ids = Vec::new();
+    for (k, (min, max)) in legs.iter().enumerate() {
+        let id = 11 + k as u32;
+        shape.parts.push(testutil::box_part(
+            id,
+            &format!("post_{k}"),
+            *min,
+            *max,
+            Some(Label::SUPPORT),
+        ));
+        shape.contacts.push(fame_geom::Contact::new(
+            fame_geom::math::Vector::new(0.5 * (min[0] + max[0]), 0.5 * (min[1] + max[1]), 0.66),
+            fame_geom::PartId(0),
+            fame_geom::PartId(id),
+        ));
+        incoming_ids.push(fame_geom::PartId(id));
+    }
+    fame_geom::sample_surface(&mut shape, 1500, 4);
+    let offspring = Offspring {
+        lineage: fame_evolve::Lineage {
+            target: "box_table".into(),
+            donor: "donor".into(),
+            operation: Operation::Exchange,
+            removed,
+            incoming: (0..legs.len()).map(|k| format!("post_{k}")).collect(),
+            incoming_ids,
+            placement: None,
+            further: vec![],
+            breaks_symmetry: false,
+        },
+        shape,
+    };
+    (target, offspring)
+}
+
+#[test]
+fn a_part_left_on_a_tip_of_what_came_in_is_severed() {
+    let params = ValidityParams::default();
+    let none = RestingLabels::default();
+    // Four legs where the old ones stood: the top keeps its contact.
+    let corners = [[0.05, 0.05], [1.09, 0.05], [0.05, 0.69], [1.09, 0.69]];
+    let same: Vec<_> = corners
+        .iter()
+        .map(|[x, y]| ([*x, *y, 0.0], [x + 0.06, y + 0.06, 0.66]))
+        .collect();
+    let (target, kept) = table_on(&same);
+    assert!(severed_parts(&kept, &target, &params).is_empty());
+    assert_eq!(
+        check_validity_from(&kept, Some(&target), &params, &none),
+        None
+    );
+    // One thin post under the middle: connected, but the top, which rested on four legs,
+    // now touches the group that came in with a ninth of that.
+    let (target, post) = table_on(&[([0.59, 0.39, 0.0], [0.61, 0.41, 0.66])]);
+    let severed = severed_parts(&post, &target, &params);
+    assert_eq!(severed.len(), 1, "{severed:?}");
+    assert_eq!(severed[0].part, fame_geom::PartId(0));
+    assert!(
+        severed[0].kept * 4 < severed[0].held && severed[0].held >= params.min_severed_samples,
+        "{severed:?}"
+    );
+    assert_eq!(
+        check_validity_from(&post, Some(&target), &params, &none),
+        Some(fame_evolve::Rejection::Severed)
+    );
+    // Without the parent, or with the filter off, it is judged by the other filters only.
+    assert_ne!(
+        check_validity_among(&post, &params, &none),
+        Some(fame_evolve::Rejection::Severed)
+    );
+    let off = ValidityParams {
+        min_kept_contact: 0.0,
+        ..params.clone()
+    };
+    assert_ne!(
+        check_validity_from(&post, Some(&target), &off, &none),
+        Some(fame_evolve::Rejection::Severed)
+    );
+    // An insertion removes nothing, so nothing is severed.
+    let mut inserted = post.clone();
+    inserted.lineage.operation = Operation::Insertion;
+    assert!(severed_parts(&inserted, &target, &params).is_empty());
 }

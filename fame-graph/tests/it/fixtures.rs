@@ -311,11 +311,16 @@ fn names(list: &[&str]) -> Vec<String> {
 
 /// Repeated copies of one label move together: the bookcase's top and bottom boards (0.79 ×
 /// 0.39 × 0.04 each), its two dividers, its drawer and two boxes (0.34 × 0.36 × 0.345); the
-/// middle board (0.71 × 0.39 × 0.015) is no copy of the others and stays alone.
+/// middle board (0.71 × 0.39 × 0.015) is no copy of the others and stays alone (semantic
+/// units, which would join it, are off here).
 #[test]
 fn repeated_copies_form_one_unit() {
     let shelf = shelf();
-    let units = unit_names(&shelf, &GroupParams::default());
+    let copies = GroupParams {
+        semantic_units: false,
+        ..GroupParams::default()
+    };
+    let units = unit_names(&shelf, &copies);
     for unit in [
         names(&["top", "bottom"]),
         names(&["shelf"]),
@@ -329,7 +334,7 @@ fn repeated_copies_form_one_unit() {
         &shelf,
         &GroupParams {
             repeated_copies: false,
-            ..GroupParams::default()
+            ..copies.clone()
         },
     );
     for unit in [
@@ -345,11 +350,49 @@ fn repeated_copies_form_one_unit() {
         &shelf,
         &GroupParams {
             copy_tolerance: 0.0,
-            ..GroupParams::default()
+            ..copies
         },
     );
     assert!(exact.contains(&names(&["top", "bottom"])), "{exact:?}");
     assert!(exact.contains(&names(&["divider_lower"])), "{exact:?}");
+}
+
+/// Units of one label whose parts share a semantic name move together: the shelf's three
+/// boards (`top`, and `shelf` twice, though the middle one is thinner and shorter) and its
+/// four upright boards (`side`: two walls and two dividers that do not touch them). Parts
+/// without semantic names are not joined.
+#[test]
+fn semantic_kinds_form_one_unit() {
+    let shelf = shelf();
+    let units = unit_names(&shelf, &GroupParams::default());
+    for unit in [
+        names(&["top", "bottom", "shelf"]),
+        names(&["side_right", "side_left", "divider_lower", "divider_upper"]),
+    ] {
+        assert!(units.contains(&unit), "{unit:?} in {units:?}");
+    }
+    assert_eq!(units.len(), 3, "{units:?}");
+    let mut unnamed = shelf.clone();
+    for part in &mut unnamed.parts {
+        part.semantic = None;
+    }
+    let units = unit_names(&unnamed, &GroupParams::default());
+    assert!(units.contains(&names(&["shelf"])), "{units:?}");
+    assert!(
+        units.contains(&names(&["divider_lower", "divider_upper"])),
+        "{units:?}"
+    );
+    // A shared name does not join across labels: a `shelf` board relabelled as storage
+    // stays out of the placement unit.
+    let mut relabelled = shelf.clone();
+    let middle = relabelled
+        .parts
+        .iter_mut()
+        .find(|p| p.name == "shelf")
+        .unwrap();
+    middle.label = Some(fame_geom::Label::STORAGE);
+    let units = unit_names(&relabelled, &GroupParams::default());
+    assert!(units.contains(&names(&["top", "bottom"])), "{units:?}");
 }
 
 /// A small part that touches one unit only joins it (a knob on its drawer); one that is
@@ -369,11 +412,13 @@ fn small_attachments_join_their_unit() {
         ])),
         "{units:?}"
     );
-    // Without copies, each knob joins its own box.
+    // Without copies (and semantic units, which join the drawer and the boxes as well), each
+    // knob joins its own box.
     let apart = unit_names(
         &shelf,
         &GroupParams {
             repeated_copies: false,
+            semantic_units: false,
             ..GroupParams::default()
         },
     );
