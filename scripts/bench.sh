@@ -72,6 +72,13 @@ if [ "$run" = 1 ]; then
         -o "$out/large17-uncapped" --generations 1 --max-offspring 1000000 --no-gallery \
         > "$out/large17-uncapped.txt"
 
+    step "sharded generations (large17, two labels, uncapped)"
+    large17=(large17 --labels sitting,leaning --max-offspring 1000000)
+    timed large17-shards-2x1 scripts/shards-bench.sh 2 1 "$out/large17-shards-2x1" "${large17[@]}" \
+        > "$out/large17-shards-2x1.txt"
+    timed large17-shards-1x2 scripts/shards-bench.sh 1 2 "$out/large17-shards-1x2" "${large17[@]}" \
+        > "$out/large17-shards-1x2.txt"
+
     step "part-group pools"
     target/release/examples/groups | tee "$out/groups.txt"
 fi

@@ -25,6 +25,8 @@ SCALING = "cargo run --release -p fame-evolve --example scaling -- --json target
 PAPER_SIZE = "target/release/examples/unconstrained --max-offspring 80 --generations 1"
 DEMO = "target/release/fame demo"
 UNCAPPED = "target/release/fame evolve mixed4 --generations 1 --max-offspring 1000000 --no-gallery"
+SHARDS_2X1 = "scripts/shards-bench.sh 2 1 RUN large17 --labels sitting,leaning --max-offspring 1000000"
+SHARDS_1X2 = "scripts/shards-bench.sh 1 2 RUN large17 --labels sitting,leaning --max-offspring 1000000"
 LARGE17_UNCAPPED = "target/release/fame evolve large17 --labels sitting,leaning --generations 1 --max-offspring 1000000 --no-gallery"
 GROUPS = "cargo run --release -p fame-examples --example groups"
 
@@ -195,6 +197,15 @@ def main():
         t = load_time(Path(results) / f"{name}.time")
         row(s, figure + ": wall time", t and t[0], command=command + " (under /usr/bin/time)")
         row(s, figure + ": peak memory", None if t is None else f"{t[1]:.0f} MiB", command=command + " (under /usr/bin/time)", kind="count")
+
+    one = load_time(Path(results) / "large17-uncapped.time")
+    for name, figure, command in [
+        ("large17-shards-2x1", "the same large17 generation by two shard processes at once, one thread each, and the merge (offspring written)", SHARDS_2X1),
+        ("large17-shards-1x2", "the same large17 generation by one shard process on two threads, and the merge: the cost of sharding itself", SHARDS_1X2),
+    ]:
+        t = load_time(Path(results) / f"{name}.time")
+        row(s, figure + ": wall time", t and t[0], "one process, two threads", one and one[0], command=command + " (under /usr/bin/time)")
+        row(s, figure + ": peak memory (largest process)", None if t is None else f"{t[1]:.0f} MiB", command=command + " (under /usr/bin/time)", kind="count")
 
     groups_txt = Path(results) / "groups.txt"
     if groups_txt.is_file():

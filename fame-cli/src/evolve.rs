@@ -103,6 +103,16 @@ pub(crate) struct EvolveArgs {
     /// Do not write the gallery.
     #[arg(long)]
     no_gallery: bool,
+    /// With `--resume` and `--shard K`: split the run's next generation into this many
+    /// shards of its crossovers, run shard K only and write its fragment to
+    /// `RUN/shards/gen-NNN/KKK-of-NNN.json`, leaving `run.json` as it is; `fame merge RUN`
+    /// then makes the generation from all the fragments, byte-identical to one process. For
+    /// another engine (Slurm, a shell loop): shards can run anywhere that sees the run.
+    #[arg(long, value_name = "N")]
+    shards: Option<usize>,
+    /// The shard to run (0 to N-1), with `--shards N`.
+    #[arg(long, value_name = "K")]
+    shard: Option<usize>,
 }
 
 /// `--ranking`.
@@ -164,6 +174,8 @@ impl EvolveArgs {
             max_offspring: Some(max_offspring),
             model: None,
             no_gallery: false,
+            shards: None,
+            shard: None,
         }
     }
 }
@@ -197,10 +209,7 @@ pub(crate) fn train(args: &TrainArgs, data: &DataDir, json: bool) -> CliResult {
     }
     kb.save(&args.out)?;
     if json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report).map_err(|e| CliError::Internal(e.into()))?
-        );
+        crate::print_json(&report)?;
     } else {
         println!(
             "{:<16} {:>5} {:>5} {:>12} {:>12} {:>14}",
@@ -413,6 +422,27 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
         file => Some(Selection::read(Path::new(file))?),
     };
     let (kb, _) = knowledge_base(args.model.as_deref())?;
+    match (args.shards, args.shard, &args.resume) {
+        (Some(shards), Some(shard), Some(dir)) => {
+            refuse_settings_with_shards(args)?;
+            return crate::shards::run_one(dir, shards, shard, &kb, json).map(|()| dir.clone());
+        }
+        (None, None, _) => {}
+        (Some(_), None, _) => {
+            return Err(anyhow::anyhow!("--shards: give the shard to run with --shard K").into());
+        }
+        (None, Some(_), _) => {
+            return Err(
+                anyhow::anyhow!("--shard: give the number of shards with --shards N").into(),
+            );
+        }
+        (Some(_), Some(_), None) => {
+            return Err(anyhow::anyhow!(
+                "--shards: shards run the next generation of an existing run (--resume RUN); create it first, for example with --generations 0"
+            )
+            .into());
+        }
+    }
     let started = Instant::now();
     let mut run = match &args.resume {
         Some(dir) => {
@@ -512,10 +542,7 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
             seconds: started.elapsed().as_secs_f64(),
             generations: summaries,
         };
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary).map_err(|e| CliError::Internal(e.into()))?
-        );
+        crate::print_json(&summary)?;
     } else {
         println!(
             "{} generations evolved in {:.1} s; the run has {}; run in {}{}",
@@ -604,6 +631,32 @@ fn apply_settings(
     Ok(())
 }
 
+/// A shard leaves `run.json` alone, so every shard and the merge see the same generation:
+/// flags that would change its settings are refused (resume without `--shards` to change
+/// them first).
+fn refuse_settings_with_shards(args: &EvolveArgs) -> CliResult<()> {
+    let given = [
+        ("--labels", args.labels.is_some()),
+        ("--generations", args.generations.is_some()),
+        ("--parents", args.parents != "auto"),
+        ("--keep", args.keep.is_some()),
+        ("--seed", args.seed.is_some()),
+        ("--simplified", args.simplified),
+        ("--space-filter", args.space_filter),
+        ("--multi-functionality", args.multi_functionality),
+        ("--ranking", args.ranking.is_some()),
+        ("--all-categories", args.all_categories),
+        ("--max-offspring", args.max_offspring.is_some()),
+    ];
+    if let Some((flag, _)) = given.iter().find(|(_, set)| *set) {
+        return Err(anyhow::anyhow!(
+            "{flag}: a shard runs the next generation as run.json sets it, and writes nothing there; change settings with a resume without --shards first"
+        )
+        .into());
+    }
+    Ok(())
+}
+
 /// A resume continues the run as it was created in what holds for the whole run (seed,
 /// matching, categories): flags that differ from what `run.json` records are refused.
 fn check_resume_flags(args: &EvolveArgs, run: &Run, dir: &Path) -> CliResult<()> {
@@ -650,14 +703,7 @@ pub(crate) fn step(
     json: bool,
     control: &Control,
 ) -> CliResult<GenerationSummary> {
-    let mut fitness = FunctionalFitness::for_categories(kb, options.categories.clone());
-    if options.all_categories {
-        fitness = fitness.with_all_categories();
-    }
-    if options.simplified {
-        fitness.matcher = Matcher::Simplified;
-    }
-    fitness.space_filter = options.space_filter;
+    let fitness = fitness(kb, options);
     let diversity = LfdDiversity::default();
     let index = run.record().generations.len() + 1;
     let spinner = crate::progress::spinner(
@@ -688,6 +734,28 @@ pub(crate) fn step(
             "the run is complete; nothing to evolve"
         )));
     };
+    Ok(report(generation, options, json))
+}
+
+/// The functional fitness a run's generations are scored with.
+pub(crate) fn fitness<'k>(kb: &'k KnowledgeBase, options: &StepOptions) -> FunctionalFitness<'k> {
+    let mut fitness = FunctionalFitness::for_categories(kb, options.categories.clone());
+    if options.all_categories {
+        fitness = fitness.with_all_categories();
+    }
+    if options.simplified {
+        fitness.matcher = Matcher::Simplified;
+    }
+    fitness.space_filter = options.space_filter;
+    fitness
+}
+
+/// Prints a recorded generation's line and best five (unless `json`) and sums it up.
+pub(crate) fn report(
+    generation: &fame_evolve::run::GenerationRecord,
+    options: &StepOptions,
+    json: bool,
+) -> GenerationSummary {
     let c = &generation.counts.crossovers;
     if !json {
         println!(
@@ -731,7 +799,7 @@ pub(crate) fn step(
             );
         }
     }
-    Ok(GenerationSummary {
+    GenerationSummary {
         index: generation.index,
         crossovers: c.candidates,
         valid: c.kept,
@@ -744,7 +812,7 @@ pub(crate) fn step(
             multi_functionality: o.multi_functionality,
         }),
         selected: generation.selected.clone(),
-    })
+    }
 }
 
 /// One line for a generation's progress: `crossovers 512/1030`, `scoring 40/209`.

@@ -468,10 +468,7 @@ pub(crate) fn run(args: &GalleryArgs, json: bool) -> CliResult {
     let (kb, _) = crate::evolve::knowledge_base(args.model.as_deref())?;
     let summary = write_gallery(&args.run, &view, args.force, json, &kb)?;
     if json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary).map_err(|e| CliError::Internal(e.into()))?
-        );
+        crate::print_json(&summary)?;
     } else {
         println!(
             "{} shapes ({} thumbnails rendered) in {:.0} ms\nopen {}",

@@ -15,6 +15,7 @@ mod render;
 mod score;
 #[cfg(feature = "serve")]
 mod serve;
+mod shards;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -57,6 +58,9 @@ enum Command {
     /// Evolve a population (the paper's Algorithm 1) into a run directory with its gallery,
     /// or resume a run.
     Evolve(evolve::EvolveArgs),
+    /// Make a run's next generation from the fragments of `fame evolve --resume RUN --shards
+    /// N --shard K` (every K): the same generation one process makes, recorded in the run.
+    Merge(shards::MergeArgs),
     /// Train a knowledge base of category functionality models on a shape library.
     Train(evolve::TrainArgs),
     /// Print the parts, labels, contacts and stability of shape files.
@@ -97,6 +101,13 @@ impl<E: Into<anyhow::Error>> From<E> for CliError {
 
 /// The result type of the subcommands.
 pub(crate) type CliResult<T = ()> = Result<T, CliError>;
+
+/// Prints `value` as pretty JSON on stdout (the `--json` output of a command).
+pub(crate) fn print_json<T: serde::Serialize>(value: &T) -> CliResult {
+    let text = serde_json::to_string_pretty(value).map_err(|e| CliError::Internal(e.into()))?;
+    println!("{text}");
+    Ok(())
+}
 
 /// Prints `--help` and `--version` (exit 0), or a bad command line as one line (exit 1).
 fn usage_error(error: &clap::Error) -> ExitCode {
@@ -165,6 +176,7 @@ fn main() -> ExitCode {
         Command::Gallery(args) => gallery::run(args, cli.json),
         Command::Info(args) => inspect::info(args, cli.json),
         Command::Evolve(args) => evolve::evolve(args, &data, cli.json).map(|_| ()),
+        Command::Merge(args) => shards::merge(args, cli.json),
         Command::Train(args) => evolve::train(args, &data, cli.json),
         Command::Import(args) => inspect::import(args, cli.json),
         Command::Library(args) => library::run(args, &data, cli.json),

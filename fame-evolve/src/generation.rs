@@ -113,6 +113,24 @@ pub struct CompactGeneration<'a> {
 }
 
 impl<'a> CompactGeneration<'a> {
+    pub(crate) fn from_parts(
+        parents: &'a [Shape],
+        config: &'a EvolveConfig,
+        seed: u64,
+        groups: Vec<Enumeration>,
+        ranked: Vec<Recipe>,
+        counts: CrossoverCounts,
+    ) -> Self {
+        CompactGeneration {
+            parents,
+            config,
+            seed,
+            groups,
+            ranked,
+            counts,
+        }
+    }
+
     /// The ranked offspring, best first.
     pub fn ranked(&self) -> &[Recipe] {
         &self.ranked
@@ -199,7 +217,7 @@ pub(crate) fn map_in_order<T: Sync, U: Send>(
     }
 }
 
-fn settings(config: &EvolveConfig, seed: u64) -> CrossoverSettings<'_> {
+pub(crate) fn settings(config: &EvolveConfig, seed: u64) -> CrossoverSettings<'_> {
     CrossoverSettings {
         user_labels: &config.user_labels,
         groups: &config.groups,
@@ -351,18 +369,38 @@ pub fn evolve_compact_with<'a>(
     };
     control.enter(Stage::Done, 0);
     let scores = scores?;
-    let mut ranked: Vec<(usize, Recipe)> = chosen
+    let chosen = chosen
         .into_iter()
         .zip(scores)
+        .map(|((candidate, lineage), scores)| (*candidate, lineage.clone(), scores))
+        .collect();
+    Ok(CompactGeneration::from_parts(
+        parents,
+        config,
+        seed,
+        plan.groups,
+        rank(chosen, config),
+        tally.counts,
+    ))
+}
+
+/// The offspring diversity selection kept (in enumeration order, with their scores) as
+/// recipes, best first by `config.ranking`; ties keep enumeration order.
+pub(crate) fn rank(
+    chosen: Vec<(Candidate, Lineage, Scores)>,
+    config: &EvolveConfig,
+) -> Vec<Recipe> {
+    let mut ranked: Vec<(usize, Recipe)> = chosen
+        .into_iter()
         .enumerate()
-        .map(|(i, ((candidate, lineage), scores))| {
+        .map(|(i, (candidate, lineage, scores))| {
             (
                 i,
                 Recipe {
                     crossover: candidate.index,
-                    lineage: lineage.clone(),
+                    lineage,
                     scores,
-                    candidate: *candidate,
+                    candidate,
                 },
             )
         })
@@ -375,14 +413,7 @@ pub fn evolve_compact_with<'a>(
         let (ka, kb) = (key(a), key(b));
         kb.0.cmp(&ka.0).then(kb.1.total_cmp(&ka.1)).then(ia.cmp(ib))
     });
-    Ok(CompactGeneration {
-        parents,
-        config,
-        seed,
-        groups: plan.groups,
-        ranked: ranked.into_iter().map(|(_, r)| r).collect(),
-        counts: tally.counts,
-    })
+    ranked.into_iter().map(|(_, r)| r).collect()
 }
 
 #[cfg(test)]

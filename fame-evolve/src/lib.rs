@@ -45,6 +45,7 @@ mod error;
 mod fitness;
 mod generation;
 pub mod run;
+mod shard;
 mod traits;
 
 pub use crate::control::{Control, Progress, Stage};
@@ -58,6 +59,10 @@ pub use crate::fitness::{FunctionalFitness, Matcher, population_categories};
 pub use crate::generation::{
     CompactGeneration, EvolveConfig, Generation, Ranked, Ranking, Recipe, evolve_compact,
     evolve_compact_with, evolve_generation,
+};
+pub use crate::shard::{
+    FRAGMENT_FORMAT, Fragment, Outcome, Shard, ValidOffspring, merge_fragments, plan_shards,
+    run_shard,
 };
 pub use crate::traits::{
     BoxDiversity, Diversity, DiversityKey, Explicit, Fitness, FitnessError, LfdDiversity,

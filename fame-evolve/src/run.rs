@@ -25,7 +25,10 @@ use serde::{Deserialize, Serialize};
 use crate::control::Control;
 use crate::crossover::{CrossoverCounts, Lineage, Operation, Step};
 use crate::error::{EvolveError, Result};
-use crate::generation::{EvolveConfig, Ranking, Recipe, evolve_compact_with, map_in_order};
+use crate::generation::{
+    CompactGeneration, EvolveConfig, Ranking, Recipe, evolve_compact_with, map_in_order,
+};
+use crate::shard::{Fragment, Shard};
 use crate::traits::{Diversity, Fitness, ParentSelector};
 
 /// The format tag of `run.json`.
@@ -353,6 +356,14 @@ pub struct Run {
     record: RunRecord,
 }
 
+/// What the next generation of a run is made from.
+struct NextGeneration {
+    index: usize,
+    parents: Vec<Shape>,
+    config: EvolveConfig,
+    seed: u64,
+}
+
 fn io_error(path: &Path, error: std::io::Error) -> EvolveError {
     EvolveError::Geom(fame_geom::GeomError::io(path, error))
 }
@@ -663,6 +674,23 @@ impl Run {
         selector: &mut dyn ParentSelector,
         control: &Control,
     ) -> Result<Option<&GenerationRecord>> {
+        let Some(next) = self.next_generation()? else {
+            return Ok(None);
+        };
+        let generation = evolve_compact_with(
+            &next.parents,
+            &next.config,
+            fitness,
+            diversity,
+            next.seed,
+            control,
+        )?;
+        self.record_generation(next.index, &generation, selector)
+    }
+
+    /// The next generation to evolve: its index, parents (at least two), settings and seed;
+    /// `None` when the run is complete.
+    fn next_generation(&self) -> Result<Option<NextGeneration>> {
         if self.is_complete() {
             return Ok(None);
         }
@@ -678,7 +706,79 @@ impl Run {
         }
         let config = self.record.config.evolve_config();
         let seed = generation_seed(self.record.config.seed, index);
-        let generation = evolve_compact_with(&parents, &config, fitness, diversity, seed, control)?;
+        Ok(Some(NextGeneration {
+            index,
+            parents,
+            config,
+            seed,
+        }))
+    }
+
+    /// The index of the generation a step would evolve next (`None` when the run is
+    /// complete): the one [`Self::plan_shards`], [`Self::run_shard`] and
+    /// [`Self::merge_fragments`] work on.
+    pub fn next_index(&self) -> Option<usize> {
+        (!self.is_complete()).then(|| self.record.generations.len() + 1)
+    }
+
+    /// The shards of the next generation ([`crate::plan_shards`]); an error when the run is
+    /// complete.
+    pub fn plan_shards(&self, shards: usize) -> Result<Vec<Shard>> {
+        let next = self.require_next()?;
+        crate::plan_shards(&next.parents, &next.config, next.seed, shards)
+    }
+
+    /// Performs one shard of the next generation ([`crate::run_shard`]), writing nothing:
+    /// the fragment is the caller's to keep until [`Self::merge_fragments`].
+    pub fn run_shard(
+        &self,
+        shard: &Shard,
+        fitness: &dyn Fitness,
+        diversity: &dyn Diversity,
+    ) -> Result<Fragment> {
+        let next = self.require_next()?;
+        crate::run_shard(
+            &next.parents,
+            &next.config,
+            fitness,
+            diversity,
+            next.seed,
+            shard,
+        )
+    }
+
+    /// Merges the fragments of every shard of the next generation
+    /// ([`crate::merge_fragments`]) and records the generation as [`Self::step`] does: the
+    /// run is then byte-identical to one stepped in one process.
+    pub fn merge_fragments(
+        &mut self,
+        fragments: Vec<Fragment>,
+        diversity: &dyn Diversity,
+        selector: &mut dyn ParentSelector,
+    ) -> Result<Option<&GenerationRecord>> {
+        let next = self.require_next()?;
+        let generation =
+            crate::merge_fragments(&next.parents, &next.config, diversity, next.seed, fragments)?;
+        self.record_generation(next.index, &generation, selector)
+    }
+
+    fn require_next(&self) -> Result<NextGeneration> {
+        self.next_generation()?.ok_or_else(|| EvolveError::Invalid {
+            message: format!(
+                "the run has its {} generations; extend it first",
+                self.record.generations.len()
+            ),
+        })
+    }
+
+    /// Writes generation `index` (its shapes, `scores.csv`) and records it in `run.json`
+    /// with the parents `selector` picks for the next one.
+    fn record_generation(
+        &mut self,
+        index: usize,
+        generation: &CompactGeneration<'_>,
+        selector: &mut dyn ParentSelector,
+    ) -> Result<Option<&GenerationRecord>> {
         let folder = format!("gen-{index:03}");
         std::fs::create_dir_all(self.dir.join(&folder))
             .map_err(|e| io_error(&self.dir.join(&folder), e))?;
@@ -701,7 +801,7 @@ impl Run {
             }
         }
         io::write_atomic(&self.dir.join(&folder).join("scores.csv"), csv.as_bytes())?;
-        let selected = selector.select(&generation);
+        let selected = selector.select(generation);
         self.record.generations.push(GenerationRecord {
             index,
             counts: CountsRecord {

@@ -7,7 +7,7 @@ use crate::crossover::Offspring;
 use crate::error::{EvolveError, Result};
 
 /// An offspring's functional scores.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Scores {
     /// The paper's plausibility: the maximum over categories of the normalised
     /// partial-matching score, in [0, 1].
@@ -55,7 +55,8 @@ impl<T: Fitness + ?Sized> Fitness for &T {
 /// What diversity selection keeps of one offspring while a generation streams through its
 /// filters ([`Diversity::describe`]): a few kilobytes instead of the shape, so that a
 /// generation does not hold every valid offspring's geometry at once.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 #[non_exhaustive]
 pub enum DiversityKey {
     /// The whole shape (the provided [`Diversity::describe`], for selections that need the

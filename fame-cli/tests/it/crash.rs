@@ -133,7 +133,7 @@ fn is_temporary(name: &str) -> bool {
 }
 
 /// Every file under `dir`, relative path → bytes.
-fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+pub(crate) fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     let mut files = BTreeMap::new();
     let mut stack: Vec<PathBuf> = vec![dir.to_path_buf()];
     while let Some(folder) = stack.pop() {

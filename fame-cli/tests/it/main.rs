@@ -9,6 +9,7 @@ mod crash;
 mod fuzz_corpora;
 mod gallery;
 mod library;
+mod shards;
 
 use std::path::{Path, PathBuf};
 

@@ -14,7 +14,7 @@ use fame_geom::{PartId, PlacementMode, Shape};
 
 #[cfg(test)]
 pub(crate) use self::candidates::duplicate_key;
-pub(crate) use self::candidates::{Candidate, CrossoverSettings, Tally, plan};
+pub(crate) use self::candidates::{Candidate, CrossoverSettings, Plan, Tally, plan};
 pub use self::operations::replay;
 pub(crate) use self::operations::{make_valid, rebuild};
 pub use self::validity::{
@@ -23,7 +23,8 @@ pub use self::validity::{
 };
 
 /// How an offspring was made.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Operation {
     /// Part-group exchange: a group of the target replaced by a group of the donor.
     Exchange,
@@ -60,7 +61,7 @@ impl Operation {
 /// operation (paper, "User-in-the-loop modeling": "for each missing functionality in S_A, we
 /// randomly select a part group g that possesses the missing functionality, from the pool of
 /// all part groups derived from the parent shapes").
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Step {
     /// The parent the group came from.
     pub donor: String,
@@ -76,7 +77,7 @@ pub struct Step {
 }
 
 /// Where an offspring came from.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Lineage {
     /// The parent that received the group (S_A in Algorithm 1).
     pub target: String,

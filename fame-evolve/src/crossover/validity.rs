@@ -59,7 +59,8 @@ impl Default for ValidityParams {
 }
 
 /// Why an offspring was not kept.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Rejection {
     /// The placement operator failed on it, or it has more parts than a relation graph
     /// indexes (`fame_graph::PartSet::CAPACITY`), so that no partial matching could judge

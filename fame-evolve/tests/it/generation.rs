@@ -242,7 +242,7 @@ fn mixed_population_of_the_library_evolves_with_lfd_diversity() {
 }
 
 /// The shipped four-shape population.
-fn mixed4() -> Vec<Shape> {
+pub(crate) fn mixed4() -> Vec<Shape> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
     let population: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(root.join("populations/mixed4.json")).unwrap(),

@@ -4,6 +4,7 @@ mod generation;
 mod lineage;
 mod plugin;
 mod run;
+mod shard;
 
 use fame_evolve::{Fitness, Offspring, Scores};
 

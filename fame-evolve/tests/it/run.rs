@@ -9,7 +9,7 @@ use fame_geom::{Label, Shape, testutil};
 
 use crate::Margin;
 
-fn parents() -> Vec<Shape> {
+pub(crate) fn parents() -> Vec<Shape> {
     let mut shapes = vec![
         testutil::box_chair(),
         testutil::box_table(),
@@ -21,7 +21,7 @@ fn parents() -> Vec<Shape> {
     shapes
 }
 
-fn config() -> RunConfig {
+pub(crate) fn config() -> RunConfig {
     RunConfig {
         seed: 17,
         generations: 3,
@@ -37,7 +37,7 @@ fn config() -> RunConfig {
 }
 
 /// Every file of a run directory, relative path → bytes.
-fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+pub(crate) fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut files = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(folder) = stack.pop() {

@@ -68,6 +68,11 @@ impl Default for ExchangeParams {
 
 /// Which alignment an exchange used.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum PlacementMode {
     /// The refined (contact) alignment.
     Refined,
