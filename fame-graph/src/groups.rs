@@ -207,8 +207,8 @@ impl Default for GroupParams {
 impl GroupParams {
     /// The enumeration over single parts of earlier versions: no units, two breadth-first
     /// layers offered also one part at a time, and every symmetric part alone as a base
-    /// (structure breaking). It gives about four times the groups of the default (mixed4:
-    /// 117 against 27; `cargo run -p fame-examples --example groups`).
+    /// (structure breaking). It gives about five times the groups of the default (mixed4:
+    /// 117 against 22; `cargo run -p fame-examples --example groups`).
     pub fn per_part() -> Self {
         GroupParams {
             max_depth: 2,
