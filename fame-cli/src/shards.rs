@@ -197,9 +197,16 @@ pub(crate) fn merge(args: &MergeArgs, json: bool) -> CliResult {
         .context("the run has no next generation")
         .map_err(CliError::Internal)?;
     let summary = report(generation, &options, json);
-    // The generation is recorded: its fragments are spent.
+    // The generation is recorded: its fragments are spent. Failing to remove them does not
+    // undo the generation (a later merge reads the next generation's folder), so it is a
+    // warning.
     let folder = fragment_folder(&args.run, index);
-    std::fs::remove_dir_all(&folder).with_context(|| folder.display().to_string())?;
+    if let Err(e) = std::fs::remove_dir_all(&folder) {
+        eprintln!(
+            "warning: {}: the merged fragments stay: {e}",
+            folder.display()
+        );
+    }
     let _ = std::fs::remove_dir(args.run.join("shards"));
     let gallery = if args.no_gallery {
         None
