@@ -151,13 +151,18 @@ pub fn plan_shards(
 
 fn split(total: usize, shards: usize) -> Vec<Shard> {
     (0..shards)
-        .map(|index| Shard {
-            index,
-            shards,
-            start: index * total / shards,
-            end: (index + 1) * total / shards,
-        })
+        .map(|index| shard_of(total, shards, index))
         .collect()
+}
+
+/// Shard `index` of `shards` of `total` crossovers.
+fn shard_of(total: usize, shards: usize, index: usize) -> Shard {
+    Shard {
+        index,
+        shards,
+        start: index * total / shards,
+        end: (index + 1) * total / shards,
+    }
 }
 
 /// Performs the crossovers of `shard` (one of [`plan_shards`]'s for the same parents,
@@ -300,13 +305,12 @@ pub fn merge_fragments<'a>(
     let mut picked = diversity.select_described(keys, seed)?;
     picked.sort_unstable();
     picked.dedup();
-    let mut chosen = Vec::with_capacity(picked.len());
-    for i in picked {
-        if let Some((candidate, lineage, scores)) = kept.get(i) {
-            let scores = scores.clone().map_err(|message| EvolveError::Invalid {
-                message: message.clone(),
-            })?;
-            chosen.push((*candidate, lineage.clone(), scores));
+    let mut picked = picked.into_iter().peekable();
+    let mut chosen = Vec::new();
+    for (i, (candidate, lineage, scores)) in kept.into_iter().enumerate() {
+        if picked.next_if_eq(&i).is_some() {
+            let scores = scores.map_err(|message| EvolveError::Invalid { message })?;
+            chosen.push((candidate, lineage, scores));
         }
     }
     Ok(CompactGeneration::from_parts(
@@ -326,16 +330,12 @@ fn check_shard(shard: &Shard, plan: &Plan) -> Result<()> {
             message: format!("shard {} of {}: no such shard", shard.index, shard.shards),
         });
     }
-    if split(total, shard.shards)[shard.index] != *shard {
+    let expected = shard_of(total, shard.shards, shard.index);
+    if expected != *shard {
         return Err(EvolveError::Invalid {
             message: format!(
                 "shard {} of {}: crossovers {}..{}, but the generation's {total} crossovers split so give {}..{}",
-                shard.index,
-                shard.shards,
-                shard.start,
-                shard.end,
-                split(total, shard.shards)[shard.index].start,
-                split(total, shard.shards)[shard.index].end
+                shard.index, shard.shards, shard.start, shard.end, expected.start, expected.end
             ),
         });
     }
@@ -343,23 +343,28 @@ fn check_shard(shard: &Shard, plan: &Plan) -> Result<()> {
 }
 
 /// A 64-bit FNV-1a digest, in hex, of what determines the generation: the parents (names,
-/// parts, contacts), the settings, the seed and the planned crossovers.
+/// parts, contacts), the settings, the seed and the planned crossovers, hashed as they are
+/// formatted (no text is held).
 fn fingerprint(parents: &[Shape], config: &EvolveConfig, seed: u64, plan: &Plan) -> String {
-    let mut text = String::new();
-    for p in parents {
-        let _ = write!(text, "{}:{}:{};", p.name, p.parts.len(), p.contacts.len());
-        for part in &p.parts {
-            let b = part.aabb();
-            let _ = write!(text, "{}{:?}{:?};", part.name, b.min, b.max);
+    struct Fnv(u64);
+    impl std::fmt::Write for Fnv {
+        fn write_str(&mut self, text: &str) -> std::fmt::Result {
+            for byte in text.bytes() {
+                self.0 = (self.0 ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
+            }
+            Ok(())
         }
     }
-    let _ = write!(text, "{config:?};{seed};{:?}", plan.candidates);
-    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-    for byte in text.bytes() {
-        hash ^= u64::from(byte);
-        hash = hash.wrapping_mul(0x0100_0000_01b3);
+    let mut hash = Fnv(0xcbf2_9ce4_8422_2325);
+    for p in parents {
+        let _ = write!(hash, "{}:{}:{};", p.name, p.parts.len(), p.contacts.len());
+        for part in &p.parts {
+            let b = part.aabb();
+            let _ = write!(hash, "{}{:?}{:?};", part.name, b.min, b.max);
+        }
     }
-    format!("{hash:016x}")
+    let _ = write!(hash, "{config:?};{seed};{:?}", plan.candidates);
+    format!("{:016x}", hash.0)
 }
 
 #[cfg(test)]
