@@ -269,9 +269,14 @@ proptest! {
                 } else if d > tol * 1.001 {
                     prop_assert!(!has, "pair {i} {j} at {d} > {tol} has contacts");
                 }
-                if has {
+                // Boxes that touch at a corner, along an edge or over a face meet at 1, 2 or
+                // 4 points. Boxes the grid lets interpenetrate (a volume in common) have no
+                // such count: their contacts are checked above only.
+                let (a, b) = (shape.parts[i].aabb(), shape.parts[j].aabb());
+                let inside = (0..3).all(|k| a.max[k].min(b.max[k]) - a.min[k].max(b.min[k]) > 1e-4);
+                if has && !inside {
                     let n = pairs[&[shape.parts[i].id, shape.parts[j].id]].len();
-                    prop_assert!(n == 1 || n == 2 || n == 4);
+                    prop_assert!(n == 1 || n == 2 || n == 4, "pair {i} {j}: {n} contacts");
                 }
             }
         }
