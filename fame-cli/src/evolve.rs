@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use clap::Args;
 use fame_evolve::run::{RankingName, Run, RunConfig};
-use fame_evolve::{Control, FunctionalFitness, LfdDiversity, Matcher, Progress, Stage, TopK};
+use fame_evolve::{Control, FunctionalFitness, LfdDiversity, Progress, Stage, TopK};
 use fame_func::{KnowledgeBase, TrainParams};
 use fame_geom::{Label, Shape, io};
 
@@ -556,17 +556,12 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
     Ok(dir)
 }
 
-/// How [`step`] evolves a generation.
+/// How [`step`] picks a generation's parents and reports it (the fitness comes from the
+/// run's configuration, [`FunctionalFitness::for_run`]).
 #[derive(Clone, Debug)]
 pub(crate) struct StepOptions {
-    /// The simplified partial matching.
-    pub(crate) simplified: bool,
     /// How many offspring become the next parents.
     pub(crate) keep: usize,
-    /// The run's categories.
-    pub(crate) categories: Vec<fame_func::Category>,
-    /// Score with every model.
-    pub(crate) all_categories: bool,
     /// Remove offspring with an obstructed functional space before scoring.
     pub(crate) space_filter: bool,
 }
@@ -577,10 +572,7 @@ impl StepOptions {
     pub(crate) fn of(run: &Run) -> Self {
         let config = &run.record().config;
         StepOptions {
-            simplified: config.simplified,
             keep: config.keep,
-            categories: config.categories.clone(),
-            all_categories: config.all_categories,
             space_filter: config.space_filter,
         }
     }
@@ -703,7 +695,7 @@ pub(crate) fn step(
     json: bool,
     control: &Control,
 ) -> CliResult<GenerationSummary> {
-    let fitness = fitness(kb, options);
+    let fitness = FunctionalFitness::for_run(kb, &run.record().config);
     let diversity = LfdDiversity::default();
     let index = run.record().generations.len() + 1;
     let spinner = crate::progress::spinner(
@@ -735,19 +727,6 @@ pub(crate) fn step(
         )));
     };
     Ok(report(generation, options, json))
-}
-
-/// The functional fitness a run's generations are scored with.
-pub(crate) fn fitness<'k>(kb: &'k KnowledgeBase, options: &StepOptions) -> FunctionalFitness<'k> {
-    let mut fitness = FunctionalFitness::for_categories(kb, options.categories.clone());
-    if options.all_categories {
-        fitness = fitness.with_all_categories();
-    }
-    if options.simplified {
-        fitness.matcher = Matcher::Simplified;
-    }
-    fitness.space_filter = options.space_filter;
-    fitness
 }
 
 /// Prints a recorded generation's line and best five (unless `json`) and sums it up.

@@ -74,6 +74,22 @@ impl<'a> FunctionalFitness<'a> {
         fitness
     }
 
+    /// The fitness a run's generations are scored with: its categories (or every model,
+    /// [`RunConfig::all_categories`](crate::run::RunConfig::all_categories)), its matcher and
+    /// its functional-space filter, as recorded in `run.json`. Every process that steps,
+    /// shards or merges the run uses it, so they score alike.
+    pub fn for_run(models: impl Into<ModelSet<'a>>, config: &crate::run::RunConfig) -> Self {
+        let mut fitness = Self::for_categories(models, config.categories.clone());
+        if config.all_categories {
+            fitness = fitness.with_all_categories();
+        }
+        if config.simplified {
+            fitness.matcher = Matcher::Simplified;
+        }
+        fitness.space_filter = config.space_filter;
+        fitness
+    }
+
     /// Scores every offspring by every model (to find surprising functionality;
     /// plausibility stays the best of the offspring's own categories).
     pub fn with_all_categories(mut self) -> Self {

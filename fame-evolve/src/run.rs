@@ -31,6 +31,9 @@ use crate::generation::{
 use crate::shard::{Fragment, Shard};
 use crate::traits::{Diversity, Fitness, ParentSelector};
 
+mod shards;
+pub use shards::{WrittenShard, fragment_file_name, fragment_folder};
+
 /// The format tag of `run.json`.
 pub const RUN_FORMAT: &str = "fame-run/1";
 

@@ -175,3 +175,93 @@ fn a_run_merged_from_shards_is_byte_identical_to_one_stepped() {
         "the two run folders"
     );
 }
+
+#[test]
+fn fragments_written_in_the_run_folder_merge_into_the_stepped_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let (one, sharded) = (dir.path().join("one"), dir.path().join("sharded"));
+    let diversity = BoxDiversity { fraction: 0.6 };
+    let mut run = Run::create(&one, &crate::run::parents(), crate::run::config()).unwrap();
+    run.run_to_end(&Margin, &diversity, &mut TopK(4)).unwrap();
+    let mut run = Run::create(&sharded, &crate::run::parents(), crate::run::config()).unwrap();
+    let err = run.merge_shards(&diversity, &mut TopK(4)).unwrap_err();
+    assert!(
+        err.to_string().contains("no fragments of generation 1"),
+        "{err}"
+    );
+    while let Some(index) = run.next_index() {
+        let folder = fame_evolve::run::fragment_folder(&sharded, index);
+        // Out of order, one at a time; each reported as written.
+        for (n, k) in [2, 0, 1].into_iter().enumerate() {
+            let written = run.write_shard(3, k, &Margin, &diversity).unwrap();
+            assert_eq!(written.generation, index);
+            assert_eq!(written.shard.index, k);
+            assert_eq!(
+                written.path,
+                folder.join(fame_evolve::run::fragment_file_name(k, 3))
+            );
+            assert_eq!(
+                std::fs::metadata(&written.path).unwrap().len() as usize,
+                written.bytes
+            );
+            assert_eq!(run.written_shards(3).unwrap().len(), n + 1);
+            if n == 1 {
+                let err = run.merge_shards(&diversity, &mut TopK(4)).unwrap_err();
+                assert!(
+                    err.to_string().contains("shards 1 of 3 are missing"),
+                    "{err}"
+                );
+            }
+        }
+        // What a task killed while writing leaves: a temporary, ignored and removed.
+        std::fs::write(folder.join(".001-of-003.json.tmp-1"), b"half").unwrap();
+        let recorded = run.merge_shards(&diversity, &mut TopK(4)).unwrap();
+        assert_eq!(recorded.index, index);
+        assert!(!folder.exists(), "the merge removes the spent fragments");
+    }
+    assert!(!sharded.join("shards").exists());
+    assert!(run.write_shard(3, 0, &Margin, &diversity).is_err());
+    assert_eq!(
+        crate::run::snapshot(&one),
+        crate::run::snapshot(&sharded),
+        "the two run folders"
+    );
+}
+
+#[test]
+fn a_fragment_in_the_wrong_file_or_a_second_split_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let diversity = BoxDiversity { fraction: 0.6 };
+    let mut run = Run::create(dir.path(), &crate::run::parents(), crate::run::config()).unwrap();
+    let first = run.write_shard(2, 0, &Margin, &diversity).unwrap();
+    let second = run.write_shard(2, 1, &Margin, &diversity).unwrap();
+    std::fs::rename(&first.path, first.path.with_file_name("tmp")).unwrap();
+    std::fs::rename(&second.path, &first.path).unwrap();
+    std::fs::rename(first.path.with_file_name("tmp"), &second.path).unwrap();
+    let err = run.read_fragments().unwrap_err().to_string();
+    assert!(
+        err.contains("000-of-002.json: shard: it holds shard 1 of 2"),
+        "{err}"
+    );
+    std::fs::remove_file(&first.path).unwrap();
+    std::fs::remove_file(&second.path).unwrap();
+    run.write_shard(2, 0, &Margin, &diversity).unwrap();
+    run.write_shard(2, 1, &Margin, &diversity).unwrap();
+    run.write_shard(3, 2, &Margin, &diversity).unwrap();
+    let err = run
+        .merge_shards(&diversity, &mut TopK(4))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("fragments of two splits (2 and 3 shards)"),
+        "{err}"
+    );
+    let err = run
+        .write_shard(2, 2, &Margin, &diversity)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("shard: 2 is not below the number of shards, 2"),
+        "{err}"
+    );
+}

@@ -1,0 +1,160 @@
+"""Data augmentation sharded on Ray: each generation's crossovers are split into shards, Ray
+tasks run them (on a laptop, or on every machine of a cluster that sees the run folder),
+and the driver merges them into the generation, byte-identical to one process.
+
+Each shard's fragment is a file of the run folder (``shards/gen-NNN/KKK-of-NNN.json``),
+written to a temporary name and renamed. A task killed part-way is rerun by Ray
+(``max_retries``) and writes the same bytes; a driver restarted on the same folder resumes:
+it keeps the recorded generations and the fragments already written, and runs only the
+missing shards. Nothing is duplicated or lost.
+
+``ray`` is imported when :func:`augment` runs, so ``import fame.ray`` works without it.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from typing import Iterable, Optional, Sequence
+
+import fame
+
+__all__ = ["augment", "run_shards"]
+
+
+def run_shards(
+    run_dir: str,
+    generation: int,
+    shards: int,
+    indices: Sequence[int],
+    kb_path: Optional[str] = None,
+    threads: Optional[int] = 1,
+) -> list[dict]:
+    """The body of one Ray task (also usable from any other engine): opens the run, checks
+    that its next generation is ``generation``, writes the fragments of shards ``indices``
+    of ``shards``, and returns what each wrote (with its ``seconds``)."""
+    run = fame.Run.open(run_dir)
+    have = len(run.record["generations"])
+    if have != generation - 1:
+        raise fame.FameError(
+            f"{run_dir}: generation: the task is for generation {generation}, "
+            f"but the run has {have} generations"
+        )
+    # A complete run is extended in memory only, as `fame evolve --shards` does: the
+    # driver's merge records the generation.
+    run.extend_to(generation)
+    kb = fame.KnowledgeBase.load(kb_path) if kb_path else None
+    out = []
+    for k in indices:
+        started = time.perf_counter()
+        written = run.write_shard(shards, k, kb, threads)
+        written["path"] = os.fspath(written["path"])
+        written["seconds"] = time.perf_counter() - started
+        out.append(written)
+    return out
+
+
+def augment(
+    population: Sequence[fame.Shape],
+    out: "os.PathLike[str] | str",
+    *,
+    target: int = 100_000,
+    max_generations: Optional[int] = None,
+    labels: Iterable[str] = (),
+    seed: int = 0,
+    keep: int = 4,
+    tasks: Optional[int] = None,
+    shards: Optional[int] = None,
+    threads_per_task: int = 1,
+    kb_path: Optional["os.PathLike[str] | str"] = None,
+    max_retries: int = 3,
+    on_generation=None,
+    **settings,
+) -> fame.Run:
+    """Evolves ``population`` in the run folder ``out`` until its generations hold at least
+    ``target`` offspring (or ``max_generations`` are made, or a generation has fewer than
+    two parents for the next), each generation split into ``shards`` shards run by
+    ``tasks`` Ray tasks (both default to the cluster's CPUs divided by
+    ``threads_per_task``), then merged here. Returns the :class:`fame.Run`.
+
+    When ``out`` already holds a run, it is resumed (its own settings hold; ``population``
+    and the settings are not used). ``settings`` are :meth:`fame.Run.create`'s. The result
+    equals :func:`fame.evolve` with as many generations, byte for byte, for any
+    ``tasks``, ``shards`` and ``threads_per_task``. ``kb_path`` names a knowledge base file
+    (default: the built-in one); every task must be able to read it.
+    ``on_generation(run, report)`` is called after each merge, ``report`` a dict with the
+    ``generation``, its ``offspring`` count, the ``seconds`` it took, the number of
+    ``shards``, the shards this driver ``ran`` and those it ``reused`` (written before a
+    restart), each shard's ``shard_seconds`` inside its task, and the ``merge_seconds``."""
+    import ray
+
+    if target < 1:
+        raise fame.FameError("target: must be at least 1")
+    if max_generations is not None and max_generations < 1:
+        raise fame.FameError("max_generations: must be at least 1")
+    if threads_per_task < 1:
+        raise fame.FameError("threads_per_task: must be at least 1")
+    if not ray.is_initialized():
+        ray.init()
+    if tasks is None:
+        cpus = int(ray.cluster_resources().get("CPU", 1))
+        tasks = max(1, cpus // threads_per_task)
+    if tasks < 1:
+        raise fame.FameError("tasks: must be at least 1")
+    if shards is None:
+        shards = tasks
+    if shards < 1:
+        raise fame.FameError("shards: must be at least 1")
+    out = Path(out)
+    if (out / "run.json").is_file():
+        run = fame.Run.open(out)
+    else:
+        run = fame.Run.create(
+            out,
+            population,
+            labels=labels,
+            generations=1,
+            seed=seed,
+            keep=keep,
+            **settings,
+        )
+    kb = os.fspath(kb_path) if kb_path is not None else None
+    task = ray.remote(num_cpus=threads_per_task, max_retries=max_retries)(run_shards)
+    while True:
+        generations = run.record["generations"]
+        made = sum(len(g["offspring"]) for g in generations)
+        if run.is_complete:
+            if made >= target:
+                break
+            if max_generations is not None and len(generations) >= max_generations:
+                break
+            if generations and len(generations[-1]["selected"]) < 2:
+                break
+            run.extend_to(len(generations) + 1)
+        index = run.next_generation
+        started = time.perf_counter()
+        written = set(run.written_shards(shards))
+        todo = [k for k in range(shards) if k not in written]
+        refs = [
+            task.remote(os.fspath(run.dir), index, shards, todo[t::tasks], kb, threads_per_task)
+            for t in range(tasks)
+            if todo[t::tasks]
+        ]
+        done = [w for ws in ray.get(refs) for w in ws]
+        merge_started = time.perf_counter()
+        run.merge_shards()
+        merge_seconds = time.perf_counter() - merge_started
+        if on_generation is not None:
+            report = {
+                "generation": index,
+                "offspring": len(run.record["generations"][-1]["offspring"]),
+                "seconds": time.perf_counter() - started,
+                "shards": shards,
+                "ran": todo,
+                "reused": sorted(written),
+                "shard_seconds": {w["shard"]: w["seconds"] for w in done},
+                "merge_seconds": merge_seconds,
+            }
+            on_generation(run, report)
+    return run
