@@ -228,3 +228,16 @@ def test_the_type_stubs_match_the_module():
 
 def test_the_package_is_typed():
     assert (Path(fame.__file__).with_name("py.typed")).is_file()
+
+
+def test_a_knowledge_base_file_loads_and_bad_ones_are_named(chair, tmp_path, data):
+    shipped = data.parent / "fame-func" / "model" / "default-kb.json"
+    kb = fame.KnowledgeBase.load(shipped)
+    assert kb.categories == fame.KnowledgeBase.default().categories
+    assert kb.score(chair).plausibility == fame.KnowledgeBase.default().score(chair).plausibility
+    bad = tmp_path / "kb.json"
+    bad.write_text('{"format": "something else"}')
+    with pytest.raises(fame.FameError, match="kb.json"):
+        fame.KnowledgeBase.load(bad)
+    with pytest.raises(FileNotFoundError, match="absent.json"):
+        fame.KnowledgeBase.load(tmp_path / "absent.json")

@@ -115,3 +115,18 @@ def test_bad_arguments_are_refused(mixed4, tmp_path):
     run = fame.Run.create(tmp_path / "c", mixed4, generations=1)
     with pytest.raises(fame.FameError, match="generation: the task is for generation 2"):
         fame.ray.run_shards(str(run.dir), 2, 2, [0])
+
+
+def test_tasks_score_with_a_knowledge_base_file(mixed4, data, tmp_path):
+    """A knowledge base named by path (every task reads it) scores as the built-in one."""
+    shipped = data.parent / "fame-func" / "model" / "default-kb.json"
+    stepped = fame.Run.create(tmp_path / "stepped", mixed4, generations=1, max_offspring=40)
+    stepped.step()
+    run = fame.Run.create(tmp_path / "sharded", mixed4, generations=1, max_offspring=40)
+    refs = [
+        ray.remote(fame.ray.run_shards).remote(str(run.dir), 1, 2, [k], str(shipped))
+        for k in range(2)
+    ]
+    ray.get(refs)
+    run.merge_shards()
+    assert_same_tree(stepped.dir, run.dir)

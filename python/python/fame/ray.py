@@ -13,6 +13,7 @@ missing shards. Nothing is duplicated or lost.
 
 from __future__ import annotations
 
+import functools
 import os
 import time
 from pathlib import Path
@@ -21,6 +22,12 @@ from typing import Iterable, Optional, Sequence
 import fame
 
 __all__ = ["augment", "run_shards"]
+
+
+@functools.lru_cache(maxsize=4)
+def _knowledge_base(path: str, modified: int) -> fame.KnowledgeBase:
+    """A knowledge base file, read once per worker process (and again if it changes)."""
+    return fame.KnowledgeBase.load(path)
 
 
 def run_shards(
@@ -44,7 +51,7 @@ def run_shards(
     # A complete run is extended in memory only, as `fame evolve --shards` does: the
     # driver's merge records the generation.
     run.extend_to(generation)
-    kb = fame.KnowledgeBase.load(kb_path) if kb_path else None
+    kb = _knowledge_base(kb_path, os.stat(kb_path).st_mtime_ns) if kb_path else None
     out = []
     for k in indices:
         started = time.perf_counter()
