@@ -39,14 +39,14 @@ def one_process(population, threads):
         shutil.rmtree(out.parent)
 
 
-def with_ray(population, tasks, shards):
+def with_ray(population, tasks, shards, storage="shared"):
     out = Path(tempfile.mkdtemp()) / "run"
     reports = []
     try:
         # The run is made first, as one_process makes it: the rows time the generation.
         fame.Run.create(out, population, labels=LABELS, generations=1)
         started = time.perf_counter()
-        run = fame.ray.augment(population, out, target=1, tasks=tasks, shards=shards,
+        run = fame.ray.augment(population, out, target=1, tasks=tasks, shards=shards, storage=storage,
                                on_generation=lambda run, r: reports.append(r))
         seconds = time.perf_counter() - started
         (report,) = reports
@@ -78,14 +78,16 @@ def main():
     rows = {}
     rows["one process, 1 thread"] = best([one_process(population, 1) for _ in range(args.repeat)])
     rows["one process, 2 threads"] = best([one_process(population, 2) for _ in range(args.repeat)])
-    for cpus, cases in ((1, [(1, 1)]), (2, [(2, 2), (2, 8)])):
+    for cpus, cases in ((1, [(1, 1, "shared")]), (2, [(2, 2, "shared"), (2, 8, "shared"), (2, 8, "object-store")])):
         ray.init(num_cpus=cpus, include_dashboard=False, log_to_driver=False)
         # A first generation starts the workers (imports fame in them), as a cluster
         # that has been up would have.
         with_ray(population[:4], cpus, cpus)
-        for tasks, shards in cases:
+        for tasks, shards, storage in cases:
             name = f"Ray, {cpus} worker{'s' if cpus > 1 else ''}, {shards} shard{'s' if shards > 1 else ''}"
-            rows[name] = best([with_ray(population, tasks, shards) for _ in range(args.repeat)])
+            if storage != "shared":
+                name += f", {storage}"
+            rows[name] = best([with_ray(population, tasks, shards, storage) for _ in range(args.repeat)])
         ray.shutdown()
     reference = rows["one process, 1 thread"]
     identical = all(r["tree"] == reference["tree"] for r in rows.values())

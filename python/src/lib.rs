@@ -671,6 +671,53 @@ impl Run {
         Ok(out)
     }
 
+    /// Performs shard `shard` of `shards` of the next generation and returns its fragment as
+    /// JSON bytes, writing nothing: for a worker that does not share the run folder, whose
+    /// driver then calls [`Run::write_fragment`].
+    #[pyo3(signature = (shards, shard, kb = None, threads = None))]
+    fn shard_fragment<'py>(
+        &self,
+        py: Python<'py>,
+        shards: usize,
+        shard: usize,
+        kb: Option<&KnowledgeBase>,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
+        let kb = kb_or_default(kb)?;
+        let inner = &self.inner;
+        let bytes = py
+            .detach(move || {
+                with_threads(threads, move || {
+                    let plan = inner.plan_shards(shards)?;
+                    let this =
+                        plan.get(shard)
+                            .ok_or_else(|| fame_evolve::EvolveError::Invalid {
+                                message: format!(
+                                    "shard: {shard} is not below the number of shards, {shards}"
+                                ),
+                            })?;
+                    let fitness = FunctionalFitness::for_run(&*kb, &inner.record().config);
+                    let fragment = inner.run_shard(this, &fitness, &LfdDiversity::default())?;
+                    serde_json::to_vec(&fragment).map_err(|e| fame_evolve::EvolveError::Invalid {
+                        message: format!("serialising the fragment: {e}"),
+                    })
+                })
+            })?
+            .map_err(|e| py_error(&e))?;
+        Ok(pyo3::types::PyBytes::new(py, &bytes))
+    }
+
+    /// Writes a fragment that [`Run::shard_fragment`] made elsewhere into this run's folder,
+    /// where [`Run::write_shard`] would have written it. Returns its path.
+    fn write_fragment(&self, py: Python<'_>, fragment: &[u8]) -> PyResult<PathBuf> {
+        let parsed: fame_evolve::Fragment = serde_json::from_slice(fragment)
+            .map_err(|e| FameError::new_err(format!("fragment: not a fragment: {e}")))?;
+        let inner = &self.inner;
+        py.detach(move || inner.write_fragment(&parsed))
+            .map(|w| w.path)
+            .map_err(|e| py_error(&e))
+    }
+
     /// The shards of a split into `shards` whose fragment of the next generation is written.
     fn written_shards(&self, shards: usize) -> PyResult<Vec<usize>> {
         self.inner.written_shards(shards).map_err(|e| py_error(&e))

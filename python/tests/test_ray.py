@@ -130,3 +130,43 @@ def test_tasks_score_with_a_knowledge_base_file(mixed4, data, tmp_path):
     ray.get(refs)
     run.merge_shards()
     assert_same_tree(stepped.dir, run.dir)
+
+
+def test_with_the_object_store_alone_the_run_is_the_same(mixed4, reference, tmp_path):
+    """Tasks that share no folder with the driver: the run travels in Ray's object store,
+    and the fragments come back to the driver."""
+    seen = []
+    run = fame.ray.augment(
+        mixed4,
+        tmp_path / "ray",
+        target=10**9,
+        max_generations=2,
+        seed=11,
+        tasks=3,
+        shards=5,
+        storage="object-store",
+        on_generation=lambda run, report: seen.append(report),
+    )
+    assert [sorted(r["shard_seconds"]) for r in seen] == [[0, 1, 2, 3, 4]] * 2
+    assert_same_tree(reference, run.dir)
+    with pytest.raises(fame.FameError, match="storage"):
+        fame.ray.augment(mixed4, tmp_path / "x", storage="s3")
+
+
+def test_a_packed_run_holds_what_a_shard_reads(mixed4, tmp_path):
+    run = fame.evolve(mixed4, generations=1, seed=11, out=tmp_path / "run")
+    packed = fame.ray.pack_run(run)
+    selected = run.generations[0].selected
+    assert sorted(packed) == sorted(
+        ["run.json"] + [f"gen-001/{rank:04}.glb" for rank in selected]
+    )
+    run.extend_to(2)
+    (one,) = fame.ray.run_shards_packed(packed, 2, 2, [1])
+    assert one["shard"] == 1
+    written = run.write_fragment(one["fragment"])
+    assert written.name == "001-of-002.json"
+    assert run.written_shards(2) == [1]
+    with pytest.raises(fame.FameError, match="not a path inside the run folder"):
+        fame.ray.run_shards_packed({"../evil": b""}, 2, 2, [0])
+    with pytest.raises(fame.FameError, match="fragment: not a fragment"):
+        run.write_fragment(b"{}")

@@ -52,7 +52,6 @@ impl Run {
         fitness: &dyn Fitness,
         diversity: &dyn Diversity,
     ) -> Result<WrittenShard> {
-        let index = self.require_next()?.index;
         let plan = self.plan_shards(shards)?;
         let Some(this) = plan.get(shard) else {
             return Err(EvolveError::Invalid {
@@ -60,10 +59,31 @@ impl Run {
             });
         };
         let fragment = self.run_shard(this, fitness, diversity)?;
+        self.write_fragment(&fragment)
+    }
+
+    /// Writes a fragment of the next generation, made elsewhere ([`Self::run_shard`] on a
+    /// machine that does not share the run folder, sent back as JSON), where
+    /// [`Self::write_shard`] would have written it: [`fragment_folder`], named by its shard,
+    /// atomically. Whether it belongs to this generation is checked when merging (its
+    /// fingerprint).
+    pub fn write_fragment(&self, fragment: &Fragment) -> Result<WrittenShard> {
+        let index = self.require_next()?.index;
+        if fragment.shard.index >= fragment.shard.shards {
+            return Err(EvolveError::Invalid {
+                message: format!(
+                    "shard: {} is not below the number of shards, {}",
+                    fragment.shard.index, fragment.shard.shards
+                ),
+            });
+        }
         let folder = fragment_folder(&self.dir, index);
         std::fs::create_dir_all(&folder).map_err(|e| io_error(&folder, e))?;
-        let path = folder.join(fragment_file_name(shard, shards));
-        let bytes = serde_json::to_vec(&fragment).map_err(|e| EvolveError::Invalid {
+        let path = folder.join(fragment_file_name(
+            fragment.shard.index,
+            fragment.shard.shards,
+        ));
+        let bytes = serde_json::to_vec(fragment).map_err(|e| EvolveError::Invalid {
             message: format!("{}: serialising the fragment: {e}", path.display()),
         })?;
         fame_geom::io::write_atomic(&path, &bytes)?;
@@ -74,7 +94,7 @@ impl Run {
             .count();
         Ok(WrittenShard {
             generation: index,
-            shard: *this,
+            shard: fragment.shard,
             path,
             bytes: bytes.len(),
             valid,

@@ -193,7 +193,16 @@ fn fragments_written_in_the_run_folder_merge_into_the_stepped_run() {
         let folder = fame_evolve::run::fragment_folder(&sharded, index);
         // Out of order, one at a time; each reported as written.
         for (n, k) in [2, 0, 1].into_iter().enumerate() {
-            let written = run.write_shard(3, k, &Margin, &diversity).unwrap();
+            let written = if k == 0 {
+                // A fragment made elsewhere and sent back as JSON, written by the driver.
+                let shard = run.plan_shards(3).unwrap()[0];
+                let json = serde_json::to_vec(&run.run_shard(&shard, &Margin, &diversity).unwrap())
+                    .unwrap();
+                run.write_fragment(&serde_json::from_slice(&json).unwrap())
+                    .unwrap()
+            } else {
+                run.write_shard(3, k, &Margin, &diversity).unwrap()
+            };
             assert_eq!(written.generation, index);
             assert_eq!(written.shard.index, k);
             assert_eq!(

@@ -242,6 +242,32 @@ class Run:
         ``shard``, ``start``, ``end``, ``path``, ``bytes`` and ``valid``."""
         return self._native.write_shard(shards, shard, kb, threads)
 
+    def shard_fragment(
+        self,
+        shards: int,
+        shard: int,
+        kb: Optional[KnowledgeBase] = None,
+        threads: Optional[int] = None,
+    ) -> bytes:
+        """Performs shard ``shard`` of ``shards`` of the next generation and returns its
+        fragment (JSON bytes), writing nothing: for a worker that does not share the run
+        folder. The driver passes the bytes to :meth:`write_fragment`."""
+        return self._native.shard_fragment(shards, shard, kb, threads)
+
+    def write_fragment(self, fragment: bytes) -> Path:
+        """Writes a fragment made by :meth:`shard_fragment` where :meth:`write_shard` would
+        have written it; its path."""
+        return Path(self._native.write_fragment(fragment))
+
+    def parent_files(self) -> list[str]:
+        """The files (relative to the run folder) of the next generation's parents: with
+        ``run.json``, all that a shard reads."""
+        record = self.record
+        if not record["generations"]:
+            return list(record["initial"])
+        last = record["generations"][-1]
+        return [last["offspring"][i]["file"] for i in last["selected"]]
+
     def written_shards(self, shards: int) -> list[int]:
         """The shards of a split into ``shards`` whose fragment is already written."""
         return self._native.written_shards(shards)
