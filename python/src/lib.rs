@@ -17,7 +17,7 @@ use fame_evolve::{FunctionalFitness, LfdDiversity, TopK};
 use fame_func::KnowledgeBase as RustKnowledgeBase;
 use fame_geom::{Label, Semantic};
 use numpy::ndarray::{Array1, Array2};
-use numpy::{PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 
@@ -121,8 +121,139 @@ fn rows<T: numpy::Element + Copy, const N: usize>(
     PyArray2::from_owned_array(py, array).unbind()
 }
 
+/// `numpy.asarray(value, dtype)`, the error naming `field`.
+fn as_array<'py>(
+    numpy: &Bound<'py, PyModule>,
+    value: Bound<'py, PyAny>,
+    dtype: &str,
+    field: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    numpy
+        .call_method1("asarray", (value, dtype))
+        .map_err(|e| FameError::new_err(format!("{field}: {e}")))
+}
+
+/// The optional string item `key` of a part's dict.
+fn optional_item(part: &Bound<'_, PyAny>, key: &str, field: &str) -> PyResult<Option<String>> {
+    match part.get_item(key) {
+        Ok(value) if value.is_none() => Ok(None),
+        Ok(value) => value
+            .extract::<String>()
+            .map(Some)
+            .map_err(|_| FameError::new_err(format!("{field}.{key}: not a string"))),
+        Err(_) => Ok(None),
+    }
+}
+
 #[pymethods]
 impl Shape {
+    /// A shape from meshes made in Python (trimesh, Open3D, numpy): `parts` is a list of
+    /// dicts with `vertices` (`(n, 3)`, any float dtype), `faces` (`(m, 3)`, any integer
+    /// dtype) and the optional `name` (default `part_K`), `label` (a functionality label)
+    /// and `semantic` (a semantic name). Contacts are detected and the surface sampled, as
+    /// [`load`] does; coordinates are taken as they are (Z up, metres, as the library).
+    /// Errors name the part and the field.
+    #[staticmethod]
+    #[pyo3(signature = (name, parts, category = None, seed = 0))]
+    fn from_meshes(
+        py: Python<'_>,
+        name: String,
+        parts: Vec<Bound<'_, PyAny>>,
+        category: Option<String>,
+        seed: u64,
+    ) -> PyResult<Shape> {
+        let mut shape = fame_geom::Shape::new(name);
+        if let Some(category) = category {
+            shape.categories.push(
+                fame_geom::Category::try_new(&category)
+                    .map_err(|e| FameError::new_err(format!("category: {e}")))?,
+            );
+        }
+        if parts.is_empty() {
+            return Err(FameError::new_err("parts: a shape needs at least one part"));
+        }
+        for (k, part) in parts.iter().enumerate() {
+            let field = format!("parts[{k}]");
+            let vertices = part
+                .get_item("vertices")
+                .map_err(|_| FameError::new_err(format!("{field}.vertices: missing")))?;
+            let faces = part
+                .get_item("faces")
+                .map_err(|_| FameError::new_err(format!("{field}.faces: missing")))?;
+            let numpy_mod = py.import("numpy")?;
+            let vertices = as_array(
+                &numpy_mod,
+                vertices,
+                "float32",
+                &format!("{field}.vertices"),
+            )?;
+            let vertices = vertices.cast_into::<PyArray2<f32>>().map_err(|_| {
+                FameError::new_err(format!("{field}.vertices: not an (n, 3) array"))
+            })?;
+            let faces = as_array(&numpy_mod, faces, "int64", &format!("{field}.faces"))?;
+            let faces = faces
+                .cast_into::<PyArray2<i64>>()
+                .map_err(|_| FameError::new_err(format!("{field}.faces: not an (m, 3) array")))?;
+            let (vertices, faces) = (vertices.readonly(), faces.readonly());
+            let (vertices, faces) = (vertices.as_array(), faces.as_array());
+            if vertices.ncols() != 3 {
+                return Err(FameError::new_err(format!(
+                    "{field}.vertices: {} columns, expected 3 (x, y, z)",
+                    vertices.ncols()
+                )));
+            }
+            if faces.ncols() != 3 {
+                return Err(FameError::new_err(format!(
+                    "{field}.faces: {} columns, expected 3 (triangles)",
+                    faces.ncols()
+                )));
+            }
+            let points: Vec<fame_geom::math::Vector> = vertices
+                .rows()
+                .into_iter()
+                .map(|r| fame_geom::math::Vector::new(r[0], r[1], r[2]))
+                .collect();
+            let mut triangles = Vec::with_capacity(faces.nrows());
+            for (t, row) in faces.rows().into_iter().enumerate() {
+                let mut tri = [0u32; 3];
+                for (c, &index) in row.iter().enumerate() {
+                    if index < 0 || index as usize >= points.len() {
+                        return Err(FameError::new_err(format!(
+                            "{field}.faces[{t}]: vertex index {index} is not below the {} vertices",
+                            points.len()
+                        )));
+                    }
+                    tri[c] = index as u32;
+                }
+                triangles.push(tri);
+            }
+            let mesh = fame_geom::Mesh::try_new(points, triangles)
+                .map_err(|e| FameError::new_err(format!("{field}: {e}")))?;
+            let part_name =
+                optional_item(part, "name", &field)?.unwrap_or_else(|| format!("part_{k}"));
+            let mut made = fame_geom::Part::new(fame_geom::PartId(k as u32), part_name, mesh);
+            if let Some(label) = optional_item(part, "label", &field)? {
+                made.label = Some(
+                    Label::try_new(&label)
+                        .map_err(|e| FameError::new_err(format!("{field}.label: {e}")))?,
+                );
+            }
+            if let Some(semantic) = optional_item(part, "semantic", &field)? {
+                made.semantic = Some(
+                    Semantic::try_new(&semantic)
+                        .map_err(|e| FameError::new_err(format!("{field}.semantic: {e}")))?,
+                );
+            }
+            shape.parts.push(made);
+        }
+        let shape = py
+            .detach(move || fame_func::query::prepare(&mut shape, seed).map(|_| shape))
+            .map_err(|e| py_error(&e))?;
+        Ok(Shape {
+            inner: Arc::new(shape),
+        })
+    }
+
     /// The shape's name.
     #[getter]
     fn name(&self) -> &str {

@@ -241,3 +241,43 @@ def test_a_knowledge_base_file_loads_and_bad_ones_are_named(chair, tmp_path, dat
         fame.KnowledgeBase.load(bad)
     with pytest.raises(FileNotFoundError, match="absent.json"):
         fame.KnowledgeBase.load(tmp_path / "absent.json")
+
+
+def _box(x0, y0, z0, x1, y1, z1):
+    v = np.array([[x, y, z] for x in (x0, x1) for y in (y0, y1) for z in (z0, z1)])
+    f = [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+         [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
+    return v, np.array(f)
+
+
+def test_a_shape_from_numpy_meshes_is_prepared_and_scored():
+    seat_v, seat_f = _box(-0.2, -0.2, 0.40, 0.2, 0.2, 0.45)
+    parts = [{"vertices": seat_v, "faces": seat_f, "name": "seat", "label": "sitting", "semantic": "seat"}]
+    for k, (x, y) in enumerate([(-0.2, -0.2), (0.17, -0.2), (-0.2, 0.17), (0.17, 0.17)]):
+        v, f = _box(x, y, 0.0, x + 0.03, y + 0.03, 0.40)
+        parts.append({"vertices": v.astype(np.float32), "faces": f.astype(np.uint32),
+                      "name": f"leg_{k}", "label": "support", "semantic": "leg"})
+    stool = fame.Shape.from_meshes("my_stool", parts, category="stool")
+    assert stool.categories == ["stool"] and len(stool) == 5
+    assert stool.labels == ["sitting", "support"]
+    # Each leg touches the seat.
+    touching = {tuple(sorted((a, b))) for a, b, _ in stool.contacts}
+    assert {(0, k) for k in range(1, 5)} <= touching
+    assert len(fame.export_points(stool, n=256)) == 256
+    assert 0.0 <= fame.KnowledgeBase.default().score(stool).plausibility <= 1.0
+
+
+def test_bad_meshes_are_named_by_part_and_field():
+    v, f = _box(0, 0, 0, 1, 1, 1)
+    with pytest.raises(fame.FameError, match=r"parts\[0\].faces\[2\]: vertex index 8"):
+        fame.Shape.from_meshes("s", [{"vertices": v, "faces": np.where(f == 7, 8, f)}])
+    with pytest.raises(fame.FameError, match=r"parts\[0\].vertices: 2 columns"):
+        fame.Shape.from_meshes("s", [{"vertices": v[:, :2], "faces": f}])
+    with pytest.raises(fame.FameError, match=r"parts\[0\].faces: missing"):
+        fame.Shape.from_meshes("s", [{"vertices": v}])
+    with pytest.raises(fame.FameError, match=r"parts\[0\].label"):
+        fame.Shape.from_meshes("s", [{"vertices": v, "faces": f, "label": ""}])
+    with pytest.raises(fame.FameError, match=r"parts\[0\].vertices"):
+        fame.Shape.from_meshes("s", [{"vertices": "not numbers", "faces": f}])
+    with pytest.raises(fame.FameError, match="parts: a shape needs at least one part"):
+        fame.Shape.from_meshes("s", [])

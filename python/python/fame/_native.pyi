@@ -37,6 +37,14 @@ class Part:
 class Shape:
     """A segmented shape: parts with functionality labels and semantic names, and contacts."""
 
+    @staticmethod
+    def from_meshes(
+        name: str, parts: list[dict], category: Optional[str] = None, seed: int = 0
+    ) -> Shape:
+        """A shape from meshes: each part a dict with ``vertices`` (n, 3), ``faces`` (m, 3)
+        and the optional ``name``, ``label`` and ``semantic``; contacts detected, surface
+        sampled."""
+
     @property
     def name(self) -> str: ...
     @property
