@@ -281,3 +281,16 @@ def test_bad_meshes_are_named_by_part_and_field():
         fame.Shape.from_meshes("s", [{"vertices": "not numbers", "faces": f}])
     with pytest.raises(fame.FameError, match="parts: a shape needs at least one part"):
         fame.Shape.from_meshes("s", [])
+
+
+def test_offspring_keep_a_temporary_run_alive(mixed4):
+    import gc
+
+    offspring = fame.evolve(mixed4, generations=1, max_offspring=30).offspring()
+    gc.collect()
+    assert offspring and offspring[0].path.is_file()
+    assert offspring[0].load().name == offspring[0].name
+    folder = offspring[0].path.parent.parent
+    del offspring
+    gc.collect()
+    assert not folder.exists(), "the temporary run folder is removed with its last user"

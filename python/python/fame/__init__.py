@@ -122,6 +122,9 @@ class Offspring:
     multi_functionality: int
     per_category: dict[str, float]
     lineage: Lineage
+    # The run the offspring belongs to: keeps a temporary run folder (fame.evolve without
+    # `out`) alive while any of its offspring is used.
+    _run: object = field(default=None, repr=False, compare=False)
 
     def load(self) -> Shape:
         """The offspring's shape (read from its GLB)."""
@@ -301,6 +304,7 @@ class Run:
                         further=o.get("further", []),
                         breaks_symmetry=o.get("breaks_symmetry", False),
                     ),
+                    _run=self,
                 )
                 for rank, o in enumerate(g["offspring"])
             ]
@@ -348,8 +352,8 @@ def evolve(
     and the best ``keep`` become the next parents. Returns the :class:`Run`.
 
     The run is written to ``out`` (absent or empty) when given; otherwise to a temporary
-    folder that :meth:`Run.close` (or the end of a ``with`` block, or garbage collection)
-    removes. ``settings`` are :meth:`Run.create`'s (``max_offspring``, ``simplified``,
+    folder that :meth:`Run.close` (or the end of a ``with`` block) removes, or garbage
+    collection once neither the run nor any of its offspring is referenced. ``settings`` are :meth:`Run.create`'s (``max_offspring``, ``simplified``,
     ``multi_functionality``, ``all_categories``, ``space_filter``). The same seed gives the
     same run, byte for byte, for any ``threads``."""
     owned = None
