@@ -333,6 +333,37 @@ impl Shape {
             .collect()
     }
 
+    /// The shape as canonical GLB bytes (what [`Shape::save`] writes).
+    fn to_glb<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
+        let shape = Arc::clone(&self.inner);
+        let bytes = py
+            .detach(move || fame_geom::io::glb_to_vec(&shape))
+            .map_err(|e| py_error(&e))?;
+        Ok(pyo3::types::PyBytes::new(py, &bytes))
+    }
+
+    /// A shape from canonical GLB bytes ([`Shape::to_glb`]).
+    #[staticmethod]
+    fn from_glb(py: Python<'_>, data: Vec<u8>) -> PyResult<Shape> {
+        let shape = py
+            .detach(move || {
+                fame_geom::io::read_glb_slice(&data, std::path::Path::new("(GLB bytes)"))
+            })
+            .map_err(|e| py_error(&e))?;
+        Ok(Shape {
+            inner: Arc::new(shape),
+        })
+    }
+
+    /// Pickling (Ray, multiprocessing) goes through the GLB bytes.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, pyo3::types::PyBytes>,))> {
+        let from_glb = slf.get_type().getattr("from_glb")?;
+        Ok((from_glb, (slf.get().to_glb(py)?,)))
+    }
+
     /// Writes the shape as canonical GLB (to a temporary name, then renamed).
     fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         let shape = Arc::clone(&self.inner);

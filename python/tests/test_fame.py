@@ -294,3 +294,17 @@ def test_offspring_keep_a_temporary_run_alive(mixed4):
     del offspring
     gc.collect()
     assert not folder.exists(), "the temporary run folder is removed with its last user"
+
+
+def test_shapes_pickle_through_their_glb_bytes(chair):
+    import pickle
+
+    again = pickle.loads(pickle.dumps(chair))
+    assert again.to_glb() == chair.to_glb()
+    assert [p.name for p in again.parts] == [p.name for p in chair.parts]
+    assert again.contacts == chair.contacts
+    assert fame.KnowledgeBase.default().score(again).plausibility == (
+        fame.KnowledgeBase.default().score(chair).plausibility
+    )
+    with pytest.raises(fame.FameError, match="GLB bytes"):
+        fame.Shape.from_glb(b"not a glb")

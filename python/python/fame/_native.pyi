@@ -60,6 +60,10 @@ class Shape:
         """(part index, part index, (x, y, z)); the indices are into ``parts``."""
     def save(self, path: _Path) -> None:
         """Writes the shape as GLB (to a temporary name, then renamed)."""
+    def to_glb(self) -> bytes:
+        """The shape as canonical GLB bytes (pickling uses them)."""
+    @staticmethod
+    def from_glb(data: bytes) -> Shape: ...
     def __len__(self) -> int: ...
 
 class PointCloud:
