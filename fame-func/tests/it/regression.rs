@@ -44,3 +44,34 @@ fn recorded_invariance_cases_hold() {
         }
     }
 }
+
+/// The case proptest recorded for the predicted fields
+/// (`predicted_scores_are_invariant_to_translation_and_uniform_scale`, pick 523): two samples
+/// of the scaled cabinet see a third one at the very start of their column-12 ray, so their
+/// ray distance drops from "no hit" (1) to 0.008; the vase model's predictor turns that into
+/// field weights that move by up to 0.77, which moves the vase score by 1.5e-3
+/// ([`crate::partial_props::PREDICTED_INVARIANCE_TOLERANCE`]).
+#[test]
+fn recorded_predicted_invariance_cases_hold() {
+    for (name, scale, t) in [
+        (
+            "cabinet_lillagen_0933",
+            0.280_638_28,
+            [2.505_051_6, 0.0, 0.0],
+        ),
+        (
+            "cabinet_lillagen_0933",
+            0.280_638_28,
+            [2.505_051_6, 1.569_771_8, 0.752_245_84],
+        ),
+    ] {
+        if let Some(s) = shape(name) {
+            crate::partial_props::check_predicted_invariance(
+                crate::library::default_kb(),
+                s,
+                scale,
+                t,
+            );
+        }
+    }
+}
