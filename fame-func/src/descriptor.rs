@@ -39,6 +39,8 @@ pub const POINT_FEATURE_DIM: usize = 18;
 pub const LOCAL_RADIUS: f32 = 0.1;
 const RAY_OFFSET: f32 = 0.01;
 const RAY_TUBE: f32 = 0.02;
+/// Depth of the soft start of the ray (see [`tube_hit`]): a tenth of [`RAY_OFFSET`].
+const RAY_START: f32 = 0.001;
 const SYM_SUBSAMPLE: usize = 256;
 /// Cell size of the ray-distance grid: twice the tube radius.
 const RAY_CELL: f32 = 2.0 * RAY_TUBE;
@@ -391,13 +393,19 @@ impl Grid {
 /// [`RAY_TUBE`] counts at `t / (1 - rho^2 / RAY_TUBE^2)`, `rho` its distance from the ray.
 /// At the tube's wall the distance grows without bound, so a sample that rounding moves
 /// across the wall changes the ray distance continuously (the old hard tube jumped from a
-/// hit to a miss).
+/// hit to a miss). The same holds at the tube's start: a sample closer than [`RAY_START`]
+/// ahead of `o` is divided by `(t / RAY_START)^2` as well, so its distance also grows
+/// without bound as `t` falls to 0, where it stops counting. Without that, a sample that a
+/// translation or a scaling moves across the start plane jumped from a hit at distance 0 to
+/// a miss. The soft start is shallow, so that a surface just beyond the offset still counts
+/// as near. The distance is never below `t`, which the early stop of [`ray_distance`] needs.
 #[inline]
 fn tube_hit(v: Vector, n: Vector) -> Option<f32> {
     let t = v.dot(n);
     let rho2 = (v - n * t).length_squared();
     let inside = 1.0 - rho2 / (RAY_TUBE * RAY_TUBE);
-    (t > 0.0 && inside > 0.0).then(|| t / inside)
+    let start = (t / RAY_START).min(1.0);
+    (t > 0.0 && inside > 0.0).then(|| t / (inside * start * start))
 }
 
 /// Column 12's ray hit of point `i` (the smallest [`tube_hit`] distance of a sample `j != i`

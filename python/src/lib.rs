@@ -850,16 +850,9 @@ impl Run {
         let bytes = py
             .detach(move || {
                 with_threads(threads, move || {
-                    let plan = inner.plan_shards(shards)?;
-                    let this =
-                        plan.get(shard)
-                            .ok_or_else(|| fame_evolve::EvolveError::Invalid {
-                                message: format!(
-                                    "shard: {shard} is not below the number of shards, {shards}"
-                                ),
-                            })?;
                     let fitness = FunctionalFitness::for_run(&*kb, &inner.record().config);
-                    let fragment = inner.run_shard(this, &fitness, &LfdDiversity::default())?;
+                    let fragment =
+                        inner.shard_fragment(shards, shard, &fitness, &LfdDiversity::default())?;
                     serde_json::to_vec(&fragment).map_err(|e| fame_evolve::EvolveError::Invalid {
                         message: format!("serialising the fragment: {e}"),
                     })

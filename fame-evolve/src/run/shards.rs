@@ -52,17 +52,31 @@ impl Run {
         fitness: &dyn Fitness,
         diversity: &dyn Diversity,
     ) -> Result<WrittenShard> {
+        let fragment = self.shard_fragment(shards, shard, fitness, diversity)?;
+        self.write_fragment(&fragment)
+    }
+
+    /// Performs shard `shard` of a split of the next generation into `shards`
+    /// ([`Self::plan_shards`], [`Self::run_shard`]) and returns its fragment, writing nothing:
+    /// for a worker that does not share the run folder, whose driver then calls
+    /// [`Self::write_fragment`]. An error if `shard` is not below `shards`.
+    pub fn shard_fragment(
+        &self,
+        shards: usize,
+        shard: usize,
+        fitness: &dyn Fitness,
+        diversity: &dyn Diversity,
+    ) -> Result<Fragment> {
         let plan = self.plan_shards(shards)?;
         let Some(this) = plan.get(shard) else {
             return Err(EvolveError::Invalid {
                 message: format!("shard: {shard} is not below the number of shards, {shards}"),
             });
         };
-        let fragment = self.run_shard(this, fitness, diversity)?;
-        self.write_fragment(&fragment)
+        self.run_shard(this, fitness, diversity)
     }
 
-    /// Writes a fragment of the next generation, made elsewhere ([`Self::run_shard`] on a
+    /// Writes a fragment of the next generation, made elsewhere ([`Self::shard_fragment`] on a
     /// machine that does not share the run folder, sent back as JSON), where
     /// [`Self::write_shard`] would have written it: [`fragment_folder`], named by its shard,
     /// atomically. Whether it belongs to this generation is checked when merging (its

@@ -195,9 +195,15 @@ fn fragments_written_in_the_run_folder_merge_into_the_stepped_run() {
         for (n, k) in [2, 0, 1].into_iter().enumerate() {
             let written = if k == 0 {
                 // A fragment made elsewhere and sent back as JSON, written by the driver.
+                let fragment = run.shard_fragment(3, 0, &Margin, &diversity).unwrap();
                 let shard = run.plan_shards(3).unwrap()[0];
-                let json = serde_json::to_vec(&run.run_shard(&shard, &Margin, &diversity).unwrap())
-                    .unwrap();
+                assert_eq!(
+                    serde_json::to_vec(&fragment).unwrap(),
+                    serde_json::to_vec(&run.run_shard(&shard, &Margin, &diversity).unwrap())
+                        .unwrap(),
+                    "shard_fragment is run_shard of the planned shard"
+                );
+                let json = serde_json::to_vec(&fragment).unwrap();
                 run.write_fragment(&serde_json::from_slice(&json).unwrap())
                     .unwrap()
             } else {
@@ -271,6 +277,14 @@ fn a_fragment_in_the_wrong_file_or_a_second_split_is_refused() {
         .to_string();
     assert!(
         err.contains("shard: 2 is not below the number of shards, 2"),
+        "{err}"
+    );
+    let err = run
+        .shard_fragment(2, 5, &Margin, &diversity)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("shard: 5 is not below the number of shards, 2"),
         "{err}"
     );
 }

@@ -255,18 +255,6 @@ fn a_floating_part_never_belongs_to_the_best_match() {
 /// flat surface's curvature, which sits on an edge, fall either side of it.)
 pub(crate) const INVARIANCE_TOLERANCE: f64 = 5e-4;
 
-/// How far a raw score with predicted fields may move under translation and uniform scale.
-/// Column 12 (the ray distance) is not continuous where a sample lies at the very start of a
-/// point's ray: within rounding of that plane it is a hit at distance 0 or no hit, and the
-/// point's descriptor jumps between 1 and the offset over the diagonal (0.008). With label
-/// fields one point's jump moves a histogram by a rounding-sized amount; the predictor can
-/// turn it into a large change of that point's weights, which matters when a field holds few
-/// points (the vase model's fields on a cabinet: 1.5e-3,
-/// `regression::recorded_predicted_invariance_cases_hold`). Softening the ray's start as its
-/// wall is softened would remove the jump, but it changes the descriptors and so the shipped
-/// knowledge base; until then, this bound.
-pub(crate) const PREDICTED_INVARIANCE_TOLERANCE: f64 = 5e-3;
-
 /// Translation and uniform scale leave every score within [`INVARIANCE_TOLERANCE`].
 pub(crate) fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t: [f32; 3]) {
     let mut moved = shape.clone();
@@ -327,8 +315,11 @@ pub(crate) fn check_invariance(kb: &KnowledgeBase, shape: &Shape, scale: f32, t:
 }
 
 /// The same with fields each model of the shipped knowledge base predicts on the shape, within
-/// [`PREDICTED_INVARIANCE_TOLERANCE`]: the network is a continuous function of its inputs, so
-/// predicted fields move only where a descriptor jumps.
+/// [`INVARIANCE_TOLERANCE`]: the network is a continuous function of its inputs and no
+/// descriptor column jumps (column 12's ray is soft at its start as at its wall), so predicted
+/// fields move by rounding-sized amounts too. (The bound was 5e-3 while a sample at the ray's
+/// start plane could flip between a hit at distance 0 and a miss: 1.5e-3 on the cabinet of
+/// `regression::recorded_predicted_invariance_cases_hold`.)
 pub(crate) fn check_predicted_invariance(
     kb: &KnowledgeBase,
     shape: &Shape,
@@ -349,7 +340,7 @@ pub(crate) fn check_predicted_invariance(
     for (x, y) in a.iter().zip(&b) {
         assert_eq!(x.source, fame_func::FieldSource::Predicted);
         assert!(
-            (x.raw - y.raw).abs() < PREDICTED_INVARIANCE_TOLERANCE,
+            (x.raw - y.raw).abs() < INVARIANCE_TOLERANCE,
             "{} {} scale {scale} t {t:?}: {} vs {}",
             shape.name,
             x.category,

@@ -47,10 +47,11 @@ fn recorded_invariance_cases_hold() {
 
 /// The case proptest recorded for the predicted fields
 /// (`predicted_scores_are_invariant_to_translation_and_uniform_scale`, pick 523): two samples
-/// of the scaled cabinet see a third one at the very start of their column-12 ray, so their
-/// ray distance drops from "no hit" (1) to 0.008; the vase model's predictor turns that into
-/// field weights that move by up to 0.77, which moves the vase score by 1.5e-3
-/// ([`crate::partial_props::PREDICTED_INVARIANCE_TOLERANCE`]).
+/// of the scaled cabinet saw a third one at the very start of their column-12 ray, so their
+/// ray distance dropped from "no hit" (1) to 0.008; the vase model's predictor turned that
+/// into field weights that moved by up to 0.77, which moved the vase score by 1.5e-3. The
+/// ray's start is now soft, and the case holds within
+/// [`crate::partial_props::INVARIANCE_TOLERANCE`].
 #[test]
 fn recorded_predicted_invariance_cases_hold() {
     for (name, scale, t) in [
