@@ -381,26 +381,15 @@ fn inside_and_total(
         }
         // Span flood: a popped open pixel floods its whole run of open pixels in its row,
         // then queues the first pixel of every open run in the rows above and below. The
-        // boundary ring is marked, so no run leaves the window.
+        // boundary ring is marked, so no run leaves the window. Runs are found eight mask
+        // bytes at a time: a mask byte is 0 (open), OUT or 255 (the contour), so a byte is
+        // open exactly when its high bit is clear.
         while let Some(idx) = queue.pop() {
             let idx = idx as usize;
-            let (mut lo, mut hi) = (idx, idx);
-            while mask[lo - 1] == 0 {
-                lo -= 1;
-            }
-            while mask[hi + 1] == 0 {
-                hi += 1;
-            }
+            let (lo, hi) = (open_run_start(mask, idx), open_run_end(mask, idx));
             mask[lo..=hi].fill(OUT);
             for row in [lo - W, lo + W] {
-                let mut open = false;
-                for (n, &m) in (row..).zip(&mask[row..=row + (hi - lo)]) {
-                    let now = m == 0;
-                    if now && !open {
-                        queue.push(n as u32);
-                    }
-                    open = now;
-                }
+                push_run_starts(mask, row, hi - lo + 1, queue);
             }
         }
         for y in wy0..=wy1 {
@@ -415,6 +404,82 @@ fn inside_and_total(
         }
     }
     (inside, total)
+}
+
+/// The high bit of each byte of a word.
+const HIGH_BITS: u64 = 0x8080_8080_8080_8080;
+
+/// Mask bytes `at..at + 8` as a little-endian word.
+#[inline(always)]
+fn mask_word(mask: &[u8], at: usize) -> u64 {
+    let mut w = [0u8; 8];
+    w.copy_from_slice(&mask[at..at + 8]);
+    u64::from_le_bytes(w)
+}
+
+/// The first index of the run of open (0) mask bytes that ends at the open byte `idx`: the
+/// byte before it is not open (a closed byte lies before `idx` in its row).
+#[inline]
+fn open_run_start(mask: &[u8], idx: usize) -> usize {
+    let mut lo = idx;
+    while lo >= 8 {
+        // High bits of the bytes lo - 8..lo that are not open; the last of them ends the run.
+        let closed = mask_word(mask, lo - 8) & HIGH_BITS;
+        if closed != 0 {
+            return lo - (closed.leading_zeros() / 8) as usize;
+        }
+        lo -= 8;
+    }
+    while mask[lo - 1] == 0 {
+        lo -= 1;
+    }
+    lo
+}
+
+/// The last index of the run of open mask bytes that starts at the open byte `idx` (a
+/// closed byte lies after `idx` in its row).
+#[inline]
+fn open_run_end(mask: &[u8], idx: usize) -> usize {
+    let mut hi = idx;
+    while hi + 9 <= mask.len() {
+        let closed = mask_word(mask, hi + 1) & HIGH_BITS;
+        if closed != 0 {
+            return hi + (closed.trailing_zeros() / 8) as usize;
+        }
+        hi += 8;
+    }
+    while mask[hi + 1] == 0 {
+        hi += 1;
+    }
+    hi
+}
+
+/// Pushes the index of the first byte of every run of open mask bytes in `row..row + len`
+/// (a run open at `row` starts there), in increasing order.
+#[inline]
+fn push_run_starts(mask: &[u8], row: usize, len: usize, queue: &mut Vec<u32>) {
+    let mut before = 0u64;
+    let mut k = 0;
+    while k < len {
+        let word = if len - k >= 8 {
+            mask_word(mask, row + k)
+        } else {
+            // The bytes past the segment count as closed.
+            let mut w = [255u8; 8];
+            w[..len - k].copy_from_slice(&mask[row + k..row + len]);
+            u64::from_le_bytes(w)
+        };
+        let open = !word & HIGH_BITS;
+        // An open byte whose predecessor (in this word, or the last byte of the previous
+        // one) is not open starts a run.
+        let mut starts = open & !(open << 8 | before);
+        while starts != 0 {
+            queue.push((row + k + (starts.trailing_zeros() / 8) as usize) as u32);
+            starts &= starts - 1;
+        }
+        before = (open >> 63) << 7;
+        k += 8;
+    }
 }
 
 /// Columns and rows holding foreground, as a half-open box `(x0, x1, y0, y1)`, or `None`.

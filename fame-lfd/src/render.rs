@@ -11,6 +11,10 @@
 //! work is kept per triangle small: vertices are snapped once per view into `i32`, boxes
 //! without a pixel centre and triangles over already covered pixels are dropped early, and
 //! narrow triangles test a few pixel centres per row in `i32` lanes (see [`fill_fast`]).
+//!
+//! Of a closed surface only the triangles facing one way are drawn (see
+//! [`NormalisedMesh::closed`]): every pixel that a closed surface covers is covered by one of
+//! its triangles of each orientation, so the other half changes no pixel.
 
 use crate::error::LfdError;
 use crate::features::Extents;
@@ -34,7 +38,79 @@ pub(crate) struct NormalisedMesh {
     pub(crate) xs: Vec<f32>,
     pub(crate) ys: Vec<f32>,
     pub(crate) zs: Vec<f32>,
+    /// The triangles, those of closed components first (the order of triangles changes no
+    /// pixel: a silhouette is their union).
     pub(crate) triangles: Vec<[u32; 3]>,
+    /// How many of the first `triangles` form closed components.
+    ///
+    /// A component (triangles connected through shared vertex indices) is closed when each
+    /// of its edges is walked as often from `a` to `b` as from `b` to `a`: its triangles are
+    /// then a 2-cycle, and so are their images in the plane, whatever the projection and the
+    /// snapping (a vertex snaps to one point for all its triangles). The signed number of
+    /// times a 2-cycle's triangles cover a point of the plane off their edges is 0, so a
+    /// point covered by one of them is covered by one of each orientation. The fill rule
+    /// decides pixel centres on an edge as if the centre were moved by a fixed infinitesimal
+    /// offset (to the right, then up in memory: a left edge holds it, and a bottom edge), the
+    /// same for every triangle, so it holds at pixel centres too: drawing only the
+    /// triangles of positive area of a closed component gives the same pixels as drawing
+    /// them all. A component with one unmatched edge is drawn whole.
+    pub(crate) closed: usize,
+}
+
+/// `triangles` reordered with those of closed components (see [`NormalisedMesh::closed`])
+/// first, each part in its given order, and how many those are. `vertices` is the number of
+/// vertices (every index is below it).
+fn closed_first(vertices: usize, triangles: Vec<[u32; 3]>) -> (Vec<[u32; 3]>, usize) {
+    fn root(parent: &mut [u32], mut v: u32) -> u32 {
+        while parent[v as usize] != v {
+            let up = parent[parent[v as usize] as usize];
+            parent[v as usize] = up;
+            v = up;
+        }
+        v
+    }
+    let mut parent: Vec<u32> = (0..vertices as u32).collect();
+    for t in &triangles {
+        for k in 1..3 {
+            let (a, b) = (root(&mut parent, t[0]), root(&mut parent, t[k]));
+            if a != b {
+                parent[a.max(b) as usize] = a.min(b);
+            }
+        }
+    }
+    // Each directed edge as its undirected key and direction, sorted: a key's run sums to 0
+    // exactly when the edge is walked as often each way.
+    let mut edges: Vec<u64> = Vec::with_capacity(3 * triangles.len());
+    for t in &triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if a != b {
+                let key = u64::from(a.min(b)) << 32 | u64::from(a.max(b));
+                edges.push(key << 1 | u64::from(a > b));
+            }
+        }
+    }
+    edges.sort_unstable();
+    let mut open = vec![false; vertices];
+    for run in edges.chunk_by(|x, y| x >> 1 == y >> 1) {
+        let back = run.iter().filter(|&&e| e & 1 == 1).count();
+        if 2 * back != run.len() {
+            let v = (run[0] >> 33) as u32;
+            let r = root(&mut parent, v);
+            open[r as usize] = true;
+        }
+    }
+    let (mut closed, mut rest): (Vec<[u32; 3]>, Vec<[u32; 3]>) = (Vec::new(), Vec::new());
+    for t in triangles {
+        if open[root(&mut parent, t[0]) as usize] {
+            rest.push(t);
+        } else {
+            closed.push(t);
+        }
+    }
+    let n = closed.len();
+    closed.extend(rest);
+    (closed, n)
 }
 
 impl NormalisedMesh {
@@ -66,11 +142,13 @@ impl NormalisedMesh {
                 .map(|v| ((v[k] + translate[k]) * scale) as f32)
                 .collect()
         };
+        let (triangles, closed) = closed_first(vertices.len(), triangles);
         Ok(NormalisedMesh {
             xs: coord(0),
             ys: coord(1),
             zs: coord(2),
             triangles,
+            closed,
         })
     }
 
@@ -154,6 +232,8 @@ pub(crate) struct Rasterizer {
     xy: Vec<[i32; 2]>,
     /// The snapped vertices when a view has coordinates beyond [`SNAP_LIMIT`].
     far: Vec<[i64; 2]>,
+    /// Draw both orientations of closed components too (the tests compare the two).
+    all_faces: bool,
 }
 
 /// Snapped coordinates below this magnitude (1/256 pixel, 2^14 pixels) are rasterised in
@@ -176,8 +256,18 @@ impl Rasterizer {
         ext.fill((0, 0));
         let rows = look_at_rows(eye);
         if self.snap(mesh, &rows) {
-            for t in &mesh.triangles {
-                fill_fast(t.map(|i| self.xy[i as usize]), image, ext);
+            let (closed, open) = mesh.triangles.split_at(mesh.closed);
+            if self.all_faces {
+                for t in closed {
+                    fill_fast::<false>(t.map(|i| self.xy[i as usize]), image, ext);
+                }
+            } else {
+                for t in closed {
+                    fill_fast::<true>(t.map(|i| self.xy[i as usize]), image, ext);
+                }
+            }
+            for t in open {
+                fill_fast::<false>(t.map(|i| self.xy[i as usize]), image, ext);
             }
         } else {
             self.far.clear();
@@ -346,9 +436,10 @@ fn fill_triangle_with(mut p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents,
 /// centre is dropped before anything else is computed, and so is one whose candidate
 /// pixels are all covered already (drawing it again changes neither pixels nor extents);
 /// a box at most eight columns wide tests its pixel centres row by row in `i32`; wider ones
-/// fill spans whose bounds step from row to row exactly.
+/// fill spans whose bounds step from row to row exactly. With `POSITIVE`, a triangle of
+/// negative area (one of the other orientation of a closed component) is dropped too.
 #[inline(always)]
-fn fill_fast(p: [[i32; 2]; 3], image: &mut [u8], ext: &mut Extents) {
+fn fill_fast<const POSITIVE: bool>(p: [[i32; 2]; 3], image: &mut [u8], ext: &mut Extents) {
     const LAST: i32 = IMAGE_SIZE as i32 - 1;
     let (xa, xb, xc) = (p[0][0], p[1][0], p[2][0]);
     let (min_x, max_x) = (xa.min(xb).min(xc), xa.max(xb).max(xc));
@@ -362,6 +453,14 @@ fn fill_fast(p: [[i32; 2]; 3], image: &mut [u8], ext: &mut Extents) {
     let (r0, r1) = ((min_y + 255) >> 8, max_y >> 8);
     if r0 > r1 || c1 < 0 || c0 > LAST || r1 < 0 || r0 > LAST {
         return;
+    }
+    if POSITIVE {
+        let d = p.map(|q| q.map(i64::from));
+        let area =
+            (d[1][0] - d[0][0]) * (d[2][1] - d[0][1]) - (d[1][1] - d[0][1]) * (d[2][0] - d[0][0]);
+        if area <= 0 {
+            return;
+        }
     }
     let (col0, col1, row0, row1) = (c0.max(0), c1.min(LAST), r0.max(0), r1.min(LAST));
     let (w, h) = (max_x - min_x, max_y - min_y);
@@ -625,6 +724,105 @@ fn fill_span(image: &mut [u8], ext: &mut Extents, mem_row: usize, lo: i64, hi: i
 mod tests {
     use super::*;
 
+    /// Renders the 100 views of `mesh` with one orientation of its closed components and
+    /// with both, and checks that every pixel and extent agrees.
+    fn one_orientation_draws_what_both_draw(mesh: &NormalisedMesh) {
+        let mut one = Rasterizer::default();
+        let mut both = Rasterizer {
+            all_faces: true,
+            ..Rasterizer::default()
+        };
+        let (mut a, mut b) = (vec![0u8; PIXELS], vec![0u8; PIXELS]);
+        let mut ext_a = [(0u16, 0u16); IMAGE_SIZE];
+        let mut ext_b = [(0u16, 0u16); IMAGE_SIZE];
+        for set in crate::camera::camera_sets() {
+            for eye in &set[..10] {
+                one.render(mesh, *eye, &mut a, &mut ext_a);
+                both.render(mesh, *eye, &mut b, &mut ext_b);
+                assert!(a == b, "{eye:?}");
+                assert_eq!(ext_a, ext_b);
+            }
+        }
+    }
+
+    /// A unit cube's twelve triangles, outward facing, vertex indices from `base`.
+    fn cube(base: u32) -> Vec<[u32; 3]> {
+        [
+            [0, 2, 1],
+            [0, 3, 2],
+            [4, 5, 6],
+            [4, 6, 7],
+            [0, 1, 5],
+            [0, 5, 4],
+            [2, 3, 7],
+            [2, 7, 6],
+            [1, 2, 6],
+            [1, 6, 5],
+            [0, 4, 7],
+            [0, 7, 3],
+        ]
+        .iter()
+        .map(|t: &[u32; 3]| t.map(|i| i + base))
+        .collect()
+    }
+
+    #[test]
+    fn closed_components_are_found() {
+        // Two cubes and a lone triangle; then the first cube loses a face's triangle.
+        let mut t = cube(0);
+        t.extend(cube(8));
+        t.push([16, 17, 18]);
+        let (order, closed) = closed_first(19, t.clone());
+        assert_eq!(closed, 24);
+        assert_eq!(order[24], [16, 17, 18]);
+        let mut holed = t.clone();
+        holed.remove(3);
+        let (order, closed) = closed_first(19, holed);
+        assert_eq!(closed, 12);
+        assert!(
+            order[..12]
+                .iter()
+                .all(|t| t.iter().all(|&i| (8..16).contains(&i)))
+        );
+        // A face walked twice the same way is not closed; one walked both ways is (a
+        // two-sided sheet covers its pixels from either side).
+        let mut twice = cube(0);
+        twice.push([0, 2, 1]);
+        assert_eq!(closed_first(8, twice).1, 0);
+        let sheet = vec![[0, 1, 2], [0, 2, 1]];
+        assert_eq!(closed_first(3, sheet).1, 2);
+        // A triangle with a repeated index has no edge of its own to match.
+        let mut degenerate = cube(0);
+        degenerate.push([3, 3, 5]);
+        assert_eq!(closed_first(8, degenerate).1, 13);
+    }
+
+    #[test]
+    fn one_orientation_of_closed_components_draws_every_pixel() {
+        // Box chair (closed boxes), then shapes of the library with open and closed parts.
+        let chair = fame_geom::testutil::box_chair();
+        let mesh = NormalisedMesh::from_shape(&chair).expect("mesh");
+        assert_eq!(mesh.closed, mesh.triangles.len());
+        one_orientation_draws_what_both_draw(&mesh);
+        let library = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
+        let (mut closed, mut all) = (0, 0);
+        for name in [
+            "stool/stool_agne_0007.glb",
+            "chair/chair_balser_0115.glb",
+            "shelf/shelf_shelves.glb",
+            "handcart/handcart_wheelbarrow.glb",
+            "table/table_benno_0141.glb",
+            "sofa/sofa_beige_sofa_2seats.glb",
+        ] {
+            let shape = fame_geom::io::read_glb(&library.join(name)).expect(name);
+            let mesh = NormalisedMesh::from_shape(&shape).expect(name);
+            closed += mesh.closed;
+            all += mesh.triangles.len();
+            one_orientation_draws_what_both_draw(&mesh);
+        }
+        assert!(closed > 0 && closed < all, "{closed} of {all}");
+    }
+
     #[test]
     fn tracked_extents_equal_scanned_extents() {
         let chair = fame_geom::testutil::box_chair();
@@ -849,7 +1047,7 @@ mod tests {
             for t in 0..300 {
                 let p = random_triangle(&mut next, t);
                 let q = p.map(|v| v.map(|c| i32::try_from(c).expect("small")));
-                fill_fast(q, &mut fast, &mut ext_fast);
+                fill_fast::<false>(q, &mut fast, &mut ext_fast);
                 fill_triangle(p, &mut span, &mut ext_span);
                 assert!(fast == span, "{p:?}");
                 assert_eq!(ext_fast, ext_span, "{p:?}");
@@ -868,7 +1066,7 @@ mod tests {
             let q = p.map(|v| v.map(|c| i32::try_from(c).expect("small")));
             let mut img = vec![BG; PIXELS];
             let mut ext = [(0u16, 0u16); IMAGE_SIZE];
-            fill_fast(q, &mut img, &mut ext);
+            fill_fast::<false>(q, &mut img, &mut ext);
             for row in 0..IMAGE_SIZE as i64 {
                 for col in 0..IMAGE_SIZE as i64 {
                     let mem = (IMAGE_SIZE - 1 - row as usize) * IMAGE_SIZE + col as usize;
