@@ -256,17 +256,13 @@ impl Rasterizer {
         ext.fill((0, 0));
         let rows = look_at_rows(eye);
         if self.snap(mesh, &rows) {
-            let (closed, open) = mesh.triangles.split_at(mesh.closed);
-            if self.all_faces {
-                for t in closed {
-                    fill_fast::<false>(t.map(|i| self.xy[i as usize]), image, ext);
-                }
-            } else {
-                for t in closed {
-                    fill_fast::<true>(t.map(|i| self.xy[i as usize]), image, ext);
-                }
+            // Closed components drawn one way, and everything else.
+            let split = if self.all_faces { 0 } else { mesh.closed };
+            let (one_way, both_ways) = mesh.triangles.split_at(split);
+            for t in one_way {
+                fill_fast::<true>(t.map(|i| self.xy[i as usize]), image, ext);
             }
-            for t in open {
+            for t in both_ways {
                 fill_fast::<false>(t.map(|i| self.xy[i as usize]), image, ext);
             }
         } else {
