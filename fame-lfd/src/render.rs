@@ -7,14 +7,13 @@
 //! memory, bottom-left rule there: left edges and the edges at the bottom of memory are
 //! inside). The image is returned in `glReadPixels` order, row 0 at the bottom.
 //!
-//! High-poly meshes are mostly triangles of a pixel or less at 256 pixels, so the per-view
-//! work is kept per triangle small: vertices are snapped once per view into `i32`, boxes
-//! without a pixel centre and triangles over already covered pixels are dropped early, and
-//! narrow triangles test a few pixel centres per row in `i32` lanes (see [`fill_fast`]).
-//!
-//! Of a closed surface only the triangles facing one way are drawn (see
-//! [`NormalisedMesh::closed`]): every pixel that a closed surface covers is covered by one of
-//! its triangles of each orientation, so the other half changes no pixel.
+//! A silhouette is the set of pixels covered by at least one triangle, so it is drawn from
+//! how many triangles cover each pixel centre, counted exactly from the triangles' boundary
+//! (see [`Rasterizer::cover`]): each triangle is taken with the orientation that makes its
+//! area positive, the edges shared by two triangles of that chain cancel, and the edges
+//! that remain (a closed surface's outline in the view, an open sheet's border) are walked
+//! column by column. The work per view is then one sign per triangle and one sum per edge,
+//! plus a pass over the silhouette's box, instead of a fill per triangle.
 
 use crate::error::LfdError;
 use crate::features::Extents;
@@ -38,79 +37,118 @@ pub(crate) struct NormalisedMesh {
     pub(crate) xs: Vec<f32>,
     pub(crate) ys: Vec<f32>,
     pub(crate) zs: Vec<f32>,
-    /// The triangles, those of closed components first (the order of triangles changes no
-    /// pixel: a silhouette is their union).
     pub(crate) triangles: Vec<[u32; 3]>,
-    /// How many of the first `triangles` form closed components.
-    ///
-    /// A component (triangles connected through shared vertex indices) is closed when each
-    /// of its edges is walked as often from `a` to `b` as from `b` to `a`: its triangles are
-    /// then a 2-cycle, and so are their images in the plane, whatever the projection and the
-    /// snapping (a vertex snaps to one point for all its triangles). The signed number of
-    /// times a 2-cycle's triangles cover a point of the plane off their edges is 0, so a
-    /// point covered by one of them is covered by one of each orientation. The fill rule
-    /// decides pixel centres on an edge as if the centre were moved by a fixed infinitesimal
-    /// offset (to the right, then up in memory: a left edge holds it, and a bottom edge), the
-    /// same for every triangle, so it holds at pixel centres too: drawing only the
-    /// triangles of positive area of a closed component gives the same pixels as drawing
-    /// them all. A component with one unmatched edge is drawn whole.
-    pub(crate) closed: usize,
+    /// The edges of `triangles` with the triangles that walk them (see [`Edge`]).
+    pub(crate) edges: Vec<Edge>,
+    /// Each triangle's normal `(v1 - v0) × (v2 - v0)` per coordinate, and how far from 0
+    /// its projection on a view direction can be while the snapped area's sign is not yet
+    /// known from it (see [`Rasterizer::signs`]).
+    facing: [Vec<f32>; 4],
 }
 
-/// `triangles` reordered with those of closed components (see [`NormalisedMesh::closed`])
-/// first, each part in its given order, and how many those are. `vertices` is the number of
-/// vertices (every index is below it).
-fn closed_first(vertices: usize, triangles: Vec<[u32; 3]>) -> (Vec<[u32; 3]>, usize) {
-    fn root(parent: &mut [u32], mut v: u32) -> u32 {
-        while parent[v as usize] != v {
-            let up = parent[parent[v as usize] as usize];
-            parent[v as usize] = up;
-            v = up;
-        }
-        v
-    }
-    let mut parent: Vec<u32> = (0..vertices as u32).collect();
-    for t in &triangles {
-        for k in 1..3 {
-            let (a, b) = (root(&mut parent, t[0]), root(&mut parent, t[k]));
-            if a != b {
-                parent[a.max(b) as usize] = a.min(b);
-            }
-        }
-    }
-    // Each directed edge as its undirected key and direction, sorted: a key's run sums to 0
-    // exactly when the edge is walked as often each way.
-    let mut edges: Vec<u64> = Vec::with_capacity(3 * triangles.len());
-    for t in &triangles {
+/// How much a snapped area (in 1/256 pixel units squared) can differ from the area of the
+/// same triangle projected without rounding, per unit of edge length (the mesh is
+/// normalised to extent 1) and in all. A snapped coordinate is within 0.55 of the exact
+/// projection (0.5 from rounding, the rest a bound on the `f32` transform's rounding), so
+/// an edge vector is within 1.1 per coordinate; with edges `e1`, `e2` from the first
+/// vertex, the area moves by at most 1.1 (|e1|₁ + |e2|₁) + 2 × 1.1², and a projected
+/// edge's 1-norm is at most √2 × 32768 × 1.000001 times its length (32768 units per
+/// normalised unit, rows of norm 1 to `f32` precision).
+const SLACK_PER_LENGTH: f64 = 52_000.0;
+const SLACK_AREA: f64 = 3.0;
+/// The relative error of a normal's projection computed in `f32` (five roundings of
+/// 2^-24, with margin).
+const SLACK_DOT: f64 = 1.0e-6;
+
+/// An undirected edge between vertices `a < b` of the welded mesh (vertices at the same
+/// normalised position are one vertex, since they snap to one point in every view) and up
+/// to two of the triangles that walk it: `dir` is +1 for a walk from `a` to `b`, -1 for one
+/// from `b` to `a`, and 0 for a missing second walk, whose `tri` is one past the last
+/// triangle. An edge walked more than twice is stored as several of these.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Edge {
+    a: u32,
+    b: u32,
+    tri: [u32; 2],
+    dir: [i8; 2],
+}
+
+/// The edges of `triangles` (see [`Edge`]), whose vertex `i` is welded to `weld[i]`;
+/// triangle `triangles.len()` stands for a missing walk.
+fn edges(triangles: &[[u32; 3]], weld: &[u32]) -> Vec<Edge> {
+    // Each walk as (undirected key, triangle << 1 | backwards), sorted by key.
+    let mut walks: Vec<(u64, u32)> = Vec::with_capacity(3 * triangles.len());
+    for (i, t) in (0u32..).zip(triangles) {
+        let w = t.map(|v| weld[v as usize]);
         for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let (a, b) = (w[k], w[(k + 1) % 3]);
             if a != b {
                 let key = u64::from(a.min(b)) << 32 | u64::from(a.max(b));
-                edges.push(key << 1 | u64::from(a > b));
+                walks.push((key, i << 1 | u32::from(a > b)));
             }
         }
     }
-    edges.sort_unstable();
-    let mut open = vec![false; vertices];
-    for run in edges.chunk_by(|x, y| x >> 1 == y >> 1) {
-        let back = run.iter().filter(|&&e| e & 1 == 1).count();
-        if 2 * back != run.len() {
-            let v = (run[0] >> 33) as u32;
-            let r = root(&mut parent, v);
-            open[r as usize] = true;
+    walks.sort_unstable();
+    let none = triangles.len() as u32;
+    let dir = |w: u32| if w & 1 == 0 { 1 } else { -1 };
+    let mut out = Vec::with_capacity(walks.len() / 2 + 1);
+    for run in walks.chunk_by(|x, y| x.0 == y.0) {
+        let (a, b) = ((run[0].0 >> 32) as u32, run[0].0 as u32);
+        for pair in run.chunks(2) {
+            let (first, second) = (pair[0].1, pair.get(1).map(|w| w.1));
+            out.push(Edge {
+                a,
+                b,
+                tri: [first >> 1, second.map_or(none, |w| w >> 1)],
+                dir: [dir(first), second.map_or(0, dir)],
+            });
         }
     }
-    let (mut closed, mut rest): (Vec<[u32; 3]>, Vec<[u32; 3]>) = (Vec::new(), Vec::new());
+    out
+}
+
+/// The normal and slack of each triangle (see [`NormalisedMesh::facing`]).
+fn facing(xs: &[f32], ys: &[f32], zs: &[f32], triangles: &[[u32; 3]]) -> [Vec<f32>; 4] {
+    let mut out: [Vec<f32>; 4] = std::array::from_fn(|_| Vec::with_capacity(triangles.len()));
     for t in triangles {
-        if open[root(&mut parent, t[0]) as usize] {
-            rest.push(t);
-        } else {
-            closed.push(t);
+        let v = t.map(|i| {
+            let i = i as usize;
+            [xs[i], ys[i], zs[i]].map(f64::from)
+        });
+        let e1 = [0, 1, 2].map(|k| v[1][k] - v[0][k]);
+        let e2 = [0, 1, 2].map(|k| v[2][k] - v[0][k]);
+        let n = [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ];
+        let norm = |e: [f64; 3]| (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+        // Areas are in units of 2^30 (32768^2) here; the rounding of the normal to f32
+        // is within the dot product's relative slack.
+        let slack = (SLACK_PER_LENGTH * (norm(e1) + norm(e2)) + SLACK_AREA) / f64::from(1u32 << 30)
+            + SLACK_DOT * norm(n);
+        for (o, x) in out.iter_mut().zip([n[0], n[1], n[2], slack]) {
+            o.push(x as f32);
         }
     }
-    let n = closed.len();
-    closed.extend(rest);
-    (closed, n)
+    out
+}
+
+/// For each vertex, the first vertex at the same position (`-0.0` and `0.0` are one).
+fn weld(xs: &[f32], ys: &[f32], zs: &[f32]) -> Vec<u32> {
+    let key = |i: u32| {
+        let i = i as usize;
+        [xs[i], ys[i], zs[i]].map(|c| (c + 0.0).to_bits())
+    };
+    let mut order: Vec<u32> = (0..xs.len() as u32).collect();
+    order.sort_unstable_by_key(|&i| (key(i), i));
+    let mut weld = vec![0; xs.len()];
+    for run in order.chunk_by(|&a, &b| key(a) == key(b)) {
+        for &i in run {
+            weld[i as usize] = run[0];
+        }
+    }
+    weld
 }
 
 impl NormalisedMesh {
@@ -118,6 +156,9 @@ impl NormalisedMesh {
     fn new(vertices: &[[f64; 3]], triangles: Vec<[u32; 3]>) -> Result<Self, LfdError> {
         if triangles.is_empty() {
             return Err(LfdError::EmptyGeometry);
+        }
+        if triangles.len() >= u32::MAX as usize || vertices.len() > u32::MAX as usize {
+            return Err(LfdError::TooLarge);
         }
         let mut min = [f64::MAX; 3];
         let mut max = [-f64::MAX; 3];
@@ -142,13 +183,16 @@ impl NormalisedMesh {
                 .map(|v| ((v[k] + translate[k]) * scale) as f32)
                 .collect()
         };
-        let (triangles, closed) = closed_first(vertices.len(), triangles);
+        let (xs, ys, zs) = (coord(0), coord(1), coord(2));
+        let edges = edges(&triangles, &weld(&xs, &ys, &zs));
+        let facing = facing(&xs, &ys, &zs, &triangles);
         Ok(NormalisedMesh {
-            xs: coord(0),
-            ys: coord(1),
-            zs: coord(2),
+            xs,
+            ys,
+            zs,
             triangles,
-            closed,
+            edges,
+            facing,
         })
     }
 
@@ -226,21 +270,60 @@ fn look_at_rows(eye: [f64; 3]) -> [[f32; 4]; 2] {
     [[side[0], side[1], side[2], tx], [up[0], up[1], up[2], ty]]
 }
 
-/// Reusable buffers for rendering: the snapped vertices of the current view.
+/// Reusable buffers for rendering one view.
 #[derive(Default)]
 pub(crate) struct Rasterizer {
+    /// The snapped vertices of the current view.
     xy: Vec<[i32; 2]>,
+    /// The sign of each triangle's snapped area, then a 0 for a missing walk.
+    sign: Vec<i8>,
+    /// The edges that remain of the positively oriented triangles' boundary, with their
+    /// multiplicity (see [`Rasterizer::cover`]).
+    boundary: Vec<(u32, u32, i8)>,
+    /// Per-pixel changes of the cover count down each column, `i16` while the boundary is
+    /// short enough for every count to fit, kept zero between views.
+    steps16: Vec<i16>,
+    /// The same in `i32`, for longer boundaries.
+    steps32: Vec<i32>,
     /// The snapped vertices when a view has coordinates beyond [`SNAP_LIMIT`].
     far: Vec<[i64; 2]>,
-    /// Draw both orientations of closed components too (the tests compare the two).
-    all_faces: bool,
+    /// Draw every triangle with [`fill_triangle`] (the tests compare the two paths).
+    reference: bool,
 }
 
-/// Snapped coordinates below this magnitude (1/256 pixel, 2^14 pixels) are rasterised in
-/// the fast paths of [`fill_fast`]; a view with any vertex beyond it takes [`fill_triangle`]
-/// for all its triangles. (A normalised mesh stays within 0.87 of the origin, about 5 % of
-/// the image from its border, so this never happens for finite input.)
+/// Snapped coordinates below this magnitude (1/256 pixel, 2^14 pixels) are counted by
+/// [`Rasterizer::cover`]; a view with any vertex beyond it draws every triangle with
+/// [`fill_triangle`]. (A normalised mesh stays within 0.87 of the origin, about 5 % of the
+/// image from its border, so this never happens for finite input.)
 const SNAP_LIMIT: f32 = 4_194_304.0;
+
+/// The pixel centres a view can cover: columns `col0..=col1` and rows `row0..=row1`
+/// (memory coordinates, y down), inside the image.
+#[derive(Clone, Copy, Debug)]
+struct PixelBox {
+    col0: i32,
+    col1: i32,
+    row0: i32,
+    row1: i32,
+}
+
+impl PixelBox {
+    /// The pixel centres `k * 256` within the snapped bounds `lo..=hi`, inside the image.
+    fn new(lo: [i32; 2], hi: [i32; 2]) -> Self {
+        const LAST: i32 = IMAGE_SIZE as i32 - 1;
+        PixelBox {
+            col0: ((lo[0] + 255) >> 8).max(0),
+            col1: (hi[0] >> 8).min(LAST),
+            row0: ((lo[1] + 255) >> 8).max(0),
+            row1: (hi[1] >> 8).min(LAST),
+        }
+    }
+}
+
+/// A cover count: `i16` or `i32`.
+trait Count: Copy + Default + PartialEq + std::ops::AddAssign + From<i8> {}
+impl Count for i16 {}
+impl Count for i32 {}
 
 impl Rasterizer {
     /// Renders the silhouette seen from `eye` into `image` (row 0 at the bottom; [`FG`] for
@@ -252,47 +335,239 @@ impl Rasterizer {
         image: &mut [u8],
         ext: &mut Extents,
     ) {
+        let rows = look_at_rows(eye);
+        if !self.reference
+            && let Some(bx) = self.snap(mesh, &rows)
+        {
+            self.signs(mesh, &rows);
+            self.cover(&mesh.edges, bx, image, ext);
+            return;
+        }
         image.fill(BG);
         ext.fill((0, 0));
-        let rows = look_at_rows(eye);
-        if self.snap(mesh, &rows) {
-            // Closed components drawn one way, and everything else.
-            let split = if self.all_faces { 0 } else { mesh.closed };
-            let (one_way, both_ways) = mesh.triangles.split_at(split);
-            for t in one_way {
-                fill_fast::<true>(t.map(|i| self.xy[i as usize]), image, ext);
-            }
-            for t in both_ways {
-                fill_fast::<false>(t.map(|i| self.xy[i as usize]), image, ext);
-            }
-        } else {
-            self.far.clear();
-            self.far.extend(
-                (0..mesh.xs.len())
-                    .map(|i| snap_vertex(&rows, [mesh.xs[i], mesh.ys[i], mesh.zs[i]]))
-                    .map(|[x, y]| [rint(x), rint(y)]),
-            );
-            for t in &mesh.triangles {
-                let p = t.map(|i| self.far[i as usize]);
-                fill_triangle(p, image, ext);
-            }
+        self.far.clear();
+        self.far.extend(
+            (0..mesh.xs.len())
+                .map(|i| snap_vertex(&rows, [mesh.xs[i], mesh.ys[i], mesh.zs[i]]))
+                .map(|[x, y]| [rint(x), rint(y)]),
+        );
+        for t in &mesh.triangles {
+            let p = t.map(|i| self.far[i as usize]);
+            fill_triangle(p, image, ext);
         }
     }
 
-    /// Snaps every vertex into `xy`; false when some coordinate is not below
-    /// [`SNAP_LIMIT`] (or is NaN), in which case `xy` is not to be used.
-    fn snap(&mut self, mesh: &NormalisedMesh, rows: &[[f32; 4]; 2]) -> bool {
+    /// Snaps every vertex into `xy` and returns the box of pixel centres their hull can
+    /// cover; `None` when some coordinate is not below [`SNAP_LIMIT`] (or is NaN), in
+    /// which case `xy` is not to be used, or when the box misses the image.
+    fn snap(&mut self, mesh: &NormalisedMesh, rows: &[[f32; 4]; 2]) -> Option<PixelBox> {
         let n = mesh.xs.len();
         self.xy.resize(n, [0; 2]);
         let mut ok = true;
+        let (mut lo, mut hi) = ([f32::MAX; 2], [f32::MIN; 2]);
         let input = mesh.xs.iter().zip(&mesh.ys).zip(&mesh.zs);
         for (((&x, &y), &z), out) in input.zip(self.xy.iter_mut()) {
-            let [sx, sy] = snap_vertex(rows, [x, y, z]);
-            ok &= (sx.abs() < SNAP_LIMIT) & (sy.abs() < SNAP_LIMIT);
-            *out = [rint_small(sx), rint_small(sy)];
+            let v = snap_vertex(rows, [x, y, z]);
+            ok &= (v[0].abs() < SNAP_LIMIT) & (v[1].abs() < SNAP_LIMIT);
+            for k in 0..2 {
+                lo[k] = if v[k] < lo[k] { v[k] } else { lo[k] };
+                hi[k] = if v[k] > hi[k] { v[k] } else { hi[k] };
+            }
+            *out = v.map(rint_small);
         }
-        ok
+        if !ok {
+            return None;
+        }
+        // Rounding is monotonic, so these are the bounds of the snapped coordinates.
+        Some(PixelBox::new(lo.map(rint_small), hi.map(rint_small)))
     }
+
+    /// The sign of each triangle's snapped area into `sign`, then a 0 for a missing walk
+    /// (see [`Edge`]), from the snapped vertices in `xy`.
+    ///
+    /// A triangle's area in the view is, before snapping, -2^30 (R0 × R1) · n for its normal
+    /// `n` and the first two rows `R0`, `R1` of the view matrix (y flips, and a normalised
+    /// unit is 32768 units of 1/256 pixel), and snapping moves it by less than the
+    /// triangle's slack (see [`SLACK_PER_LENGTH`]). So the sign is read from that product
+    /// where it is beyond the slack, over whole lanes of triangles, and computed exactly
+    /// from the snapped vertices for the few edge-on or tiny triangles left.
+    fn signs(&mut self, mesh: &NormalisedMesh, rows: &[[f32; 4]; 2]) {
+        let [r0, r1] = rows.map(|r| [r[0], r[1], r[2]].map(f64::from));
+        let c = [
+            r0[2] * r1[1] - r0[1] * r1[2],
+            r0[0] * r1[2] - r0[2] * r1[0],
+            r0[1] * r1[0] - r0[0] * r1[1],
+        ]
+        .map(|x| x as f32);
+        let [nx, ny, nz, slack] = &mesh.facing;
+        self.sign.clear();
+        let facing = nx.iter().zip(ny).zip(nz).zip(slack);
+        self.sign.extend(facing.map(|(((&x, &y), &z), &s)| {
+            let d = c[0] * x + c[1] * y + c[2] * z;
+            i8::from(d > s) - i8::from(d < -s)
+        }));
+        for (t, s) in mesh.triangles.iter().zip(self.sign.iter_mut()) {
+            if *s == 0 {
+                *s = exact_sign(&self.xy, t);
+            }
+        }
+        self.sign.push(0);
+    }
+
+    /// Draws the triangles from the snapped vertices `xy` by counting, at each pixel centre
+    /// of `bx`, how many of them cover it.
+    ///
+    /// Take each triangle with the orientation that makes its snapped area positive (one of
+    /// zero area covers nothing and is left out). The number of these triangles covering a
+    /// point off their edges is the winding number of their summed boundary around it, and
+    /// an edge shared by two of them with opposite walks cancels from that sum, exactly,
+    /// since both ends snap to the same points for both. What remains is short: a closed
+    /// surface's outline in this view (where a triangle facing the camera meets one facing
+    /// away, the two walks add), the border of an open sheet.
+    ///
+    /// The winding number is counted along a ray from the pixel centre towards row 0: an
+    /// edge crossing it from left to right adds its multiplicity, from right to left takes
+    /// it away. The fill rule decides a pixel centre on an edge as if the centre were moved
+    /// by a fixed infinitesimal offset (+ε, -ε²), the same for every triangle; with the
+    /// centre so moved it lies on no edge and no vertical line through a vertex, so the
+    /// count is exact for ties too: an edge from `p` to `q` with `p.x < q.x` crosses the ray
+    /// of column `X` when `p.x <= X < q.x`, and lies above the centre `(X, Y)` when its
+    /// edge function is positive there with the fill rule's bias, `dx (Y - p.y) - dy (X -
+    /// p.x) + [dy < 0] > 0`. For each column an edge spans, that is every row from the
+    /// first such `Y` down, one step added at that row; the steps summed down each column
+    /// are the counts, and a pixel is covered when its count is not zero.
+    fn cover(&mut self, edges: &[Edge], bx: PixelBox, image: &mut [u8], ext: &mut Extents) {
+        ext.fill((0, 0));
+        if bx.col0 > bx.col1 || bx.row0 > bx.row1 {
+            image.fill(BG);
+            return;
+        }
+        // Every pixel outside the box is background; `count` writes those inside.
+        let (c0, c1) = (bx.col0 as usize, bx.col1 as usize);
+        let (top, bottom) = (
+            IMAGE_SIZE - 1 - bx.row1 as usize,
+            IMAGE_SIZE - 1 - bx.row0 as usize,
+        );
+        image[..top * IMAGE_SIZE].fill(BG);
+        image[(bottom + 1) * IMAGE_SIZE..].fill(BG);
+        for row in image[top * IMAGE_SIZE..(bottom + 1) * IMAGE_SIZE].chunks_exact_mut(IMAGE_SIZE) {
+            row[..c0].fill(BG);
+            row[c1 + 1..].fill(BG);
+        }
+        let (xy, sign) = (&self.xy, &self.sign);
+        self.boundary.clear();
+        let mut total = 0u64;
+        for e in edges {
+            let k = sign[e.tri[0] as usize] * e.dir[0] + sign[e.tri[1] as usize] * e.dir[1];
+            if k != 0 {
+                self.boundary.push((e.a, e.b, k));
+                total += u64::from(k.unsigned_abs());
+            }
+        }
+        // No count exceeds the boundary's total multiplicity.
+        if total <= i16::MAX as u64 {
+            self.steps16.resize(PIXELS, 0);
+            count(&self.boundary, xy, bx, &mut self.steps16, image, ext);
+        } else {
+            self.steps32.resize(PIXELS, 0);
+            count(&self.boundary, xy, bx, &mut self.steps32, image, ext);
+        }
+    }
+}
+
+/// The sign of the snapped area of triangle `t` of the vertices `xy` (coordinates below
+/// 2^22, so the differences fit in `i32` and their products in `i64`).
+#[inline]
+fn exact_sign(xy: &[[i32; 2]], t: &[u32; 3]) -> i8 {
+    let [a, b, c] = t.map(|i| xy[i as usize]);
+    let area = i64::from(b[0] - a[0]) * i64::from(c[1] - a[1])
+        - i64::from(b[1] - a[1]) * i64::from(c[0] - a[0]);
+    area.signum() as i8
+}
+
+/// Adds the boundary's steps into `steps` (zero outside what this adds), then sums them
+/// down the columns of `bx` into `image` and `ext`, leaving `steps` zero again (see
+/// [`Rasterizer::cover`]).
+fn count<T: Count>(
+    boundary: &[(u32, u32, i8)],
+    xy: &[[i32; 2]],
+    bx: PixelBox,
+    steps: &mut [T],
+    image: &mut [u8],
+    ext: &mut Extents,
+) {
+    for &(a, b, k) in boundary {
+        let (pa, pb) = (xy[a as usize], xy[b as usize]);
+        match pa[0].cmp(&pb[0]) {
+            std::cmp::Ordering::Less => add_edge(pa, pb, k, bx, steps),
+            std::cmp::Ordering::Greater => add_edge(pb, pa, -k, bx, steps),
+            std::cmp::Ordering::Equal => {}
+        }
+    }
+    let (c0, c1) = (bx.col0 as usize, bx.col1 as usize);
+    let mut sums = [T::default(); IMAGE_SIZE];
+    let sums = &mut sums[c0..=c1];
+    for row in bx.row0 as usize..=bx.row1 as usize {
+        let mem_row = IMAGE_SIZE - 1 - row;
+        let at = mem_row * IMAGE_SIZE;
+        let out = &mut image[at + c0..=at + c1];
+        let row_steps = &mut steps[row * IMAGE_SIZE + c0..=row * IMAGE_SIZE + c1];
+        for ((s, d), o) in sums
+            .iter_mut()
+            .zip(row_steps.iter_mut())
+            .zip(out.iter_mut())
+        {
+            *s += *d;
+            *d = T::default();
+            *o = if *s == T::default() { BG } else { FG };
+        }
+        ext[mem_row] = row_extent(&image[at..at + IMAGE_SIZE]);
+    }
+}
+
+/// The steps of the edge from `p` to `q` (`p.x < q.x`, walked `k` times) on the rays of
+/// the columns of `bx` it spans (see [`Rasterizer::cover`]): the first row whose centre
+/// lies below the edge, found for each column by exact integer stepping.
+#[inline(always)]
+fn add_edge<T: Count>(p: [i32; 2], q: [i32; 2], k: i8, bx: PixelBox, steps: &mut [T]) {
+    // Columns X = 256 c with p.x <= X < q.x.
+    let c_lo = ((p[0] + 255) >> 8).max(bx.col0);
+    let c_hi = (((q[0] + 255) >> 8) - 1).min(bx.col1);
+    if c_lo > c_hi {
+        return;
+    }
+    let (dx, dy) = (i64::from(q[0] - p[0]), i64::from(q[1] - p[1]));
+    // Row Y = 256 r lies below the edge when 256 dx r > dx p.y + dy (X - p.x) - [dy < 0],
+    // that is from r = floor(m / (256 dx)) + 1 on, where m grows by 256 dy per column.
+    let m =
+        dx * i64::from(p[1]) + dy * (256 * i64::from(c_lo) - i64::from(p[0])) - i64::from(dy < 0);
+    let mut s = Stepper::new(m, 256 * dx, 256 * dy);
+    let (row0, row1) = (i64::from(bx.row0), i64::from(bx.row1));
+    let k = T::from(k);
+    for c in c_lo as usize..=c_hi as usize {
+        let r = s.q + 1;
+        if r <= row1 {
+            steps[r.max(row0) as usize * IMAGE_SIZE + c] += k;
+        }
+        s.next();
+    }
+}
+
+/// The extent of one image row: the half-open range from its first to its last
+/// foreground pixel, `(0, 0)` for a row without one.
+#[inline]
+fn row_extent(row: &[u8]) -> (u16, u16) {
+    const _: () = assert!(FG == 0 && BG == 255 && IMAGE_SIZE.is_multiple_of(8));
+    // A word's foreground bytes as 0xff bytes.
+    let fg = |i: usize| !u64::from_le_bytes(std::array::from_fn(|j| row[8 * i + j]));
+    let words = IMAGE_SIZE / 8;
+    let Some(first) = (0..words).find(|&i| fg(i) != 0) else {
+        return (0, 0);
+    };
+    let last = (first..words).rev().find(|&i| fg(i) != 0).unwrap_or(first);
+    let lo = 8 * first + (fg(first).trailing_zeros() / 8) as usize;
+    let hi = 8 * last + ((63 - fg(last).leading_zeros()) / 8) as usize;
+    (lo as u16, hi as u16 + 1)
 }
 
 /// A vertex in memory coordinates before snapping, 1/256 pixel units (y down).
@@ -337,7 +612,7 @@ fn last_below(a: i64, d: i64) -> i64 {
 
 /// Fills one triangle given in snapped memory coordinates (1/256 pixel, y down), for any
 /// coordinates: the path of views with a vertex beyond [`SNAP_LIMIT`], and the reference
-/// the tests hold [`fill_fast`] to.
+/// the tests hold [`Rasterizer::cover`] to.
 fn fill_triangle(p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents) {
     fill_triangle_with(p, image, ext, SMALL);
 }
@@ -426,67 +701,6 @@ fn fill_triangle_with(mut p: [[i64; 2]; 3], image: &mut [u8], ext: &mut Extents,
     }
 }
 
-/// Fills one triangle given in snapped memory coordinates of magnitude below
-/// [`SNAP_LIMIT`]: the same pixels as [`fill_triangle`], with cheap paths for the small
-/// triangles that dominate high-poly meshes. A triangle whose bounding box holds no pixel
-/// centre is dropped before anything else is computed, and so is one whose candidate
-/// pixels are all covered already (drawing it again changes neither pixels nor extents);
-/// a box at most eight columns wide tests its pixel centres row by row in `i32`; wider ones
-/// fill spans whose bounds step from row to row exactly. With `POSITIVE`, a triangle of
-/// negative area (one of the other orientation of a closed component) is dropped too.
-#[inline(always)]
-fn fill_fast<const POSITIVE: bool>(p: [[i32; 2]; 3], image: &mut [u8], ext: &mut Extents) {
-    const LAST: i32 = IMAGE_SIZE as i32 - 1;
-    let (xa, xb, xc) = (p[0][0], p[1][0], p[2][0]);
-    let (min_x, max_x) = (xa.min(xb).min(xc), xa.max(xb).max(xc));
-    // Pixel-centre columns in [min_x, max_x]: ceil(min_x / 256) ..= floor(max_x / 256).
-    let (c0, c1) = ((min_x + 255) >> 8, max_x >> 8);
-    if c0 > c1 {
-        return;
-    }
-    let (ya, yb, yc) = (p[0][1], p[1][1], p[2][1]);
-    let (min_y, max_y) = (ya.min(yb).min(yc), ya.max(yb).max(yc));
-    let (r0, r1) = ((min_y + 255) >> 8, max_y >> 8);
-    if r0 > r1 || c1 < 0 || c0 > LAST || r1 < 0 || r0 > LAST {
-        return;
-    }
-    if POSITIVE {
-        let d = p.map(|q| q.map(i64::from));
-        let area =
-            (d[1][0] - d[0][0]) * (d[2][1] - d[0][1]) - (d[1][1] - d[0][1]) * (d[2][0] - d[0][0]);
-        if area <= 0 {
-            return;
-        }
-    }
-    let (col0, col1, row0, row1) = (c0.max(0), c1.min(LAST), r0.max(0), r1.min(LAST));
-    let (w, h) = (max_x - min_x, max_y - min_y);
-    if w < 4 * 256 && h < 65_536 {
-        fill_narrow::<4>(p, col0, col1, row0, row1, image, ext);
-    } else if w < 8 * 256 && h < 65_536 {
-        fill_narrow::<8>(p, col0, col1, row0, row1, image, ext);
-    } else {
-        let p = p.map(|q| q.map(i64::from));
-        let [col0, col1, row0, row1] = [col0, col1, row0, row1].map(i64::from);
-        fill_wide(p, col0, col1, row0, row1, image, ext);
-    }
-}
-
-/// The vertices in counter-clockwise order (positive area, y down), or `None` for a
-/// degenerate triangle; the products fit in `i32` for the triangles [`fill_fast`] passes
-/// here (width below 2^11 and height below 2^16).
-#[inline(always)]
-fn oriented(mut p: [[i32; 2]; 3]) -> Option<[[i32; 2]; 3]> {
-    let area =
-        (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
-    if area == 0 {
-        return None;
-    }
-    if area < 0 {
-        p.swap(1, 2);
-    }
-    Some(p)
-}
-
 /// Bytes `at..at + L` of `image` as the low bytes of a little-endian word whose other
 /// bytes are [`BG`].
 #[inline(always)]
@@ -496,82 +710,9 @@ fn load<const L: usize>(image: &[u8], at: usize) -> u64 {
     u64::from_le_bytes(w)
 }
 
-/// A triangle whose bounding box is narrower than `L` pixels (so it holds at most `L`
-/// pixel-centre columns; `L` is 4 or 8) and lower than 256 pixels, clipped to columns
-/// `col0..=col1` and rows `row0..=row1` of the image.
-///
-/// Each row is read as `L` bytes from column `s = min(col0, 256 - L)`; rows whose candidate
-/// pixels are all covered are skipped, and the whole triangle when every row is. The edge
-/// functions are then evaluated at the `L` pixel centres from `s` of each remaining row, in
-/// `i32` (every value stays below 2^30): a pixel centre outside the bounding box is outside
-/// the triangle, so the lanes beyond `col0..=col1` need no mask. With `f = E + bias - 1`
-/// per edge, a pixel is inside when all three `f` are non-negative, that is when the sign
-/// bit of `f0 | f1 | f2` is clear.
-#[inline(always)]
-fn fill_narrow<const L: usize>(
-    p: [[i32; 2]; 3],
-    col0: i32,
-    col1: i32,
-    row0: i32,
-    row1: i32,
-    image: &mut [u8],
-    ext: &mut Extents,
-) {
-    const _: () = assert!(FG == 0 && BG == 255);
-    let s = col0.min((IMAGE_SIZE - L) as i32);
-    let (c0, c1, su) = (col0 as usize, col1 as usize, s as usize);
-    // Bytes col0..=col1 of the word at s (a covered run reads as zero bytes).
-    let span = u64::MAX >> (8 * (7 - (c1 - c0))) << (8 * (c0 - su));
-    let row_at = |row: i32| (IMAGE_SIZE - 1 - row as usize) * IMAGE_SIZE + su;
-    let mut first = row0;
-    while load::<L>(image, row_at(first)) & span == 0 {
-        if first == row1 {
-            return;
-        }
-        first += 1;
-    }
-    let Some(p) = oriented(p) else {
-        return;
-    };
-    let mut f = [[0i32; L]; 3];
-    let mut step_r = [0i32; 3];
-    for k in 0..3 {
-        let (a, b) = (p[k], p[(k + 1) % 3]);
-        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-        let bias = i32::from(dy < 0 || (dy == 0 && dx < 0));
-        let f0 = dx * (first * 256 - a[1]) - dy * (s * 256 - a[0]) + bias - 1;
-        for (j, l) in f[k].iter_mut().enumerate() {
-            *l = f0 - 256 * dy * j as i32;
-        }
-        step_r[k] = 256 * dx;
-    }
-    for row in first..=row1 {
-        // 0xff for a pixel left as it is, 0 for a covered one.
-        let mut keep = [BG; 8];
-        for (j, byte) in keep.iter_mut().take(L).enumerate() {
-            *byte = ((f[0][j] | f[1][j] | f[2][j]) >> 31) as u8;
-        }
-        let keep = u64::from_le_bytes(keep);
-        if keep != u64::MAX {
-            let at = row_at(row);
-            let w = (load::<L>(image, at) & keep).to_le_bytes();
-            image[at..at + L].copy_from_slice(&w[..L]);
-            let inside = !keep;
-            let lo = su + (inside.trailing_zeros() / 8) as usize;
-            let hi = su + ((63 - inside.leading_zeros()) / 8) as usize;
-            widen(ext, IMAGE_SIZE - 1 - row as usize, lo as u16, hi as u16 + 1);
-        }
-        for (lanes, step) in f.iter_mut().zip(step_r) {
-            for l in lanes {
-                *l += step;
-            }
-        }
-    }
-}
-
-/// The column bound one edge puts on the spans of [`fill_wide`], stepped exactly from row to
-/// row: `q = floor(n / d)` and `r = n mod d` of a numerator `n` that grows by a fixed step
-/// per row (`step = qd d + rd`, `0 <= rd < d`).
+/// `q = floor(n / d)` and `r = n mod d` of a numerator `n` that grows by a fixed step at
+/// each [`Stepper::next`] (`step = qd d + rd`, `0 <= rd < d`), stepped exactly without a
+/// division.
 struct Stepper {
     q: i64,
     r: i64,
@@ -598,92 +739,6 @@ impl Stepper {
         if self.r >= self.d {
             self.r -= self.d;
             self.q += 1;
-        }
-    }
-}
-
-/// How an edge bounds the spans of [`fill_wide`].
-#[derive(Clone, Copy, PartialEq)]
-enum Side {
-    /// The span starts at `q + 1` or later.
-    Lo,
-    /// The span ends at `q` or earlier.
-    Hi,
-    /// A horizontal edge: the row is empty when `q <= 0`.
-    Flat,
-}
-
-/// The bound edge `k` of an oriented triangle puts on the spans of rows `row0..` (see
-/// [`fill_wide`]).
-#[inline(always)]
-fn edge_bound(p: &[[i64; 2]; 3], k: usize, row0: i64) -> (Side, Stepper) {
-    const ONE: i64 = 256;
-    let (a, b) = (p[k], p[(k + 1) % 3]);
-    let (dx, dy, x0, y0) = (b[0] - a[0], b[1] - a[1], a[0], a[1]);
-    let bias = i64::from(dy < 0 || (dy == 0 && dx < 0));
-    // Column c is inside the edge when A + B c > 0, with B = -256 dy and
-    // A = dx (256 row - y0) + dy x0 + bias growing by 256 dx per row.
-    let a0 = dx * (row0 * ONE - y0) + dy * x0 + bias;
-    let b0 = -ONE * dy;
-    if b0 > 0 {
-        // The smallest c with b c > -a: floor(-a / b) + 1.
-        (Side::Lo, Stepper::new(-a0, b0, -ONE * dx))
-    } else if b0 < 0 {
-        // The largest c with -b c < a: floor((a - 1) / -b).
-        (Side::Hi, Stepper::new(a0 - 1, -b0, ONE * dx))
-    } else {
-        let flat = Stepper {
-            q: a0,
-            r: 0,
-            d: i64::MAX,
-            qd: ONE * dx,
-            rd: 0,
-        };
-        (Side::Flat, flat)
-    }
-}
-
-/// A wide triangle (any size) over the clipped box `col0..=col1 × row0..=row1`, as the span
-/// loop of [`fill_triangle_with`] computes it, with the per-row divisions replaced by exact
-/// integer stepping.
-fn fill_wide(
-    mut p: [[i64; 2]; 3],
-    col0: i64,
-    col1: i64,
-    row0: i64,
-    row1: i64,
-    image: &mut [u8],
-    ext: &mut Extents,
-) {
-    let area =
-        (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
-    if area == 0 {
-        return;
-    }
-    if area < 0 {
-        p.swap(1, 2);
-    }
-    let mut bounds = [
-        edge_bound(&p, 0, row0),
-        edge_bound(&p, 1, row0),
-        edge_bound(&p, 2, row0),
-    ];
-    for row in row0..=row1 {
-        let (mut lo, mut hi) = (col0, col1);
-        for (side, b) in &mut bounds {
-            match side {
-                Side::Lo => lo = lo.max(b.q + 1),
-                Side::Hi => hi = hi.min(b.q),
-                Side::Flat => {
-                    if b.q <= 0 {
-                        hi = lo - 1;
-                    }
-                }
-            }
-            b.next();
-        }
-        if lo <= hi {
-            fill_span(image, ext, IMAGE_SIZE - 1 - row as usize, lo, hi);
         }
     }
 }
@@ -720,25 +775,98 @@ fn fill_span(image: &mut [u8], ext: &mut Extents, mem_row: usize, lo: i64, hi: i
 mod tests {
     use super::*;
 
-    /// Renders the 100 views of `mesh` with one orientation of its closed components and
-    /// with both, and checks that every pixel and extent agrees.
-    fn one_orientation_draws_what_both_draw(mesh: &NormalisedMesh) {
-        let mut one = Rasterizer::default();
-        let mut both = Rasterizer {
-            all_faces: true,
+    /// Renders the 100 views of `mesh` by counting and with [`fill_triangle`] for every
+    /// triangle, and checks that every pixel and extent agrees; returns how many boundary
+    /// edges the views counted and how many edges the mesh has in all views.
+    fn counting_draws_what_filling_draws(mesh: &NormalisedMesh) -> (usize, usize) {
+        let mut counted = Rasterizer::default();
+        let mut filled = Rasterizer {
+            reference: true,
             ..Rasterizer::default()
         };
         let (mut a, mut b) = (vec![0u8; PIXELS], vec![0u8; PIXELS]);
         let mut ext_a = [(0u16, 0u16); IMAGE_SIZE];
         let mut ext_b = [(0u16, 0u16); IMAGE_SIZE];
+        let mut boundary = 0;
         for set in crate::camera::camera_sets() {
             for eye in &set[..10] {
-                one.render(mesh, *eye, &mut a, &mut ext_a);
-                both.render(mesh, *eye, &mut b, &mut ext_b);
+                counted.render(mesh, *eye, &mut a, &mut ext_a);
+                boundary += counted.boundary.len();
+                filled.render(mesh, *eye, &mut b, &mut ext_b);
                 assert!(a == b, "{eye:?}");
                 assert_eq!(ext_a, ext_b);
+                assert_eq!(ext_a, crate::features::row_extents(&a));
             }
         }
+        (boundary, 100 * mesh.edges.len())
+    }
+
+    /// The library shapes the rasterizer tests draw: closed, open and mixed parts, from
+    /// 600 to 35,000 triangles.
+    const LIBRARY: [&str; 6] = [
+        "stool/stool_agne_0007.glb",
+        "chair/chair_balser_0115.glb",
+        "shelf/shelf_shelves.glb",
+        "handcart/handcart_wheelbarrow.glb",
+        "table/table_benno_0141.glb",
+        "sofa/sofa_beige_sofa_2seats.glb",
+    ];
+
+    fn library_mesh(name: &str) -> NormalisedMesh {
+        let library = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
+        let shape = fame_geom::io::read_glb(&library.join(name)).expect(name);
+        NormalisedMesh::from_shape(&shape).expect(name)
+    }
+
+    #[test]
+    fn counting_draws_every_pixel_that_filling_draws() {
+        let chair = fame_geom::testutil::box_chair();
+        let mesh = NormalisedMesh::from_shape(&chair).expect("mesh");
+        counting_draws_what_filling_draws(&mesh);
+        let (mut boundary, mut edges) = (0, 0);
+        for name in LIBRARY {
+            let (b, e) = counting_draws_what_filling_draws(&library_mesh(name));
+            boundary += b;
+            edges += e;
+        }
+        // What makes it fast: most edges cancel.
+        assert!(4 * boundary < edges, "{boundary} of {edges}");
+    }
+
+    #[test]
+    fn signs_from_normals_equal_exact_signs() {
+        let mut raster = Rasterizer::default();
+        let (mut sure, mut all) = (0, 0);
+        for name in LIBRARY {
+            let mesh = library_mesh(name);
+            for set in crate::camera::camera_sets() {
+                for eye in &set[..10] {
+                    let rows = look_at_rows(*eye);
+                    assert!(raster.snap(&mesh, &rows).is_some());
+                    raster.signs(&mesh, &rows);
+                    assert_eq!(raster.sign.len(), mesh.triangles.len() + 1);
+                    for (t, &s) in mesh.triangles.iter().zip(&raster.sign) {
+                        assert_eq!(s, exact_sign(&raster.xy, t), "{name} {eye:?} {t:?}");
+                    }
+                    // How many of them the normals decide.
+                    let [nx, ny, nz, slack] = &mesh.facing;
+                    let [r0, r1] = rows.map(|r| [r[0], r[1], r[2]].map(f64::from));
+                    let c = [
+                        r0[2] * r1[1] - r0[1] * r1[2],
+                        r0[0] * r1[2] - r0[2] * r1[0],
+                        r0[1] * r1[0] - r0[0] * r1[1],
+                    ];
+                    for i in 0..nx.len() {
+                        let d = c[0] * f64::from(nx[i])
+                            + c[1] * f64::from(ny[i])
+                            + c[2] * f64::from(nz[i]);
+                        sure += usize::from(d.abs() > 1.01 * f64::from(slack[i]));
+                    }
+                    all += nx.len();
+                }
+            }
+        }
+        assert!(sure * 10 > all * 9, "{sure} of {all}");
     }
 
     /// A unit cube's twelve triangles, outward facing, vertex indices from `base`.
@@ -763,60 +891,192 @@ mod tests {
     }
 
     #[test]
-    fn closed_components_are_found() {
-        // Two cubes and a lone triangle; then the first cube loses a face's triangle.
+    fn edges_pair_the_walks_of_each_edge() {
+        let identity: Vec<u32> = (0..19).collect();
         let mut t = cube(0);
-        t.extend(cube(8));
         t.push([16, 17, 18]);
-        let (order, closed) = closed_first(19, t.clone());
-        assert_eq!(closed, 24);
-        assert_eq!(order[24], [16, 17, 18]);
-        let mut holed = t.clone();
-        holed.remove(3);
-        let (order, closed) = closed_first(19, holed);
-        assert_eq!(closed, 12);
+        let e = edges(&t, &identity);
+        // A cube's 18 edges, each walked once each way, and the lone triangle's three.
+        assert_eq!(e.len(), 21);
+        let none = t.len() as u32;
+        for edge in &e {
+            assert!(edge.a < edge.b);
+            if edge.a < 8 {
+                assert_eq!(edge.dir[0] + edge.dir[1], 0, "{edge:?}");
+                assert!(edge.tri[1] != none);
+            } else {
+                assert_eq!((edge.tri[1], edge.dir[1]), (none, 0), "{edge:?}");
+            }
+        }
+        // A face walked a third time gives its edges a second record; a triangle with a
+        // repeated index has one edge; welded vertices share their edges.
+        let mut more = cube(0);
+        more.push([0, 2, 1]);
+        more.push([3, 3, 5]);
+        assert_eq!(edges(&more, &identity).len(), 18 + 3 + 1);
+        let weld: Vec<u32> = (0..19).map(|i| if i == 18 { 0 } else { i }).collect();
+        let welded = edges(&[[0, 1, 2], [18, 2, 1]], &weld);
+        assert_eq!(welded.len(), 3);
         assert!(
-            order[..12]
+            welded
                 .iter()
-                .all(|t| t.iter().all(|&i| (8..16).contains(&i)))
+                .all(|e| e.dir[0] + e.dir[1] == 0 && e.dir[0] != 0)
         );
-        // A face walked twice the same way is not closed; one walked both ways is (a
-        // two-sided sheet covers its pixels from either side).
-        let mut twice = cube(0);
-        twice.push([0, 2, 1]);
-        assert_eq!(closed_first(8, twice).1, 0);
-        let sheet = vec![[0, 1, 2], [0, 2, 1]];
-        assert_eq!(closed_first(3, sheet).1, 2);
-        // A triangle with a repeated index has no edge of its own to match.
-        let mut degenerate = cube(0);
-        degenerate.push([3, 3, 5]);
-        assert_eq!(closed_first(8, degenerate).1, 13);
+        assert_eq!(edges(&[[0, 1, 2], [18, 2, 1]], &identity).len(), 5);
     }
 
     #[test]
-    fn one_orientation_of_closed_components_draws_every_pixel() {
-        // Box chair (closed boxes), then shapes of the library with open and closed parts.
-        let chair = fame_geom::testutil::box_chair();
-        let mesh = NormalisedMesh::from_shape(&chair).expect("mesh");
-        assert_eq!(mesh.closed, mesh.triangles.len());
-        one_orientation_draws_what_both_draw(&mesh);
-        let library = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/library");
-        let (mut closed, mut all) = (0, 0);
-        for name in [
-            "stool/stool_agne_0007.glb",
-            "chair/chair_balser_0115.glb",
-            "shelf/shelf_shelves.glb",
-            "handcart/handcart_wheelbarrow.glb",
-            "table/table_benno_0141.glb",
-            "sofa/sofa_beige_sofa_2seats.glb",
-        ] {
-            let shape = fame_geom::io::read_glb(&library.join(name)).expect(name);
-            let mesh = NormalisedMesh::from_shape(&shape).expect(name);
-            closed += mesh.closed;
-            all += mesh.triangles.len();
-            one_orientation_draws_what_both_draw(&mesh);
+    fn vertices_at_one_position_are_welded() {
+        let xs = [0.0, 1.0, -0.0, 0.0, 1.0];
+        let ys = [0.5, 0.5, 0.5, 0.5, 0.25];
+        let zs = [0.0, 0.0, 0.0, 2.0, 0.0];
+        assert_eq!(weld(&xs, &ys, &zs), vec![0, 1, 0, 3, 4]);
+    }
+
+    /// Draws `triangles` of the snapped vertices `xy` (every coordinate below 2^22) by
+    /// counting, with exact signs.
+    fn count_snapped(
+        raster: &mut Rasterizer,
+        xy: &[[i32; 2]],
+        triangles: &[[u32; 3]],
+        image: &mut [u8],
+        ext: &mut Extents,
+    ) {
+        let identity: Vec<u32> = (0..xy.len() as u32).collect();
+        let edges = edges(triangles, &identity);
+        raster.xy = xy.to_vec();
+        raster.sign.clear();
+        raster
+            .sign
+            .extend(triangles.iter().map(|t| exact_sign(xy, t)));
+        raster.sign.push(0);
+        let lo = [0, 1].map(|k| xy.iter().map(|p| p[k]).min().unwrap_or(0));
+        let hi = [0, 1].map(|k| xy.iter().map(|p| p[k]).max().unwrap_or(0));
+        raster.cover(&edges, PixelBox::new(lo, hi), image, ext);
+    }
+
+    /// Draws `triangles` of `xy` by counting and by filling, checks that they agree and
+    /// returns the number of covered pixels.
+    fn counting_follows_the_fill_rule(xy: &[[i32; 2]], triangles: &[[u32; 3]]) -> usize {
+        let mut raster = Rasterizer::default();
+        let (mut a, mut b) = (vec![0u8; PIXELS], vec![BG; PIXELS]);
+        let mut ext_a = [(7u16, 9u16); IMAGE_SIZE];
+        let mut ext_b = [(0u16, 0u16); IMAGE_SIZE];
+        count_snapped(&mut raster, xy, triangles, &mut a, &mut ext_a);
+        for t in triangles {
+            fill_triangle(t.map(|i| xy[i as usize].map(i64::from)), &mut b, &mut ext_b);
         }
-        assert!(closed > 0 && closed < all, "{closed} of {all}");
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert_eq!(x, y, "pixel {} of row {}", i % IMAGE_SIZE, i / IMAGE_SIZE);
+        }
+        assert_eq!(ext_a, ext_b);
+        assert!(raster.steps16.iter().all(|&s| s == 0));
+        assert!(raster.steps32.iter().all(|&s| s == 0));
+        a.iter().filter(|&&v| v == FG).count()
+    }
+
+    #[test]
+    fn counting_follows_the_fill_rule_on_random_meshes() {
+        // Vertices shared by several triangles of either orientation, some on the pixel
+        // grid, on half pixels or on a common line, some off the image; triangles doubled,
+        // degenerate or with a repeated vertex.
+        let mut next = xorshift(0x0bad_5eed_1234_5678u64);
+        let mut drawn = 0;
+        for case in 0..300 {
+            let size = [600, 3_000, 20_000, 70_000][case % 4];
+            let (ox, oy) = (next(70_000) - 8_000, next(70_000) - 8_000);
+            let n = 3 + next(40) as usize;
+            let xy: Vec<[i32; 2]> = (0..n)
+                .map(|_| {
+                    let mut q = [ox + next(size), oy + next(size)];
+                    match next(7) {
+                        0 => q = q.map(|v| v.div_euclid(256) * 256),
+                        1 => q = q.map(|v| v.div_euclid(128) * 128),
+                        // On a common pixel row or column (horizontal or vertical edges
+                        // through pixel centres), or a common line between them.
+                        2 => q[1] = oy.div_euclid(256) * 256 + 512,
+                        3 => q[0] = ox.div_euclid(256) * 256 + 768,
+                        4 => q[1] = oy + 300,
+                        _ => {}
+                    }
+                    q.map(|v| v as i32)
+                })
+                .collect();
+            let mut triangles: Vec<[u32; 3]> = (0..1 + next(60))
+                .map(|_| [0, 1, 2].map(|_| next(n as i64) as u32))
+                .collect();
+            if case % 3 == 0 {
+                // A fan, closed up: shared edges walked both ways.
+                let k = n as u32;
+                triangles.extend((1..k - 1).map(|i| [0, i, i + 1]));
+                triangles.extend((1..k - 1).map(|i| [k - 1, i + 1, i]));
+            }
+            if case % 5 == 0 {
+                let copy = triangles[0];
+                triangles.push(copy);
+                triangles.push([copy[0], copy[2], copy[1]]);
+            }
+            drawn += counting_follows_the_fill_rule(&xy, &triangles);
+        }
+        assert!(drawn > 200_000, "{drawn}");
+    }
+
+    #[test]
+    fn ties_on_pixel_centres_follow_the_fill_rule() {
+        // A strip of triangles with corners on pixel centres and half pixels, sharing
+        // edges, split along either diagonal.
+        let s = 256;
+        let grid: Vec<[i32; 2]> = (0..6)
+            .flat_map(|y| (0..6).map(move |x| [x * 3 * s, y * 2 * s + s / 2 * (x % 2)]))
+            .collect();
+        let mut triangles = Vec::new();
+        for y in 0..5u32 {
+            for x in 0..5u32 {
+                let v = y * 6 + x;
+                triangles.push([v, v + 1, v + 7]);
+                if (x + y) % 2 == 0 {
+                    triangles.push([v, v + 7, v + 6]);
+                } else {
+                    triangles.push([v, v + 6, v + 7]);
+                }
+            }
+        }
+        assert!(counting_follows_the_fill_rule(&grid, &triangles) > 100);
+        // Axis-aligned squares from pixel centre to pixel centre, and one of them alone.
+        let square = |x: i32, y: i32, w: i32| {
+            [[x, y], [x + w, y], [x + w, y + w], [x, y + w]].map(|p| p.map(|v| v * s))
+        };
+        let mut xy = Vec::new();
+        let mut triangles = Vec::new();
+        for (i, (x, y, w)) in (0u32..).zip([(2, 3, 5), (7, 3, 2), (2, 8, 1), (40, 40, 1)]) {
+            xy.extend(square(x, y, w));
+            let v = 4 * i;
+            triangles.extend([[v, v + 1, v + 2], [v, v + 2, v + 3]]);
+        }
+        assert_eq!(
+            counting_follows_the_fill_rule(&xy, &triangles),
+            25 + 4 + 1 + 1
+        );
+    }
+
+    #[test]
+    fn long_boundaries_count_in_i32() {
+        // 12,000 separate triangles over one region: a boundary of 36,000 walks, beyond
+        // what i16 counts hold, and pixels covered thousands of times.
+        let mut next = xorshift(0x1357_9bdf_2468_ace0u64);
+        let mut xy = Vec::new();
+        let mut triangles = Vec::new();
+        for i in 0..12_000u32 {
+            let (x, y) = (20_000 + next(3_000) as i32, 20_000 + next(3_000) as i32);
+            xy.extend([[x, y], [x + 9_000, y + 500], [x + 2_000, y + 8_000]]);
+            triangles.push([3 * i, 3 * i + 1, 3 * i + 2]);
+        }
+        assert!(counting_follows_the_fill_rule(&xy, &triangles) > 1_000);
+        let mut raster = Rasterizer::default();
+        let (mut img, mut ext) = (vec![0u8; PIXELS], [(0u16, 0u16); IMAGE_SIZE]);
+        count_snapped(&mut raster, &xy, &triangles, &mut img, &mut ext);
+        assert_eq!(raster.steps32.len(), PIXELS);
+        assert!(raster.steps16.is_empty());
     }
 
     #[test]
@@ -1009,71 +1269,6 @@ mod tests {
         assert!(checked > 10_000, "{checked}");
     }
 
-    /// Triangles of every size class of [`fill_fast`] (sub-pixel, four and eight columns,
-    /// wide), anywhere from off-screen to the image corners, some on the pixel grid or with
-    /// nearly horizontal edges.
-    fn random_triangle(next: &mut impl FnMut(i64) -> i64, t: usize) -> [[i64; 2]; 3] {
-        let size = [200, 600, 1_000, 1_030, 1_500, 2_040, 2_100, 5_000, 30_000][t % 9];
-        let (ox, oy) = (next(72_000) - 4_000, next(72_000) - 4_000);
-        let mut p: [[i64; 2]; 3] = std::array::from_fn(|_| {
-            let mut q = [ox + next(size), oy + next(size)];
-            if next(4) == 0 {
-                q = q.map(|v| v.div_euclid(256) * 256);
-            }
-            q
-        });
-        if next(5) == 0 {
-            p[1] = [p[0][0] + next(size), p[0][1] + next(5) - 2];
-        }
-        p
-    }
-
-    #[test]
-    fn fast_paths_draw_what_the_span_path_draws() {
-        // Sequences of triangles drawn into one image, so that the skipping of covered rows
-        // and triangles is exercised: after each, the fast paths and `fill_triangle` agree
-        // on every pixel and every extent.
-        let mut next = xorshift(0x51af_d7ed_558c_cd1du64);
-        let mut drawn = 0;
-        for _ in 0..30 {
-            let mut fast = vec![BG; PIXELS];
-            let mut span = vec![BG; PIXELS];
-            let mut ext_fast = [(0u16, 0u16); IMAGE_SIZE];
-            let mut ext_span = [(0u16, 0u16); IMAGE_SIZE];
-            for t in 0..300 {
-                let p = random_triangle(&mut next, t);
-                let q = p.map(|v| v.map(|c| i32::try_from(c).expect("small")));
-                fill_fast::<false>(q, &mut fast, &mut ext_fast);
-                fill_triangle(p, &mut span, &mut ext_span);
-                assert!(fast == span, "{p:?}");
-                assert_eq!(ext_fast, ext_span, "{p:?}");
-            }
-            assert_eq!(ext_fast, crate::features::row_extents(&fast));
-            drawn += fast.iter().filter(|&&v| v == FG).count();
-        }
-        assert!(drawn > 100_000, "{drawn}");
-    }
-
-    #[test]
-    fn fast_paths_follow_the_reference_rule() {
-        let mut next = xorshift(0x2545_f491_4f6c_dd1du64);
-        for t in 0..900 {
-            let p = random_triangle(&mut next, t);
-            let q = p.map(|v| v.map(|c| i32::try_from(c).expect("small")));
-            let mut img = vec![BG; PIXELS];
-            let mut ext = [(0u16, 0u16); IMAGE_SIZE];
-            fill_fast::<false>(q, &mut img, &mut ext);
-            for row in 0..IMAGE_SIZE as i64 {
-                for col in 0..IMAGE_SIZE as i64 {
-                    let mem = (IMAGE_SIZE - 1 - row as usize) * IMAGE_SIZE + col as usize;
-                    let want = covered_reference(p, col * 256, row * 256);
-                    assert_eq!(img[mem] == FG, want, "{t} {p:?} ({col}, {row})");
-                }
-            }
-            assert_eq!(ext, crate::features::row_extents(&img));
-        }
-    }
-
     #[test]
     fn a_far_vertex_switches_to_the_generic_path_with_the_same_pixels() {
         let chair = fame_geom::testutil::box_chair();
@@ -1086,8 +1281,8 @@ mod tests {
         far.zs.push(0.0);
         let mut raster = Rasterizer::default();
         let rows = look_at_rows(crate::camera::camera_sets()[0][0]);
-        assert!(raster.snap(&mesh, &rows));
-        assert!(!raster.snap(&far, &rows));
+        assert!(raster.snap(&mesh, &rows).is_some());
+        assert!(raster.snap(&far, &rows).is_none());
         let (mut a, mut b) = (vec![0u8; PIXELS], vec![0u8; PIXELS]);
         let mut ext_a = [(0u16, 0u16); IMAGE_SIZE];
         let mut ext_b = [(0u16, 0u16); IMAGE_SIZE];
