@@ -191,6 +191,30 @@ pub(crate) fn art(
     ext: &Extents,
     s: &mut ArtScratch,
 ) -> [f64; ART_COEFFS] {
+    crate::features::with_avx2(Art(img, cx, cy, radius, ext, s))
+}
+
+/// [`art`]'s arguments, for [`crate::features::with_avx2`].
+struct Art<'a>(&'a [u8], f64, f64, f64, &'a Extents, &'a mut ArtScratch);
+
+impl crate::features::Kernel for Art<'_> {
+    type Output = [f64; ART_COEFFS];
+    #[inline(always)]
+    fn run(self) -> [f64; ART_COEFFS] {
+        art_with(self.0, self.1, self.2, self.3, self.4, self.5)
+    }
+}
+
+/// [`art`], inlined into its caller's instruction set.
+#[inline(always)]
+fn art_with(
+    img: &[u8],
+    cx: f64,
+    cy: f64,
+    radius: f64,
+    ext: &Extents,
+    s: &mut ArtScratch,
+) -> [f64; ART_COEFFS] {
     let mut out = [0.0; ART_COEFFS];
     if radius <= 0.0 {
         return out;
@@ -513,6 +537,29 @@ mod tests {
             // The scratch is clean for the next image.
             assert!(scratch.weights.iter().all(|&w| w == 0.0));
             assert!(scratch.row.iter().all(|&w| w == 0.0));
+        }
+    }
+
+    #[test]
+    fn kernels_compiled_for_avx2_give_the_same_bits() {
+        // `art`, `circularity` and `eccentricity` dispatch to the widest vectors the CPU
+        // has; the bodies called directly are compiled for the baseline.
+        let (mut a, mut b) = (ArtScratch::default(), ArtScratch::default());
+        for seed in 1..30u64 {
+            let img = random_image(seed * 0x51af_d7ed);
+            let ext = row_extents(&img);
+            let (cx, cy) = find_center(&ext);
+            let radius = 60.0 + seed as f64;
+            let wide = art(&img, cx, cy, radius, &ext, &mut a).map(f64::to_bits);
+            let plain = art_with(&img, cx, cy, radius, &ext, &mut b).map(f64::to_bits);
+            assert_eq!(wide, plain, "seed {seed}");
+            use crate::features::{Kernel, circularity, eccentricity};
+            let c = crate::features::Circularity(&img, &ext).run();
+            assert_eq!(circularity(&img, &ext).to_bits(), c.to_bits());
+            for (x, y) in [(cx, cy), (cx + 0.25, cy - 1.0 / 3.0)] {
+                let e = crate::features::Eccentricity(&img, x, y, &ext).run();
+                assert_eq!(eccentricity(&img, x, y, &ext).to_bits(), e.to_bits());
+            }
         }
     }
 

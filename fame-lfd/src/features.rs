@@ -79,8 +79,74 @@ pub(crate) fn find_radius(extents: &[Extents], centers: &[(f64, f64)]) -> f64 {
     radius
 }
 
+/// A loop that the compiler vectorises, run by [`with_avx2`]; `run` must be
+/// `#[inline(always)]`, so that it is compiled for the instruction set of its caller.
+pub(crate) trait Kernel {
+    /// What the loop computes.
+    type Output;
+    /// Runs the loop.
+    fn run(self) -> Self::Output;
+}
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+struct Dispatch<K>(K);
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+impl<K: Kernel> pulp::WithSimd for Dispatch<K> {
+    type Output = K::Output;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) -> K::Output {
+        self.0.run()
+    }
+}
+
+/// Runs `kernel` compiled for the widest vectors the CPU has (AVX2 or AVX-512, detected at
+/// run time through `pulp`), as it is otherwise: for integer arithmetic, or the same
+/// floating-point operations in the same order, so that the results are the same bits on
+/// every path.
+#[inline]
+pub(crate) fn with_avx2<K: Kernel>(kernel: K) -> K::Output {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    return pulp::Arch::new().dispatch(Dispatch(kernel));
+    #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
+    kernel.run()
+}
+
+/// [`eccentricity`]'s arguments, for [`with_avx2`].
+pub(crate) struct Eccentricity<'a>(
+    pub(crate) &'a [u8],
+    pub(crate) f64,
+    pub(crate) f64,
+    pub(crate) &'a Extents,
+);
+
+impl Kernel for Eccentricity<'_> {
+    type Output = f64;
+    #[inline(always)]
+    fn run(self) -> f64 {
+        eccentricity_with(self.0, self.1, self.2, self.3)
+    }
+}
+
+/// [`circularity`]'s arguments, for [`with_avx2`].
+pub(crate) struct Circularity<'a>(pub(crate) &'a [u8], pub(crate) &'a Extents);
+
+impl Kernel for Circularity<'_> {
+    type Output = f64;
+    #[inline(always)]
+    fn run(self) -> f64 {
+        circularity_with(self.0, self.1)
+    }
+}
+
 /// Eccentricity from second moments about the centre, clipped to 1 (0 for < 2 pixels).
 pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64, ext: &Extents) -> f64 {
+    with_avx2(Eccentricity(img, cx, cy, ext))
+}
+
+/// [`eccentricity`], inlined into its caller's instruction set.
+#[inline(always)]
+fn eccentricity_with(img: &[u8], cx: f64, cy: f64, ext: &Extents) -> f64 {
     let (mut i11, mut i02, mut i20) = (0.0f64, 0.0f64, 0.0f64);
     let mut count = 0usize;
     let (cx2, cy2) = (2.0 * cx, 2.0 * cy);
@@ -135,6 +201,12 @@ pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64, ext: &Extents) -> f64 {
 /// Circularity 4πA/p², A the pixel count and p the number of foreground pixels with a
 /// background 8-neighbour inside the image, clipped to 1 (0 when p = 0).
 pub(crate) fn circularity(img: &[u8], ext: &Extents) -> f64 {
+    with_avx2(Circularity(img, ext))
+}
+
+/// [`circularity`], inlined into its caller's instruction set.
+#[inline(always)]
+fn circularity_with(img: &[u8], ext: &Extents) -> f64 {
     let mut area = 0i64;
     let mut perimeter = 0i64;
     for (y, x0, x1) in rows(ext) {
@@ -172,7 +244,7 @@ pub(crate) fn circularity(img: &[u8], ext: &Extents) -> f64 {
 /// Area and perimeter counts of interior row `y` (not the first or last), columns
 /// `lo..hi` with `1 <= lo` and `hi < IMAGE_SIZE`: branch-free over the nine neighbourhood
 /// slices, so that it vectorises.
-#[inline]
+#[inline(always)]
 fn circularity_counts_interior(img: &[u8], y: usize, lo: usize, hi: usize) -> (i64, i64) {
     let n = hi - lo;
     let row = |r: usize, shift: usize| &img[r * W + lo + shift - 1..r * W + lo + shift - 1 + n];
