@@ -414,8 +414,9 @@ impl Rasterizer {
         self.sign.push(0);
     }
 
-    /// Draws the triangles from the snapped vertices `xy` by counting, at each pixel centre
-    /// of `bx`, how many of them cover it.
+    /// Draws the triangles of `edges` into `image` and `ext` from the snapped vertices in
+    /// `xy` and the signs in `sign` (see [`Rasterizer::signs`]), by counting at each pixel
+    /// centre of `bx` how many of them cover it (every pixel outside `bx` is background).
     ///
     /// Take each triangle with the orientation that makes its snapped area positive (one of
     /// zero area covers nothing and is left out). The number of these triangles covering a
