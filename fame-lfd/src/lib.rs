@@ -8,7 +8,9 @@
 //!
 //! 1. **Normalise**: bounding-box centre to the origin, largest extent 1 (no rotation).
 //! 2. **Render** 10 camera sets × 10 views = 100 orthographic 256 × 256 silhouettes with our
-//!    own rasterizer (integer edge functions on a 1/256-pixel grid, llvmpipe's fill rule).
+//!    own rasterizer (integer edge functions on a 1/256-pixel grid, llvmpipe's fill rule;
+//!    each pixel's cover count is summed from the triangles' boundary, which is exact and
+//!    much shorter than the triangles: see `docs/algorithms.md`).
 //! 3. **Featurise** each image: 35 MPEG-7 ART coefficients, 10 Fourier coefficients of the
 //!    centroid-distance contour signature (with v1.8's multi-part handling: grow 3 × 3, 5 × 5,
 //!    else the bounding box, then thin), eccentricity and circularity, quantised to bytes.
