@@ -275,6 +275,8 @@ fn look_at_rows(eye: [f64; 3]) -> [[f32; 4]; 2] {
 pub(crate) struct Rasterizer {
     /// The snapped vertices of the current view.
     xy: Vec<[i32; 2]>,
+    /// Their coordinates before rounding (see [`snap_vertex`]).
+    window: [Vec<f32>; 2],
     /// The sign of each triangle's snapped area, then a 0 for a missing walk.
     sign: Vec<i8>,
     /// The edges that remain of the positively oriented triangles' boundary, with their
@@ -363,17 +365,24 @@ impl Rasterizer {
     fn snap(&mut self, mesh: &NormalisedMesh, rows: &[[f32; 4]; 2]) -> Option<PixelBox> {
         let n = mesh.xs.len();
         self.xy.resize(n, [0; 2]);
+        // Coordinate by coordinate over whole lanes (these loops vectorise).
         let mut ok = true;
         let (mut lo, mut hi) = ([f32::MAX; 2], [f32::MIN; 2]);
-        let input = mesh.xs.iter().zip(&mesh.ys).zip(&mesh.zs);
-        for (((&x, &y), &z), out) in input.zip(self.xy.iter_mut()) {
-            let v = snap_vertex(rows, [x, y, z]);
-            ok &= (v[0].abs() < SNAP_LIMIT) & (v[1].abs() < SNAP_LIMIT);
-            for k in 0..2 {
-                lo[k] = if v[k] < lo[k] { v[k] } else { lo[k] };
-                hi[k] = if v[k] > hi[k] { v[k] } else { hi[k] };
+        for (k, out) in self.window.iter_mut().enumerate() {
+            out.resize(n, 0.0);
+            let (row, scale) = (&rows[k], [128.0, -128.0][k]);
+            let input = mesh.xs.iter().zip(&mesh.ys).zip(&mesh.zs);
+            for (o, ((&x, &y), &z)) in out.iter_mut().zip(input) {
+                *o = window_coord(row, scale, [x, y, z]);
             }
-            *out = v.map(rint_small);
+            for &c in out.iter() {
+                ok &= c.abs() < SNAP_LIMIT;
+                lo[k] = if c < lo[k] { c } else { lo[k] };
+                hi[k] = if c > hi[k] { c } else { hi[k] };
+            }
+        }
+        for ((o, &x), &y) in self.xy.iter_mut().zip(&self.window[0]).zip(&self.window[1]) {
+            *o = [rint_small(x), rint_small(y)];
         }
         if !ok {
             return None;
@@ -574,12 +583,19 @@ fn row_extent(row: &[u8]) -> (u16, u16) {
 /// A vertex in memory coordinates before snapping, 1/256 pixel units (y down).
 #[inline(always)]
 fn snap_vertex(rows: &[[f32; 4]; 2], v: [f32; 3]) -> [f32; 2] {
-    let x = rows[0][0] * v[0] + rows[0][1] * v[1] + rows[0][2] * v[2] + rows[0][3];
-    let y = rows[1][0] * v[0] + rows[1][1] * v[1] + rows[1][2] * v[2] + rows[1][3];
-    // glOrtho(-1, 1, -1, 1, 0, 2) keeps x and y; the window framebuffer flips y.
-    let xw = x * 128.0 + 128.0;
-    let yw = y * -128.0 + 128.0;
-    [(xw - 0.5) * 256.0, (yw - 0.5) * 256.0]
+    [
+        window_coord(&rows[0], 128.0, v),
+        window_coord(&rows[1], -128.0, v),
+    ]
+}
+
+/// One coordinate of [`snap_vertex`]: the view row `row` applied to `v`, then the viewport
+/// (`scale` is 128 for x and -128 for y: glOrtho(-1, 1, -1, 1, 0, 2) keeps x and y, and the
+/// window framebuffer flips y), the half-pixel offset and the 1/256-pixel grid.
+#[inline(always)]
+fn window_coord(row: &[f32; 4], scale: f32, v: [f32; 3]) -> f32 {
+    let c = row[0] * v[0] + row[1] * v[1] + row[2] * v[2] + row[3];
+    (c * scale + 128.0 - 0.5) * 256.0
 }
 
 /// [`rint`] for |v| < 2^22 (any value otherwise), in integer arithmetic that vectorises:
