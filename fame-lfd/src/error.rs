@@ -12,8 +12,9 @@ pub enum LfdError {
         /// The largest bounding-box extent found.
         extent: f64,
     },
-    /// More vertices than 32-bit indices can address after merging the parts of a shape.
-    #[error("the merged shape has more than 2^32 vertices")]
+    /// More vertices than 32-bit indices can address after merging the parts of a shape, or
+    /// 2^32 - 1 triangles or more.
+    #[error("the merged shape has more than 2^32 vertices or 2^32 - 1 triangles")]
     TooLarge,
     /// A byte array of a v1.8 descriptor has the wrong length.
     #[error("descriptor field {field}: expected {expected} bytes, found {found}")]
