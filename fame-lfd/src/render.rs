@@ -56,8 +56,10 @@ pub(crate) struct NormalisedMesh {
 /// normalised unit, rows of norm 1 to `f32` precision).
 const SLACK_PER_LENGTH: f64 = 52_000.0;
 const SLACK_AREA: f64 = 3.0;
-/// The relative error of a normal's projection computed in `f32` (five roundings of
-/// 2^-24, with margin).
+/// The error of a normal's projection computed in `f32`, relative to the normal's length:
+/// the view vector and the normal rounded to `f32`, then three products and two sums, seven
+/// roundings of 2^-24 of at most |c| |n| (Cauchy–Schwarz, |c| within 10^-6 of 1), with
+/// margin.
 const SLACK_DOT: f64 = 1.0e-6;
 
 /// An undirected edge between vertices `a < b` of the welded mesh (vertices at the same
