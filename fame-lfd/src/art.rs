@@ -191,143 +191,131 @@ pub(crate) fn art(
     ext: &Extents,
     s: &mut ArtScratch,
 ) -> [f64; ART_COEFFS] {
-    crate::features::with_avx2(Art(img, cx, cy, radius, ext, s))
+    crate::features::widest(Art(img, cx, cy, radius, ext, s))
 }
 
-/// [`art`]'s arguments, for [`crate::features::with_avx2`].
+/// [`art`]'s arguments and body, for [`crate::features::widest`].
 struct Art<'a>(&'a [u8], f64, f64, f64, &'a Extents, &'a mut ArtScratch);
 
 impl crate::features::Kernel for Art<'_> {
     type Output = [f64; ART_COEFFS];
     #[inline(always)]
     fn run(self) -> [f64; ART_COEFFS] {
-        art_with(self.0, self.1, self.2, self.3, self.4, self.5)
-    }
-}
-
-/// [`art`], inlined into its caller's instruction set.
-#[inline(always)]
-fn art_with(
-    img: &[u8],
-    cx: f64,
-    cy: f64,
-    radius: f64,
-    ext: &Extents,
-    s: &mut ArtScratch,
-) -> [f64; ART_COEFFS] {
-    let mut out = [0.0; ART_COEFFS];
-    if radius <= 0.0 {
-        return out;
-    }
-    let Some((x0, x1, _, _)) = crate::features::extents_box(ext) else {
-        return out;
-    };
-    let r_radius = LUT_RADIUS / radius;
-    // Per image column: v1.8's table coordinate, its truncation and its fraction.
-    for x in x0..x1 {
-        let tx = (x as f64 - cx) * r_radius + LUT_RADIUS;
-        let ix = lut_index(tx);
-        let dx = tx - ix as f64;
-        s.column[x] = ix;
-        s.one_minus_dx[x] = 1.0 - dx;
-        s.dx[x] = dx;
-    }
-    // Per table column: its image columns (consecutive, since tx grows with x) and sums.
-    let (j0, j1) = (s.column[x0], s.column[x1 - 1]);
-    let mut x = x0;
-    for j in j0..=j1 {
-        s.first[j] = x;
-        let (mut a, mut b) = (0.0, 0.0);
-        while x < x1 && s.column[x] == j {
-            a += s.one_minus_dx[x];
-            b += s.dx[x];
-            x += 1;
+        let Art(img, cx, cy, radius, ext, s) = self;
+        let mut out = [0.0; ART_COEFFS];
+        if radius <= 0.0 {
+            return out;
         }
-        s.sum_one_minus_dx[j] = a;
-        s.sum_dx[j] = b;
-    }
-    s.first[j1 + 1] = x1;
-    let (mut row_lo, mut row_hi) = (usize::MAX, 0);
-    let mut count = 0usize;
-    for (y, ex0, ex1) in rows(ext) {
-        let line = &img[y * W..(y + 1) * W];
-        // Reduce the row to table columns: r[j] += 1 - dx, r[j + 1] += dx per pixel.
-        let mut at = ex0;
-        while at < ex1 {
-            let start = next_edge(line, at, ex1, false);
-            if start >= ex1 {
-                break;
+        let Some((x0, x1, _, _)) = crate::features::extents_box(ext) else {
+            return out;
+        };
+        let r_radius = LUT_RADIUS / radius;
+        // Per image column: v1.8's table coordinate, its truncation and its fraction.
+        for x in x0..x1 {
+            let tx = (x as f64 - cx) * r_radius + LUT_RADIUS;
+            let ix = lut_index(tx);
+            let dx = tx - ix as f64;
+            s.column[x] = ix;
+            s.one_minus_dx[x] = 1.0 - dx;
+            s.dx[x] = dx;
+        }
+        // Per table column: its image columns (consecutive, since tx grows with x) and sums.
+        let (j0, j1) = (s.column[x0], s.column[x1 - 1]);
+        let mut x = x0;
+        for j in j0..=j1 {
+            s.first[j] = x;
+            let (mut a, mut b) = (0.0, 0.0);
+            while x < x1 && s.column[x] == j {
+                a += s.one_minus_dx[x];
+                b += s.dx[x];
+                x += 1;
             }
-            let end = next_edge(line, start, ex1, true);
-            count += end - start;
-            let (js, je) = (s.column[start], s.column[end - 1]);
-            // The run's pixels one by one in its first and last table columns, and whole
-            // table columns in between.
-            let partial = |s: &mut ArtScratch, from: usize, to: usize| {
-                for x in from..to {
-                    let j = s.column[x];
-                    s.row[j] += s.one_minus_dx[x];
-                    s.row[j + 1] += s.dx[x];
+            s.sum_one_minus_dx[j] = a;
+            s.sum_dx[j] = b;
+        }
+        s.first[j1 + 1] = x1;
+        let (mut row_lo, mut row_hi) = (usize::MAX, 0);
+        let mut count = 0usize;
+        for (y, ex0, ex1) in rows(ext) {
+            let line = &img[y * W..(y + 1) * W];
+            // Reduce the row to table columns: r[j] += 1 - dx, r[j + 1] += dx per pixel.
+            let mut at = ex0;
+            while at < ex1 {
+                let start = next_edge(line, at, ex1, false);
+                if start >= ex1 {
+                    break;
                 }
-            };
-            if js == je {
-                partial(s, start, end);
-            } else {
-                let (first_end, last_start) = (s.first[js + 1], s.first[je]);
-                partial(s, start, first_end);
-                // Two passes, so that no addition waits for the one before.
-                let whole = js + 1..je;
-                for (r, &a) in s.row[whole.clone()]
-                    .iter_mut()
-                    .zip(&s.sum_one_minus_dx[whole.clone()])
-                {
-                    *r += a;
+                let end = next_edge(line, start, ex1, true);
+                count += end - start;
+                let (js, je) = (s.column[start], s.column[end - 1]);
+                // The run's pixels one by one in its first and last table columns, and whole
+                // table columns in between.
+                let partial = |s: &mut ArtScratch, from: usize, to: usize| {
+                    for x in from..to {
+                        let j = s.column[x];
+                        s.row[j] += s.one_minus_dx[x];
+                        s.row[j + 1] += s.dx[x];
+                    }
+                };
+                if js == je {
+                    partial(s, start, end);
+                } else {
+                    let (first_end, last_start) = (s.first[js + 1], s.first[je]);
+                    partial(s, start, first_end);
+                    // Two passes, so that no addition waits for the one before.
+                    let whole = js + 1..je;
+                    for (r, &a) in s.row[whole.clone()]
+                        .iter_mut()
+                        .zip(&s.sum_one_minus_dx[whole.clone()])
+                    {
+                        *r += a;
+                    }
+                    for (r, &b) in s.row[js + 2..je + 1].iter_mut().zip(&s.sum_dx[whole]) {
+                        *r += b;
+                    }
+                    partial(s, last_start, end);
                 }
-                for (r, &b) in s.row[js + 2..je + 1].iter_mut().zip(&s.sum_dx[whole]) {
-                    *r += b;
-                }
-                partial(s, last_start, end);
+                at = end;
             }
-            at = end;
+            // Spread the row over table rows iy and iy + 1.
+            let ty = (y as f64 - cy) * r_radius + LUT_RADIUS;
+            let iy = lut_index(ty);
+            let dy = ty - iy as f64;
+            let (lo, hi) = (s.column[ex0], s.column[ex1 - 1] + 1);
+            let (upper, lower) = s.weights[iy * PAD..(iy + 2) * PAD].split_at_mut(PAD);
+            let one_minus_dy = 1.0 - dy;
+            let cells = upper[lo..=hi].iter_mut().zip(&mut lower[lo..=hi]);
+            for ((u, l), r) in cells.zip(&mut s.row[lo..=hi]) {
+                *u += *r * one_minus_dy;
+                *l += *r * dy;
+                *r = 0.0;
+            }
+            row_lo = row_lo.min(iy);
+            row_hi = row_hi.max(iy + 1);
         }
-        // Spread the row over table rows iy and iy + 1.
-        let ty = (y as f64 - cy) * r_radius + LUT_RADIUS;
-        let iy = lut_index(ty);
-        let dy = ty - iy as f64;
-        let (lo, hi) = (s.column[ex0], s.column[ex1 - 1] + 1);
-        let (upper, lower) = s.weights[iy * PAD..(iy + 2) * PAD].split_at_mut(PAD);
-        let one_minus_dy = 1.0 - dy;
-        let cells = upper[lo..=hi].iter_mut().zip(&mut lower[lo..=hi]);
-        for ((u, l), r) in cells.zip(&mut s.row[lo..=hi]) {
-            *u += *r * one_minus_dy;
-            *l += *r * dy;
-            *r = 0.0;
+        if count == 0 {
+            return out;
         }
-        row_lo = row_lo.min(iy);
-        row_hi = row_hi.max(iy + 1);
-    }
-    if count == 0 {
-        return out;
-    }
-    let acc = folded_sums(&mut s.weights, &mut s.combos, &mut s.cells);
-    for row in s.weights[row_lo * PAD..(row_hi + 1) * PAD].chunks_exact_mut(PAD) {
-        row[j0..=j1 + 1].fill(0.0);
-    }
-    let n = count as f64;
-    let coeff = |m: usize, n_r: usize| {
-        let (re, im) = (acc[0][lane(m, n_r)] / n, acc[1][lane(m, n_r)] / n);
-        (re * re + im * im).sqrt()
-    };
-    out[0] = coeff(0, 1);
-    out[1] = coeff(0, 2);
-    let mut k = 2;
-    for m in 1..ART_ANGULAR {
-        for n_r in 0..ART_RADIAL {
-            out[k] = coeff(m, n_r);
-            k += 1;
+        let acc = folded_sums(&mut s.weights, &mut s.combos, &mut s.cells);
+        for row in s.weights[row_lo * PAD..(row_hi + 1) * PAD].chunks_exact_mut(PAD) {
+            row[j0..=j1 + 1].fill(0.0);
         }
+        let n = count as f64;
+        let coeff = |m: usize, n_r: usize| {
+            let (re, im) = (acc[0][lane(m, n_r)] / n, acc[1][lane(m, n_r)] / n);
+            (re * re + im * im).sqrt()
+        };
+        out[0] = coeff(0, 1);
+        out[1] = coeff(0, 2);
+        let mut k = 2;
+        for m in 1..ART_ANGULAR {
+            for n_r in 0..ART_RADIAL {
+                out[k] = coeff(m, n_r);
+                k += 1;
+            }
+        }
+        out
     }
-    out
 }
 
 /// Σ over cells of weight × basis for every lane: the real parts (pass 0) and imaginary
@@ -373,46 +361,40 @@ fn pass_sums(
     combos: &[[f64; 4]],
     pass: usize,
 ) -> [f64; PASS] {
-    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-    {
-        if let Some(simd) = pulp::x86::V4::try_new() {
-            return simd.vectorize(|| pass_sums_with(basis, cells, combos, pass));
-        }
-        if let Some(simd) = pulp::x86::V3::try_new() {
-            return simd.vectorize(|| pass_sums_with(basis, cells, combos, pass));
-        }
-    }
-    pass_sums_with(basis, cells, combos, pass)
+    crate::features::widest(PassSums(basis, cells, combos, pass))
 }
 
-/// [`pass_sums`], inlined into each caller so that it is compiled for its vector width: 40
+/// [`pass_sums`]'s arguments and body, compiled for each vector width it is run with: 40
 /// lanes in registers (ten AVX2 registers), two weight combinations per cell.
-#[inline(always)]
-fn pass_sums_with(
-    basis: &[[f64; PASS]],
-    cells: &[u32],
-    combos: &[[f64; 4]],
-    pass: usize,
-) -> [f64; PASS] {
-    let mut sum = [0.0f64; PASS];
-    for (&k, c) in cells.iter().zip(combos) {
-        let (even, odd) = (c[2 * pass], c[2 * pass + 1]);
-        let b = &basis[k as usize];
-        let (s_even, s_odd) = sum.split_at_mut(GROUP);
-        for (a, &v) in s_even.iter_mut().zip(&b[..GROUP]) {
-            *a += even * v;
+struct PassSums<'a>(&'a [[f64; PASS]], &'a [u32], &'a [[f64; 4]], usize);
+
+impl crate::features::Kernel for PassSums<'_> {
+    type Output = [f64; PASS];
+    #[inline(always)]
+    fn run(self) -> [f64; PASS] {
+        let PassSums(basis, cells, combos, pass) = self;
+        let mut sum = [0.0f64; PASS];
+        for (&k, c) in cells.iter().zip(combos) {
+            let (even, odd) = (c[2 * pass], c[2 * pass + 1]);
+            let b = &basis[k as usize];
+            let (s_even, s_odd) = sum.split_at_mut(GROUP);
+            for (a, &v) in s_even.iter_mut().zip(&b[..GROUP]) {
+                *a += even * v;
+            }
+            for (a, &v) in s_odd.iter_mut().zip(&b[GROUP..]) {
+                *a += odd * v;
+            }
         }
-        for (a, &v) in s_odd.iter_mut().zip(&b[GROUP..]) {
-            *a += odd * v;
-        }
+        sum
     }
-    sum
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::features::{extents_box, find_center, row_extents};
+    use crate::features::{
+        Kernel, circularity, eccentricity, extents_box, find_center, row_extents,
+    };
 
     /// v1.8's ART as it reads: the bilinear sample of the full 101 × 101 table at every
     /// foreground pixel, summed in pixel order.
@@ -543,7 +525,7 @@ mod tests {
     #[test]
     fn kernels_compiled_for_avx2_give_the_same_bits() {
         // `art`, `circularity` and `eccentricity` dispatch to the widest vectors the CPU
-        // has; the bodies called directly are compiled for the baseline.
+        // has (AVX2 or AVX-512); the bodies called directly are compiled for the baseline.
         let (mut a, mut b) = (ArtScratch::default(), ArtScratch::default());
         for seed in 1..30u64 {
             let img = random_image(seed * 0x51af_d7ed);
@@ -551,9 +533,10 @@ mod tests {
             let (cx, cy) = find_center(&ext);
             let radius = 60.0 + seed as f64;
             let wide = art(&img, cx, cy, radius, &ext, &mut a).map(f64::to_bits);
-            let plain = art_with(&img, cx, cy, radius, &ext, &mut b).map(f64::to_bits);
+            let plain = Art(&img, cx, cy, radius, &ext, &mut b)
+                .run()
+                .map(f64::to_bits);
             assert_eq!(wide, plain, "seed {seed}");
-            use crate::features::{Kernel, circularity, eccentricity};
             let c = crate::features::Circularity(&img, &ext).run();
             assert_eq!(circularity(&img, &ext).to_bits(), c.to_bits());
             for (x, y) in [(cx, cy), (cx + 0.25, cy - 1.0 / 3.0)] {
@@ -575,7 +558,9 @@ mod tests {
             .map(|_| std::array::from_fn(|_| (next() % 10_000) as f64 / 3.7 - 1000.0))
             .collect();
         for pass in 0..2 {
-            let plain = pass_sums_with(&lut.basis[pass], &cells, &combos, pass).map(f64::to_bits);
+            let plain = PassSums(&lut.basis[pass], &cells, &combos, pass)
+                .run()
+                .map(f64::to_bits);
             assert_eq!(
                 pass_sums(&lut.basis[pass], &cells, &combos, pass).map(f64::to_bits),
                 plain
@@ -584,7 +569,7 @@ mod tests {
             {
                 if let Some(simd) = pulp::x86::V3::try_new() {
                     let v3 =
-                        simd.vectorize(|| pass_sums_with(&lut.basis[pass], &cells, &combos, pass));
+                        simd.vectorize(|| PassSums(&lut.basis[pass], &cells, &combos, pass).run());
                     assert_eq!(v3.map(f64::to_bits), plain);
                 }
             }

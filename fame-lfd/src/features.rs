@@ -79,8 +79,9 @@ pub(crate) fn find_radius(extents: &[Extents], centers: &[(f64, f64)]) -> f64 {
     radius
 }
 
-/// A loop that the compiler vectorises, run by [`with_avx2`]; `run` must be
-/// `#[inline(always)]`, so that it is compiled for the instruction set of its caller.
+/// A loop that the compiler vectorises, run by [`widest`]: `run` must be
+/// `#[inline(always)]`, so that it is compiled for the instruction set of its caller. The
+/// type holds the loop's arguments; the tests call `run` directly for the baseline build.
 pub(crate) trait Kernel {
     /// What the loop computes.
     type Output;
@@ -105,14 +106,14 @@ impl<K: Kernel> pulp::WithSimd for Dispatch<K> {
 /// floating-point operations in the same order, so that the results are the same bits on
 /// every path.
 #[inline]
-pub(crate) fn with_avx2<K: Kernel>(kernel: K) -> K::Output {
+pub(crate) fn widest<K: Kernel>(kernel: K) -> K::Output {
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     return pulp::Arch::new().dispatch(Dispatch(kernel));
     #[cfg(not(any(target_arch = "x86", target_arch = "x86_64")))]
     kernel.run()
 }
 
-/// [`eccentricity`]'s arguments, for [`with_avx2`].
+/// [`eccentricity`]'s arguments and body, for [`widest`].
 pub(crate) struct Eccentricity<'a>(
     pub(crate) &'a [u8],
     pub(crate) f64,
@@ -124,121 +125,111 @@ impl Kernel for Eccentricity<'_> {
     type Output = f64;
     #[inline(always)]
     fn run(self) -> f64 {
-        eccentricity_with(self.0, self.1, self.2, self.3)
+        let Eccentricity(img, cx, cy, ext) = self;
+        let (mut i11, mut i02, mut i20) = (0.0f64, 0.0f64, 0.0f64);
+        let mut count = 0usize;
+        let (cx2, cy2) = (2.0 * cx, 2.0 * cy);
+        if cx2.fract() == 0.0 && cy2.fract() == 0.0 && cx2.abs() < 1e6 && cy2.abs() < 1e6 {
+            // The centre is a bounding-box centre (or v1.8's -1 of an empty image), so every
+            // dx and dy is a multiple of 1/2 below 2^9 and every product a multiple of 1/4
+            // below 2^18: v1.8's floating-point sums are exact in any order. They are summed
+            // here in integers of 2 dx and 2 dy, per row, branch-free.
+            let (cx2, cy2) = (cx2 as i64, cy2 as i64);
+            let (mut s11, mut s02, mut s20) = (0i64, 0i64, 0i64);
+            for (y, x0, x1) in rows(ext) {
+                let dy2 = 2 * y as i64 - cy2;
+                let (mut n, mut sx, mut sxx) = (0i32, 0i32, 0i32);
+                let row = &img[y * W + x0..y * W + x1];
+                let base = (2 * x0 as i64 - cx2) as i32;
+                for (i, &v) in row.iter().enumerate() {
+                    let f = i32::from(v < BG);
+                    let dx2 = base + 2 * i as i32;
+                    n += f;
+                    sx += f * dx2;
+                    sxx += f * dx2 * dx2;
+                }
+                count += n as usize;
+                s02 += i64::from(n) * dy2 * dy2;
+                s11 += i64::from(sx) * dy2;
+                s20 += i64::from(sxx);
+            }
+            (i11, i02, i20) = (s11 as f64 / 4.0, s02 as f64 / 4.0, s20 as f64 / 4.0);
+        } else {
+            for (y, x0, x1) in rows(ext) {
+                let dy = y as f64 - cy;
+                for (x, &v) in (x0..).zip(&img[y * W + x0..y * W + x1]) {
+                    if v < BG {
+                        let dx = x as f64 - cx;
+                        i02 += dy * dy;
+                        i11 += dx * dy;
+                        i20 += dx * dx;
+                        count += 1;
+                    }
+                }
+            }
+        }
+        if count > 1 {
+            let d = i20 - i02;
+            let s = i20 + i02;
+            ((d * d + 4.0 * i11 * i11) / (s * s)).min(1.0)
+        } else {
+            0.0
+        }
     }
 }
 
-/// [`circularity`]'s arguments, for [`with_avx2`].
+/// [`circularity`]'s arguments and body, for [`widest`].
 pub(crate) struct Circularity<'a>(pub(crate) &'a [u8], pub(crate) &'a Extents);
 
 impl Kernel for Circularity<'_> {
     type Output = f64;
     #[inline(always)]
     fn run(self) -> f64 {
-        circularity_with(self.0, self.1)
+        let Circularity(img, ext) = self;
+        let mut area = 0i64;
+        let mut perimeter = 0i64;
+        for (y, x0, x1) in rows(ext) {
+            if y == 0 || y == IMAGE_SIZE - 1 {
+                let (a, p) = circularity_counts_generic(img, y, x0, x1);
+                area += a;
+                perimeter += p;
+                continue;
+            }
+            // Interior row: the first and last columns take the generic path, the others read
+            // their eight neighbours without bounds arithmetic.
+            let (lo, hi) = (x0.max(1), x1.min(IMAGE_SIZE - 1));
+            if lo >= hi {
+                let (a, p) = circularity_counts_generic(img, y, x0, x1);
+                area += a;
+                perimeter += p;
+                continue;
+            }
+            for (gx0, gx1) in [(x0, lo), (hi, x1)] {
+                let (a, p) = circularity_counts_generic(img, y, gx0, gx1);
+                area += a;
+                perimeter += p;
+            }
+            let (a, p) = circularity_counts_interior(img, y, lo, hi);
+            area += a;
+            perimeter += p;
+        }
+        if perimeter > 0 {
+            (12.5663704 * area as f64 / (perimeter * perimeter) as f64).min(1.0)
+        } else {
+            0.0
+        }
     }
 }
 
 /// Eccentricity from second moments about the centre, clipped to 1 (0 for < 2 pixels).
 pub(crate) fn eccentricity(img: &[u8], cx: f64, cy: f64, ext: &Extents) -> f64 {
-    with_avx2(Eccentricity(img, cx, cy, ext))
-}
-
-/// [`eccentricity`], inlined into its caller's instruction set.
-#[inline(always)]
-fn eccentricity_with(img: &[u8], cx: f64, cy: f64, ext: &Extents) -> f64 {
-    let (mut i11, mut i02, mut i20) = (0.0f64, 0.0f64, 0.0f64);
-    let mut count = 0usize;
-    let (cx2, cy2) = (2.0 * cx, 2.0 * cy);
-    if cx2.fract() == 0.0 && cy2.fract() == 0.0 && cx2.abs() < 1e6 && cy2.abs() < 1e6 {
-        // The centre is a bounding-box centre (or v1.8's -1 of an empty image), so every
-        // dx and dy is a multiple of 1/2 below 2^9 and every product a multiple of 1/4
-        // below 2^18: v1.8's floating-point sums are exact in any order. They are summed
-        // here in integers of 2 dx and 2 dy, per row, branch-free.
-        let (cx2, cy2) = (cx2 as i64, cy2 as i64);
-        let (mut s11, mut s02, mut s20) = (0i64, 0i64, 0i64);
-        for (y, x0, x1) in rows(ext) {
-            let dy2 = 2 * y as i64 - cy2;
-            let (mut n, mut sx, mut sxx) = (0i32, 0i32, 0i32);
-            let row = &img[y * W + x0..y * W + x1];
-            let base = (2 * x0 as i64 - cx2) as i32;
-            for (i, &v) in row.iter().enumerate() {
-                let f = i32::from(v < BG);
-                let dx2 = base + 2 * i as i32;
-                n += f;
-                sx += f * dx2;
-                sxx += f * dx2 * dx2;
-            }
-            count += n as usize;
-            s02 += i64::from(n) * dy2 * dy2;
-            s11 += i64::from(sx) * dy2;
-            s20 += i64::from(sxx);
-        }
-        (i11, i02, i20) = (s11 as f64 / 4.0, s02 as f64 / 4.0, s20 as f64 / 4.0);
-    } else {
-        for (y, x0, x1) in rows(ext) {
-            let dy = y as f64 - cy;
-            for (x, &v) in (x0..).zip(&img[y * W + x0..y * W + x1]) {
-                if v < BG {
-                    let dx = x as f64 - cx;
-                    i02 += dy * dy;
-                    i11 += dx * dy;
-                    i20 += dx * dx;
-                    count += 1;
-                }
-            }
-        }
-    }
-    if count > 1 {
-        let d = i20 - i02;
-        let s = i20 + i02;
-        ((d * d + 4.0 * i11 * i11) / (s * s)).min(1.0)
-    } else {
-        0.0
-    }
+    widest(Eccentricity(img, cx, cy, ext))
 }
 
 /// Circularity 4πA/p², A the pixel count and p the number of foreground pixels with a
 /// background 8-neighbour inside the image, clipped to 1 (0 when p = 0).
 pub(crate) fn circularity(img: &[u8], ext: &Extents) -> f64 {
-    with_avx2(Circularity(img, ext))
-}
-
-/// [`circularity`], inlined into its caller's instruction set.
-#[inline(always)]
-fn circularity_with(img: &[u8], ext: &Extents) -> f64 {
-    let mut area = 0i64;
-    let mut perimeter = 0i64;
-    for (y, x0, x1) in rows(ext) {
-        if y == 0 || y == IMAGE_SIZE - 1 {
-            let (a, p) = circularity_counts_generic(img, y, x0, x1);
-            area += a;
-            perimeter += p;
-            continue;
-        }
-        // Interior row: the first and last columns take the generic path, the others read
-        // their eight neighbours without bounds arithmetic.
-        let (lo, hi) = (x0.max(1), x1.min(IMAGE_SIZE - 1));
-        if lo >= hi {
-            let (a, p) = circularity_counts_generic(img, y, x0, x1);
-            area += a;
-            perimeter += p;
-            continue;
-        }
-        for (gx0, gx1) in [(x0, lo), (hi, x1)] {
-            let (a, p) = circularity_counts_generic(img, y, gx0, gx1);
-            area += a;
-            perimeter += p;
-        }
-        let (a, p) = circularity_counts_interior(img, y, lo, hi);
-        area += a;
-        perimeter += p;
-    }
-    if perimeter > 0 {
-        (12.5663704 * area as f64 / (perimeter * perimeter) as f64).min(1.0)
-    } else {
-        0.0
-    }
+    widest(Circularity(img, ext))
 }
 
 /// Area and perimeter counts of interior row `y` (not the first or last), columns

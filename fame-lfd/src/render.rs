@@ -403,13 +403,7 @@ impl Rasterizer {
     /// where it is beyond the slack, over whole lanes of triangles, and computed exactly
     /// from the snapped vertices for the few edge-on or tiny triangles left.
     fn signs(&mut self, mesh: &NormalisedMesh, rows: &[[f32; 4]; 2]) {
-        let [r0, r1] = rows.map(|r| [r[0], r[1], r[2]].map(f64::from));
-        let c = [
-            r0[2] * r1[1] - r0[1] * r1[2],
-            r0[0] * r1[2] - r0[2] * r1[0],
-            r0[1] * r1[0] - r0[0] * r1[1],
-        ]
-        .map(|x| x as f32);
+        let c = facing_direction(rows).map(|x| x as f32);
         let [nx, ny, nz, slack] = &mesh.facing;
         self.sign.clear();
         let facing = nx.iter().zip(ny).zip(nz).zip(slack);
@@ -485,6 +479,17 @@ impl Rasterizer {
             count(&self.boundary, xy, bx, &mut self.steps32, image, ext);
         }
     }
+}
+
+/// -(R0 × R1) for the first two rows of the view matrix: a triangle's area in the view is,
+/// before snapping, 2^30 times its normal's product with this (see [`Rasterizer::signs`]).
+fn facing_direction(rows: &[[f32; 4]; 2]) -> [f64; 3] {
+    let [r0, r1] = rows.map(|r| [r[0], r[1], r[2]].map(f64::from));
+    [
+        r0[2] * r1[1] - r0[1] * r1[2],
+        r0[0] * r1[2] - r0[2] * r1[0],
+        r0[1] * r1[0] - r0[0] * r1[1],
+    ]
 }
 
 /// The sign of the snapped area of triangle `t` of the vertices `xy` (coordinates below
@@ -869,12 +874,7 @@ mod tests {
                     }
                     // How many of them the normals decide.
                     let [nx, ny, nz, slack] = &mesh.facing;
-                    let [r0, r1] = rows.map(|r| [r[0], r[1], r[2]].map(f64::from));
-                    let c = [
-                        r0[2] * r1[1] - r0[1] * r1[2],
-                        r0[0] * r1[2] - r0[2] * r1[0],
-                        r0[1] * r1[0] - r0[0] * r1[1],
-                    ];
+                    let c = facing_direction(&rows);
                     for i in 0..nx.len() {
                         let d = c[0] * f64::from(nx[i])
                             + c[1] * f64::from(ny[i])
