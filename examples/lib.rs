@@ -30,6 +30,8 @@ impl Fitness for Margin {
             plausibility: (v.margin / o.shape.diagonal()).max(0.0),
             multi_functionality: 0,
             per_category: Vec::new(),
+            paper_plausibility: None,
+            explanation: None,
         })
     }
 }
@@ -358,4 +360,26 @@ pub fn print_total(name: &str, evolved: &[Evolved]) {
         "{name}: {} generation(s), {total} offspring kept in all, {time:.1} s",
         evolved.len()
     );
+}
+
+/// Scores the judged shapes `judged` with `kb` ([`fame_func::KnowledgeBase::score`]) on every
+/// thread, in order: what [`fame_func::judged::figures`] compares with the letters.
+pub fn score_judged(
+    kb: &fame_func::KnowledgeBase,
+    judged: &[fame_func::judged::JudgedShape],
+) -> anyhow::Result<Vec<fame_func::judged::Scored>> {
+    use rayon::prelude::*;
+    judged
+        .par_iter()
+        .map(|j| {
+            let shape = fame_func::load(&j.path)?;
+            let v = kb.score(&shape)?;
+            Ok(fame_func::judged::Scored {
+                plausibility: v.plausibility,
+                paper: v.paper,
+                multi_functionality: v.multi_functionality as f64,
+                passes: v.check.passed(),
+            })
+        })
+        .collect()
 }

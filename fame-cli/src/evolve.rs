@@ -29,6 +29,13 @@ pub(crate) struct TrainArgs {
     /// with this default).
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MIN_SHAPES)]
     min_shapes: usize,
+    /// A judged set (`judged.tsv` and `shapes/`, as `data/judged` is): the whole-shape
+    /// plausibility is calibrated on its `tune` shapes, the library's shapes and broken
+    /// variants of them, so that it reads as the probability that a person keeps a shape
+    /// (the default knowledge base is trained with the data folder's `judged`). Without it,
+    /// the knowledge base has no calibration and scores by the paper's rule.
+    #[arg(long, value_name = "DIR")]
+    judged: Option<PathBuf>,
 }
 
 /// The fewest shapes a category needs for a model in the default knowledge base: fewer
@@ -78,6 +85,12 @@ pub(crate) struct EvolveArgs {
     /// counts report them as `obstructed`. Fixed when the run is created.
     #[arg(long)]
     space_filter: bool,
+    /// Keep offspring that pass the paper's validity filters alone (intersecting, detached,
+    /// severed, loose, unstable), without the tests `fame check` runs (a part that cannot do
+    /// its job where it sits, parts through each other, perched groups, floating pieces, a
+    /// lost functional core, doubled seats). Fixed when the run is created.
+    #[arg(long)]
+    paper_filters: bool,
     /// Rank by multi-functionality instead of plausibility (the same as `--ranking
     /// multi-functionality`).
     #[arg(long, conflicts_with = "ranking")]
@@ -118,10 +131,14 @@ pub(crate) struct EvolveArgs {
 /// `--ranking`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub(crate) enum RankingArg {
-    /// By functional plausibility.
+    /// By functional plausibility: the whole shape judged, the probability that a person
+    /// would keep it.
     Plausibility,
-    /// By the number of categories an offspring serves.
+    /// By the number of categories an offspring serves (whose parts work in place).
     MultiFunctionality,
+    /// By the paper's plausibility: the best part subset's normalised score, maximised over
+    /// categories.
+    Paper,
 }
 
 impl EvolveArgs {
@@ -133,6 +150,7 @@ impl EvolveArgs {
         self.ranking.map(|r| match r {
             RankingArg::Plausibility => RankingName::Plausibility,
             RankingArg::MultiFunctionality => RankingName::MultiFunctionality,
+            RankingArg::Paper => RankingName::Paper,
         })
     }
 
@@ -168,6 +186,7 @@ impl EvolveArgs {
             seed: Some(seed),
             simplified: false,
             space_filter: false,
+            paper_filters: false,
             multi_functionality: false,
             ranking: None,
             all_categories: false,
@@ -202,7 +221,32 @@ pub(crate) fn train(args: &TrainArgs, data: &DataDir, json: bool) -> CliResult {
     };
     let trained = KnowledgeBase::train(&shapes, &params);
     spinner.finish_and_clear();
-    let (kb, report) = trained?;
+    let (mut kb, report) = trained?;
+    if let Some(dir) = &args.judged {
+        let judged: Vec<(Shape, f64)> = fame_func::judged::read(dir)?
+            .into_iter()
+            .filter(|j| j.split == fame_func::judged::Split::Tune)
+            .map(|j| fame_func::load(&j.path).map(|s| (s, j.human())))
+            .collect::<Result<_, _>>()?;
+        let spinner = crate::progress::spinner(
+            &format!("calibrating on {} judged shapes", judged.len()),
+            json,
+        );
+        let options = fame_func::whole::CalibrationOptions {
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            ..Default::default()
+        };
+        let calibration = fame_func::whole::fit_calibration(&kb, &shapes, &judged, &options);
+        spinner.finish_and_clear();
+        kb.calibration = calibration?;
+        if kb.calibration.is_none() {
+            return Err(anyhow::anyhow!(
+                "{}: the judged shapes give no plausible and implausible shapes to calibrate on",
+                dir.display()
+            )
+            .into());
+        }
+    }
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("{}: cannot create", dir.display()))?;
@@ -516,6 +560,7 @@ pub(crate) fn evolve(args: &EvolveArgs, data: &DataDir, json: bool) -> CliResult
                 categories: fame_evolve::population_categories(&parents),
                 all_categories: args.all_categories,
                 space_filter: args.space_filter,
+                paper_filters: args.paper_filters,
             };
             Run::create(&out, &parents, config)?
         }
@@ -564,6 +609,8 @@ pub(crate) struct StepOptions {
     pub(crate) keep: usize,
     /// Remove offspring with an obstructed functional space before scoring.
     pub(crate) space_filter: bool,
+    /// Only the paper's validity filters (no `fame check` tests).
+    pub(crate) paper_filters: bool,
 }
 
 impl StepOptions {
@@ -574,6 +621,7 @@ impl StepOptions {
         StepOptions {
             keep: config.keep,
             space_filter: config.space_filter,
+            paper_filters: config.paper_filters,
         }
     }
 }
@@ -635,6 +683,7 @@ fn refuse_settings_with_shards(args: &EvolveArgs) -> CliResult<()> {
         ("--seed", args.seed.is_some()),
         ("--simplified", args.simplified),
         ("--space-filter", args.space_filter),
+        ("--paper-filters", args.paper_filters),
         ("--multi-functionality", args.multi_functionality),
         ("--ranking", args.ranking.is_some()),
         ("--all-categories", args.all_categories),
@@ -672,6 +721,13 @@ fn check_resume_flags(args: &EvolveArgs, run: &Run, dir: &Path) -> CliResult<()>
     if args.space_filter && !config.space_filter {
         return Err(anyhow::anyhow!(
             "--space-filter: {} was created without it; a resume continues as the run began (drop --space-filter)",
+            file.display()
+        )
+        .into());
+    }
+    if args.paper_filters && !config.paper_filters {
+        return Err(anyhow::anyhow!(
+            "--paper-filters: {} was created with every test of fame check; a resume continues as the run began (drop --paper-filters)",
             file.display()
         )
         .into());
@@ -738,7 +794,7 @@ pub(crate) fn report(
     let c = &generation.counts.crossovers;
     if !json {
         println!(
-            "generation {}: {} crossovers{}, {} made; removed: {} intersecting, {} detached, {} severed, {} loose, {} unstable, {}{} missing a label, {} duplicates, {} failed; {} valid, {} kept after diversity",
+            "generation {}: {} crossovers{}, {} made; removed: {} intersecting, {} detached, {} severed, {} loose, {} unstable, {}{}{} missing a label, {} duplicates, {} failed; {} valid, {} kept after diversity",
             generation.index,
             c.candidates,
             if c.capped { " (capped)" } else { "" },
@@ -748,6 +804,19 @@ pub(crate) fn report(
             c.severed,
             c.loose,
             c.unstable,
+            if options.paper_filters {
+                String::new()
+            } else {
+                format!(
+                    "{} floating, {} dead part, {} no key part, {} perched, {} through each other, {} doubled, ",
+                    c.unrooted,
+                    c.dead_part,
+                    c.no_key_part,
+                    c.perched,
+                    c.interpenetrating,
+                    c.clutter
+                )
+            },
             if options.space_filter {
                 format!("{} obstructed, ", c.obstructed)
             } else {

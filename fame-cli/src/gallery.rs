@@ -382,6 +382,8 @@ pub(crate) fn write_gallery(
                     per_category.sort_by(|a, b| b.1.total_cmp(&a.1));
                     card["name"] = json!(o.name);
                     card["plausibility"] = json!(o.plausibility);
+                    card["paper_plausibility"] = json!(o.paper_plausibility);
+                    card["explanation"] = json!(o.explanation);
                     card["multi_functionality"] = json!(o.multi_functionality);
                     card["categories"] = json!(per_category);
                     card["target"] = json!(o.target);
@@ -410,11 +412,19 @@ pub(crate) fn write_gallery(
             }
             cards.push(card);
         }
+        let rejected = match offspring {
+            Some(generation) if g == record.generations.len() => {
+                rejected_cards(dir, generation, view, force)?
+            }
+            _ => Vec::new(),
+        };
         generations.push(json!({
             "index": g,
             "counts": offspring.map(|o| json!(o.counts)),
             "settings": offspring.and_then(|o| o.settings.clone()),
             "cards": cards,
+            "rejected": rejected,
+            "rejected_total": offspring.map_or(0, |o| o.rejected.len()),
         }));
     }
     let palette: BTreeMap<String, String> = label_names
@@ -457,6 +467,62 @@ pub(crate) fn write_gallery(
         rendered,
         milliseconds: started.elapsed().as_secs_f64() * 1e3,
     })
+}
+
+/// How many rejected offspring of the newest generation the page shows (with thumbnails).
+const REJECTED_SHOWN: usize = 48;
+
+/// The newest generation's rejected offspring the page shows ("Show rejected"): those a test
+/// of `fame check` removed first (they say why), then the others, in enumeration order, at
+/// most [`REJECTED_SHOWN`]; each made again from its crossover and rendered to
+/// `thumbs/gen-NNN/rejected-<crossover>.png`. A crossover that cannot be made again is left out.
+fn rejected_cards(
+    dir: &Path,
+    generation: &fame_evolve::run::GenerationRecord,
+    view: &View,
+    force: bool,
+) -> CliResult<Vec<Value>> {
+    if generation.rejected.is_empty() {
+        return Ok(Vec::new());
+    }
+    let run = fame_evolve::run::Run::read(dir)?;
+    let mut shown: Vec<&fame_evolve::RejectedCrossover> = generation
+        .rejected
+        .iter()
+        .filter(|r| r.reason.is_some())
+        .collect();
+    shown.extend(generation.rejected.iter().filter(|r| r.reason.is_none()));
+    shown.truncate(REJECTED_SHOWN);
+    let folder = format!("thumbs/gen-{:03}", generation.index);
+    std::fs::create_dir_all(dir.join(&folder))
+        .with_context(|| format!("{}: cannot create", dir.join(&folder).display()))?;
+    let cards: Vec<Option<Value>> = shown
+        .par_iter()
+        .map(|r| -> CliResult<Option<Value>> {
+            let Ok(offspring) = run.rejected_offspring(generation.index, r.crossover) else {
+                return Ok(None);
+            };
+            let thumb = format!("{folder}/rejected-{:05}.png", r.crossover);
+            let path = dir.join(&thumb);
+            if force || !path.exists() {
+                let image = render(&offspring.shape, view);
+                io::write_atomic(&path, &png_bytes(&image).map_err(CliError::Internal)?)?;
+            }
+            let l = &offspring.lineage;
+            Ok(Some(json!({
+                "crossover": r.crossover,
+                "rejection": r.rejection,
+                "reason": r.reason,
+                "thumb": thumb,
+                "target": l.target,
+                "donor": l.donor,
+                "operation": l.operation.as_str(),
+                "incoming": l.incoming,
+                "removed": l.removed,
+            })))
+        })
+        .collect::<CliResult<_>>()?;
+    Ok(cards.into_iter().flatten().collect())
 }
 
 /// Runs `fame gallery`.

@@ -3,6 +3,7 @@
 //! Exit codes: 0 on success, 1 for a user error (bad input, a missing file; the message
 //! names the file and the field), 2 for an internal error.
 
+mod check;
 mod data;
 mod demo;
 mod evolve;
@@ -73,6 +74,10 @@ enum Command {
     /// Score shapes with a knowledge base: plausibility, multi-functionality, per-category
     /// scores and the best partial match (the part subset that scores best).
     Score(score::ScoreArgs),
+    /// Check that every part of shape files can do its job where it sits (wheels on the
+    /// ground, seats free above, no floating pieces, nothing perched or run through), the
+    /// tests the evolution applies to every offspring.
+    Check(check::CheckArgs),
     /// Export a run's offspring (or shape files) as GLB, OBJ or labelled point clouds (one
     /// label per point) for data augmentation.
     Export(export::ExportArgs),
@@ -182,6 +187,7 @@ fn main() -> ExitCode {
         Command::Library(args) => library::run(args, &data, cli.json),
         Command::Render(args) => render::run(args),
         Command::Score(args) => score::run(args, cli.json),
+        Command::Check(args) => check::run(args, cli.json),
         Command::Export(args) => export::run(args, cli.json),
         #[cfg(feature = "serve")]
         Command::Serve(args) => serve::run(args, cli.json),

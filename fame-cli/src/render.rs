@@ -4,7 +4,13 @@
 //! The camera looks at the shape's bounding-box centre from the front-right, above
 //! (azimuth and elevation configurable), with an orthographic projection that fits the
 //! bounding sphere. Triangles are flat-shaded with two-sided lighting (polygon soups have
-//! no consistent winding) and the image is supersampled 3×3 for smooth edges.
+//! no consistent winding) and the image is supersampled 3×3 for smooth edges. The shape's
+//! footprint (every triangle projected straight down onto the ground plane) is drawn as a
+//! light shadow behind it, so that a reader sees at a glance which parts stand on the ground
+//! and which float.
+//!
+//! `--sheet FILE` puts many renders on one captioned contact sheet, for review
+//! (`../shared/design/HUMAN-REVIEW.md`: a judge sees the renders and their ids only).
 
 use std::path::PathBuf;
 
@@ -22,8 +28,8 @@ pub(crate) struct RenderArgs {
     #[arg(required = true, value_name = "SHAPE")]
     shapes: Vec<PathBuf>,
     /// The output folder; each shape becomes `<DIR>/<name>.png`.
-    #[arg(short, long, value_name = "DIR")]
-    out: PathBuf,
+    #[arg(short, long, value_name = "DIR", required_unless_present = "sheet")]
+    out: Option<PathBuf>,
     /// Image width and height in pixels.
     #[arg(long, default_value_t = 256)]
     size: u32,
@@ -36,6 +42,13 @@ pub(crate) struct RenderArgs {
     /// Colour each part differently instead of by label (to see the segmentation).
     #[arg(long)]
     by_part: bool,
+    /// Also (or, without `--out`, only) write one contact sheet of every shape, each render
+    /// captioned with its file name (stem), to this PNG file.
+    #[arg(long, value_name = "FILE")]
+    sheet: Option<PathBuf>,
+    /// Renders per row of the contact sheet.
+    #[arg(long, default_value_t = 6, value_name = "N")]
+    columns: u32,
 }
 
 /// How to look at a shape.
@@ -64,6 +77,8 @@ impl Default for View {
 
 const SUPERSAMPLE: u32 = 3;
 const BACKGROUND: [f32; 3] = [1.0, 1.0, 1.0];
+/// The footprint's colour on the ground (linear RGB).
+const SHADOW: [f32; 3] = [0.62, 0.62, 0.64];
 
 /// Renders `shape` to an RGB image.
 pub(crate) fn render(shape: &Shape, view: &View) -> image::RgbImage {
@@ -81,26 +96,37 @@ pub(crate) fn render(shape: &Shape, view: &View) -> image::RgbImage {
     let scale = n as f32 / (2.0 * radius * 1.05);
     let mut depth = vec![f32::INFINITY; n * n];
     let mut color = vec![BACKGROUND; n * n];
+    let to_screen = |v: Vector| {
+        let p = view_matrix.transform_point3(v);
+        // Camera space: x right, y up, looking down −z; depth = −z.
+        Vector::new(
+            n as f32 * 0.5 + p.x * scale,
+            n as f32 * 0.5 - p.y * scale,
+            -p.z,
+        )
+    };
+    // The footprint first, at infinite depth, so that every part covers it.
+    let ground = aabb.min.z;
+    let mut shadow = vec![f32::INFINITY; n * n];
+    for part in &shape.parts {
+        let flat: Vec<Vector> = part
+            .mesh
+            .vertices()
+            .iter()
+            .map(|v| to_screen(Vector::new(v.x, v.y, ground)))
+            .collect();
+        for corners in part.mesh.triangles() {
+            let [a, b, c] = corners.map(|i| flat[i as usize]);
+            raster_triangle(a, b, c, n, &mut shadow, &mut color, SHADOW);
+        }
+    }
     for (part_idx, part) in shape.parts.iter().enumerate() {
         let base = if view.by_part {
             part_color(part_idx)
         } else {
             io::label_color(part.label.as_ref())
         };
-        let projected: Vec<Vector> = part
-            .mesh
-            .vertices()
-            .iter()
-            .map(|v| {
-                let p = view_matrix.transform_point3(*v);
-                // Camera space: x right, y up, looking down −z; depth = −z.
-                Vector::new(
-                    n as f32 * 0.5 + p.x * scale,
-                    n as f32 * 0.5 - p.y * scale,
-                    -p.z,
-                )
-            })
-            .collect();
+        let projected: Vec<Vector> = part.mesh.vertices().iter().map(|v| to_screen(*v)).collect();
         for (t, corners) in part.mesh.triangles().iter().enumerate() {
             let normal = part.mesh.triangle_normal(t);
             let shade = 0.35 + 0.65 * normal.dot(light).abs();
@@ -204,16 +230,81 @@ pub(crate) fn png_bytes(image: &image::RgbImage) -> anyhow::Result<Vec<u8>> {
     Ok(bytes)
 }
 
+/// Height of a caption band under each render of a contact sheet, in pixels.
+const CAPTION: u32 = 24;
+/// Pixels per font pixel of the captions (8×8 glyphs drawn at 16×16).
+const GLYPH_SCALE: u32 = 2;
+
+/// One contact sheet: the `renders` with their captions under them, `columns` per row, on a
+/// white ground with a 4-pixel gutter. Captions longer than a cell are cut.
+pub(crate) fn contact_sheet(
+    renders: &[(String, image::RgbImage)],
+    columns: u32,
+) -> image::RgbImage {
+    const GUTTER: u32 = 4;
+    let columns = columns.max(1).min(renders.len().max(1) as u32);
+    let rows = (renders.len() as u32).div_ceil(columns).max(1);
+    let cell = renders.iter().map(|(_, r)| r.width()).max().unwrap_or(8);
+    let (cell_w, cell_h) = (cell + 2 * GUTTER, cell + CAPTION + 2 * GUTTER);
+    let mut sheet =
+        image::RgbImage::from_pixel(columns * cell_w, rows * cell_h, image::Rgb([255; 3]));
+    for (k, (caption, render)) in renders.iter().enumerate() {
+        let (col, row) = (k as u32 % columns, k as u32 / columns);
+        let (x0, y0) = (col * cell_w + GUTTER, row * cell_h + GUTTER);
+        image::imageops::overlay(&mut sheet, render, i64::from(x0), i64::from(y0));
+        let glyph = 8 * GLYPH_SCALE;
+        let fits = (cell / glyph) as usize;
+        let text: String = caption.chars().take(fits).collect();
+        let width = text.chars().count() as u32 * glyph;
+        let tx = x0 + (cell.saturating_sub(width)) / 2;
+        let ty = y0 + cell + (CAPTION - glyph) / 2;
+        draw_text(&mut sheet, &text, tx, ty);
+    }
+    sheet
+}
+
+/// Draws `text` (ASCII; anything else as `?`) in black at (`x`, `y`), top-left, with the
+/// 8×8 public-domain font of `font8x8` scaled by [`GLYPH_SCALE`].
+fn draw_text(image: &mut image::RgbImage, text: &str, x: u32, y: u32) {
+    for (k, ch) in text.chars().enumerate() {
+        let code = if ch.is_ascii() {
+            ch as usize
+        } else {
+            '?' as usize
+        };
+        let rows = font8x8::legacy::BASIC_LEGACY[code];
+        for (dy, bits) in rows.iter().enumerate() {
+            for dx in 0..8u32 {
+                if bits >> dx & 1 == 0 {
+                    continue;
+                }
+                for sy in 0..GLYPH_SCALE {
+                    for sx in 0..GLYPH_SCALE {
+                        let px = x + (k as u32 * 8 + dx) * GLYPH_SCALE + sx;
+                        let py = y + dy as u32 * GLYPH_SCALE + sy;
+                        if px < image.width() && py < image.height() {
+                            image.put_pixel(px, py, image::Rgb([0; 3]));
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// Runs `fame render`.
 pub(crate) fn run(args: &RenderArgs) -> CliResult {
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("{}: cannot create", args.out.display()))?;
+    if let Some(out) = &args.out {
+        std::fs::create_dir_all(out)
+            .with_context(|| format!("{}: cannot create", out.display()))?;
+    }
     let view = View {
         size: args.size,
         azimuth: args.azimuth,
         elevation: args.elevation,
         by_part: args.by_part,
     };
+    let mut sheet = Vec::new();
     for path in &args.shapes {
         let shape = fame_geom::io::read_any(path)?.shape;
         if shape.parts.iter().any(|p| p.is_point_set()) {
@@ -224,12 +315,23 @@ pub(crate) fn run(args: &RenderArgs) -> CliResult {
             .into());
         }
         let image = render(&shape, &view);
-        let out = args.out.join(format!(
-            "{}.png",
-            path.file_stem().and_then(|s| s.to_str()).unwrap_or("shape")
-        ));
-        io::write_atomic(&out, &png_bytes(&image).map_err(crate::CliError::Internal)?)?;
-        println!("{}", out.display());
+        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("shape");
+        if let Some(out) = &args.out {
+            let file = out.join(format!("{stem}.png"));
+            io::write_atomic(
+                &file,
+                &png_bytes(&image).map_err(crate::CliError::Internal)?,
+            )?;
+            println!("{}", file.display());
+        }
+        if args.sheet.is_some() {
+            sheet.push((stem.to_string(), image));
+        }
+    }
+    if let Some(file) = &args.sheet {
+        let image = contact_sheet(&sheet, args.columns);
+        io::write_atomic(file, &png_bytes(&image).map_err(crate::CliError::Internal)?)?;
+        println!("{}", file.display());
     }
     Ok(())
 }

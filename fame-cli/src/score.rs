@@ -51,6 +51,11 @@ pub(crate) struct ScoreArgs {
     /// much of it is blocked. `--json` always carries them.
     #[arg(long)]
     explain: bool,
+    /// How plausibility is judged: `whole` (the default; every part earning its place, the
+    /// tests of `fame check`, calibrated as the probability that a person keeps the shape) or
+    /// `paper` (the best part subset's normalised score, maximised over categories).
+    #[arg(long, value_enum, default_value_t = RankingArg::Whole)]
+    ranking: RankingArg,
     /// Draw each shape's functional spaces (as `--explain` lists them) as translucent boxes,
     /// green when free and red when obstructed, into `DIR/<file stem>.spaces.glb`: a glTF
     /// picture for any viewer, not a shape file.
@@ -94,6 +99,15 @@ impl From<PatchesArg> for Patches {
             PatchesArg::Predicted => Patches::Predicted,
         }
     }
+}
+
+/// `--ranking`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum RankingArg {
+    /// The whole shape judged, calibrated ([`fame_func::whole`]).
+    Whole,
+    /// The paper's rule: the best subset's score, maximised over categories.
+    Paper,
 }
 
 /// One category's score of a shape.
@@ -142,10 +156,20 @@ struct ShapeScore {
     name: String,
     /// Its declared categories.
     declared: Vec<String>,
-    /// Plausibility: the best judged normalised score over categories.
+    /// Plausibility by `--ranking`: the probability that a person would keep the shape
+    /// (`whole`), or the paper's rule.
     plausibility: f64,
-    /// Multi-functionality: categories scoring above the threshold.
+    /// The ranking plausibility was judged by (`whole` or `paper`).
+    ranking: &'static str,
+    /// The paper's plausibility: the best judged normalised score over categories.
+    paper_plausibility: f64,
+    /// Multi-functionality: categories scoring above the threshold (with `whole`, only those
+    /// whose matched subset passes the tests in place).
     multi_functionality: usize,
+    /// The whole-shape judgement: every part's place (earned by which category's function,
+    /// holding which part up, or costing its area), the tests of `fame check` and the
+    /// features the calibration weighs.
+    whole: WholeReport,
     /// The share of the shape's area in its largest connected piece (every score is
     /// multiplied by it).
     wholeness: f64,
@@ -171,6 +195,26 @@ struct ShapeScore {
     spaces_category: Option<fame_func::Category>,
 }
 
+/// The whole-shape judgement of a shape ([`fame_func::whole::Judgement`]).
+#[derive(Serialize, Debug)]
+struct WholeReport {
+    /// The calibrated plausibility.
+    plausibility: f64,
+    /// The earned parts' share of the surface area.
+    earned_share: f64,
+    /// Every part's place.
+    parts: Vec<fame_func::whole::PartEarning>,
+    /// The feature values, by name.
+    features: Vec<(&'static str, f64)>,
+    /// The tests of `fame check` that ran, and whether each passed.
+    tests: Vec<(fame_func::check::Test, bool)>,
+    /// What they found.
+    findings: Vec<fame_func::check::Finding>,
+    /// Whether the knowledge base carries a calibration (without one, the whole plausibility
+    /// is the paper's).
+    calibrated: bool,
+}
+
 /// Scores one shape.
 fn score(
     path: &Path,
@@ -194,6 +238,12 @@ fn score(
         kb.partial_match(shape, &params)
     }
     .map_err(|e| anyhow::anyhow!("{}: partial matching: {e}", path.display()))?;
+    let judgement = fame_func::whole::judge(
+        shape,
+        &fame_func::ModelSet::from(kb),
+        matched.clone(),
+        &fame_func::check::CheckParams::default(),
+    );
     let whole = kb
         .scores(shape, &options)
         .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
@@ -298,8 +348,37 @@ fn score(
         file: path.to_path_buf(),
         name: shape.name.clone(),
         declared: shape.categories.iter().map(|c| c.to_string()).collect(),
-        plausibility: matched.plausibility,
-        multi_functionality: matched.multi_functionality,
+        plausibility: match args.ranking {
+            RankingArg::Whole => judgement.plausibility,
+            RankingArg::Paper => matched.plausibility,
+        },
+        ranking: match args.ranking {
+            RankingArg::Whole => "whole",
+            RankingArg::Paper => "paper",
+        },
+        paper_plausibility: matched.plausibility,
+        multi_functionality: match args.ranking {
+            RankingArg::Whole => judgement.multi_functionality,
+            RankingArg::Paper => matched.multi_functionality,
+        },
+        whole: WholeReport {
+            plausibility: judgement.plausibility,
+            earned_share: judgement.earned_share,
+            features: fame_func::whole::FEATURES
+                .iter()
+                .copied()
+                .zip(judgement.features.iter().copied())
+                .collect(),
+            tests: judgement
+                .check
+                .tests
+                .iter()
+                .map(|&t| (t, judgement.check.passed_test(t)))
+                .collect(),
+            findings: judgement.check.findings.clone(),
+            calibrated: kb.calibration.is_some(),
+            parts: judgement.parts,
+        },
         wholeness: matched.wholeness,
         threshold: MULTI_FUNCTIONALITY_THRESHOLD,
         best,
@@ -365,7 +444,7 @@ pub(crate) fn run(args: &ScoreArgs, json: bool) -> CliResult {
     }
     for r in &reports {
         println!(
-            "{} ({}): plausibility {:.3}, multi-functionality {} (categories above {})",
+            "{} ({}): plausibility {:.3}{}, multi-functionality {} (categories above {})",
             r.name,
             if r.declared.is_empty() {
                 "no declared category".to_owned()
@@ -373,9 +452,35 @@ pub(crate) fn run(args: &ScoreArgs, json: bool) -> CliResult {
                 r.declared.join(", ")
             },
             r.plausibility,
+            if r.ranking == "whole" {
+                format!(
+                    " (the probability that a person keeps it; the paper's rule gives {:.3})",
+                    r.paper_plausibility
+                )
+            } else {
+                " (the paper's rule)".to_owned()
+            },
             r.multi_functionality,
             r.threshold
         );
+        let failed: Vec<&str> = r
+            .whole
+            .tests
+            .iter()
+            .filter(|(_, ok)| !ok)
+            .map(|(t, _)| t.name())
+            .collect();
+        if failed.is_empty() {
+            println!(
+                "  in place: passes all {} tests of fame check",
+                r.whole.tests.len()
+            );
+        } else {
+            println!("  in place: fails {}", failed.join(", "));
+            for f in &r.whole.findings {
+                println!("    {f}");
+            }
+        }
         println!(
             "  weight fields: {}{}",
             match r.fields {
@@ -421,6 +526,44 @@ pub(crate) fn run(args: &ScoreArgs, json: bool) -> CliResult {
             );
         }
         if args.explain {
+            println!(
+                "  parts ({:.0} % of the area earns its place):",
+                100.0 * r.whole.earned_share
+            );
+            for p in &r.whole.parts {
+                let how = match &p.earned {
+                    fame_func::whole::Earned::Function { category, label } => format!(
+                        "serves {} in the {category} match ({:.2})",
+                        label.as_ref().map_or("its structure", |l| l.as_str()),
+                        p.credit
+                    ),
+                    fame_func::whole::Earned::HoldsUp { part } => {
+                        format!("holds up {part} ({:.2})", p.credit)
+                    }
+                    fame_func::whole::Earned::Nothing => {
+                        format!(
+                            "earns no place: costs {:.0} % of the area",
+                            100.0 * p.area_share
+                        )
+                    }
+                };
+                println!(
+                    "    {:<24} {how}{}",
+                    p.name,
+                    if p.fails_in_place {
+                        "; fails a test in place"
+                    } else {
+                        ""
+                    }
+                );
+            }
+            let features: Vec<String> = r
+                .whole
+                .features
+                .iter()
+                .map(|(k, v)| format!("{k} {v:.3}"))
+                .collect();
+            println!("  features: {}", features.join(", "));
             match &r.spaces_category {
                 None => println!("  functional spaces: no model of the best match's category"),
                 Some(_) if r.spaces.is_empty() => println!(

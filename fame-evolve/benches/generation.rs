@@ -50,6 +50,8 @@ impl Fitness for Zero {
             plausibility: 0.0,
             multi_functionality: 0,
             per_category: Vec::new(),
+            paper_plausibility: None,
+            explanation: None,
         })
     }
 }

@@ -43,6 +43,11 @@ pub struct FunctionalFitness<'a> {
     /// [`fame_func::obstruction`]): a board across a seat, a box in a drawer. Off by default:
     /// partial matching already refuses obstructed subsets, and scores what is left.
     pub space_filter: bool,
+    /// The tests in place whose results the whole-shape judgement weighs
+    /// ([`fame_func::whole::judge`]; every test by default). The judgement is calibrated by
+    /// the models' calibration ([`ModelSet::calibration`], a knowledge base's); without one,
+    /// plausibility is the paper's.
+    pub checks: fame_func::check::CheckParams,
 }
 
 impl<'a> FunctionalFitness<'a> {
@@ -54,6 +59,7 @@ impl<'a> FunctionalFitness<'a> {
             matcher: Matcher::BeamSearch,
             params: PartialParams::default(),
             space_filter: false,
+            checks: fame_func::check::CheckParams::default(),
         }
     }
 
@@ -110,6 +116,41 @@ impl<'a> FunctionalFitness<'a> {
     }
 }
 
+/// What the gallery shows of a judgement ([`Scores::explanation`]).
+fn explanation(judgement: &fame_func::whole::Judgement) -> crate::traits::Explanation {
+    use fame_func::whole::Earned;
+    let check = &judgement.check;
+    crate::traits::Explanation {
+        tests: check
+            .tests
+            .iter()
+            .map(|&t| (t.name().to_string(), check.passed_test(t)))
+            .collect(),
+        findings: check.findings.iter().map(|f| f.to_string()).collect(),
+        earned_share: judgement.earned_share as f32,
+        parts: judgement
+            .parts
+            .iter()
+            .map(|p| {
+                let how = match &p.earned {
+                    Earned::Function { category, label } => format!(
+                        "serves {} in the {category} match",
+                        label.as_ref().map_or("its structure", |l| l.as_str())
+                    ),
+                    Earned::HoldsUp { part } => format!("holds up {part}"),
+                    Earned::Nothing => "earns no place".to_string(),
+                };
+                let cost = if p.earned == Earned::Nothing {
+                    p.area_share as f32
+                } else {
+                    0.0
+                };
+                (p.name.clone(), how, cost)
+            })
+            .collect(),
+    }
+}
+
 /// The categories of a population, sorted and without repeats.
 pub fn population_categories(population: &[Shape]) -> Vec<Category> {
     let categories: BTreeSet<Category> = population
@@ -129,11 +170,23 @@ impl Fitness for FunctionalFitness<'_> {
             .map(|c| (c.category.clone(), c.score as f32))
             .collect();
         per_category.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+        let judgement =
+            fame_func::whole::judge(&offspring.shape, &self.models, matched, &self.checks);
         Ok(Scores {
-            plausibility: matched.plausibility as f32,
-            multi_functionality: matched.multi_functionality as u32,
+            plausibility: judgement.plausibility as f32,
+            multi_functionality: judgement.multi_functionality as u32,
             per_category,
+            paper_plausibility: Some(judgement.paper as f32),
+            explanation: Some(explanation(&judgement)),
         })
+    }
+
+    fn check(
+        &self,
+        meshes: &fame_geom::PartMeshes<'_>,
+        params: &fame_func::check::CheckParams,
+    ) -> Option<fame_func::check::Finding> {
+        fame_func::check::first_failure(meshes, &self.models, params)
     }
 
     fn is_obstructed(&self, offspring: &Offspring) -> Result<bool, FitnessError> {

@@ -8,8 +8,8 @@ use fame_graph::{Enumeration, GroupParams};
 
 use crate::control::{Control, Stage};
 use crate::crossover::{
-    Candidate, CrossoverCounts, CrossoverSettings, Lineage, Offspring, Rejection, Tally,
-    ValidityParams, make_valid, plan, rebuild,
+    Candidate, CrossoverCounts, CrossoverSettings, Lineage, Offspring, RejectedCrossover,
+    Rejection, Tally, ValidityParams, make_checked, plan, rebuild,
 };
 use crate::error::{EvolveError, Result};
 use crate::traits::{Diversity, DiversityKey, Fitness, Scores};
@@ -22,6 +22,9 @@ pub enum Ranking {
     Plausibility,
     /// By multi-functionality, ties broken by plausibility.
     MultiFunctionality,
+    /// By the paper's plausibility ([`crate::Scores::paper`]): the best part subset's
+    /// normalised score, maximised over categories.
+    Paper,
 }
 
 /// The settings of the evolution.
@@ -110,6 +113,7 @@ pub struct CompactGeneration<'a> {
     groups: Vec<Enumeration>,
     ranked: Vec<Recipe>,
     counts: CrossoverCounts,
+    rejected: Vec<RejectedCrossover>,
 }
 
 impl<'a> CompactGeneration<'a> {
@@ -120,6 +124,7 @@ impl<'a> CompactGeneration<'a> {
         groups: Vec<Enumeration>,
         ranked: Vec<Recipe>,
         counts: CrossoverCounts,
+        rejected: Vec<RejectedCrossover>,
     ) -> Self {
         CompactGeneration {
             parents,
@@ -128,7 +133,14 @@ impl<'a> CompactGeneration<'a> {
             groups,
             ranked,
             counts,
+            rejected,
         }
+    }
+
+    /// The crossovers a filter removed, in enumeration order, with why (duplicates and
+    /// crossovers that failed to place aside).
+    pub fn rejected(&self) -> &[RejectedCrossover] {
+        &self.rejected
     }
 
     /// The ranked offspring, best first.
@@ -287,30 +299,40 @@ pub fn evolve_compact_with<'a>(
     let settings = settings(config, seed);
     control.enter(Stage::Planning, 0);
     let plan = plan(parents, &settings)?;
+    let parent_meshes: Vec<fame_geom::PartMeshes<'_>> =
+        parents.iter().map(fame_geom::PartMeshes::new).collect();
     control.enter(Stage::Crossovers, plan.candidates.len());
-    let made: Vec<Option<std::result::Result<Streamed, Rejection>>> =
+    let made: Vec<Option<std::result::Result<Streamed, crate::crossover::Refusal>>> =
         map_in_order(&plan.candidates, |candidate| {
             if control.is_cancelled() {
                 return None;
             }
-            let outcome = make_valid(candidate, parents, &plan.groups, &settings, &plan.resting)
-                .and_then(|offspring| match fitness.is_obstructed(&offspring) {
-                    Ok(true) => Err(Rejection::Obstructed),
-                    Ok(false) => Ok(Streamed {
-                        candidate: *candidate,
-                        key: diversity.describe(&offspring.shape),
-                        lineage: offspring.lineage,
+            let outcome = make_checked(
+                candidate,
+                parents,
+                &parent_meshes,
+                &plan.groups,
+                &settings,
+                &plan.resting,
+                fitness,
+            )
+            .and_then(|offspring| match fitness.is_obstructed(&offspring) {
+                Ok(true) => Err((Rejection::Obstructed, None)),
+                Ok(false) => Ok(Streamed {
+                    candidate: *candidate,
+                    key: diversity.describe(&offspring.shape),
+                    lineage: offspring.lineage,
+                }),
+                // The error surfaces where the key is used, in enumeration order.
+                Err(source) => Ok(Streamed {
+                    candidate: *candidate,
+                    key: Err(EvolveError::Fitness {
+                        offspring: offspring.shape.name.clone(),
+                        source,
                     }),
-                    // The error surfaces where the key is used, in enumeration order.
-                    Err(source) => Ok(Streamed {
-                        candidate: *candidate,
-                        key: Err(EvolveError::Fitness {
-                            offspring: offspring.shape.name.clone(),
-                            source,
-                        }),
-                        lineage: offspring.lineage,
-                    }),
-                });
+                    lineage: offspring.lineage,
+                }),
+            });
             control.tick();
             Some(outcome)
         });
@@ -322,11 +344,13 @@ pub fn evolve_compact_with<'a>(
     let mut tally = Tally::new(plan.counts);
     let mut keys = Vec::new();
     let mut kept = Vec::new();
-    for outcome in made {
+    let mut rejected = Vec::new();
+    for (candidate, outcome) in plan.candidates.iter().zip(made) {
         let streamed = match outcome {
             Ok(streamed) => streamed,
-            Err(rejection) => {
+            Err((rejection, reason)) => {
                 tally.admit(Err(rejection));
+                record_rejected(&mut rejected, candidate.index, rejection, reason);
                 continue;
             }
         };
@@ -381,7 +405,24 @@ pub fn evolve_compact_with<'a>(
         plan.groups,
         rank(chosen, config),
         tally.counts,
+        rejected,
     ))
+}
+
+/// Records a rejected crossover, unless it failed to place (nothing to show).
+pub(crate) fn record_rejected(
+    rejected: &mut Vec<RejectedCrossover>,
+    crossover: usize,
+    rejection: Rejection,
+    reason: Option<String>,
+) {
+    if rejection != Rejection::Failed {
+        rejected.push(RejectedCrossover {
+            crossover,
+            rejection,
+            reason,
+        });
+    }
 }
 
 /// The offspring diversity selection kept (in enumeration order, with their scores) as
@@ -409,6 +450,7 @@ pub(crate) fn rank(
         let key = |r: &Recipe| match config.ranking {
             Ranking::Plausibility => (0, r.scores.plausibility),
             Ranking::MultiFunctionality => (r.scores.multi_functionality, r.scores.plausibility),
+            Ranking::Paper => (0, r.scores.paper()),
         };
         let (ka, kb) = (key(a), key(b));
         kb.0.cmp(&ka.0).then(kb.1.total_cmp(&ka.1)).then(ia.cmp(ib))

@@ -20,7 +20,7 @@
 //! impl Fitness for Margin {
 //!     fn score(&self, o: &Offspring) -> Result<Scores, fame_evolve::FitnessError> {
 //!         let v = fame_geom::stability(&o.shape, &Default::default());
-//!         Ok(Scores { plausibility: v.margin.max(0.0), multi_functionality: 0, per_category: vec![] })
+//!         Ok(Scores::of_plausibility(v.margin.max(0.0)))
 //!     }
 //! }
 //!
@@ -50,9 +50,9 @@ mod traits;
 
 pub use crate::control::{Control, Progress, Stage};
 pub use crate::crossover::{
-    CrossoverCounts, Lineage, Offspring, Operation, Rejection, RestingLabels, SeveredPart, Step,
-    ValidityParams, check_validity, check_validity_among, check_validity_from, replay,
-    severed_parts, tipping_ratio,
+    CrossoverCounts, Lineage, Offspring, Operation, RejectedCrossover, Rejection, RestingLabels,
+    SeveredPart, Step, ValidityParams, check_validity, check_validity_among, check_validity_from,
+    replay, severed_parts, tipping_ratio,
 };
 pub use crate::error::{EvolveError, Result};
 pub use crate::fitness::{FunctionalFitness, Matcher, population_categories};
@@ -65,6 +65,6 @@ pub use crate::shard::{
     run_shard,
 };
 pub use crate::traits::{
-    BoxDiversity, Diversity, DiversityKey, Explicit, Fitness, FitnessError, LfdDiversity,
-    ParentSelector, Scores, TopK,
+    BoxDiversity, Diversity, DiversityKey, Explanation, Explicit, Fitness, FitnessError,
+    LfdDiversity, ParentSelector, Scores, TopK,
 };

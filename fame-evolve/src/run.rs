@@ -77,11 +77,22 @@ pub struct RunConfig {
     /// (the CLI's `--space-filter`, [`crate::FunctionalFitness::space_filter`]).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub space_filter: bool,
+    /// Whether offspring pass only the paper's validity filters
+    /// ([`ValidityParams::paper`](crate::ValidityParams::paper), the CLI's
+    /// `--paper-filters`) instead of also every test of [`fame_func::check`]. `true` in files
+    /// written before the tests were recorded, so that such a run resumes as it began.
+    #[serde(default = "default_paper_filters")]
+    pub paper_filters: bool,
 }
 
 /// [`RunConfig::keep`] of a `run.json` that does not record it.
 fn default_keep() -> usize {
     4
+}
+
+/// [`RunConfig::paper_filters`] of a `run.json` that does not record it.
+fn default_paper_filters() -> bool {
+    true
 }
 
 /// [`Ranking`] as it is written in `run.json`.
@@ -92,6 +103,8 @@ pub enum RankingName {
     Plausibility,
     /// [`Ranking::MultiFunctionality`].
     MultiFunctionality,
+    /// [`Ranking::Paper`].
+    Paper,
 }
 
 /// The settings that may change from one generation to the next (the paper's designer adds
@@ -135,6 +148,12 @@ impl RunConfig {
             ranking: match self.ranking {
                 RankingName::Plausibility => Ranking::Plausibility,
                 RankingName::MultiFunctionality => Ranking::MultiFunctionality,
+                RankingName::Paper => Ranking::Paper,
+            },
+            validity: if self.paper_filters {
+                crate::ValidityParams::paper()
+            } else {
+                crate::ValidityParams::default()
             },
             ..EvolveConfig::default()
         }
@@ -160,12 +179,21 @@ pub struct OffspringRecord {
     pub incoming: Vec<String>,
     /// `refined`, `initial`, or `null` for a plain insertion.
     pub placement: Option<String>,
-    /// The plausibility score.
+    /// The plausibility score (the whole-shape judgement: the probability that a person
+    /// would keep it).
     pub plausibility: f32,
+    /// The paper's plausibility, when it differs from [`Self::plausibility`]
+    /// ([`crate::Scores::paper_plausibility`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper_plausibility: Option<f32>,
     /// The multi-functionality score.
     pub multi_functionality: u32,
     /// The normalised score per category.
     pub per_category: Vec<(String, f32)>,
+    /// Why it ranks where it does: the tests in place and every part's place
+    /// ([`crate::Explanation`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub explanation: Option<crate::Explanation>,
     /// Further insertions for labels still missing after the first operation, in order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub further: Vec<StepRecord>,
@@ -234,6 +262,8 @@ fn offspring_record(
         incoming_ids: lineage.incoming_ids.iter().map(|id| id.0).collect(),
         placement: placement_name(lineage.placement),
         plausibility: recipe.scores.plausibility,
+        paper_plausibility: recipe.scores.paper_plausibility,
+        explanation: recipe.scores.explanation.clone(),
         multi_functionality: recipe.scores.multi_functionality,
         per_category: recipe
             .scores
@@ -337,6 +367,11 @@ pub struct GenerationRecord {
     /// recorded: the run's configuration then holds them).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settings: Option<GenerationSettings>,
+    /// The crossovers a filter removed, with why ([`crate::CompactGeneration::rejected`];
+    /// [`Run::rejected_offspring`] makes one again). Empty in files written before they were
+    /// recorded.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rejected: Vec<crate::RejectedCrossover>,
 }
 
 /// The content of `run.json`.
@@ -478,6 +513,14 @@ impl Run {
     /// Opens an existing run (to inspect or resume it). Leftover temporary files of an
     /// interrupted write are removed.
     pub fn open(dir: &Path) -> Result<Run> {
+        let run = Self::read(dir)?;
+        run.remove_temporaries()?;
+        Ok(run)
+    }
+
+    /// Reads an existing run without touching its folder (no temporary file is removed):
+    /// to look at it, as the gallery does.
+    pub fn read(dir: &Path) -> Result<Run> {
         let path = dir.join("run.json");
         let bytes = std::fs::read(&path).map_err(|e| io_error(&path, e))?;
         let record: RunRecord = serde_json::from_slice(&bytes).map_err(|e| {
@@ -494,12 +537,10 @@ impl Run {
                 format!("expected {RUN_FORMAT:?}, found {:?}", record.format),
             )));
         }
-        let run = Run {
+        Ok(Run {
             dir: dir.to_path_buf(),
             record,
-        };
-        run.remove_temporaries()?;
-        Ok(run)
+        })
     }
 
     /// The run's record.
@@ -654,6 +695,63 @@ impl Run {
                 .map(|o| self.load(&o.file))
                 .collect(),
         }
+    }
+
+    /// The offspring of crossover `crossover` (its position in the full enumeration) of
+    /// recorded generation `generation` (1 for the first), as the generation made it before a
+    /// filter removed it ([`GenerationRecord::rejected`]): its parents, settings and seed are
+    /// the run's, so the shape is the one that was judged. Errors when the generation is not
+    /// recorded, its parents cannot be read, or it has no such crossover (or it fails to
+    /// place).
+    pub fn rejected_offspring(
+        &self,
+        generation: usize,
+        crossover: usize,
+    ) -> Result<crate::Offspring> {
+        let invalid = |message: String| EvolveError::Invalid { message };
+        let record = generation
+            .checked_sub(1)
+            .and_then(|g| self.record.generations.get(g))
+            .ok_or_else(|| invalid(format!("generation {generation} is not recorded")))?;
+        let parents: Vec<Shape> = match generation.checked_sub(2) {
+            None => self
+                .record
+                .initial
+                .iter()
+                .map(|f| self.load(f))
+                .collect::<Result<_>>()?,
+            Some(g) => {
+                let before = &self.record.generations[g];
+                before
+                    .selected
+                    .iter()
+                    .filter_map(|&i| before.offspring.get(i))
+                    .map(|o| self.load(&o.file))
+                    .collect::<Result<_>>()?
+            }
+        };
+        let mut run_config = self.record.config.clone();
+        if let Some(settings) = &record.settings {
+            run_config.apply(settings.clone());
+        }
+        let config = run_config.evolve_config();
+        let seed = generation_seed(self.record.config.seed, generation);
+        let settings = crate::generation::settings(&config, seed);
+        let plan = crate::crossover::plan(&parents, &settings)?;
+        let candidate = plan
+            .candidates
+            .iter()
+            .find(|c| c.index == crossover)
+            .ok_or_else(|| {
+                invalid(format!(
+                    "generation {generation} has no crossover {crossover}"
+                ))
+            })?;
+        crate::crossover::perform(candidate, &parents, &plan.groups, &settings).map_err(|r| {
+            invalid(format!(
+                "generation {generation}, crossover {crossover}: it fails to place ({r:?})"
+            ))
+        })
     }
 
     /// Evolves and records the next generation; `selector` picks its parents for the one
@@ -814,6 +912,7 @@ impl Run {
             offspring: records,
             selected,
             settings: Some(self.record.config.settings()),
+            rejected: generation.rejected().to_vec(),
         });
         self.save()?;
         Ok(self.record.generations.last())

@@ -22,7 +22,7 @@
 //! struct Parts;
 //! impl Fitness for Parts {
 //!     fn score(&self, o: &Offspring) -> Result<Scores, FitnessError> {
-//!         Ok(Scores { plausibility: 1.0 / o.shape.parts.len() as f32, multi_functionality: 0, per_category: vec![] })
+//!         Ok(Scores::of_plausibility(1.0 / o.shape.parts.len() as f32))
 //!     }
 //! }
 //!
@@ -54,9 +54,11 @@ use std::fmt::Write as _;
 
 use fame_geom::Shape;
 
-use crate::crossover::{Candidate, Lineage, Plan, Rejection, Tally, make_valid, plan};
+use crate::crossover::{Candidate, Lineage, Plan, Rejection, Tally, make_checked, plan};
 use crate::error::{EvolveError, Result};
-use crate::generation::{CompactGeneration, EvolveConfig, map_in_order, rank, settings};
+use crate::generation::{
+    CompactGeneration, EvolveConfig, map_in_order, rank, record_rejected, settings,
+};
 use crate::traits::{Diversity, DiversityKey, Fitness, Scores};
 
 /// The format name every [`Fragment`] carries.
@@ -114,6 +116,8 @@ pub struct Fragment {
 pub enum Outcome {
     /// A filter rejected the offspring (duplicates are found only when merging).
     Rejected(Rejection),
+    /// A test of [`fame_func::check`] rejected it, for the reason given.
+    Refused(Rejection, String),
     /// A valid offspring.
     Valid(Box<ValidOffspring>),
 }
@@ -178,13 +182,23 @@ pub fn run_shard(
 ) -> Result<Fragment> {
     let settings = settings(config, seed);
     let plan = plan(parents, &settings)?;
+    let parent_meshes: Vec<fame_geom::PartMeshes<'_>> =
+        parents.iter().map(fame_geom::PartMeshes::new).collect();
     check_shard(shard, &plan)?;
     let outcomes =
         map_in_order(
             &plan.candidates[shard.start..shard.end],
-            |candidate| match make_valid(candidate, parents, &plan.groups, &settings, &plan.resting)
-            {
-                Err(rejection) => Outcome::Rejected(rejection),
+            |candidate| match make_checked(
+                candidate,
+                parents,
+                &parent_meshes,
+                &plan.groups,
+                &settings,
+                &plan.resting,
+                fitness,
+            ) {
+                Err((rejection, None)) => Outcome::Rejected(rejection),
+                Err((rejection, Some(reason))) => Outcome::Refused(rejection, reason),
                 Ok(offspring) => match fitness.is_obstructed(&offspring) {
                     Ok(true) => Outcome::Rejected(Rejection::Obstructed),
                     obstructed => {
@@ -284,11 +298,18 @@ pub fn merge_fragments<'a>(
     let mut tally = Tally::new(counts);
     let mut keys = Vec::new();
     let mut kept: Vec<(Candidate, Lineage, std::result::Result<Scores, String>)> = Vec::new();
+    let mut rejected = Vec::new();
     let outcomes = fragments.into_iter().flat_map(|f| f.outcomes);
     for (candidate, outcome) in candidates.iter().zip(outcomes) {
         let valid = match outcome {
             Outcome::Rejected(rejection) => {
                 tally.admit(Err(rejection));
+                record_rejected(&mut rejected, candidate.index, rejection, None);
+                continue;
+            }
+            Outcome::Refused(rejection, reason) => {
+                tally.admit(Err(rejection));
+                record_rejected(&mut rejected, candidate.index, rejection, Some(reason));
                 continue;
             }
             Outcome::Valid(valid) => *valid,
@@ -320,6 +341,7 @@ pub fn merge_fragments<'a>(
         groups,
         rank(chosen, config),
         tally.counts,
+        rejected,
     ))
 }
 

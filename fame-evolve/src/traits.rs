@@ -9,14 +9,58 @@ use crate::error::{EvolveError, Result};
 /// An offspring's functional scores.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Scores {
-    /// The paper's plausibility: the maximum over categories of the normalised
-    /// partial-matching score, in [0, 1].
+    /// The plausibility the generation ranks by, in [0, 1]: for [`crate::FunctionalFitness`]
+    /// the whole-shape judgement, the probability that a person would keep the offspring
+    /// ([`fame_func::whole`]).
     pub plausibility: f32,
-    /// The paper's multi-functionality: the number of categories whose best normalised
-    /// score exceeds the threshold (θ = 0.9).
+    /// The multi-functionality: the number of categories whose best normalised score
+    /// exceeds the threshold (θ = 0.9) and, for [`crate::FunctionalFitness`], whose matched
+    /// subset works in place.
     pub multi_functionality: u32,
     /// The normalised score per category, best first.
     pub per_category: Vec<(Category, f32)>,
+    /// The paper's plausibility (the best subset's normalised score, maximised over
+    /// categories) when it differs from [`Self::plausibility`]; [`crate::Ranking::Paper`]
+    /// ranks by it. `None` for a fitness that scores by the paper's rule alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper_plausibility: Option<f32>,
+    /// Why the offspring ranks where it does: the tests in place and every part's place.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub explanation: Option<Explanation>,
+}
+
+impl Scores {
+    /// Scores with a plausibility alone (no category, no explanation).
+    pub fn of_plausibility(plausibility: f32) -> Self {
+        Scores {
+            plausibility,
+            multi_functionality: 0,
+            per_category: Vec::new(),
+            paper_plausibility: None,
+            explanation: None,
+        }
+    }
+
+    /// The paper's plausibility: [`Self::paper_plausibility`], else [`Self::plausibility`].
+    pub fn paper(&self) -> f32 {
+        self.paper_plausibility.unwrap_or(self.plausibility)
+    }
+}
+
+/// Why an offspring ranks where it does ([`Scores::explanation`]), for the gallery and
+/// `run.json`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Explanation {
+    /// Each test of [`fame_func::check`] that ran, and whether it passed.
+    pub tests: Vec<(String, bool)>,
+    /// What the failed tests found, one line each.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub findings: Vec<String>,
+    /// The share of the surface area that earns its place.
+    pub earned_share: f32,
+    /// Every part: its name, how it earned its place (or that it did not), and what it
+    /// costs (its share of the area when it earned nothing, else 0).
+    pub parts: Vec<(String, String, f32)>,
 }
 
 /// The error a [`Fitness`] reports: any error of the implementation's own, which the
@@ -40,11 +84,33 @@ pub trait Fitness: Sync {
         let _ = offspring;
         Ok(false)
     }
+
+    /// The first failure of [`fame_func::check`]'s tests (`params.tests`) on an offspring
+    /// that passed the other filters (the part meshes of its shape, which the filters built),
+    /// or `None` when it passes (the generation removes it with the test's
+    /// [`crate::Rejection`]). The provided method runs the tests without models (the
+    /// geometric ones, and none that needs a category's learned spaces or core);
+    /// [`crate::FunctionalFitness`] runs them with its models.
+    fn check(
+        &self,
+        meshes: &fame_geom::PartMeshes<'_>,
+        params: &fame_func::check::CheckParams,
+    ) -> Option<fame_func::check::Finding> {
+        fame_func::check::first_failure(meshes, &fame_func::ModelSet::new(), params)
+    }
 }
 
 impl<T: Fitness + ?Sized> Fitness for &T {
     fn score(&self, offspring: &Offspring) -> std::result::Result<Scores, FitnessError> {
         (**self).score(offspring)
+    }
+
+    fn check(
+        &self,
+        meshes: &fame_geom::PartMeshes<'_>,
+        params: &fame_func::check::CheckParams,
+    ) -> Option<fame_func::check::Finding> {
+        (**self).check(meshes, params)
     }
 
     fn is_obstructed(&self, offspring: &Offspring) -> std::result::Result<bool, FitnessError> {

@@ -547,7 +547,12 @@ fn arrive(shape: &Shape, resample: Option<u64>) -> Shape {
 
 /// The broken variant `kind` of shape `q`, or `None` when the shape has nothing to break
 /// that way.
-fn broken_variant(shapes: &[Shape], q: usize, kind: Broken, rng: &mut ChaCha8Rng) -> Option<Shape> {
+pub(crate) fn broken_variant(
+    shapes: &[Shape],
+    q: usize,
+    kind: Broken,
+    rng: &mut ChaCha8Rng,
+) -> Option<Shape> {
     let shape = &shapes[q];
     let largest = |filter: &dyn Fn(&fame_geom::Part) -> bool| {
         shape

@@ -9,7 +9,7 @@ use crate::classify::CategoryClassifier;
 use crate::error::{FuncError, Result};
 use crate::fields::{DescribedShape, FieldSource, weight_field_key};
 use crate::model::CategoryModel;
-use crate::partial::{PartialMatch, PartialParams};
+use crate::partial::PartialParams;
 use crate::query::{Query, ScoreOptions};
 use crate::set::ModelSet;
 
@@ -57,6 +57,28 @@ pub struct KnowledgeBase {
     /// The same with predicted fields.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub predicted_classifier: Option<CategoryClassifier>,
+    /// The calibration of the whole-shape plausibility ([`crate::whole`]), fitted on shapes
+    /// people judged; `None` in a file without one, whose [`Self::score`] then gives the
+    /// paper's plausibility.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<crate::whole::Calibration>,
+    /// How often each label occurs in the training shapes of every category, those with
+    /// too few shapes for a model included ([`crate::check`]'s key part takes a category's
+    /// functional core from it).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub category_labels: Vec<CategoryLabels>,
+}
+
+/// How often each label occurs in one category's training shapes
+/// ([`KnowledgeBase::category_labels`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CategoryLabels {
+    /// The category.
+    pub category: Category,
+    /// Its training shapes.
+    pub shapes: usize,
+    /// Per label, the share of those shapes with a part of it, in label order.
+    pub frequencies: Vec<(Label, f64)>,
 }
 
 impl KnowledgeBase {
@@ -71,6 +93,8 @@ impl KnowledgeBase {
             models,
             classifier: None,
             predicted_classifier: None,
+            calibration: None,
+            category_labels: Vec::new(),
         })
     }
 
@@ -270,13 +294,22 @@ impl KnowledgeBase {
     /// Judges a prepared shape ([`crate::prepare`], [`crate::load`]) the one obvious way:
     /// reverse beam-search partial matching ([`Self::partial_match`]) against every category
     /// model, with the default parameters (weight fields from the part labels, or predicted
-    /// by each model when no part is labelled; the shape's ancestors left out of the models).
-    /// Its [`PartialMatch::plausibility`] is the headline score, taken from the shape's own
-    /// category or, for a shape of no known category, its most probable one
-    /// ([`PartialMatch::judged`]). A shape without surface samples is refused
+    /// by each model when no part is labelled; the shape's ancestors left out of the models),
+    /// then the whole shape judged ([`crate::whole::judge`]: every part earning its place,
+    /// the tests of [`crate::check`], the knowledge base's calibration). Its
+    /// [`crate::whole::Judgement::plausibility`] is the headline score, the probability that a
+    /// person would keep the shape; [`crate::whole::Judgement::paper`] is the paper's, taken
+    /// from the shape's own category or, for a shape of no known category, its most
+    /// probable one ([`crate::PartialMatch::judged`]). A shape without surface samples is refused
     /// ([`FuncError::Unsampled`]).
-    pub fn score(&self, shape: &Shape) -> Result<PartialMatch> {
-        self.partial_match(shape, &PartialParams::for_any_category())
+    pub fn score(&self, shape: &Shape) -> Result<crate::whole::Judgement> {
+        let matched = self.partial_match(shape, &PartialParams::for_any_category())?;
+        Ok(crate::whole::judge(
+            shape,
+            &ModelSet::from(self),
+            matched,
+            &crate::check::CheckParams::default(),
+        ))
     }
 }
 

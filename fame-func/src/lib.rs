@@ -149,6 +149,7 @@
 
 #[cfg(feature = "oracles")]
 pub mod baseline;
+pub mod check;
 pub mod classify;
 pub mod descriptor;
 mod error;
@@ -156,6 +157,7 @@ pub mod evaluate;
 pub mod fields;
 pub mod hist;
 pub mod histogram;
+pub mod judged;
 pub mod kb;
 mod mlp;
 pub mod model;
@@ -171,6 +173,7 @@ pub mod spaces;
 pub mod spaces_eval;
 pub mod subsets;
 pub mod train;
+pub mod whole;
 
 /// The geometry crate this one's API is written in: depend on `fame-func` alone and reach
 /// shapes, meshes and loaders through it (`fame_func::fame_geom::io::read_glb`).
@@ -181,7 +184,7 @@ pub use fame_graph::PartSet;
 
 pub use crate::error::{FuncError, Result};
 pub use crate::fields::{DescribedShape, FieldSource, PREDICTED_FLOOR, Patches, weight_field_key};
-pub use crate::kb::{CategoryScore, FORMAT, KnowledgeBase};
+pub use crate::kb::{CategoryLabels, CategoryScore, FORMAT, KnowledgeBase};
 pub use crate::model::{CategoryModel, FunctionalityModel, RawScore, SubsetMode, SubsetScores};
 pub use crate::normalise::{Normalisation, ScoreScale, auc, fit_logistic, learn_block_weights};
 pub use crate::partial::{

@@ -132,6 +132,13 @@ pub trait FunctionalityModel: Send + Sync {
         &[]
     }
 
+    /// How often each label occurs in the category's real shapes: `(label, share of the
+    /// training shapes with a part of it)`. [`crate::check`]'s key-part test takes the
+    /// category's functional core from it; the default, none, leaves the core unknown.
+    fn label_frequencies(&self) -> Vec<(Label, f64)> {
+        Vec::new()
+    }
+
     /// Prepares the scoring of part subsets of `query`'s shape: partial matching calls this
     /// once per shape, then [`SubsetScores::raw`] for every subset it visits. `query` holds
     /// the shape, the source of weight fields asked for ([`Query::source`]), the training
@@ -450,6 +457,22 @@ impl FunctionalityModel for CategoryModel {
 
     fn functional_spaces(&self) -> &[LearnedSpace] {
         &self.spaces
+    }
+
+    fn label_frequencies(&self) -> Vec<(Label, f64)> {
+        let n = self.training.len().max(1) as f64;
+        self.patch_labels
+            .iter()
+            .enumerate()
+            .map(|(p, label)| {
+                let with = self
+                    .training
+                    .iter()
+                    .filter(|h| h.unary.get(p).is_some_and(Option::is_some))
+                    .count();
+                (label.clone(), with as f64 / n)
+            })
+            .collect()
     }
 
     fn subsets<'q>(

@@ -38,6 +38,10 @@ pub struct ModelSet<'a> {
     models: Vec<&'a dyn FunctionalityModel>,
     /// The knowledge base's joint classifiers (label fields, predicted fields).
     classifiers: [Option<&'a CategoryClassifier>; 2],
+    /// The knowledge base's calibration of the whole-shape plausibility.
+    calibration: Option<&'a crate::whole::Calibration>,
+    /// The knowledge base's label frequencies of every category.
+    category_labels: &'a [crate::kb::CategoryLabels],
 }
 
 impl std::fmt::Debug for ModelSet<'_> {
@@ -61,6 +65,8 @@ impl<'a> From<&'a KnowledgeBase> for ModelSet<'a> {
                 .map(|m| m as &dyn FunctionalityModel)
                 .collect(),
             classifiers: [kb.classifier.as_ref(), kb.predicted_classifier.as_ref()],
+            calibration: kb.calibration.as_ref(),
+            category_labels: &kb.category_labels,
         }
     }
 }
@@ -76,7 +82,41 @@ impl<'a> ModelSet<'a> {
         ModelSet {
             models: models.into_iter().collect(),
             classifiers: [None, None],
+            calibration: None,
+            category_labels: &[],
         }
+    }
+
+    /// How often each label occurs in `category`'s real shapes: its model's
+    /// ([`FunctionalityModel::label_frequencies`]) when the set has one that knows, else the
+    /// knowledge base's table ([`KnowledgeBase::category_labels`]), else none.
+    pub fn label_frequencies(&self, category: &Category) -> Vec<(fame_geom::Label, f64)> {
+        let from_model = self
+            .models
+            .iter()
+            .filter(|m| m.category() == category)
+            .map(|m| m.label_frequencies())
+            .find(|f| !f.is_empty());
+        from_model
+            .or_else(|| {
+                self.category_labels
+                    .iter()
+                    .find(|c| &c.category == category)
+                    .map(|c| c.frequencies.clone())
+            })
+            .unwrap_or_default()
+    }
+
+    /// The calibration of the whole-shape plausibility ([`crate::whole::judge`]): the
+    /// knowledge base's, or one set with [`Self::set_calibration`]; `None` judges by the
+    /// paper's plausibility.
+    pub fn calibration(&self) -> Option<&'a crate::whole::Calibration> {
+        self.calibration
+    }
+
+    /// Sets the calibration [`Self::calibration`] gives.
+    pub fn set_calibration(&mut self, calibration: Option<&'a crate::whole::Calibration>) {
+        self.calibration = calibration;
     }
 
     /// Adds a model at the end.

@@ -295,7 +295,39 @@ impl<'a> TrainingSet<'a> {
         let mut kb = KnowledgeBase::from_models(models)?;
         kb.classifier = classifier;
         kb.predicted_classifier = predicted_classifier;
+        kb.category_labels = self.category_labels(leave_out);
         Ok((kb, reports))
+    }
+
+    /// How often each label occurs in each category's shapes (every category, with a model
+    /// or not), `leave_out` aside: [`crate::CategoryLabels`].
+    fn category_labels(&self, leave_out: Option<usize>) -> Vec<crate::kb::CategoryLabels> {
+        let mut by: BTreeMap<&str, (usize, BTreeMap<Label, usize>)> = BTreeMap::new();
+        for (i, shape) in self.shapes.iter().enumerate() {
+            if Some(i) == leave_out {
+                continue;
+            }
+            let Some(cat) = self.cat_of[i].as_deref() else {
+                continue;
+            };
+            let entry = by.entry(cat).or_default();
+            entry.0 += 1;
+            for label in shape.labels() {
+                *entry.1.entry(label).or_default() += 1;
+            }
+        }
+        by.into_iter()
+            .filter_map(|(cat, (n, labels))| {
+                Some(crate::kb::CategoryLabels {
+                    category: cat.parse().ok()?,
+                    shapes: n,
+                    frequencies: labels
+                        .into_iter()
+                        .map(|(l, k)| (l, k as f64 / n as f64))
+                        .collect(),
+                })
+            })
+            .collect()
     }
 
     /// The joint category classifier ([`crate::classify`]) fitted on the training shapes'

@@ -44,6 +44,7 @@ mod placement;
 mod sampling;
 pub mod seed;
 mod shape;
+mod soundness;
 mod stability;
 mod transform;
 mod upright;
@@ -65,6 +66,9 @@ pub use crate::part::{Part, PartId, Sample};
 pub use crate::placement::*;
 pub use crate::sampling::*;
 pub use crate::shape::Shape;
+pub use crate::soundness::{
+    Crossing, HORIZONTAL_NORMAL_Z, Perch, Piece, Soundness, SoundnessParams, Touch,
+};
 pub use crate::stability::*;
 pub use crate::transform::PartTransform;
 pub use crate::upright::{HORIZONTAL_COSINE, UpCandidate, UpGuess, guess_up};

@@ -4,9 +4,9 @@
 //! `TriMesh` with its bounding-volume tree) is built on first use and kept for later queries,
 //! so checking one offspring's pairs builds every mesh at most once.
 
-use std::cell::OnceCell;
+use std::sync::OnceLock;
 
-use parry3d::query::{PointQuery, Ray, RayCast};
+use parry3d::query::{PointQuery, PointQueryWithLocation, Ray, RayCast};
 use parry3d::shape::TriMesh;
 
 use crate::math::{Pose, Vector};
@@ -14,7 +14,7 @@ use crate::{Aabb, Part, Shape};
 
 /// The parts of one shape with their triangle meshes, built lazily, for pairwise queries
 /// ([`Self::deep_overlap`], [`Self::within`]). Part indices are positions in
-/// `shape.parts`. Not `Sync`: use one per thread.
+/// `shape.parts`. Threads may share one: a mesh is built once, by the first that needs it.
 ///
 /// ```
 /// use fame_geom::{PartMeshes, testutil};
@@ -29,17 +29,24 @@ use crate::{Aabb, Part, Shape};
 #[derive(Debug)]
 pub struct PartMeshes<'s> {
     shape: &'s Shape,
-    meshes: Vec<OnceCell<Option<TriMesh>>>,
+    meshes: Vec<OnceLock<Option<TriMesh>>>,
     boxes: Vec<Aabb>,
+    diagonal: f32,
 }
 
 impl<'s> PartMeshes<'s> {
     /// The parts of `shape`; no mesh is built yet.
     pub fn new(shape: &'s Shape) -> Self {
+        let boxes: Vec<Aabb> = shape.parts.iter().map(Part::aabb).collect();
+        let diagonal = boxes
+            .iter()
+            .fold(Aabb::EMPTY, |a, b| a.union(*b))
+            .diagonal();
         PartMeshes {
             shape,
-            meshes: shape.parts.iter().map(|_| OnceCell::new()).collect(),
-            boxes: shape.parts.iter().map(Part::aabb).collect(),
+            meshes: shape.parts.iter().map(|_| OnceLock::new()).collect(),
+            boxes,
+            diagonal,
         }
     }
 
@@ -72,7 +79,7 @@ impl<'s> PartMeshes<'s> {
         {
             return false;
         }
-        let scale = 2.0 * self.shape.diagonal();
+        let scale = 2.0 * self.diagonal;
         let (Some(mesh_a), Some(mesh_b)) = (self.mesh(a), self.mesh(b)) else {
             return false;
         };
@@ -131,6 +138,92 @@ impl<'s> PartMeshes<'s> {
                 })
             })
             .count()
+    }
+
+    /// The positions of part `from`'s samples within `tolerance` of part `onto`'s surface,
+    /// each with its index in `from`'s samples, its distance and the triangle of `onto`
+    /// nearest to it.
+    pub fn samples_within_at(
+        &self,
+        from: usize,
+        onto: usize,
+        tolerance: f32,
+    ) -> Vec<(usize, f32, u32)> {
+        if from == onto || self.boxes[from].distance(&self.boxes[onto]) > tolerance {
+            return Vec::new();
+        }
+        let Some(mesh) = self.mesh(onto) else {
+            return Vec::new();
+        };
+        let near = self.boxes[onto].expanded(tolerance);
+        self.shape.parts[from]
+            .samples
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| near.contains(s.position))
+            .filter_map(|(k, s)| {
+                let (proj, (triangle, _)) =
+                    mesh.project_local_point_and_get_location(s.position, false);
+                let d = (proj.point - s.position).length();
+                (d <= tolerance).then_some((k, d, triangle))
+            })
+            .collect()
+    }
+
+    /// Whether `point` lies inside part `i`'s surface (closed, by ray-crossing parity voted
+    /// over three directions) farther than `margin` from it. `false` for a part without
+    /// triangles.
+    pub fn is_inside(&self, i: usize, point: Vector, margin: f32) -> bool {
+        let Some(mesh) = self.mesh(i) else {
+            return false;
+        };
+        let scale = 2.0 * self.diagonal;
+        // The distance is one tree query, the parity vote several ray walks: the first
+        // decides most points.
+        mesh.distance_to_local_point(point, false) > margin && inside(mesh, point, scale)
+    }
+
+    /// The part whose surface the ray from `origin` along the unit vector `direction` meets
+    /// first within `reach`, skipping the parts `skip` says to, with the distance.
+    pub fn first_hit(
+        &self,
+        origin: Vector,
+        direction: Vector,
+        reach: f32,
+        skip: impl Fn(usize) -> bool,
+    ) -> Option<(usize, f32)> {
+        let end = origin + direction * reach;
+        let span = Aabb::new(origin, end);
+        let ray = Ray::new(origin, direction);
+        let mut best: Option<(usize, f32)> = None;
+        for j in 0..self.boxes.len() {
+            if self.boxes[j].is_empty() || self.boxes[j].distance(&span) > 0.0 || skip(j) {
+                continue;
+            }
+            let limit = best.map_or(reach, |(_, t)| t);
+            if let Some(t) = self
+                .mesh(j)
+                .and_then(|m| m.cast_local_ray(&ray, limit, false))
+            {
+                best = Some((j, t));
+            }
+        }
+        best
+    }
+
+    /// Whether the ray from `origin` along the unit vector `direction` meets any part's
+    /// surface within `reach`.
+    pub fn ray_hits(&self, origin: Vector, direction: Vector, reach: f32) -> bool {
+        let end = origin + direction * reach;
+        let span = Aabb::new(origin, end);
+        let ray = Ray::new(origin, direction);
+        (0..self.boxes.len()).any(|j| {
+            !self.boxes[j].is_empty()
+                && self.boxes[j].distance(&span) <= 0.0
+                && self
+                    .mesh(j)
+                    .is_some_and(|m| m.cast_local_ray(&ray, reach, false).is_some())
+        })
     }
 }
 

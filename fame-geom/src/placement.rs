@@ -166,6 +166,162 @@ fn check_positive(operation: &'static str, name: &str, value: Real) -> Result<()
     }
 }
 
+/// The shortest vector from a sample of the parts `group` (moved by `shift`) to the surface
+/// of `mesh` (a part of `shape`), among samples within `reach` of the part's box.
+fn gap_to_mesh(
+    shape: &Shape,
+    group: &[usize],
+    other_box: &Aabb,
+    mesh: &parry3d::shape::TriMesh,
+    shift: Vector,
+    reach: Real,
+) -> Option<Vector> {
+    use parry3d::query::PointQuery;
+    let near = other_box.expanded(reach);
+    let mut best: Option<(Real, Vector)> = None;
+    for &i in group {
+        for s in &shape.parts[i].samples {
+            let p = s.position + shift;
+            if near.contains(p) {
+                let v = mesh.project_local_point(p, false).point - p;
+                let d = v.length();
+                if d <= reach && best.is_none_or(|(b, _)| d < b) {
+                    best = Some((d, v));
+                }
+            }
+        }
+    }
+    best.map(|(_, v)| v)
+}
+
+/// The smallest distance between a sample of the parts `group` (moved by `shift`) and a
+/// sample of part `other`, among samples within `reach` of the other's box: an upper bound of
+/// the distance between their surfaces. Infinite when no pair is that close.
+fn sample_gap(shape: &Shape, group: &[usize], other: usize, shift: Vector, reach: Real) -> Real {
+    let group_box = group
+        .iter()
+        .fold(Aabb::EMPTY, |b, &i| b.union(shape.parts[i].aabb()))
+        .expanded(reach);
+    let mine: Vec<Vector> = shape.parts[other]
+        .samples
+        .iter()
+        .map(|s| s.position - shift)
+        .filter(|p| group_box.contains(*p))
+        .collect();
+    if mine.is_empty() {
+        return Real::INFINITY;
+    }
+    let near = shape.parts[other].aabb().expanded(reach);
+    let mut best = Real::INFINITY;
+    for &i in group {
+        for s in &shape.parts[i].samples {
+            if !near.contains(s.position + shift) {
+                continue;
+            }
+            for q in &mine {
+                best = best.min(s.position.distance_squared(*q));
+            }
+        }
+    }
+    best.sqrt()
+}
+
+/// The translation that brings the parts `group` (ids in `shape`) into touch with more of
+/// the parts `neighbours` (ids; the parts a removed group touched), where they stop short.
+/// Up to three times, the group is moved along its shortest gap (from its samples to the
+/// neighbour's surface) to the nearest neighbour it does not touch, a gap of at most
+/// `reach`, to within a quarter of `attach` of it; a move is kept only when the group then
+/// touches more of the neighbours (within `attach`) and loses none. Zero when the group
+/// already touches every neighbour, or no move helps. The paper's placement aligns boxes and
+/// contact points; this closes what they leave open, along the contact's own direction.
+///
+/// Two parts surely touch when two of their samples lie within `attach` (the surfaces are
+/// no farther apart than any two of their points); only a neighbour that does not pass that
+/// test has its mesh built.
+pub(crate) fn snap_group(
+    shape: &Shape,
+    group: &[PartId],
+    neighbours: &[PartId],
+    attach: Real,
+    reach: Real,
+) -> Vector {
+    let mut others: Vec<usize> = neighbours
+        .iter()
+        .filter(|id| !group.contains(id))
+        .filter_map(|id| shape.part_index(*id))
+        .collect();
+    others.sort_unstable();
+    others.dedup();
+    let group: Vec<usize> = group
+        .iter()
+        .filter_map(|id| shape.part_index(*id))
+        .collect();
+    // NaN limits fail the comparisons too.
+    let limits_ok = attach > 0.0 && reach > attach;
+    if others.is_empty() || group.is_empty() || !limits_ok {
+        return Vector::ZERO;
+    }
+    let mut meshes: Vec<Option<Option<parry3d::shape::TriMesh>>> = vec![None; others.len()];
+    // Whether the group moved by `shift` touches each neighbour: surely by two samples, else
+    // by the neighbour's mesh when it has been built.
+    let touching = |shift: Vector, meshes: &[Option<Option<parry3d::shape::TriMesh>>]| {
+        others
+            .iter()
+            .zip(meshes)
+            .map(|(&k, mesh)| {
+                sample_gap(shape, &group, k, shift, attach) <= attach
+                    || matches!(mesh, Some(Some(m)) if gap_to_mesh(shape, &group, &shape.parts[k].aabb(), m, shift, attach)
+                        .is_some_and(|v| v.length() <= attach))
+            })
+            .collect::<Vec<bool>>()
+    };
+    let mut shift = Vector::ZERO;
+    let mut touched = touching(shift, &meshes);
+    for _ in 0..3 {
+        if touched.iter().all(|t| *t) {
+            break;
+        }
+        // The nearest neighbour not touched, by the sample bound.
+        let nearest = (0..others.len())
+            .filter(|&k| !touched[k])
+            .map(|k| (sample_gap(shape, &group, others[k], shift, reach), k))
+            .filter(|(d, _)| d.is_finite())
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let Some((_, k)) = nearest else { break };
+        let mesh = meshes[k].get_or_insert_with(|| shape.parts[others[k]].mesh.to_trimesh());
+        let Some(mesh) = mesh.as_ref() else { break };
+        let Some(v) = gap_to_mesh(
+            shape,
+            &group,
+            &shape.parts[others[k]].aabb(),
+            mesh,
+            shift,
+            reach,
+        ) else {
+            break;
+        };
+        let length = v.length();
+        if length <= attach {
+            // It touches already by its mesh: record it and look again.
+            touched = touching(shift, &meshes);
+            continue;
+        }
+        let step = v * ((length - 0.25 * attach) / length);
+        let next = touching(shift + step, &meshes);
+        let gains = next.iter().filter(|t| **t).count() > touched.iter().filter(|t| **t).count();
+        let keeps = touched
+            .iter()
+            .zip(&next)
+            .all(|(before, after)| !before || *after);
+        if !(gains && keeps) {
+            break;
+        }
+        shift += step;
+        touched = next;
+    }
+    shift
+}
+
 /// Translates `shape` vertically so that it rests on z = 0; returns the translation.
 fn rest_on_ground(shape: &mut Shape) -> Real {
     let aabb = shape.aabb();

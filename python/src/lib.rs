@@ -534,11 +534,20 @@ struct KnowledgeBase {
 /// How a shape scores ([`KnowledgeBase::score`]).
 #[pyclass(module = "fame._native", frozen, get_all)]
 struct Score {
-    /// Functional plausibility in [0, 1]: the best score of the shape's own categories (of
-    /// its most probable category for a shape of none).
+    /// Plausibility in [0, 1], by `ranking`: `"whole"` (the default) the probability that a
+    /// person would keep the shape (every part earning its place, the tests of `fame check`,
+    /// calibrated on judged shapes); `"paper"` the paper's rule, the best score of the
+    /// shape's own categories (of its most probable category for a shape of none).
     plausibility: f64,
-    /// How many categories score above 0.9.
+    /// The paper's plausibility, whatever the ranking.
+    paper_plausibility: f64,
+    /// How many functions work in place (`"whole"`), or how many categories score above 0.9
+    /// (`"paper"`).
     multi_functionality: usize,
+    /// The tests of `fame check` that failed (empty when every part works in place).
+    failed_tests: Vec<String>,
+    /// What they found, one line each.
+    findings: Vec<String>,
     /// The category plausibility is taken from, if any was scored.
     category: Option<String>,
     /// The names of the parts of that category's best-matching subset.
@@ -591,12 +600,28 @@ impl KnowledgeBase {
     }
 
     /// Scores a shape by functionality partial matching against every category (the
-    /// reverse beam search; `simplified` for the paper's simplified matching).
-    #[pyo3(signature = (shape, simplified = false))]
-    fn score(&self, py: Python<'_>, shape: &Shape, simplified: bool) -> PyResult<Score> {
+    /// reverse beam search; `simplified` for the paper's simplified matching), then judges
+    /// it whole (`ranking="whole"`, the default) or by the paper's rule (`ranking="paper"`).
+    #[pyo3(signature = (shape, simplified = false, ranking = "whole"))]
+    fn score(
+        &self,
+        py: Python<'_>,
+        shape: &Shape,
+        simplified: bool,
+        ranking: &str,
+    ) -> PyResult<Score> {
+        let whole = match ranking {
+            "whole" => true,
+            "paper" => false,
+            other => {
+                return Err(FameError::new_err(format!(
+                    "ranking: {other:?}; use \"whole\" or \"paper\""
+                )));
+            }
+        };
         let kb = Arc::clone(&self.inner);
         let shape = Arc::clone(&shape.inner);
-        let matched = py
+        let judged = py
             .detach(move || {
                 let params = fame_func::PartialParams::for_any_category();
                 if simplified {
@@ -604,14 +629,40 @@ impl KnowledgeBase {
                 } else {
                     kb.partial_match(&shape, &params)
                 }
-                .map(|m| (m, shape))
+                .map(|m| {
+                    let j = fame_func::whole::judge(
+                        &shape,
+                        &fame_func::ModelSet::from(&*kb),
+                        m,
+                        &fame_func::check::CheckParams::default(),
+                    );
+                    (j, shape)
+                })
             })
             .map_err(|e| py_error(&e))?;
-        let (matched, shape) = matched;
+        let (judgement, shape) = judged;
+        let matched = &judgement.matched;
         let judged = matched.judged_category();
+        let check = &judgement.check;
         Ok(Score {
-            plausibility: matched.plausibility,
-            multi_functionality: matched.multi_functionality,
+            plausibility: if whole {
+                judgement.plausibility
+            } else {
+                matched.plausibility
+            },
+            paper_plausibility: matched.plausibility,
+            multi_functionality: if whole {
+                judgement.multi_functionality
+            } else {
+                matched.multi_functionality
+            },
+            failed_tests: check
+                .tests
+                .iter()
+                .filter(|t| !check.passed_test(**t))
+                .map(|t| t.name().to_string())
+                .collect(),
+            findings: check.findings.iter().map(|f| f.to_string()).collect(),
             category: judged.map(|c| c.category.to_string()),
             parts: judged.map_or_else(Vec::new, |c| {
                 c.judged()
@@ -665,7 +716,8 @@ impl Run {
     #[pyo3(signature = (
         dir, population, *, labels = Vec::new(), generations = 3, seed = 0, keep = 4,
         max_offspring = fame_evolve::EvolveConfig::DEFAULT_MAX_OFFSPRING, simplified = false,
-        multi_functionality = false, all_categories = false, space_filter = false
+        multi_functionality = false, all_categories = false, space_filter = false,
+        paper_filters = false, paper_ranking = false
     ))]
     #[allow(clippy::too_many_arguments)]
     fn create(
@@ -681,6 +733,8 @@ impl Run {
         multi_functionality: bool,
         all_categories: bool,
         space_filter: bool,
+        paper_filters: bool,
+        paper_ranking: bool,
     ) -> PyResult<Self> {
         let user_labels = labels_of(&labels)?;
         let parents: Vec<fame_geom::Shape> =
@@ -708,6 +762,8 @@ impl Run {
             user_labels,
             ranking: if multi_functionality {
                 RankingName::MultiFunctionality
+            } else if paper_ranking {
+                RankingName::Paper
             } else {
                 RankingName::Plausibility
             },
@@ -717,6 +773,7 @@ impl Run {
             categories: fame_evolve::population_categories(&parents),
             all_categories,
             space_filter,
+            paper_filters,
         };
         let run = py
             .detach(move || RustRun::create(&dir, &parents, config))

@@ -71,7 +71,16 @@ def test_the_default_knowledge_base_scores_a_chair_as_a_chair(chair):
     assert score.category == "chair"
     assert 0.0 <= score.plausibility <= 1.0
     assert set(score.per_category) <= set(kb.categories)
-    assert score.per_category["chair"] == pytest.approx(score.plausibility)
+    # The paper's plausibility is its category's score; the whole-shape ranking (the
+    # default) judges a real chair plausible, and every part of it works in place.
+    assert score.per_category["chair"] == pytest.approx(score.paper_plausibility)
+    assert score.plausibility > 0.5
+    assert score.failed_tests == [] and score.findings == []
+    paper = kb.score(chair, ranking="paper")
+    assert paper.plausibility == pytest.approx(score.paper_plausibility)
+    assert paper.paper_plausibility == paper.plausibility
+    with pytest.raises(fame.FameError, match="ranking"):
+        kb.score(chair, ranking="best")
     assert set(score.parts) <= {p.name for p in chair.parts} and score.parts
     # Deterministic, and the simplified matching is a different method.
     assert kb.score(chair).plausibility == score.plausibility
@@ -137,8 +146,10 @@ def test_labels_constrain_every_offspring(mixed4):
 
 
 def test_a_run_is_the_same_for_any_thread_count(mixed4, tmp_path):
-    one = fame.evolve(mixed4, generations=2, seed=5, max_offspring=40, out=tmp_path / "one", threads=1)
-    two = fame.evolve(mixed4, generations=2, seed=5, max_offspring=40, out=tmp_path / "two", threads=2)
+    # Uncapped: the tests of `fame check` keep about one crossover in twenty, and the
+    # second generation needs parents.
+    one = fame.evolve(mixed4, generations=2, seed=5, out=tmp_path / "one", threads=1)
+    two = fame.evolve(mixed4, generations=2, seed=5, out=tmp_path / "two", threads=2)
     assert one.record["generations"][1]["offspring"]
     assert_same_tree(one.dir, two.dir)
     # A given folder is the user's: evolve leaves it.

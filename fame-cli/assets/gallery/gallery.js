@@ -18,6 +18,7 @@
     requires: new Set((data.config && data.config.user_labels) || []),
     open: null, // [generation, rank]
     fresh: null, // the generation "Evolve" just made
+    showRejected: false, // list the newest generation's rejected offspring
   };
   const $ = (id) => document.getElementById(id);
   const generations = data.generations.slice().reverse(); // newest first
@@ -378,13 +379,25 @@
       const fill = el("span");
       fill.style.width = `${Math.min(100, (100 * c.plausibility) / Math.max(maxScore, 1e-9)).toFixed(1)}%`;
       bar.append(fill);
-      bar.title = "Plausibility";
+      const why = typeof c.paper_plausibility === "number"
+        ? `Plausibility: the probability that a person would keep it (the paper's best-subset score: ${fmt(c.paper_plausibility)})`
+        : "Plausibility";
+      bar.title = why;
       const s = el("span", "score", fmt(c.plausibility));
-      s.title = "Plausibility";
+      s.title = why;
       const mf = el("span", "mf", `${c.multi_functionality} fn`);
-      mf.title = "Multi-functionality: functional categories the shape scores in";
+      mf.title = "Multi-functionality: the functions whose parts work in place";
       scores.append(bar, s, mf);
       body.append(scores);
+    }
+    if (c.explanation) {
+      const failed = c.explanation.tests.filter(([, ok]) => !ok).map(([t]) => t);
+      const line = el("div", failed.length ? "inplace fails" : "inplace ok",
+        failed.length ? `✗ ${failed.join(", ")}` : `✓ ${c.explanation.tests.length} tests in place`);
+      line.title = failed.length
+        ? (c.explanation.findings || []).join("\n")
+        : "Every part can do its job where it sits: " + c.explanation.tests.map(([t]) => t).join(", ");
+      body.append(line);
     }
     const cats = el("div", "cats");
     const top = (c.categories || []).slice(0, 3);
@@ -486,9 +499,55 @@
       visible.slice(0, limit).forEach((c) => grid.append(cardElement(g, c)));
       if (!visible.length) grid.append(el("div", "empty", "No shapes match the filters."));
       section.append(grid);
+      if ((gen.rejected || []).length) {
+        const toggle = el("button", "ghost rejected-toggle", state.showRejected
+          ? "Hide rejected"
+          : `Show rejected (${gen.rejected_total})`);
+        toggle.type = "button";
+        toggle.title = "The offspring this generation's filters removed, with why";
+        toggle.addEventListener("click", () => {
+          state.showRejected = !state.showRejected;
+          renderAll();
+        });
+        head.insertBefore(toggle, head.querySelector(".spacer"));
+        if (state.showRejected) section.append(rejectedGrid(gen));
+      }
       root.append(section);
     }
     $("shown").textContent = shown === total ? `${total} shapes` : `${shown} of ${total} shapes`;
+  }
+
+  // The newest generation's rejected offspring: thumbnail, the filter and what it found.
+  function rejectedGrid(gen) {
+    const wrap = el("div", "rejected");
+    const shownCount = gen.rejected.length;
+    wrap.append(el("p", "muted", shownCount < gen.rejected_total
+      ? `${shownCount} of ${gen.rejected_total} rejected offspring (those the tests in place removed first)`
+      : `${gen.rejected_total} rejected offspring`));
+    const grid = el("div", "cards");
+    for (const r of gen.rejected) {
+      const node = el("article", "card rejected-card");
+      const thumb = el("div", "thumb");
+      const img = el("img");
+      img.src = r.thumb;
+      img.alt = `crossover ${r.crossover}`;
+      img.loading = "lazy";
+      img.width = 256;
+      img.height = 256;
+      thumb.append(img, el("span", "rank", String(r.rejection).replace(/-/g, " ")));
+      node.append(thumb);
+      const body = el("div", "body");
+      body.append(el("div", "name", `crossover ${r.crossover}`));
+      body.append(el("div", "finding", r.reason || `removed by the ${String(r.rejection).replace(/-/g, " ")} filter`));
+      const lineage = el("div", "lineage");
+      lineage.append(el("span", `op ${r.operation}`, String(r.operation).replace(/-/g, " ")),
+        document.createTextNode(` ${r.target} ← ${r.donor}: ${(r.incoming || []).join(", ") || "nothing"}`));
+      body.append(lineage);
+      node.append(body);
+      grid.append(node);
+    }
+    wrap.append(grid);
+    return wrap;
   }
 
   function reveal(g, rank, smooth = true) {
@@ -879,10 +938,28 @@
         tr.append(el("td", null, k), el("td", null, v));
         t.append(tr);
       };
-      row("Plausibility", fmt(c.plausibility));
+      row("Plausibility (would keep)", fmt(c.plausibility));
+      if (typeof c.paper_plausibility === "number") row("Paper's rule (best subset)", fmt(c.paper_plausibility));
       row("Multi-functionality", String(c.multi_functionality));
       for (const [name, score] of c.categories || []) row(`  ${name}`, fmt(score));
       d.append(t);
+      if (c.explanation) {
+        d.append(el("h3", null, "Why it ranks here"));
+        const tests = el("ul", "tests-list");
+        for (const [test, ok] of c.explanation.tests) {
+          tests.append(el("li", ok ? "test ok" : "test fails", `${ok ? "✓" : "✗"} ${test}`));
+        }
+        d.append(tests);
+        for (const f of c.explanation.findings || []) d.append(el("div", "finding", f));
+        d.append(el("div", "muted", `${Math.round(100 * c.explanation.earned_share)} % of the surface earns its place:`));
+        const parts = el("ul", "earned-list");
+        for (const [name, how, cost] of c.explanation.parts) {
+          const li = el("li", cost > 0 ? "earned none" : "earned", `${name}: ${how}`);
+          if (cost > 0) li.append(document.createTextNode(` (costs ${Math.round(100 * cost)} % of the area)`));
+          parts.append(li);
+        }
+        d.append(parts);
+      }
     } else if ((c.categories || []).length) {
       d.append(el("h3", null, "Categories"));
       d.append(el("div", null, c.categories.map(([n]) => n).join(", ")));

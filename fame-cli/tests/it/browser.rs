@@ -311,6 +311,7 @@ fn the_gallery_in_headless_chromium_picks_parents_and_evolves() {
         "--max-offspring",
         "64",
         "--simplified",
+        "--paper-filters",
     ]);
     assert_eq!(code, 0, "{out}{err}");
     let (_server, url) = serve(&run);

@@ -11,12 +11,12 @@ fn demo_evolves_a_run_with_its_gallery() {
         "--generations",
         "1",
         "--max-offspring",
-        "40",
+        "200",
     ];
     let (code, stdout, stderr) = crate::fame(&args);
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("generation 1:"), "{stdout}");
-    // The libraries' warnings reach the user: 40 offspring is below the crossovers' count.
+    // The libraries' warnings reach the user: 200 offspring is below the crossovers' count.
     assert!(
         stderr.contains("WARN") && stderr.contains("offspring capped"),
         "{stderr}"
@@ -152,12 +152,20 @@ fn import_detects_contacts_and_samples() {
     assert!(stderr.contains("--force"), "{stderr}");
 }
 
-/// The committed default knowledge base is what `fame train` makes from the shipped library.
+/// The committed default knowledge base is what `fame train` makes from the shipped library,
+/// calibrated on the shipped judged set.
 #[test]
 fn fame_train_reproduces_the_default_knowledge_base() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("kb.json");
-    let (code, stdout, stderr) = crate::fame(&["train", "-o", out.to_str().unwrap()]);
+    let judged = crate::root().join("data/judged");
+    let (code, stdout, stderr) = crate::fame(&[
+        "train",
+        "-o",
+        out.to_str().unwrap(),
+        "--judged",
+        judged.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("category models"), "{stdout}");
     let committed = std::fs::read(crate::root().join("fame-func/model/default-kb.json")).unwrap();

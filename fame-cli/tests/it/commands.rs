@@ -64,13 +64,24 @@ fn score_reports_plausibility_categories_and_the_best_subset() {
         );
         assert!(own[0], "the shape's category is modelled");
         assert_eq!(
-            scores[0], plausibility,
-            "plausibility is the best score of the shape's own categories"
+            scores[0],
+            report["paper_plausibility"].as_f64().unwrap(),
+            "the paper's plausibility is the best score of the shape's own categories"
+        );
+        // The default ranking judges the whole shape: a real library shape passes every
+        // test in place, and its plausibility is the calibrated whole-shape judgement.
+        assert_eq!(report["ranking"], "whole");
+        assert_eq!(report["whole"]["plausibility"], report["plausibility"]);
+        assert!(report["whole"]["calibrated"].as_bool().unwrap());
+        let tests = report["whole"]["tests"].as_array().unwrap();
+        assert_eq!(tests.len(), 6, "{report}");
+        assert!(tests.iter().all(|t| t[1] == true), "{report}");
+        assert_eq!(
+            report["whole"]["parts"].as_array().unwrap().len(),
+            names.len()
         );
         assert_eq!(report["fields"], "labels");
         assert_eq!(report["left_out"][0], shape.name.as_str());
-        let above = scores.iter().filter(|&&s| s > 0.9).count() as u64;
-        assert_eq!(report["multi_functionality"], above);
         let best = &report["best"];
         assert_eq!(best["category"], categories[0]["category"]);
         let parts: Vec<&str> = best["parts"]
@@ -89,11 +100,109 @@ fn score_reports_plausibility_categories_and_the_best_subset() {
             names.len()
         );
     }
-    // The text output names the best match.
-    let (code, stdout, stderr) = crate::fame(&["score", CHAIR]);
+    // The text output names the best match and the tests in place; `--ranking paper` gives
+    // the paper's rule, with its multi-functionality (categories above 0.9).
+    let (code, stdout, stderr) = crate::fame(&["score", CHAIR, "--explain"]);
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("best match:"), "{stdout}");
     assert!(stdout.contains("plausibility"), "{stdout}");
+    assert!(stdout.contains("passes all 6 tests"), "{stdout}");
+    assert!(stdout.contains("earns its place"), "{stdout}");
+    let (code, stdout, stderr) = crate::fame(&["score", CHAIR, "--ranking", "paper", "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let report: Value = serde_json::from_str(&stdout).unwrap();
+    let report = &report[0];
+    assert_eq!(report["ranking"], "paper");
+    assert_eq!(report["plausibility"], report["paper_plausibility"]);
+    let above = report["categories"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["score"].as_f64().unwrap() > 0.9)
+        .count() as u64;
+    assert_eq!(report["multi_functionality"], above);
+}
+
+/// `fame check` passes a library shape and names the part and the test a broken one fails;
+/// `--json` gives every test's verdict; `--only` runs the tests named.
+#[test]
+fn check_names_the_failing_part_and_test() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut chair = fame_geom::io::read_glb(&crate::root().join(CHAIR)).unwrap();
+    // The seat lifted half a metre: it floats, and the chair has lost its seat.
+    let seat = chair.parts.iter_mut().find(|p| p.name == "seat").unwrap();
+    seat.transform(&fame_geom::PartTransform::from_translation(
+        fame_geom::math::Vector::new(0.0, 0.0, 0.5),
+    ));
+    let broken = dir.path().join("floating_seat.glb");
+    fame_geom::io::write_glb(&chair, &broken).unwrap();
+    let (code, stdout, stderr) = crate::fame(&["check", CHAIR, broken.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains(&format!("{CHAIR}: passed (6 tests)")),
+        "{stdout}"
+    );
+    assert!(stdout.contains("floating_seat.glb: failed"), "{stdout}");
+    assert!(stdout.contains("rooted: seat"), "{stdout}");
+    assert!(stdout.contains("1 of 2 shapes passed"), "{stdout}");
+    let (code, stdout, stderr) = crate::fame(&["check", broken.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let report: Value = serde_json::from_str(&stdout).unwrap();
+    let report = &report[0];
+    assert_eq!(report["passed"], false);
+    assert_eq!(report["tests"].as_array().unwrap().len(), 6);
+    let rooted = report["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["test"] == "rooted")
+        .expect("a rooted finding");
+    assert_eq!(rooted["names"][0], "seat");
+    let (code, stdout, _) = crate::fame(&[
+        "check",
+        broken.to_str().unwrap(),
+        "--only",
+        "perched,clutter",
+        "--json",
+    ]);
+    assert_eq!(code, 0);
+    let report: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(report[0]["tests"].as_array().unwrap().len(), 2);
+    assert_user_error(
+        crate::fame(&["check", CHAIR, "--only", "rooted,perhced"]),
+        "perhced",
+    );
+    assert_user_error(crate::fame(&["check", "no/such.glb"]), "no/such.glb");
+}
+
+/// `fame render --sheet` writes one captioned contact sheet of many shapes.
+#[test]
+fn render_writes_a_contact_sheet() {
+    let dir = tempfile::tempdir().unwrap();
+    let sheet = dir.path().join("sheet.png");
+    let table = "data/library/table/table_lack_0825.glb";
+    let (code, stdout, stderr) = crate::fame(&[
+        "render",
+        CHAIR,
+        table,
+        "--sheet",
+        sheet.to_str().unwrap(),
+        "--size",
+        "96",
+        "--columns",
+        "2",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("sheet.png"), "{stdout}");
+    let image = image::open(&sheet).unwrap().to_rgb8();
+    // Two cells of 96 + 8 gutter wide; one row of 96 + 24 caption + 8 high.
+    assert_eq!((image.width(), image.height()), (2 * 104, 128));
+    // The captions are drawn: dark pixels below each render.
+    let dark = (0..image.width())
+        .flat_map(|x| (100..image.height()).map(move |y| (x, y)))
+        .filter(|&(x, y)| image.get_pixel(x, y).0[0] < 64)
+        .count();
+    assert!(dark > 50, "{dark} caption pixels");
 }
 
 #[test]
@@ -548,6 +657,7 @@ fn a_new_run_keeps_the_picked_shapes_of_its_population() {
         "--max-offspring",
         "10",
         "--simplified",
+        "--paper-filters",
         "--no-gallery",
         "--json",
     ]);

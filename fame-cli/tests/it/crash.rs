@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 const RUN_ARGS: &[&str] = &[
     "--seed",
     "5",
+    "--paper-filters",
     "--max-offspring",
     "40",
     "--keep",

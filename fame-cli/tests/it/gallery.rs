@@ -23,6 +23,8 @@ impl Fitness for Margin {
                 ("chair".parse().expect("a category"), plausibility),
                 ("table".parse().expect("a category"), plausibility * 0.5),
             ],
+            paper_plausibility: None,
+            explanation: None,
         })
     }
 }
@@ -54,6 +56,9 @@ pub(crate) fn small_run(dir: &Path, generations: usize, max_offspring: usize) {
         categories: Vec::new(),
         all_categories: false,
         space_filter: false,
+        // The mechanics of runs, galleries and exports on few crossovers: the paper's
+        // filters, which keep enough of them.
+        paper_filters: true,
     };
     let mut run = Run::create(dir, &parents(), config).expect("a run");
     run.run_to_end(&Margin, &BoxDiversity { fraction: 0.7 }, &mut TopK(3))

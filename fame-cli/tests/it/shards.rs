@@ -5,7 +5,14 @@
 use crate::crash::snapshot;
 use crate::fame;
 
-const SETTINGS: &[&str] = &["--simplified", "--max-offspring", "40", "--seed", "3"];
+const SETTINGS: &[&str] = &[
+    "--simplified",
+    "--paper-filters",
+    "--max-offspring",
+    "40",
+    "--seed",
+    "3",
+];
 
 #[test]
 fn a_run_made_by_shards_and_merged_equals_one_process() {

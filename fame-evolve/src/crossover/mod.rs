@@ -16,10 +16,10 @@ use fame_geom::{PartId, PlacementMode, Shape};
 pub(crate) use self::candidates::duplicate_key;
 pub(crate) use self::candidates::{Candidate, CrossoverSettings, Plan, Tally, plan};
 pub use self::operations::replay;
-pub(crate) use self::operations::{make_valid, rebuild};
+pub(crate) use self::operations::{Refusal, make_checked, perform, rebuild};
 pub use self::validity::{
-    CrossoverCounts, Rejection, RestingLabels, SeveredPart, ValidityParams, check_validity,
-    check_validity_among, check_validity_from, severed_parts, tipping_ratio,
+    CrossoverCounts, RejectedCrossover, Rejection, RestingLabels, SeveredPart, ValidityParams,
+    check_validity, check_validity_among, check_validity_from, severed_parts, tipping_ratio,
 };
 
 /// How an offspring was made.

@@ -7,7 +7,6 @@ use fame_graph::Enumeration;
 
 use super::{
     Candidate, CrossoverSettings, Lineage, Offspring, Operation, Rejection, RestingLabels, Step,
-    check_validity_from,
 };
 use crate::error::{EvolveError, Result};
 use crate::generation::EvolveConfig;
@@ -101,7 +100,7 @@ fn pick_seed(seed: u64, index: usize, label: &Label) -> u64 {
 }
 
 /// Performs one crossover, then one further insertion per user label still missing.
-fn perform(
+pub(crate) fn perform(
     candidate: &Candidate,
     parents: &[Shape],
     groups: &[Enumeration],
@@ -274,31 +273,53 @@ pub fn replay(lineage: &Lineage, parents: &[Shape], config: &EvolveConfig) -> Re
     })
 }
 
+/// Why an offspring was not kept: the filter or test that removed it, and the failing
+/// test's finding when a [`fame_func::check`] test did.
+pub(crate) type Refusal = (Rejection, Option<String>);
+
 /// Performs one crossover and applies the label and validity filters (not the duplicate
-/// filter, which depends on the offspring before it; see [`Tally`]).
-pub(crate) fn make_valid(
+/// filter, which depends on the offspring before it; see [`Tally`]), then the tests of
+/// [`fame_func::check`] that the settings ask for, with `fitness`'s models
+/// ([`crate::Fitness::check`]).
+/// `parent_meshes` are the parents' part meshes, in parent order, shared by every crossover
+/// of the generation; the offspring's are built once for the filters and the tests.
+pub(crate) fn make_checked(
     candidate: &Candidate,
     parents: &[Shape],
+    parent_meshes: &[fame_geom::PartMeshes<'_>],
     groups: &[Enumeration],
     settings: &CrossoverSettings<'_>,
     resting: &RestingLabels,
-) -> std::result::Result<Offspring, Rejection> {
-    let offspring = perform(candidate, parents, groups, settings)?;
+    fitness: &dyn crate::Fitness,
+) -> std::result::Result<Offspring, Refusal> {
+    let offspring = perform(candidate, parents, groups, settings).map_err(|r| (r, None))?;
     if offspring.shape.parts.len() > fame_graph::PartSet::CAPACITY {
-        return Err(Rejection::Failed);
+        return Err((Rejection::Failed, None));
     }
     let labels = offspring.shape.labels();
     if settings.user_labels.iter().any(|l| !labels.contains(l)) {
-        return Err(Rejection::MissingLabel);
+        return Err((Rejection::MissingLabel, None));
     }
-    let target = &parents[candidate.target];
-    match check_validity_from(&offspring, Some(target), settings.validity, resting) {
-        Some(rejection) => Err(rejection),
-        None => Ok(offspring),
+    let meshes = fame_geom::PartMeshes::new(&offspring.shape);
+    if let Some(rejection) = super::validity::check_validity_meshes(
+        &offspring,
+        &meshes,
+        parent_meshes.get(candidate.target),
+        settings.validity,
+        resting,
+    ) {
+        return Err((rejection, None));
     }
+    if !settings.validity.checks.tests.is_empty()
+        && let Some(finding) = fitness.check(&meshes, &settings.validity.checks)
+    {
+        return Err((Rejection::of_test(finding.test), Some(finding.to_string())));
+    }
+    drop(meshes);
+    Ok(offspring)
 }
 
-/// Makes again the offspring of a crossover that passed [`make_valid`] with `lineage`:
+/// Makes again the offspring of a crossover that passed [`make_checked`] with `lineage`:
 /// crossover is a pure function of the crossover, the parents and the settings, so this gives
 /// the same shape. A different outcome is reported as an error, not hidden.
 pub(crate) fn rebuild(

@@ -42,6 +42,23 @@ pub struct ValidityParams {
     pub min_kept_contact: f32,
     /// See [`ValidityParams::min_kept_contact`].
     pub min_severed_samples: usize,
+    /// The tests of every part doing its job where it sits, and of what a person sees at a
+    /// glance ([`fame_func::check`]: function in place, interpenetration, perched, rooted,
+    /// key part, clutter), applied after the filters above with the fitness's models
+    /// ([`crate::Fitness::check`]). `checks.tests` empty leaves the paper's filters alone
+    /// ([`ValidityParams::paper`]).
+    pub checks: fame_func::check::CheckParams,
+}
+
+impl ValidityParams {
+    /// The paper's filters and this crate's earlier ones alone (intersecting, detached,
+    /// severed, loose, unstable), without the tests of [`fame_func::check`].
+    pub fn paper() -> Self {
+        ValidityParams {
+            checks: fame_func::check::CheckParams::only([]),
+            ..ValidityParams::default()
+        }
+    }
 }
 
 impl Default for ValidityParams {
@@ -54,6 +71,7 @@ impl Default for ValidityParams {
             min_tipping_ratio: 0.2,
             min_kept_contact: 0.25,
             min_severed_samples: 4,
+            checks: fame_func::check::CheckParams::default(),
         }
     }
 }
@@ -88,6 +106,48 @@ pub enum Rejection {
     /// A space its functions need is filled ([`crate::Fitness::is_obstructed`]; only when
     /// the fitness checks it, as [`crate::FunctionalFitness::space_filter`] asks).
     Obstructed,
+    /// A part cannot serve its label where it sits ([`fame_func::check::Test::FunctionInPlace`]).
+    DeadPart,
+    /// Two parts run through each other ([`fame_func::check::Test::Interpenetration`]).
+    Interpenetrating,
+    /// A group rests off its centre of mass on small contacts ([`fame_func::check::Test::Perched`]).
+    Perched,
+    /// A piece of a part has no path of contacts to the ground ([`fame_func::check::Test::Rooted`]).
+    Unrooted,
+    /// None of its categories keeps its functional core ([`fame_func::check::Test::KeyPart`]).
+    NoKeyPart,
+    /// A doubled seat is stacked on another ([`fame_func::check::Test::Clutter`]).
+    Clutter,
+}
+
+impl Rejection {
+    /// The rejection of a failed [`fame_func::check`] test.
+    pub fn of_test(test: fame_func::check::Test) -> Self {
+        use fame_func::check::Test;
+        match test {
+            Test::FunctionInPlace => Rejection::DeadPart,
+            Test::Interpenetration => Rejection::Interpenetrating,
+            Test::Perched => Rejection::Perched,
+            Test::Rooted => Rejection::Unrooted,
+            Test::KeyPart => Rejection::NoKeyPart,
+            Test::Clutter => Rejection::Clutter,
+        }
+    }
+}
+
+/// A crossover whose offspring a filter removed, as a generation records it
+/// ([`crate::CompactGeneration::rejected`], `run.json`): enough to make it again
+/// ([`crate::run::Run::rejected_offspring`]) and to say why.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct RejectedCrossover {
+    /// The crossover's position in the generation's full enumeration.
+    pub crossover: usize,
+    /// The filter that removed it.
+    pub rejection: Rejection,
+    /// What a test of [`fame_func::check`] found (the part and the measured value), for the
+    /// tests that say; `None` for the paper's filters.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
 }
 
 /// How many offspring were generated and how many each filter removed.
@@ -120,6 +180,24 @@ pub struct CrossoverCounts {
     /// Removed for an obstructed functional space ([`Rejection::Obstructed`]).
     #[serde(default)]
     pub obstructed: usize,
+    /// Removed for a part that cannot serve its label where it sits ([`Rejection::DeadPart`]).
+    #[serde(default)]
+    pub dead_part: usize,
+    /// Removed for parts running through each other ([`Rejection::Interpenetrating`]).
+    #[serde(default)]
+    pub interpenetrating: usize,
+    /// Removed for a perched group ([`Rejection::Perched`]).
+    #[serde(default)]
+    pub perched: usize,
+    /// Removed for a floating piece ([`Rejection::Unrooted`]).
+    #[serde(default)]
+    pub unrooted: usize,
+    /// Removed for a lost functional core ([`Rejection::NoKeyPart`]).
+    #[serde(default)]
+    pub no_key_part: usize,
+    /// Removed for a doubled, stacked seat ([`Rejection::Clutter`]).
+    #[serde(default)]
+    pub clutter: usize,
     /// Kept.
     pub kept: usize,
     /// Kept offspring that break a symmetry group ([`crate::Lineage::breaks_symmetry`]).
@@ -131,6 +209,26 @@ pub struct CrossoverCounts {
 }
 
 impl CrossoverCounts {
+    /// How many offspring the filters removed, every filter's count summed:
+    /// [`Self::generated`] is this plus [`Self::kept`].
+    pub fn removed(&self) -> usize {
+        self.failed
+            + self.missing_label
+            + self.duplicate
+            + self.intersecting
+            + self.disconnected
+            + self.unstable
+            + self.loose
+            + self.severed
+            + self.obstructed
+            + self.dead_part
+            + self.interpenetrating
+            + self.perched
+            + self.unrooted
+            + self.no_key_part
+            + self.clutter
+    }
+
     /// Counts one offspring removed for `rejection`.
     pub(crate) fn count(&mut self, rejection: Rejection) {
         match rejection {
@@ -143,6 +241,12 @@ impl CrossoverCounts {
             Rejection::Loose => self.loose += 1,
             Rejection::Severed => self.severed += 1,
             Rejection::Obstructed => self.obstructed += 1,
+            Rejection::DeadPart => self.dead_part += 1,
+            Rejection::Interpenetrating => self.interpenetrating += 1,
+            Rejection::Perched => self.perched += 1,
+            Rejection::Unrooted => self.unrooted += 1,
+            Rejection::NoKeyPart => self.no_key_part += 1,
+            Rejection::Clutter => self.clutter += 1,
         }
     }
 }
@@ -176,9 +280,28 @@ pub fn check_validity_from(
     params: &ValidityParams,
     resting: &RestingLabels,
 ) -> Option<Rejection> {
+    let target = target.map(PartMeshes::new);
+    check_validity_meshes(
+        offspring,
+        &PartMeshes::new(&offspring.shape),
+        target.as_ref(),
+        params,
+        resting,
+    )
+}
+
+/// [`check_validity_from`] on part meshes the caller holds: `meshes` of the offspring's
+/// shape (which the tests of [`fame_func::check`] then reuse) and `target`'s of the receiving
+/// parent (shared by every crossover of a generation).
+pub(crate) fn check_validity_meshes(
+    offspring: &Offspring,
+    meshes: &PartMeshes<'_>,
+    target: Option<&PartMeshes<'_>>,
+    params: &ValidityParams,
+    resting: &RestingLabels,
+) -> Option<Rejection> {
     let shape = &offspring.shape;
     let incoming = incoming_indices(offspring);
-    let meshes = PartMeshes::new(shape);
     let margin = params.overlap_margin_fraction * shape.diagonal();
     for &i in &incoming {
         for j in 0..shape.parts.len() {
@@ -187,20 +310,20 @@ pub fn check_validity_from(
             }
         }
     }
-    if !attached_and_connected(&meshes, params) {
+    if !attached_and_connected(meshes, params) {
         return Some(Rejection::Disconnected);
     }
     if let Some(target) = target
         && params.min_kept_contact > 0.0
-        && !severed_in(&meshes, &incoming, offspring, target, params).is_empty()
+        && !severed_in(meshes, &incoming, offspring, target, params).is_empty()
     {
         return Some(Rejection::Severed);
     }
     if params.min_tipping_ratio > 0.0 {
         let tolerance = params.attach_fraction * shape.diagonal();
-        for group in attached_groups(&meshes, &incoming, tolerance) {
+        for group in attached_groups(meshes, &incoming, tolerance) {
             let loose = resting_on_top(
-                &meshes,
+                meshes,
                 &group,
                 tolerance,
                 &params.stability,
@@ -305,7 +428,7 @@ pub fn severed_parts(
         &PartMeshes::new(shape),
         &incoming,
         offspring,
-        target,
+        &PartMeshes::new(target),
         params,
     )
 }
@@ -314,9 +437,10 @@ fn severed_in(
     meshes: &PartMeshes<'_>,
     incoming: &[usize],
     offspring: &Offspring,
-    target: &Shape,
+    before: &PartMeshes<'_>,
     params: &ValidityParams,
 ) -> Vec<SeveredPart> {
+    let target = before.shape();
     let lineage = &offspring.lineage;
     if lineage.operation != super::Operation::Exchange
         || lineage.removed.is_empty()
@@ -329,7 +453,6 @@ fn severed_in(
         .iter()
         .filter_map(|name| target.parts.iter().position(|p| &p.name == name))
         .collect();
-    let before = PartMeshes::new(target);
     let (tol_before, tol_after) = (
         params.attach_fraction * target.diagonal(),
         params.attach_fraction * offspring.shape.diagonal(),

@@ -20,9 +20,20 @@ fn held(
 ) -> Result<Generation> {
     let settings = settings(config, seed);
     let plan = plan(parents, &settings)?;
+    let parent_meshes: Vec<fame_geom::PartMeshes<'_>> =
+        parents.iter().map(fame_geom::PartMeshes::new).collect();
     let made: Vec<std::result::Result<Offspring, Rejection>> =
         map_in_order(&plan.candidates, |candidate| {
-            make_valid(candidate, parents, &plan.groups, &settings, &plan.resting)
+            make_checked(
+                candidate,
+                parents,
+                &parent_meshes,
+                &plan.groups,
+                &settings,
+                &plan.resting,
+                fitness,
+            )
+            .map_err(|(rejection, _)| rejection)
         });
     // The duplicate filter and the counts exactly as the held generation had them (not
     // through `Tally`, which the streamed generation uses).
@@ -71,6 +82,7 @@ fn held(
         let key = |r: &Ranked| match config.ranking {
             Ranking::Plausibility => (0, r.scores.plausibility),
             Ranking::MultiFunctionality => (r.scores.multi_functionality, r.scores.plausibility),
+            Ranking::Paper => (0, r.scores.paper()),
         };
         let (ka, kb) = (key(a), key(b));
         kb.0.cmp(&ka.0).then(kb.1.total_cmp(&ka.1)).then(ia.cmp(ib))
@@ -92,6 +104,8 @@ impl Fitness for Margin {
             plausibility: (verdict.margin / o.shape.diagonal()).max(0.0),
             multi_functionality: o.shape.labels().len() as u32,
             per_category: Vec::new(),
+            paper_plausibility: None,
+            explanation: None,
         })
     }
 }
@@ -214,10 +228,24 @@ fn streamed_generations_equal_held_ones_on_the_fixtures() {
 #[test]
 fn streamed_generation_equals_the_held_one_on_the_mixed_set() {
     let parents = mixed4();
-    let config = EvolveConfig::default();
-    let generation = check(&parents, &config, &LfdDiversity::default(), 5);
-    assert!(!generation.counts.capped, "{:?}", generation.counts);
-    assert!(generation.offspring.len() >= 10, "{:?}", generation.counts);
+    for (config, at_least) in [
+        (EvolveConfig::default(), 5),
+        (
+            EvolveConfig {
+                validity: ValidityParams::paper(),
+                ..EvolveConfig::default()
+            },
+            10,
+        ),
+    ] {
+        let generation = check(&parents, &config, &LfdDiversity::default(), 5);
+        assert!(!generation.counts.capped, "{:?}", generation.counts);
+        assert!(
+            generation.offspring.len() >= at_least,
+            "{:?}",
+            generation.counts
+        );
+    }
 }
 
 /// One and two threads give the same compact generation (recipes, counts), the same shapes
@@ -252,9 +280,11 @@ fn check_threads(
 fn compact_generations_are_identical_for_one_and_two_threads() {
     // The mixed set with the LFD diversity (whose farthest-point selection starts at a
     // seeded random offspring).
+    // The paper's filters, so that enough of the 80 crossovers survive to compare.
     let config = EvolveConfig {
         max_offspring: 80,
         ranking: Ranking::MultiFunctionality,
+        validity: ValidityParams::paper(),
         ..Default::default()
     };
     check_threads(&mixed4(), &config, &LfdDiversity::default(), 2, 5);
@@ -269,6 +299,8 @@ fn compact_generations_are_identical_for_one_and_two_threads() {
             repeated_copies: false,
             ..Default::default()
         },
+        // The box fixtures' hybrids are crude: the paper's filters keep enough of them.
+        validity: ValidityParams::paper(),
         ..Default::default()
     };
     let parents = fixtures();

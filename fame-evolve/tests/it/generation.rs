@@ -29,16 +29,11 @@ fn fixtures() -> Vec<Shape> {
 }
 
 fn check_counts(counts: &CrossoverCounts) {
-    let removed = counts.failed
-        + counts.missing_label
-        + counts.duplicate
-        + counts.intersecting
-        + counts.disconnected
-        + counts.unstable
-        + counts.loose
-        + counts.severed
-        + counts.obstructed;
-    assert_eq!(counts.generated, removed + counts.kept, "{counts:?}");
+    assert_eq!(
+        counts.generated,
+        counts.removed() + counts.kept,
+        "{counts:?}"
+    );
 }
 
 fn run(parents: &[Shape], config: &EvolveConfig) -> Generation {
@@ -224,7 +219,7 @@ fn mixed_population_of_the_library_evolves_with_lfd_diversity() {
         parents.push(fame_geom::io::read_glb(&dir.join(format!("{name}.glb"))).unwrap());
     }
     let config = EvolveConfig {
-        max_offspring: 160,
+        max_offspring: usize::MAX,
         ..Default::default()
     };
     let generation =
@@ -234,7 +229,7 @@ fn mixed_population_of_the_library_evolves_with_lfd_diversity() {
         generation.counts, generation.kept_after_diversity
     );
     check_counts(&generation.counts);
-    assert!(generation.counts.kept >= 10, "{:?}", generation.counts);
+    assert!(generation.counts.kept >= 8, "{:?}", generation.counts);
     assert_eq!(
         generation.kept_after_diversity,
         generation.counts.kept.div_ceil(2)
@@ -568,4 +563,41 @@ fn a_part_left_on_a_tip_of_what_came_in_is_severed() {
     let mut inserted = post.clone();
     inserted.lineage.operation = Operation::Insertion;
     assert!(severed_parts(&inserted, &target, &params).is_empty());
+}
+
+/// The demo's first generation (mixed4, every crossover, the shipped knowledge base, LFD
+/// diversity, the demo's seed) with every filter: floors under what it keeps and what the
+/// filters remove, the figures `docs/algorithms.md` reports.
+#[test]
+fn the_demo_generation_keeps_its_figures() {
+    let parents = mixed4();
+    let kb = fame_func::KnowledgeBase::default_model().unwrap();
+    let fitness = fame_evolve::FunctionalFitness::for_population(&kb, &parents);
+    let config = EvolveConfig::default();
+    let seed = fame_evolve::run::generation_seed(0, 1);
+    let generation =
+        evolve_generation(&parents, &config, &fitness, &LfdDiversity::default(), seed).unwrap();
+    let c = &generation.counts;
+    eprintln!(
+        "demo generation 1: {c:?}, kept after diversity {}",
+        generation.kept_after_diversity
+    );
+    check_counts(c);
+    assert_eq!(c.generated, 232);
+    // Snapping the incoming group onto the parts the removed one touched: at 534b5be 114 of
+    // the 232 were detached.
+    assert!(c.disconnected <= 100, "{} detached", c.disconnected);
+    assert!(c.kept >= 10, "{} valid", c.kept);
+    assert!(generation.kept_after_diversity >= 5);
+    // Every kept offspring passes every test in place, and its scores say so.
+    for r in &generation.offspring {
+        let e = r.scores.explanation.as_ref().expect("an explanation");
+        assert!(
+            e.tests.iter().all(|(_, ok)| *ok),
+            "{}: {:?}",
+            r.offspring.shape.name,
+            e
+        );
+        assert!(r.scores.paper_plausibility.is_some());
+    }
 }

@@ -52,8 +52,10 @@ fn label_sets() -> Vec<BTreeSet<Label>> {
 fn every_kept_offspring_carries_every_user_label() {
     let parents = fixtures();
     for user_labels in label_sets() {
+        // The box fixtures' insertions are crude hybrids: the paper's filters keep enough.
         let config = EvolveConfig {
             user_labels: user_labels.clone(),
+            validity: fame_evolve::ValidityParams::paper(),
             ..Default::default()
         };
         let generation = generation(&parents, &config, 5);
@@ -82,6 +84,7 @@ fn two_missing_labels_are_inserted_one_after_the_other() {
     let parents = fixtures();
     let config = EvolveConfig {
         user_labels: labels(&[Label::PLACEMENT, Label::ROLLING, Label::SITTING]),
+        validity: fame_evolve::ValidityParams::paper(),
         ..Default::default()
     };
     let generation = generation(&parents, &config, 5);
@@ -199,6 +202,7 @@ fn a_run_records_structure_breaking_and_replays_from_run_json() {
         categories: Vec::new(),
         all_categories: false,
         space_filter: false,
+        paper_filters: false,
     };
     let mut run = Run::create(dir.path(), &fixtures(), config).unwrap();
     let evolve = run.record().config.evolve_config();

@@ -19,6 +19,8 @@ impl Fitness for Margin {
             plausibility: (verdict.margin / o.shape.diagonal()).max(0.0),
             multi_functionality: o.shape.labels().len() as u32,
             per_category: Vec::new(),
+            paper_plausibility: None,
+            explanation: None,
         })
     }
 }

@@ -33,6 +33,7 @@ pub(crate) fn config() -> RunConfig {
         categories: Vec::new(),
         all_categories: false,
         space_filter: false,
+        paper_filters: false,
     }
 }
 

@@ -33,6 +33,7 @@ fn fragments(
 
 fn assert_same(merged: &CompactGeneration<'_>, single: &CompactGeneration<'_>, what: &str) {
     assert_eq!(merged.counts(), single.counts(), "{what}");
+    assert_eq!(merged.rejected(), single.rejected(), "{what}");
     assert_eq!(merged.ranked(), single.ranked(), "{what}");
     for rank in [0, merged.len().saturating_sub(1)] {
         if rank < merged.len() {
@@ -53,7 +54,7 @@ fn merged_fragments_of_any_sharding_equal_one_process() {
     let boxes = BoxDiversity { fraction: 0.5 };
     let single = evolve_compact(&parents, &config, &Margin, &boxes, seed).unwrap();
     assert!(
-        !single.counts().capped && single.len() >= 10,
+        !single.counts().capped && single.len() >= 5 && !single.rejected().is_empty(),
         "{:?}",
         single.counts()
     );

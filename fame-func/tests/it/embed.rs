@@ -36,9 +36,11 @@ fn load_and_score_judge_a_glb_and_an_unlabelled_obj() {
         let shape = fame_func::load(&root().join(file)).unwrap();
         assert!(shape.parts.iter().any(|p| !p.samples.is_empty()), "{file}");
         let verdict = kb.score(&shape).unwrap();
-        let judged = &verdict.categories[verdict.judged.unwrap()];
+        let judged = verdict.judged_category().unwrap();
         assert_eq!(judged.category, category, "{file}");
-        assert_eq!(verdict.plausibility, judged.score, "{file}");
+        // The paper's plausibility is the judged category's score; the headline one, the
+        // calibrated whole-shape judgement, a probability.
+        assert_eq!(verdict.paper, judged.score, "{file}");
         assert!((0.0..=1.0).contains(&verdict.plausibility), "{file}");
     }
     let obj = fame_func::load(&root().join("examples/downstream/table.obj")).unwrap();

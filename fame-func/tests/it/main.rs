@@ -2,6 +2,7 @@
 
 mod determinism;
 mod embed;
+mod judged;
 mod library;
 mod partial;
 mod partial_props;

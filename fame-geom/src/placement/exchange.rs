@@ -47,6 +47,14 @@ pub struct ExchangeParams {
     /// estimate: with contacts on top only (legs under a table top) it is the only constraint
     /// on the height, and without it legs float or sink.
     pub ground_pair: bool,
+    /// After the paper's alignment, an incoming group that stops short of a part the
+    /// removed group touched is moved (translated) to meet it, when the gap is at most this
+    /// fraction of the target's diagonal (at most three moves, each kept only when it
+    /// brings the group closer); `0.0` keeps the paper's placement alone.
+    pub snap_fraction: Real,
+    /// Parts within this fraction of the target's diagonal of each other touch (the
+    /// detached-part filter's tolerance); snapping leaves a quarter of it.
+    pub attach_fraction: Real,
     /// The offspring's name; `"{target}+{donor}"` when `None`.
     pub name: Option<String>,
 }
@@ -61,6 +69,8 @@ impl Default for ExchangeParams {
             negligible_offset_fraction: 0.01,
             ground_fraction: 0.01,
             ground_pair: true,
+            snap_fraction: 0.2,
+            attach_fraction: 0.02,
             name: None,
         }
     }
@@ -439,6 +449,81 @@ fn compute(
     })
 }
 
+impl Computed {
+    /// Moves the placement by `shift` (the snap): the group transform, every part's, the
+    /// placed contact points and the points contacts re-attach at.
+    fn shift(&mut self, shift: Vector) {
+        let by = PartTransform::from_translation(shift);
+        let p = &mut self.placement;
+        p.transform = by.after(&p.transform);
+        for (_, t) in &mut p.part_transforms {
+            *t = by.after(t);
+        }
+        for m in &mut p.matches {
+            m.placed += shift;
+            m.residual = m.placed.distance(m.target);
+        }
+        for point in self.reattach_at.iter_mut().flatten() {
+            *point += shift;
+        }
+    }
+}
+
+/// The offspring of an exchange placed as `computed` says, before it is put back on the
+/// ground: the target without `removed`, the incoming parts placed, the contacts of the
+/// removed group re-attached to the nearest incoming part, the categories merged.
+fn assemble(
+    target: &Shape,
+    removed: &[PartId],
+    donor: &Shape,
+    incoming: &[PartId],
+    computed: &Computed,
+    params: &ExchangeParams,
+) -> (Shape, Vec<(PartId, PartId)>) {
+    let placement = &computed.placement;
+    let mut shape = target.clone();
+    shape.name = params
+        .name
+        .clone()
+        .unwrap_or_else(|| format!("{}+{}", target.name, donor.name));
+    shape.remove_parts(removed);
+    let transforms: Vec<PartTransform> =
+        placement.part_transforms.iter().map(|(_, t)| *t).collect();
+    let new_ids = add_transformed_group(
+        &mut shape,
+        donor,
+        incoming,
+        &transforms,
+        &placement.transform,
+    );
+
+    let new_boxes: Vec<(PartId, Aabb)> = new_ids
+        .iter()
+        .filter_map(|&(_, id)| shape.part(id).map(|p| (id, p.aabb())))
+        .collect();
+    for (k, &contact_index) in computed.boundary.iter().enumerate() {
+        let old = target.contacts[contact_index];
+        let outside = if in_group(removed, old.parts[0]) {
+            old.parts[1]
+        } else {
+            old.parts[0]
+        };
+        let position = computed.reattach_at[k].unwrap_or(old.position);
+        let nearest = new_boxes
+            .iter()
+            .map(|(id, b)| (point_box_distance(position, b), *id))
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        if let Some((_, new_id)) = nearest {
+            let contact = Contact::new(position, outside, new_id);
+            if !shape.contacts.contains(&contact) {
+                shape.contacts.push(contact);
+            }
+        }
+    }
+    merge_categories(&mut shape, donor);
+    (shape, new_ids)
+}
+
 /// Checks the groups of an exchange, returning them sorted and deduplicated.
 fn checked_groups(
     target: &Shape,
@@ -511,48 +596,36 @@ pub fn exchange(
     params: &ExchangeParams,
 ) -> Result<Exchange> {
     let (removed, incoming) = checked_groups(target, removed, donor, incoming)?;
-    let computed = compute(target, &removed, donor, &incoming, params)?;
-    let placement = computed.placement;
-
-    let mut shape = target.clone();
-    shape.name = params
-        .name
-        .clone()
-        .unwrap_or_else(|| format!("{}+{}", target.name, donor.name));
-    shape.remove_parts(&removed);
-    let transforms: Vec<PartTransform> =
-        placement.part_transforms.iter().map(|(_, t)| *t).collect();
-    let new_ids = add_transformed_group(
-        &mut shape,
-        donor,
-        &incoming,
-        &transforms,
-        &placement.transform,
-    );
-
-    let new_boxes: Vec<(PartId, Aabb)> = new_ids
-        .iter()
-        .filter_map(|&(_, id)| shape.part(id).map(|p| (id, p.aabb())))
-        .collect();
-    for (k, &contact_index) in computed.boundary.iter().enumerate() {
-        let old = target.contacts[contact_index];
-        let outside = if in_group(&removed, old.parts[0]) {
-            old.parts[1]
-        } else {
-            old.parts[0]
-        };
-        let position = computed.reattach_at[k].unwrap_or(old.position);
-        let nearest = new_boxes
+    let mut computed = compute(target, &removed, donor, &incoming, params)?;
+    let (mut shape, mut new_ids) = assemble(target, &removed, donor, &incoming, &computed, params);
+    if params.snap_fraction > 0.0 {
+        let diagonal = target.diagonal();
+        let neighbours: Vec<PartId> = computed
+            .boundary
             .iter()
-            .map(|(id, b)| (point_box_distance(position, b), *id))
-            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        if let Some((_, new_id)) = nearest {
-            let contact = Contact::new(position, outside, new_id);
-            if !shape.contacts.contains(&contact) {
-                shape.contacts.push(contact);
-            }
+            .map(|&c| {
+                let parts = target.contacts[c].parts;
+                if in_group(&removed, parts[0]) {
+                    parts[1]
+                } else {
+                    parts[0]
+                }
+            })
+            .collect();
+        let group: Vec<PartId> = new_ids.iter().map(|&(_, id)| id).collect();
+        let shift = super::snap_group(
+            &shape,
+            &group,
+            &neighbours,
+            params.attach_fraction * diagonal,
+            params.snap_fraction * diagonal,
+        );
+        if shift != Vector::ZERO {
+            computed.shift(shift);
+            (shape, new_ids) = assemble(target, &removed, donor, &incoming, &computed, params);
         }
     }
+    let placement = computed.placement;
     merge_categories(&mut shape, donor);
     let ground_shift = rest_on_ground(&mut shape);
     shape.validate()?;

@@ -34,6 +34,14 @@ pub struct InsertParams {
     /// A target part "occupies" the site when its box overlaps the placed group box by more
     /// than this fraction of the group box's volume.
     pub occupied_fraction: Real,
+    /// After placement, a group that stops short of the parts it was placed against (the
+    /// site's anchors) is moved to meet them, when the gap is at most this fraction of the
+    /// target's diagonal (at most three moves, each kept only when it brings the group
+    /// closer); `0.0` keeps the paper's placement alone.
+    pub snap_fraction: Real,
+    /// Parts within this fraction of the target's diagonal of each other touch; snapping
+    /// leaves a quarter of it.
+    pub attach_fraction: Real,
     /// The offspring's name; `"{target}+{donor}"` when `None`.
     pub name: Option<String>,
 }
@@ -44,6 +52,8 @@ impl Default for InsertParams {
             max_combinations: 4096,
             ground_fraction: 0.01,
             occupied_fraction: 0.5,
+            snap_fraction: 0.2,
+            attach_fraction: 0.02,
             name: None,
         }
     }
@@ -385,7 +395,36 @@ pub fn insert(
     params: &InsertParams,
 ) -> Result<Insertion> {
     let incoming = checked(donor, incoming, params)?;
-    let site = site(target, donor, &incoming, params)?;
+    let mut site = site(target, donor, &incoming, params)?;
+    if params.snap_fraction > 0.0 {
+        let mut provisional = target.clone();
+        let transforms = vec![site.transform; incoming.len()];
+        let new_ids = add_transformed_group(
+            &mut provisional,
+            donor,
+            &incoming,
+            &transforms,
+            &site.transform,
+        );
+        let group: Vec<PartId> = new_ids.iter().map(|&(_, id)| id).collect();
+        let anchors: Vec<PartId> = site
+            .anchors
+            .iter()
+            .flat_map(|(_, ids)| ids.iter().copied())
+            .collect();
+        let diagonal = target.diagonal();
+        let shift = super::snap_group(
+            &provisional,
+            &group,
+            &anchors,
+            params.attach_fraction * diagonal,
+            params.snap_fraction * diagonal,
+        );
+        if shift != Vector::ZERO {
+            site.transform = PartTransform::from_translation(shift).after(&site.transform);
+            site.location += shift;
+        }
+    }
     let mut shape = target.clone();
     shape.name = params
         .name

@@ -168,9 +168,14 @@ class Run:
         multi_functionality: bool = False,
         all_categories: bool = False,
         space_filter: bool = False,
+        paper_filters: bool = False,
+        paper_ranking: bool = False,
     ) -> "Run":
         """Creates a run in ``dir`` (absent or empty) from ``population``; ``labels`` must be
-        carried by every offspring (the paper's user constraints)."""
+        carried by every offspring (the paper's user constraints). Offspring pass every test
+        of ``fame check`` (each part doing its job where it sits) unless ``paper_filters``,
+        and are ranked by the whole-shape plausibility (the probability that a person keeps
+        them) unless ``paper_ranking`` (the paper's best-subset score)."""
         return cls(
             _native.Run.create(
                 os.fspath(dir),
@@ -184,6 +189,8 @@ class Run:
                 multi_functionality=multi_functionality,
                 all_categories=all_categories,
                 space_filter=space_filter,
+                paper_filters=paper_filters,
+                paper_ranking=paper_ranking,
             )
         )
 
@@ -354,7 +361,8 @@ def evolve(
     The run is written to ``out`` (absent or empty) when given; otherwise to a temporary
     folder that :meth:`Run.close` (or the end of a ``with`` block) removes, or garbage
     collection once neither the run nor any of its offspring is referenced. ``settings`` are :meth:`Run.create`'s (``max_offspring``, ``simplified``,
-    ``multi_functionality``, ``all_categories``, ``space_filter``). The same seed gives the
+    ``multi_functionality``, ``all_categories``, ``space_filter``, ``paper_filters``,
+    ``paper_ranking``). The same seed gives the
     same run, byte for byte, for any ``threads``."""
     owned = None
     if out is None:
